@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(teleopd VERSION 0.1.0 LANGUAGES CXX C
+        DESCRIPTION "Real-time master-slave teleoperation control daemon")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(TELEOP_BUILD_TESTS "Build the test suite" ON)
+option(TELEOP_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+set(TELEOP_WITH_OPENHAPTICS AUTO CACHE STRING "Build the OpenHaptics master backend (AUTO|ON|OFF)")
+set_property(CACHE TELEOP_WITH_OPENHAPTICS PROPERTY STRINGS AUTO ON OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+include(TeleopModule)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+
+add_subdirectory(control)
+add_subdirectory(hal)
+add_subdirectory(daemon)
+add_subdirectory(tools)
+
+if(TELEOP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+add_subdirectory(config)
+add_subdirectory(systemd)
+include(TeleopPackaging)

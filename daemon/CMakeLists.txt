@@ -1,0 +1,17 @@
+# daemon/: the 1 kHz loop, state machine, config, logging, systemd, control socket, recording.
+teleop_add_library(NAME teleop_daemon DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/lib
+                   PUBLIC_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/include
+                   DEPS teleop_control teleop_hal yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json
+                        PkgConfig::SYSTEMD Threads::Threads)
+add_library(teleop::daemon ALIAS teleop_daemon)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
+  add_executable(teleopd src/main.cpp)
+  target_link_libraries(teleopd PRIVATE teleop_daemon CLI11::CLI11 teleop_warnings)
+  install(TARGETS teleopd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/teleopctl.cpp)
+  add_executable(teleopctl src/teleopctl.cpp)
+  target_link_libraries(teleopctl PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json teleop_warnings)
+  install(TARGETS teleopctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

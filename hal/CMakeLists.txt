@@ -1,0 +1,30 @@
+# hal/: hardware abstraction. Three libraries, one per concern:
+#   teleop_hal_can     - CAN channel interface, SocketCAN and in-memory buses, clock   (src/can)
+#   teleop_hal_master  - master (haptic) device interface and backends                  (src/master)
+#   teleop_hal_canopen - CiA 301 services, CiA 402 drive logic, joint mapping, budget   (src/canopen)
+set(hal_include ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+teleop_add_library(NAME teleop_hal_can DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/can
+                   PUBLIC_INCLUDE ${hal_include} DEPS Threads::Threads)
+add_library(teleop::hal_can ALIAS teleop_hal_can)
+
+teleop_add_library(NAME teleop_hal_master DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/master
+                   PUBLIC_INCLUDE ${hal_include}
+                   DEPS teleop_control teleop_hal_can Threads::Threads
+                   PRIVATE_DEPS yaml-cpp)
+add_library(teleop::hal_master ALIAS teleop_hal_master)
+
+teleop_add_library(NAME teleop_hal_canopen DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/canopen
+                   PUBLIC_INCLUDE ${hal_include}
+                   DEPS teleop_hal_can teleop_control Threads::Threads)
+add_library(teleop::hal_canopen ALIAS teleop_hal_canopen)
+
+# The OpenHaptics backend (see docs/master-hal.md). Its source lives in src/openhaptics/ and is
+# compiled only when the SDK is found, or against the test stand-in in tests/.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/openhaptics/CMakeLists.txt)
+  add_subdirectory(src/openhaptics)
+endif()
+
+add_library(teleop_hal INTERFACE)
+target_link_libraries(teleop_hal INTERFACE teleop_hal_can teleop_hal_master teleop_hal_canopen)
+add_library(teleop::hal ALIAS teleop_hal)
