@@ -37,6 +37,7 @@ add_subdirectory(tools)
 if(TELEOP_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
+  include(TeleopHil OPTIONAL)
   add_subdirectory(tests)
 endif()
 
