@@ -36,14 +36,20 @@ void counted_free(void* p) noexcept {
 }  // namespace
 
 namespace teleop::test {
-std::uint64_t allocation_count() noexcept { return g_allocations.load(std::memory_order_relaxed); }
+std::uint64_t allocation_count() noexcept {
+  return g_allocations.load(std::memory_order_relaxed);
+}
 std::uint64_t deallocation_count() noexcept {
   return g_deallocations.load(std::memory_order_relaxed);
 }
 }  // namespace teleop::test
 
-void* operator new(std::size_t size) { return counted_alloc(size, alignof(std::max_align_t)); }
-void* operator new[](std::size_t size) { return counted_alloc(size, alignof(std::max_align_t)); }
+void* operator new(std::size_t size) {
+  return counted_alloc(size, alignof(std::max_align_t));
+}
+void* operator new[](std::size_t size) {
+  return counted_alloc(size, alignof(std::max_align_t));
+}
 void* operator new(std::size_t size, std::align_val_t al) {
   return counted_alloc(size, static_cast<std::size_t>(al));
 }
@@ -64,12 +70,24 @@ void* operator new[](std::size_t size, const std::nothrow_t& /*tag*/) noexcept {
     return nullptr;
   }
 }
-void operator delete(void* p) noexcept { counted_free(p); }
-void operator delete[](void* p) noexcept { counted_free(p); }
-void operator delete(void* p, std::size_t /*size*/) noexcept { counted_free(p); }
-void operator delete[](void* p, std::size_t /*size*/) noexcept { counted_free(p); }
-void operator delete(void* p, std::align_val_t /*al*/) noexcept { counted_free(p); }
-void operator delete[](void* p, std::align_val_t /*al*/) noexcept { counted_free(p); }
+void operator delete(void* p) noexcept {
+  counted_free(p);
+}
+void operator delete[](void* p) noexcept {
+  counted_free(p);
+}
+void operator delete(void* p, std::size_t /*size*/) noexcept {
+  counted_free(p);
+}
+void operator delete[](void* p, std::size_t /*size*/) noexcept {
+  counted_free(p);
+}
+void operator delete(void* p, std::align_val_t /*al*/) noexcept {
+  counted_free(p);
+}
+void operator delete[](void* p, std::align_val_t /*al*/) noexcept {
+  counted_free(p);
+}
 void operator delete(void* p, std::size_t /*size*/, std::align_val_t /*al*/) noexcept {
   counted_free(p);
 }

@@ -28,6 +28,37 @@ void SimClock::sleep_until_ns(TimeNs deadline_ns) noexcept {
   while (cur < deadline_ns &&
          !now_.compare_exchange_weak(cur, deadline_ns, std::memory_order_acq_rel)) {
   }
+  // A hook that itself sleeps on the clock only moves time; it does not re-enter the hooks.
+  if (in_hook_) {
+    return;
+  }
+  in_hook_ = true;
+  const TimeNs now = now_.load(std::memory_order_acquire);
+  for (const HookSlot& slot : hooks_) {
+    if (slot.hook != nullptr) {
+      slot.hook(slot.context, now);
+    }
+  }
+  in_hook_ = false;
+}
+
+bool SimClock::add_advance_hook(AdvanceHook hook, void* context) noexcept {
+  for (HookSlot& slot : hooks_) {
+    if (slot.hook == nullptr) {
+      slot.hook = hook;
+      slot.context = context;
+      return true;
+    }
+  }
+  return false;
+}
+
+void SimClock::remove_advance_hooks(void* context) noexcept {
+  for (HookSlot& slot : hooks_) {
+    if (slot.context == context) {
+      slot = HookSlot{};
+    }
+  }
 }
 
 }  // namespace teleop::hal

@@ -9,10 +9,11 @@ namespace teleop::control {
 
 /// Parameters of a JointServoPlant.
 struct ServoPlantParams {
-  int delay_cycles{1};              ///< transport delay of the target [cycles] (0..kMaxDelayCycles)
+  int delay_cycles{1};  ///< transport delay of the target [cycles] (0..kMaxDelayCycles)
   double lag_time_constant_s{0.001};  ///< first-order lag time constant [s] (0 = no lag)
-  double max_velocity{10.0};        ///< velocity limit [unit/s] (rad/s or m/s)
-  double counts_per_unit{20860.76}; ///< encoder resolution [counts/unit] (2^17/(2 pi) per rad); 0 = none
+  double max_velocity{10.0};          ///< velocity limit [unit/s] (rad/s or m/s)
+  double counts_per_unit{
+      20860.76};  ///< encoder resolution [counts/unit] (2^17/(2 pi) per rad); 0 = none
 };
 
 /// One joint servo: target in, measured (quantized) position out.
@@ -21,7 +22,8 @@ class JointServoPlant {
   /// Largest supported transport delay [cycles].
   static constexpr int kMaxDelayCycles = 64;
 
-  /// Builds a plant at rest at `initial_position` [unit]; throws std::invalid_argument on bad params.
+  /// Builds a plant at rest at `initial_position` [unit]; throws std::invalid_argument on bad
+  /// params.
   explicit JointServoPlant(const ServoPlantParams& params, double initial_position = 0.0);
 
   /// Advances by `dt_s` [s] with the new commanded `target` [unit]; returns the measured position.

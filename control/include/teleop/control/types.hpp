@@ -21,7 +21,7 @@ using JointVector = Eigen::Matrix<double, kSlaveJoints, 1>;
 
 /// A rigid pose: position [m] and orientation (unit quaternion).
 struct Pose {
-  Vector3 position{Vector3::Zero()};             ///< [m]
+  Vector3 position{Vector3::Zero()};               ///< [m]
   Quaternion orientation{Quaternion::Identity()};  ///< unit quaternion
 };
 

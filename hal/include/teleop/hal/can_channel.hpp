@@ -31,15 +31,15 @@ enum class BusState : std::uint8_t {
 /// Error events decoded from error frames, as bit flags (accumulated until taken).
 enum CanErrorFlags : std::uint32_t {
   kCanErrNone = 0,
-  kCanErrBusOff = 1U << 0,         ///< CAN_ERR_BUSOFF
-  kCanErrWarning = 1U << 1,        ///< CAN_ERR_CRTL warning (rx or tx)
-  kCanErrPassive = 1U << 2,        ///< CAN_ERR_CRTL passive (rx or tx)
-  kCanErrRxOverflow = 1U << 3,     ///< CAN_ERR_CRTL rx overflow, or receive queue drops
-  kCanErrTxOverflow = 1U << 4,     ///< CAN_ERR_CRTL tx overflow
-  kCanErrAck = 1U << 5,            ///< CAN_ERR_ACK: no node acknowledged
-  kCanErrTxTimeout = 1U << 6,      ///< CAN_ERR_TX_TIMEOUT
-  kCanErrRestarted = 1U << 7,      ///< CAN_ERR_RESTARTED: controller restarted after bus-off
-  kCanErrBusError = 1U << 8,       ///< protocol/transceiver/other bus errors
+  kCanErrBusOff = 1U << 0,      ///< CAN_ERR_BUSOFF
+  kCanErrWarning = 1U << 1,     ///< CAN_ERR_CRTL warning (rx or tx)
+  kCanErrPassive = 1U << 2,     ///< CAN_ERR_CRTL passive (rx or tx)
+  kCanErrRxOverflow = 1U << 3,  ///< CAN_ERR_CRTL rx overflow, or receive queue drops
+  kCanErrTxOverflow = 1U << 4,  ///< CAN_ERR_CRTL tx overflow
+  kCanErrAck = 1U << 5,         ///< CAN_ERR_ACK: no node acknowledged
+  kCanErrTxTimeout = 1U << 6,   ///< CAN_ERR_TX_TIMEOUT
+  kCanErrRestarted = 1U << 7,   ///< CAN_ERR_RESTARTED: controller restarted after bus-off
+  kCanErrBusError = 1U << 8,    ///< protocol/transceiver/other bus errors
 };
 
 /// Monotonic counters of a channel.
@@ -53,9 +53,9 @@ struct CanCounters {
 
 /// One id/mask acceptance filter: a frame passes when (frame.id & mask) == (id & mask).
 struct CanFilter {
-  std::uint32_t id{0};           ///< identifier to match
-  std::uint32_t mask{0};         ///< bits that must match (0 = accept all)
-  bool extended{false};          ///< match 29-bit frames instead of 11-bit
+  std::uint32_t id{0};    ///< identifier to match
+  std::uint32_t mask{0};  ///< bits that must match (0 = accept all)
+  bool extended{false};   ///< match 29-bit frames instead of 11-bit
 };
 
 /// One endpoint on a CAN bus.

@@ -28,23 +28,43 @@ class MonotonicClock final : public Clock {
   void sleep_until_ns(TimeNs deadline_ns) noexcept override;
 };
 
-/// Simulated clock: time only moves by sleep_until_ns/advance/set. Thread-safe (atomic).
+/// Simulated clock: time only moves by sleep_until_ns/advance_ns/set_ns. Reading is thread-safe.
+///
+/// Advance hooks make single-threaded deterministic simulation possible: after every time step the
+/// clock calls each registered hook with the new time, so an in-process drive emulator or mock
+/// master can process what happened up to that instant. Anything that waits (SDO client, enabling)
+/// therefore waits by sleeping on the Clock in small steps, never on a condition or a socket.
 class SimClock final : public Clock {
  public:
+  /// Signature of an advance hook: `hook(context, now_ns)`.
+  using AdvanceHook = void (*)(void* context, TimeNs now_ns);
+  /// Maximum number of advance hooks.
+  static constexpr int kMaxHooks = 8;
+
   /// Starts at `start_ns` [ns].
   explicit SimClock(TimeNs start_ns = 0) noexcept : now_(start_ns) {}
   [[nodiscard]] TimeNs now_ns() const noexcept override {
     return now_.load(std::memory_order_acquire);
   }
-  /// Jumps to `deadline_ns` when it is later than now.
+  /// Jumps to `deadline_ns` when it is later than now, then runs the hooks.
   void sleep_until_ns(TimeNs deadline_ns) noexcept override;
-  /// Moves time forward by `dt_ns` [ns].
-  void advance_ns(TimeNs dt_ns) noexcept { now_.fetch_add(dt_ns, std::memory_order_acq_rel); }
-  /// Sets the time [ns] (tests only; must not go backwards).
+  /// Moves time forward by `dt_ns` [ns], then runs the hooks.
+  void advance_ns(TimeNs dt_ns) noexcept { sleep_until_ns(now_ns() + dt_ns); }
+  /// Sets the time [ns] without running hooks (tests only; must not go backwards).
   void set_ns(TimeNs t_ns) noexcept { now_.store(t_ns, std::memory_order_release); }
+  /// Registers a hook (not real-time: call before the loop starts). False when all slots are used.
+  bool add_advance_hook(AdvanceHook hook, void* context) noexcept;
+  /// Removes every hook registered with `context`.
+  void remove_advance_hooks(void* context) noexcept;
 
  private:
+  struct HookSlot {
+    AdvanceHook hook{nullptr};
+    void* context{nullptr};
+  };
   std::atomic<TimeNs> now_;
+  HookSlot hooks_[kMaxHooks]{};
+  bool in_hook_{false};
 };
 
 }  // namespace teleop::hal

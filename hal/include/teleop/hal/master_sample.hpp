@@ -11,9 +11,9 @@ namespace teleop::hal {
 
 /// Health of a master sample.
 enum class MasterStatus : std::uint8_t {
-  kOk,     ///< fresh, valid sample
-  kStale,  ///< no new sample within the configured stale age
-  kError,  ///< the device reported an error (see MasterSample::error)
+  kOk,          ///< fresh, valid sample
+  kStale,       ///< no new sample within the configured stale age
+  kError,       ///< the device reported an error (see MasterSample::error)
   kNotStarted,  ///< the device has not produced a sample yet
 };
 
@@ -32,16 +32,18 @@ struct MasterErrorText {
 
 /// Latest state of the master device. Trivially copyable.
 struct MasterSample {
-  TimeNs timestamp_ns{0};  ///< time the device produced the sample [ns], CLOCK_MONOTONIC base
+  TimeNs timestamp_ns{0};     ///< time the device produced the sample [ns], CLOCK_MONOTONIC base
   std::uint64_t sequence{0};  ///< increases by one per produced sample
   control::Vector3 position{control::Vector3::Zero()};  ///< tip position [m], device frame
-  control::Quaternion orientation{control::Quaternion::Identity()};  ///< stylus rotation, device frame
+  control::Quaternion orientation{
+      control::Quaternion::Identity()};                 ///< stylus rotation, device frame
   control::Vector3 velocity{control::Vector3::Zero()};  ///< tip velocity [m/s], device frame
-  control::Vector3 joint_angles{control::Vector3::Zero()};   ///< base joints [rad] (j3 relative to j2)
+  control::Vector3 joint_angles{
+      control::Vector3::Zero()};  ///< base joints [rad] (j3 relative to j2)
   control::Vector3 gimbal_angles{control::Vector3::Zero()};  ///< gimbal joints [rad]
-  std::uint32_t buttons{0};  ///< bitmask, see kMasterButton1/kMasterButton2
+  std::uint32_t buttons{0};                        ///< bitmask, see kMasterButton1/kMasterButton2
   MasterStatus status{MasterStatus::kNotStarted};  ///< set by the reader (stale check) or backend
-  MasterErrorText error{};  ///< message when status == kError
+  MasterErrorText error{};                         ///< message when status == kError
 };
 
 }  // namespace teleop::hal
