@@ -1,8 +1,10 @@
 #pragma once
 // One sample of the master (haptic) device, with the semantics of the OpenHaptics HD API but in SI
 // units. Device frame, facing the device: +x right, +y up, +z toward the user.
+#include <array>
 #include <cstdint>
 #include <string_view>
+#include <type_traits>
 
 #include "teleop/control/types.hpp"
 #include "teleop/hal/clock.hpp"
@@ -30,20 +32,45 @@ struct MasterErrorText {
   [[nodiscard]] std::string_view view() const noexcept { return std::string_view(text); }
 };
 
-/// Latest state of the master device. Trivially copyable.
+/// Three doubles, stored as a plain array so that samples stay trivially copyable (seqlock-safe).
+using Vec3Array = std::array<double, 3>;
+
+/// Latest state of the master device. Trivially copyable (plain arrays, no Eigen members);
+/// use the accessors for Eigen views.
 struct MasterSample {
   TimeNs timestamp_ns{0};     ///< time the device produced the sample [ns], CLOCK_MONOTONIC base
   std::uint64_t sequence{0};  ///< increases by one per produced sample
-  control::Vector3 position{control::Vector3::Zero()};  ///< tip position [m], device frame
-  control::Quaternion orientation{
-      control::Quaternion::Identity()};                 ///< stylus rotation, device frame
-  control::Vector3 velocity{control::Vector3::Zero()};  ///< tip velocity [m/s], device frame
-  control::Vector3 joint_angles{
-      control::Vector3::Zero()};  ///< base joints [rad] (j3 relative to j2)
-  control::Vector3 gimbal_angles{control::Vector3::Zero()};  ///< gimbal joints [rad]
+  Vec3Array position_m{};     ///< tip position [m], device frame
+  std::array<double, 4> orientation_wxyz{1.0, 0.0, 0.0, 0.0};  ///< stylus rotation (w, x, y, z)
+  Vec3Array velocity_mps{};                                    ///< tip velocity [m/s], device frame
+  Vec3Array joint_angles_rad{};                    ///< base joints [rad] (j3 relative to j2)
+  Vec3Array gimbal_angles_rad{};                   ///< gimbal joints [rad]
   std::uint32_t buttons{0};                        ///< bitmask, see kMasterButton1/kMasterButton2
   MasterStatus status{MasterStatus::kNotStarted};  ///< set by the reader (stale check) or backend
   MasterErrorText error{};                         ///< message when status == kError
+
+  /// Tip position [m].
+  [[nodiscard]] control::Vector3 position() const noexcept {
+    return {position_m[0], position_m[1], position_m[2]};
+  }
+  /// Stylus orientation (unit quaternion).
+  [[nodiscard]] control::Quaternion orientation() const noexcept {
+    return {orientation_wxyz[0], orientation_wxyz[1], orientation_wxyz[2], orientation_wxyz[3]};
+  }
+  /// Tip velocity [m/s].
+  [[nodiscard]] control::Vector3 velocity() const noexcept {
+    return {velocity_mps[0], velocity_mps[1], velocity_mps[2]};
+  }
+  /// Sets the tip position [m].
+  void set_position(const control::Vector3& p) noexcept { position_m = {p.x(), p.y(), p.z()}; }
+  /// Sets the orientation (normalised by the caller).
+  void set_orientation(const control::Quaternion& q) noexcept {
+    orientation_wxyz = {q.w(), q.x(), q.y(), q.z()};
+  }
+  /// Sets the tip velocity [m/s].
+  void set_velocity(const control::Vector3& v) noexcept { velocity_mps = {v.x(), v.y(), v.z()}; }
 };
+
+static_assert(std::is_trivially_copyable_v<MasterSample>, "MasterSample must be seqlock-safe");
 
 }  // namespace teleop::hal
