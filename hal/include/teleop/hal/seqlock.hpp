@@ -21,7 +21,7 @@ class Seqlock {
   /// Writer: publishes `value` (wait-free).
   void store(const T& value) noexcept {
     std::array<std::uint64_t, kWords> words{};
-    std::memcpy(words.data(), &value, sizeof(T));
+    std::memcpy(words.data(), static_cast<const void*>(&value), sizeof(T));
     const std::uint64_t seq = seq_.load(std::memory_order_relaxed);
     seq_.store(seq + 1, std::memory_order_relaxed);  // odd: write in progress
     std::atomic_thread_fence(std::memory_order_release);
@@ -48,7 +48,7 @@ class Seqlock {
       }
     }
     T out;
-    std::memcpy(&out, words.data(), sizeof(T));
+    std::memcpy(static_cast<void*>(&out), words.data(), sizeof(T));
     return out;
   }
 
