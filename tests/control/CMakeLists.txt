@@ -1,0 +1,6 @@
+# Control-core tests: unit tests (fast) and closed-loop runs in simulated time (integration).
+# OROCOS KDL is the independent oracle for kinematics.
+find_package(orocos_kdl REQUIRED)
+
+teleop_add_test(NAME control_servo_plant_test SOURCES servo_plant_test.cpp
+                DEPS teleop_control LABELS unit)
