@@ -1,0 +1,114 @@
+#pragma once
+// The status the 1 kHz loop publishes (through a hal::Seqlock) for the control socket, systemd
+// STATUS= and teleopctl. Plain old data: fixed-size arrays only, trivially copyable.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+#include "teleop/daemon/control_command.hpp"
+
+namespace teleop::daemon {
+
+/// Top-level daemon state (see docs/operation.md for the transitions).
+enum class DaemonState : std::uint8_t {
+  kInit = 0,               ///< process started, nothing on the bus yet
+  kConfiguringDrives = 1,  ///< SDO configuration / PDO mapping of the drives
+  kEnabling = 2,           ///< CiA 402 enable sequence under way
+  kReady = 3,              ///< drives enabled, slave holds, clutch out
+  kFollowing = 4,          ///< clutch engaged: slave follows the master
+  kFault = 5,              ///< quick stop, slave holds; only fault-reset leaves it
+  kStopping = 6,           ///< SIGTERM/SIGINT: quick stop, disabling drives
+  kStopped = 7,            ///< drives disabled, loop finished
+};
+
+/// Lower-case name of a state ("ready", "following", "fault", ...); "unknown" if out of range.
+[[nodiscard]] std::string_view to_string(DaemonState state) noexcept;
+
+/// Maximum number of drives in a snapshot.
+inline constexpr std::size_t kMaxStatusDrives = 8;
+/// Maximum number of CAN buses in a snapshot.
+inline constexpr std::size_t kMaxStatusBuses = 4;
+/// Size of the fixed text buffers [bytes, including the terminating NUL].
+inline constexpr std::size_t kStatusTextBytes = 64;
+
+/// Copies `text` into a fixed char buffer, truncating and always NUL-terminating (RT-safe).
+template <std::size_t N>
+void copy_fixed_text(std::array<char, N>& out, std::string_view text) noexcept {
+  static_assert(N > 0);
+  const std::size_t n = text.size() < N - 1 ? text.size() : N - 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    out[i] = text[i];
+  }
+  for (std::size_t i = n; i < N; ++i) {
+    out[i] = '\0';
+  }
+}
+
+/// The text of a fixed NUL-terminated char buffer.
+template <std::size_t N>
+[[nodiscard]] std::string_view fixed_text(const std::array<char, N>& text) noexcept {
+  std::size_t n = 0;
+  while (n < N && text[n] != '\0') {
+    ++n;
+  }
+  return {text.data(), n};
+}
+
+/// Percentiles of one timing quantity [µs].
+struct TimingStats {
+  double p50_us{0.0};  ///< median [µs]
+  double p99_us{0.0};  ///< 99th percentile [µs]
+  double max_us{0.0};  ///< maximum [µs]
+};
+
+/// Loop timing statistics since start.
+struct LoopStats {
+  std::uint64_t cycles{0};     ///< completed cycles
+  std::uint64_t overruns{0};   ///< cycles that missed their deadline
+  double period_us{1000.0};    ///< configured period [µs]
+  TimingStats wake_latency{};  ///< wake-up latency after the absolute deadline [µs]
+  TimingStats compute{};       ///< compute time of one cycle [µs]
+};
+
+/// One drive as seen by the loop.
+struct DriveStatus {
+  std::uint8_t node_id{0};       ///< CANopen node id
+  std::uint8_t bus{0};           ///< index of the bus in the configuration
+  bool fault{false};             ///< drive reports fault (or EMCY / heartbeat lost)
+  bool enabled{false};           ///< CiA 402 "operation enabled"
+  std::uint16_t statusword{0};   ///< last 0x6041
+  std::array<char, 24> state{};  ///< CiA 402 state name, e.g. "operation enabled"
+  double position{0.0};          ///< measured joint position [rad] or [m] (prismatic)
+  double command{0.0};           ///< last commanded joint position [rad] or [m]
+};
+
+/// One CAN bus.
+struct BusStatus {
+  std::array<char, 16> name{};  ///< interface name, e.g. "can0"
+  double load_percent{0.0};     ///< bus load over the last second [%] (nominal bits)
+  bool bus_off{false};          ///< controller is bus-off
+};
+
+/// Everything `teleopctl status` shows. Published by the loop once per cycle (or every N cycles).
+struct StatusSnapshot {
+  std::int64_t t_ns{0};                         ///< loop time of the snapshot [ns]
+  DaemonState state{DaemonState::kInit};        ///< current state
+  std::array<char, kStatusTextBytes> reason{};  ///< why we are in this state (fault text, ...)
+  bool master_valid{false};                     ///< a fresh, finite master sample is available
+  bool clutch_engaged{false};                   ///< clutch pressed (following when in kFollowing)
+  double scale_k{1.0};                          ///< motion scale k (slave moves 1/k of master)
+  LoopStats loop{};                             ///< timing statistics
+  double tracking_error_m{0.0};                 ///< |e| this cycle [m] (master units)
+  double tracking_error_rms_m{0.0};             ///< RMS of |e| while following [m]
+  double tracking_error_max_m{0.0};             ///< max of |e| while following [m]
+  std::uint8_t drive_count{0};                  ///< valid entries in `drives`
+  std::array<DriveStatus, kMaxStatusDrives> drives{};  ///< per-drive state
+  std::uint8_t bus_count{0};                           ///< valid entries in `buses`
+  std::array<BusStatus, kMaxStatusBuses> buses{};      ///< per-bus load
+  std::uint64_t command_ack_id{0};                     ///< id of the last ControlCommand processed
+  CommandResult command_ack_result{CommandResult::kOk};      ///< its outcome
+  std::array<char, kStatusTextBytes> command_ack_message{};  ///< why it was rejected, if it was
+};
+
+}  // namespace teleop::daemon
