@@ -1,0 +1,164 @@
+#pragma once
+// The master-slave controller: one step() per control cycle composing
+//   master filter -> mapping (eq. 4-9 + orientation) -> DLS IK (eq. 3) -> limits -> slave filter.
+// Construction may allocate and throws std::invalid_argument naming the bad field; reset(),
+// set_scale() and step() are noexcept and allocation-free. See docs/control.md.
+#include <cstdint>
+#include <optional>
+
+#include "teleop/control/chain_description.hpp"
+#include "teleop/control/dls_ik.hpp"
+#include "teleop/control/joint_limits.hpp"
+#include "teleop/control/serial_chain.hpp"
+#include "teleop/control/types.hpp"
+#include "teleop/control/vector_filter.hpp"
+
+namespace teleop::control {
+
+/// Where the master velocity Xmdot of eq. (5)/(8) comes from.
+enum class MasterVelocitySource {
+  kFilteredDifference,  ///< difference of the filtered master position / dt
+  kMasterJacobian,      ///< StepInput::master_velocity (master Jacobian, eq. 2); falls back to the
+                        ///< difference when absent
+};
+
+/// Which slave pose Xs the PD law compares against.
+enum class FeedbackSource {
+  kCommanded,  ///< FK of the commanded joints (the paper's semantics)
+  kMeasured,   ///< FK of the measured joints
+};
+
+/// Every tunable of the controller. Defaults are the paper's settings where it has one.
+struct TeleopControllerConfig {
+  FilterConfig master_filter{};  ///< on the master tip position (paper: moving average, n = 15)
+  FilterConfig slave_filter{};   ///< on the joint command sent to the slave
+  /// Scale k per slave-base axis (eq. 4, 9): slave displacement = master displacement / k; > 0.
+  Vector3 scale{Vector3::Ones()};
+  /// Registration rotation R_ms: master frame -> slave base frame (proper rotation matrix).
+  Matrix3 registration{Matrix3::Identity()};
+  double kp{0.3};    ///< proportional gain Kp of eq. (6)/(8) (paper: 0.3); the pole is Kp/Kd
+  double kd{0.001};  ///< derivative gain Kd of eq. (6)/(8); Kp/Kd is the error pole [1/s]
+  double orientation_gain{300.0};  ///< PD pole of the orientation error (log map) [1/s]
+  bool lock_translation{false};    ///< slave holds its anchor position
+  bool lock_orientation{false};    ///< slave holds its anchor orientation
+  MasterVelocitySource master_velocity_source{MasterVelocitySource::kFilteredDifference};
+  FeedbackSource feedback{FeedbackSource::kCommanded};  ///< Xs for the PD law
+  double ik_damping_max{0.02};                          ///< DLS lambda_max [m]
+  double manipulability_threshold{1e-3};  ///< w0 for |det J| [m^3]; below it damping rises
+  /// Per-joint velocity limits [rad/s|m/s]; empty = the chain's values. Must be > 0 and not above
+  /// the chain's.
+  std::optional<JointVector> velocity_limits{};
+  /// Lower position limits [rad|m]; empty = the chain's. Must lie within the chain's limits.
+  std::optional<JointVector> position_min{};
+  /// Upper position limits [rad|m]; empty = the chain's. Must lie within the chain's limits.
+  std::optional<JointVector> position_max{};
+  JointVector max_increment{JointVector::Constant(0.005)};  ///< per cycle [rad|m], > 0
+  Vector3 workspace_min{Vector3::Constant(-2.0)};           ///< slave tip box, base frame [m]
+  Vector3 workspace_max{Vector3::Constant(2.0)};            ///< slave tip box, base frame [m]
+  double nominal_period_s{0.001};  ///< design control period [s]; (Kp/Kd)·period must be < 2
+  double max_dt_s{0.05};           ///< a step with dt above this is rejected (held) [s]
+};
+
+/// Inputs of one cycle.
+struct StepInput {
+  Vector3 master_position{Vector3::Zero()};               ///< master tip position [m], master frame
+  Quaternion master_orientation{Quaternion::Identity()};  ///< stylus orientation, master frame
+  Vector3 master_velocity{Vector3::Zero()};  ///< master tip velocity [m/s], master frame (optional)
+  bool has_master_velocity{false};           ///< master_velocity is valid
+  bool engaged{false};                       ///< clutch engaged (mapping active)
+  JointVector measured_joints{JointVector::Zero()};  ///< measured slave joints [rad|m]
+  double dt_s{0.001};                                ///< time since the previous step [s]
+};
+
+/// What limited or changed a step.
+struct StepFlags {
+  bool engaged{false};            ///< mapping active this cycle
+  bool anchored{false};           ///< anchors (Xm0, Xs0, orientations) were taken this cycle
+  bool velocity_limited{false};   ///< step scaled by a joint velocity limit
+  bool increment_limited{false};  ///< step scaled by the maximum increment per cycle
+  bool position_limited{false};   ///< a joint was clamped at a position limit
+  bool workspace_limited{false};  ///< the tip motion was clipped to the workspace box
+  bool near_singular{false};      ///< manipulability below the threshold (damping active)
+  bool input_invalid{false};      ///< a non-finite/invalid input was rejected
+  bool held{false};               ///< the command was held unchanged (disengaged or invalid)
+  /// True if any limit acted.
+  [[nodiscard]] bool limited() const noexcept {
+    return velocity_limited || increment_limited || position_limited || workspace_limited;
+  }
+};
+
+/// Outputs of one cycle.
+struct StepOutput {
+  JointVector joint_command{JointVector::Zero()};  ///< new joint command [rad|m]
+  JointVector increment{JointVector::Zero()};      ///< joint_command - previous command
+  /// e of eq. (4) [m of master motion], slave-base axes: R_ms (Xm - Xm0) - k (Xs - Xs0).
+  Vector3 error_master{Vector3::Zero()};
+  /// Slave-space error: rows 0-2 position [m] (= e / k), rows 3-5 orientation log map [rad],
+  /// base frame.
+  Vector6 error_slave{Vector6::Zero()};
+  Pose commanded_pose{};       ///< FK of joint_command (base frame)
+  double manipulability{0.0};  ///< |det J| at the command [m^3]
+  double damping{0.0};         ///< DLS lambda used
+  StepFlags flags{};           ///< see StepFlags
+};
+
+/// Jacobian + PD master-slave controller with clutch (increment control).
+class TeleopController {
+ public:
+  /// Builds from a chain and a configuration; throws std::invalid_argument naming the bad field.
+  TeleopController(const ChainDescription& chain, const TeleopControllerConfig& config);
+
+  /// Sets the command to the measured joints (clamped into the position limits), disengaged; the
+  /// next engaged step takes new anchors. Non-finite entries keep the previous command.
+  void reset(const JointVector& measured) noexcept;
+
+  /// Changes k (per axis, all > 0 and finite) and re-anchors at the next step; returns false and
+  /// changes nothing if `scale` is invalid.
+  bool set_scale(const Vector3& scale) noexcept;
+  /// Same with one k for all three axes.
+  bool set_scale(double k) noexcept { return set_scale(Vector3::Constant(k)); }
+
+  /// One control cycle. noexcept, allocation-free; NaN/inf inputs are rejected (command held,
+  /// flags.input_invalid set) and never reach the output.
+  StepOutput step(const StepInput& in) noexcept;
+
+  /// Current joint command [rad|m].
+  [[nodiscard]] const JointVector& command() const noexcept { return q_out_; }
+  /// Configuration in use (scale reflects set_scale()).
+  [[nodiscard]] const TeleopControllerConfig& config() const noexcept { return config_; }
+  /// The chain in use.
+  [[nodiscard]] const SerialChain& chain() const noexcept { return chain_; }
+  /// Effective joint limits (config merged with the chain).
+  [[nodiscard]] const JointLimits& limits() const noexcept { return limits_; }
+
+ private:
+  struct Anchor {
+    Vector3 master_position{Vector3::Zero()};  ///< filtered Xm0, master frame [m]
+    Matrix3 master_rotation{Matrix3::Identity()};
+    Vector3 slave_position{Vector3::Zero()};  ///< Xs0, base frame [m]
+    Matrix3 slave_rotation{Matrix3::Identity()};
+  };
+
+  void take_anchor(const Vector3& master_position, const Matrix3& master_rotation,
+                   const Isometry3& slave_pose) noexcept;
+  StepOutput hold(const StepInput& in, bool invalid) noexcept;
+  [[nodiscard]] bool input_valid(const StepInput& in) const noexcept;
+
+  SerialChain chain_;
+  TeleopControllerConfig config_;
+  JointLimits limits_;
+  DampedLeastSquares ik_;
+  VectorFilter<3> master_filter_;
+  VectorFilter<kSlaveJoints> slave_filter_;
+
+  JointVector q_int_{JointVector::Zero()};  ///< integrated command before the slave filter
+  JointVector q_out_{JointVector::Zero()};  ///< command output (after the slave filter)
+  Anchor anchor_{};
+  Vector3 prev_master_filtered_{Vector3::Zero()};  ///< for the filtered difference [m]
+  Matrix3 prev_desired_rotation_{Matrix3::Identity()};
+  bool engaged_{false};
+  bool need_anchor_{true};
+  bool filters_primed_{false};
+};
+
+}  // namespace teleop::control

@@ -1,0 +1,99 @@
+#pragma once
+// A filter chosen by configuration (none | moving_average | butterworth | one_euro), used on the
+// master position and on the slave-side joint command. Allocation-free after construction.
+#include <Eigen/Core>
+#include <optional>
+
+#include "teleop/control/butterworth_filter.hpp"
+#include "teleop/control/moving_average_filter.hpp"
+#include "teleop/control/one_euro_filter.hpp"
+
+namespace teleop::control {
+
+/// Kind of filter.
+enum class FilterKind {
+  kNone,           ///< pass-through
+  kMovingAverage,  ///< eq. (10), order moving_average_order
+  kButterworth,    ///< 2nd-order low-pass at butterworth_cutoff_hz
+  kOneEuro,        ///< One Euro (min cutoff, beta, derivative cutoff)
+};
+
+/// Every parameter of every filter kind; only those of `kind` are used (and validated).
+struct FilterConfig {
+  FilterKind kind{FilterKind::kNone};  ///< which filter
+  int moving_average_order{15};        ///< n [samples] (paper: 15)
+  double butterworth_cutoff_hz{4.0};   ///< -3 dB cutoff [Hz]
+  double sample_rate_hz{1000.0};       ///< design sample rate of the Butterworth [Hz]
+  double one_euro_min_cutoff_hz{1.0};  ///< One Euro cutoff at rest [Hz]
+  double one_euro_beta{0.0};           ///< One Euro speed coefficient [1/(unit/s) * Hz]
+  double one_euro_d_cutoff_hz{1.0};    ///< One Euro derivative cutoff [Hz]
+};
+
+/// Runtime-selected vector filter.
+template <int N>
+class VectorFilter {
+ public:
+  /// Value type.
+  using Vec = Eigen::Matrix<double, N, 1>;
+
+  /// Builds the configured filter; throws std::invalid_argument naming the bad parameter.
+  explicit VectorFilter(const FilterConfig& config) : kind_(config.kind) {
+    switch (config.kind) {
+      case FilterKind::kNone:
+        break;
+      case FilterKind::kMovingAverage:
+        moving_average_.emplace(config.moving_average_order);
+        break;
+      case FilterKind::kButterworth:
+        butterworth_.emplace(config.butterworth_cutoff_hz, config.sample_rate_hz);
+        break;
+      case FilterKind::kOneEuro:
+        one_euro_.emplace(config.one_euro_min_cutoff_hz, config.one_euro_beta,
+                          config.one_euro_d_cutoff_hz);
+        break;
+    }
+  }
+
+  /// Resets to steady output `value`.
+  void reset(const Vec& value) noexcept {
+    switch (kind_) {
+      case FilterKind::kNone:
+        break;
+      case FilterKind::kMovingAverage:
+        moving_average_->reset(value);
+        break;
+      case FilterKind::kButterworth:
+        butterworth_->reset(value);
+        break;
+      case FilterKind::kOneEuro:
+        one_euro_->reset(value);
+        break;
+    }
+  }
+
+  /// Filters sample `x` taken `dt_s` [s] after the previous one.
+  Vec filter(const Vec& x, double dt_s) noexcept {
+    switch (kind_) {
+      case FilterKind::kNone:
+        return x;
+      case FilterKind::kMovingAverage:
+        return moving_average_->filter(x);
+      case FilterKind::kButterworth:
+        return butterworth_->filter(x);
+      case FilterKind::kOneEuro:
+        return one_euro_->filter(x, dt_s);
+    }
+    return x;
+  }
+
+  /// Kind in use.
+  [[nodiscard]] FilterKind kind() const noexcept { return kind_; }
+
+ private:
+  FilterKind kind_;
+  std::optional<MovingAverageFilter<N>> moving_average_;
+  std::optional<ButterworthFilter<N>> butterworth_;
+  std::optional<OneEuroFilter<N>> one_euro_;
+};
+
+}  // namespace teleop::control
