@@ -1,0 +1,9 @@
+# Host unit tests of the CAN layer (label unit).
+teleop_add_test(NAME can_bit_timing_test SOURCES can_bit_timing_test.cpp
+                DEPS teleop_hal_can LABELS unit)
+teleop_add_test(NAME can_codec_test SOURCES can_codec_test.cpp
+                DEPS teleop_hal_can LABELS unit)
+teleop_add_test(NAME in_memory_bus_test
+                SOURCES in_memory_bus_test.cpp in_memory_bus_timing_test.cpp
+                        in_memory_bus_thread_test.cpp
+                DEPS teleop_hal_can LABELS unit ALLOC_COUNTER TIMEOUT 300)
