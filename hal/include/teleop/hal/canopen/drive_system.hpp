@@ -1,0 +1,123 @@
+#pragma once
+// The drive system: N CiA 402 drives in CSP on one or more CAN buses, seen as a joint vector.
+//
+// Non-real-time (blocking on the Clock, throwing CanopenError subclasses): configure(), enable(),
+// disable(), quick_stop(), fault_reset(). Real-time safe (no allocation, no lock, no blocking, no
+// SDO): read_feedback() and write_commands(), called once per cycle in that order.
+//
+// Targets are absolute: the daemon passes joint targets (previous target + the control's
+// increment), the drive layer converts them to counts and sends them in a synchronous RPDO. A lost
+// or late RPDO therefore only delays one setpoint: the next frame carries the full absolute target,
+// so no increment is ever lost or accumulated in the drive.
+#include <array>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "teleop/control/types.hpp"
+#include "teleop/hal/can_channel.hpp"
+#include "teleop/hal/canopen/cia402.hpp"
+#include "teleop/hal/canopen/drive_config.hpp"
+#include "teleop/hal/canopen/drive_fault.hpp"
+#include "teleop/hal/canopen/protocol.hpp"
+#include "teleop/hal/clock.hpp"
+
+namespace teleop::hal::canopen {
+
+/// Largest number of drives (joints) of one drive system.
+inline constexpr int kMaxDrives = 16;
+/// Largest number of buses of one drive system.
+inline constexpr int kMaxBuses = 4;
+
+/// Channels by bus name (BusConfig::name → channel). The channels must outlive the DriveSystem.
+using ChannelMap = std::map<std::string, CanChannel*, std::less<>>;
+
+/// Per-drive state as seen by the master in the current cycle (indexed by joint).
+struct DriveStatus {
+  Cia402State state{Cia402State::kUnknown};  ///< decoded from the last statusword
+  std::uint16_t statusword{0};               ///< last statusword
+  NmtState nmt{NmtState::kUnknown};          ///< last heartbeat state
+  bool heartbeat_ok{false};                  ///< heartbeat seen within the timeout
+  bool feedback_fresh{false};                ///< position TPDO received this cycle
+  int missed_tpdo{0};                        ///< consecutive expected TPDOs not received
+  std::int32_t position_counts{0};           ///< last 0x6064 [counts]
+  std::int32_t target_counts{0};             ///< last commanded 0x607A [counts]
+};
+
+/// Result of read_feedback(): one cycle's measurement.
+struct CycleFeedback {
+  int joints{0};                                 ///< number of joints (drives)
+  std::array<double, kMaxDrives> positions{};    ///< measured joint positions [rad or m]
+  std::array<DriveStatus, kMaxDrives> drives{};  ///< status per joint
+  FaultList faults;                              ///< faults detected since the previous call
+  bool all_operation_enabled{false};             ///< every drive reports operation enabled
+  TimeNs time_ns{0};                             ///< time of the read [ns]
+  std::uint64_t cycle{0};                        ///< number of SYNCs sent so far
+
+  /// Measured positions as the slave joint vector (first 6 joints).
+  [[nodiscard]] control::JointVector joint_vector() const noexcept;
+};
+
+/// Master of the drive system. Construction validates the configuration and checks the bus budget
+/// (throws ConfigError with the budget message when over the ceiling).
+class DriveSystem {
+ public:
+  /// `channels` must hold one channel per configured bus name; `clock` paces every wait.
+  DriveSystem(DriveSystemConfig config, const ChannelMap& channels, Clock& clock);
+  ~DriveSystem();
+  DriveSystem(const DriveSystem&) = delete;
+  DriveSystem& operator=(const DriveSystem&) = delete;
+
+  /// NMT reset + wait for boot-up, SDO configuration (heartbeats, cycle and interpolation period,
+  /// following error window, PDO remapping, mode CSP with modes-display wait, target := actual),
+  /// then NMT start. Throws SdoError / DriveStateError / BusError with the drive named.
+  void configure();
+  /// Drives every drive to operation enabled, one confirmed transition at a time (fault reset
+  /// first when in fault), after writing target := actual. Throws DriveStateError on timeout.
+  void enable();
+  /// Shutdown (→ ready to switch on) on every drive; waits for confirmation.
+  void disable();
+  /// Quick stop on every drive; waits until each reports quick stop active or switch on disabled.
+  void quick_stop();
+  /// Fault reset (rising edge of controlword bit 7) on every drive in fault; waits for switch on
+  /// disabled.
+  void fault_reset();
+
+  /// RT: drains every bus (TPDOs, statuswords, EMCY, heartbeats, error state), checks timeouts and
+  /// returns this cycle's feedback and faults (valid until the next call).
+  const CycleFeedback& read_feedback() noexcept;
+  /// RT: checks and converts `joint_targets` [rad or m] (size = joints), sends one RPDO per drive,
+  /// then SYNC on each bus, and the master heartbeat when due. Returns the number of faults it
+  /// queued (reported by the next read_feedback, also listed in last_write_faults()).
+  int write_commands(std::span<const double> joint_targets) noexcept;
+  /// RT: same for a 6-joint vector.
+  int write_commands(const control::JointVector& joint_targets) noexcept;
+  /// RT: sends the quick-stop controlword to every drive now (no wait); the drives hold.
+  void request_quick_stop() noexcept;
+
+  /// Last commanded (absolute) joint targets [rad or m]; after enable() they equal the measured
+  /// positions, so the daemon starts its increments from here and nothing jumps.
+  [[nodiscard]] std::span<const double> commanded_positions() const noexcept;
+  /// Faults queued by the last write_commands().
+  [[nodiscard]] const FaultList& last_write_faults() const noexcept;
+  /// Number of joints.
+  [[nodiscard]] int joints() const noexcept;
+  /// Configuration in use.
+  [[nodiscard]] const DriveSystemConfig& config() const noexcept;
+  /// Human-readable one-line description of a fault (non-RT: allocates), naming joint/bus/node.
+  [[nodiscard]] std::string describe(const DriveFault& fault) const;
+
+  /// Joint value [rad or m] of `counts` for joint `joint`, and back (rounded; saturates at I32).
+  [[nodiscard]] double counts_to_joint(int joint, std::int32_t counts) const noexcept;
+  /// Counts of joint value `value` [rad or m] for joint `joint`.
+  [[nodiscard]] std::int32_t joint_to_counts(int joint, double value) const noexcept;
+
+  class Impl;  ///< implementation (private)
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace teleop::hal::canopen

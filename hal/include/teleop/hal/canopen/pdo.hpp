@@ -1,0 +1,84 @@
+#pragma once
+// PDO mapping (CiA 301): mapping entries, packing/unpacking values by a mapping, and the default
+// layout of this master (REFERENCE §4, §7).
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "teleop/hal/can_frame.hpp"
+
+namespace teleop::hal::canopen {
+
+/// One mapped object: index, sub-index and length [bits] (8, 16 or 32).
+struct PdoEntry {
+  std::uint16_t index{0};  ///< object index
+  std::uint8_t sub{0};     ///< sub-index
+  std::uint8_t bits{0};    ///< length [bits]
+
+  /// The 32-bit mapping value `(index<<16)|(sub<<8)|bits`, e.g. 0x607A0020.
+  [[nodiscard]] constexpr std::uint32_t encoded() const noexcept {
+    return (static_cast<std::uint32_t>(index) << 16U) | (static_cast<std::uint32_t>(sub) << 8U) |
+           bits;
+  }
+  /// Decodes a 32-bit mapping value.
+  static constexpr PdoEntry decode(std::uint32_t value) noexcept {
+    return PdoEntry{static_cast<std::uint16_t>(value >> 16U),
+                    static_cast<std::uint8_t>((value >> 8U) & 0xFFU),
+                    static_cast<std::uint8_t>(value & 0xFFU)};
+  }
+  friend constexpr bool operator==(const PdoEntry&, const PdoEntry&) = default;
+};
+
+/// Largest number of entries in one mapping (CiA 301 allows 64; classical CAN needs at most 8).
+inline constexpr int kMaxPdoEntries = 8;
+
+/// A PDO mapping: up to kMaxPdoEntries entries.
+struct PdoMapping {
+  std::array<PdoEntry, kMaxPdoEntries> entries{};  ///< mapped objects, in frame order
+  std::uint8_t count{0};                           ///< number of valid entries
+
+  /// Total length [bytes] (bits rounded up).
+  [[nodiscard]] int size_bytes() const noexcept;
+  /// Appends an entry (false when full).
+  bool add(PdoEntry entry) noexcept;
+  /// The entries in use.
+  [[nodiscard]] std::span<const PdoEntry> view() const noexcept { return {entries.data(), count}; }
+};
+
+/// Writes `value` (little-endian, `bits` wide) at bit offset `bit_offset` of `data`.
+void pack_bits(std::span<std::uint8_t> data, int bit_offset, int bits,
+               std::uint32_t value) noexcept;
+/// Reads `bits` (<= 32) at bit offset `bit_offset` of `data`, zero-extended.
+std::uint32_t unpack_bits(std::span<const std::uint8_t> data, int bit_offset, int bits) noexcept;
+/// Sign-extends a `bits`-wide value.
+std::int32_t sign_extend(std::uint32_t value, int bits) noexcept;
+
+/// Communication + mapping of one PDO as the master configures it.
+struct PdoConfig {
+  std::uint32_t cob_id{0};              ///< COB-ID (without the invalid bit)
+  std::uint8_t transmission_type{1};    ///< 1..240 = every n-th SYNC, 254/255 = event-driven
+  std::uint16_t inhibit_time_100us{0};  ///< inhibit time [100 µs] (TPDO)
+  std::uint16_t event_timer_ms{0};      ///< event timer [ms] (0 = off)
+  PdoMapping mapping{};                 ///< mapped objects
+};
+
+/// The PDO layout of one drive: what the master maps and where the values sit.
+struct DrivePdoLayout {
+  PdoConfig rpdo_cyclic{};            ///< RPDO1: target position (+ controlword when cyclic)
+  PdoConfig rpdo_event{};             ///< RPDO2: controlword, event-driven (unused when cyclic)
+  PdoConfig tpdo_cyclic{};            ///< TPDO1: position actual (+ statusword when cyclic)
+  PdoConfig tpdo_event{};             ///< TPDO2: statusword, event-driven (unused when cyclic)
+  bool control_status_cyclic{false};  ///< controlword/statusword inside the cyclic PDOs
+};
+
+/// The layout this master uses for `node`.
+/// - default (`control_status_cyclic` false): RPDO1 = 0x607A (4 B, sync type 1), RPDO2 = 0x6040
+///   (2 B, event 255), TPDO1 = 0x6064 (4 B, sync type `feedback_every_n_sync`), TPDO2 = 0x6041
+///   (2 B, event 255 on change, plus the event timer `status_event_timer_ms`).
+/// - cyclic control/status: RPDO1 = 0x607A + 0x6040 (6 B), TPDO1 = 0x6064 + 0x6041 (6 B); PDO2s
+/// off.
+DrivePdoLayout make_drive_pdo_layout(std::uint8_t node, bool control_status_cyclic,
+                                     int feedback_every_n_sync,
+                                     std::uint16_t status_event_timer_ms) noexcept;
+
+}  // namespace teleop::hal::canopen

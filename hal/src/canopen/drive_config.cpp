@@ -1,0 +1,141 @@
+#include "teleop/hal/canopen/drive_config.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include "teleop/hal/canopen/errors.hpp"
+#include "teleop/hal/canopen/protocol.hpp"
+
+namespace teleop::hal::canopen {
+
+double counts_per_radian(double encoder_counts_per_rev, double gear_ratio) noexcept {
+  return encoder_counts_per_rev * gear_ratio / (2.0 * std::numbers::pi);
+}
+
+double counts_per_metre(double encoder_counts_per_rev, double gear_ratio,
+                        double screw_lead_m) noexcept {
+  return screw_lead_m > 0.0 ? encoder_counts_per_rev * gear_ratio / screw_lead_m : 0.0;
+}
+
+namespace {
+[[noreturn]] void fail(const std::string& what) {
+  throw ConfigError("drive config: " + what);
+}
+}  // namespace
+
+void validate(const DriveSystemConfig& config) {
+  if (!(config.cycle_period_s >= 1e-4 && config.cycle_period_s <= 0.1)) {
+    fail("cycle_period_s = " + std::to_string(config.cycle_period_s) + " is outside 0.0001..0.1 s");
+  }
+  if (config.buses.empty()) {
+    fail("no bus configured (buses: needs at least one entry)");
+  }
+  if (config.drives.empty()) {
+    fail("no drive configured (drives: needs at least one entry)");
+  }
+  if (config.drives.size() > 16 || config.buses.size() > 4) {
+    fail("at most 16 drives on at most 4 buses are supported");
+  }
+  std::set<std::string> bus_names;
+  for (const BusConfig& bus : config.buses) {
+    if (bus.name.empty() || !bus_names.insert(bus.name).second) {
+      fail("bus name '" + bus.name + "' is empty or used twice");
+    }
+    if (bus.interface.empty()) {
+      fail("bus '" + bus.name + "': interface is empty (e.g. can0, vcan0)");
+    }
+    if (bus.bitrate_bps < 10'000 || bus.bitrate_bps > 1'000'000) {
+      fail("bus '" + bus.name + "': bitrate " + std::to_string(bus.bitrate_bps) +
+           " bit/s is outside 10000..1000000");
+    }
+    if (bus.feedback_every_n_sync < 1 || bus.feedback_every_n_sync > 240) {
+      fail("bus '" + bus.name + "': feedback_every_n_sync " +
+           std::to_string(bus.feedback_every_n_sync) + " is outside 1..240");
+    }
+    if (!(bus.budget_ceiling > 0.0 && bus.budget_ceiling <= 1.0)) {
+      fail("bus '" + bus.name + "': budget_ceiling must be in (0, 1]");
+    }
+  }
+  std::set<int> joints;
+  std::set<std::pair<std::string, int>> nodes;
+  const int n = static_cast<int>(config.drives.size());
+  for (const DriveConfig& d : config.drives) {
+    const std::string who = "drive '" + d.name + "' (joint " + std::to_string(d.joint) + ")";
+    if (d.joint < 0 || d.joint >= n || !joints.insert(d.joint).second) {
+      fail(who + ": joint index must be unique and in 0.." + std::to_string(n - 1));
+    }
+    if (bus_names.count(d.bus) == 0) {
+      fail(who + ": bus '" + d.bus + "' is not among the configured buses");
+    }
+    if (d.node_id < 1 || d.node_id > kMaxNodeId || d.node_id == config.master_node_id) {
+      fail(who + ": node_id " + std::to_string(d.node_id) +
+           " must be in 1..127 and differ from master_node_id");
+    }
+    if (!nodes.insert({d.bus, d.node_id}).second) {
+      fail(who + ": node_id " + std::to_string(d.node_id) + " is used twice on bus '" + d.bus +
+           "'");
+    }
+    if (!(std::isfinite(d.counts_per_unit) && std::abs(d.counts_per_unit) > 1e-9)) {
+      fail(who + ": counts_per_unit must be finite and non-zero (encoder counts/rev x gear / 2pi)");
+    }
+    if (d.sign != 1 && d.sign != -1) {
+      fail(who + ": sign must be +1 or -1");
+    }
+    if (!(std::isfinite(d.min_position) && std::isfinite(d.max_position) &&
+          d.min_position < d.max_position && std::isfinite(d.offset))) {
+      fail(who + ": need finite offset and min_position < max_position");
+    }
+    const double span_counts =
+        std::max(std::abs(d.min_position - d.offset), std::abs(d.max_position - d.offset)) *
+        std::abs(d.counts_per_unit);
+    if (span_counts > 2.0e9) {
+      fail(who + ": the joint limits exceed the 32-bit count range with this counts_per_unit");
+    }
+    if (d.following_error_window < 0.0) {
+      fail(who + ": following_error_window must be >= 0");
+    }
+  }
+  if (config.heartbeat_timeout_ms != 0 && config.drive_heartbeat_ms != 0 &&
+      config.heartbeat_timeout_ms <= config.drive_heartbeat_ms) {
+    fail("heartbeat_timeout_ms (" + std::to_string(config.heartbeat_timeout_ms) +
+         ") must exceed drive_heartbeat_ms (" + std::to_string(config.drive_heartbeat_ms) + ")");
+  }
+  if (config.drive_master_timeout_ms != 0 && config.master_heartbeat_ms != 0 &&
+      config.drive_master_timeout_ms <= config.master_heartbeat_ms) {
+    fail("drive_master_timeout_ms must exceed master_heartbeat_ms");
+  }
+  if (config.master_heartbeat_ms == 0 && config.drive_master_timeout_ms != 0) {
+    fail("drive_master_timeout_ms needs master_heartbeat_ms > 0 (the drives would time out)");
+  }
+  if (config.sdo_timeout_ms == 0 || config.enable_timeout_ms == 0) {
+    fail("sdo_timeout_ms and enable_timeout_ms must be > 0");
+  }
+  if (config.tpdo_miss_limit < 1) {
+    fail("tpdo_miss_limit must be >= 1");
+  }
+}
+
+DriveSystemConfig default_drive_system_config() {
+  DriveSystemConfig config{};
+  config.buses.push_back(BusConfig{.name = "bus0", .interface = "can0"});
+  config.buses.push_back(BusConfig{.name = "bus1", .interface = "can1"});
+  constexpr double kEncoderCounts = 131072.0;  // 2^17 counts per motor revolution
+  constexpr double kGear = 100.0;
+  for (int j = 0; j < 6; ++j) {
+    DriveConfig d{};
+    d.name = "j" + std::to_string(j + 1);
+    d.joint = j;
+    d.bus = j < 3 ? "bus0" : "bus1";
+    d.node_id = static_cast<std::uint8_t>(j + 1);
+    d.counts_per_unit = counts_per_radian(kEncoderCounts, kGear);
+    d.min_position = -3.0;
+    d.max_position = 3.0;
+    d.following_error_window = 0.05;
+    config.drives.push_back(d);
+  }
+  return config;
+}
+
+}  // namespace teleop::hal::canopen

@@ -1,0 +1,95 @@
+#pragma once
+// Private state of DriveSystem (shared by drive_system.cpp and drive_system_cycle.cpp).
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "teleop/hal/canopen/drive_system.hpp"
+#include "teleop/hal/canopen/pdo.hpp"
+#include "teleop/hal/canopen/sdo_client.hpp"
+
+namespace teleop::hal::canopen {
+
+/// One bus at run time.
+struct BusRuntime {
+  const BusConfig* config{nullptr};
+  CanChannel* channel{nullptr};
+  std::unique_ptr<SdoClient> sdo;
+  BusState last_state{BusState::kErrorActive};
+  std::array<int, kMaxNodeId + 1> drive_of_node{};  ///< node id → drive (joint) index, -1 = none
+};
+
+/// One drive at run time (index = joint index).
+struct DriveRuntime {
+  const DriveConfig* config{nullptr};
+  int bus{0};
+  NodeId node{0};
+  DrivePdoLayout layout{};
+  std::uint16_t controlword{0};
+  std::uint16_t statusword{0};
+  Cia402State state{Cia402State::kUnknown};
+  NmtState nmt{NmtState::kUnknown};
+  bool boot_seen{false};
+  TimeNs last_heartbeat_ns{0};
+  bool heartbeat_timed_out{false};
+  std::int32_t position{0};
+  std::int32_t target{0};
+  std::uint64_t last_tpdo_sync{0};
+  bool fresh{false};
+  int missed{0};
+  bool missed_reported{false};
+  bool expect_enabled{false};  ///< enable() completed: leaving OE is a fault
+  bool left_reported{false};
+  bool following_reported{false};
+  bool fault_reported{false};
+  bool limited{false};
+  bool invalid{false};
+};
+
+/// Implementation of DriveSystem.
+class DriveSystem::Impl final : public FramePump {
+ public:
+  Impl(DriveSystemConfig config, const ChannelMap& channels, Clock& clock);
+
+  // FramePump (non-RT waits): drains every bus, runs the master heartbeat and the timeouts.
+  void pump(TimeNs now_ns) override;
+
+  // Frame handling (RT-safe).
+  void drain(TimeNs now_ns) noexcept;
+  void dispatch(int bus, const CanFrame& frame, TimeNs now_ns) noexcept;
+  void update_status(DriveRuntime& d, std::uint16_t statusword, TimeNs now_ns) noexcept;
+  void check_timeouts(TimeNs now_ns) noexcept;
+  void produce_heartbeat(TimeNs now_ns) noexcept;
+  void push_fault(FaultKind kind, int bus, int drive, std::uint16_t code, TimeNs now_ns) noexcept;
+  SendStatus send(int bus, const CanFrame& frame, int drive, TimeNs now_ns) noexcept;
+  bool send_controlword_pdo(DriveRuntime& d, std::uint16_t cw, TimeNs now_ns) noexcept;
+
+  // Non-RT services.
+  void send_nmt(int bus, NmtCommand command, NodeId node);
+  void send_controlword(DriveRuntime& d, std::uint16_t cw);
+  void refresh_status(DriveRuntime& d);
+  void configure_drive(DriveRuntime& d);
+  void remap_pdo(DriveRuntime& d, std::uint16_t comm_index, std::uint16_t map_index,
+                 const PdoConfig& pdo, bool tpdo);
+  void write_optional(DriveRuntime& d, std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                      int size);
+  void sleep_step(TimeNs step_ns);
+  [[nodiscard]] std::string who(const DriveRuntime& d) const;
+  /// Waits until `done(d)` holds for every drive in `selected`, re-sending nothing.
+  template <typename Pred>
+  void wait_all(const char* what, Pred done);
+
+  DriveSystemConfig config_;
+  Clock& clock_;
+  std::vector<BusRuntime> buses_;
+  std::vector<DriveRuntime> drives_;
+  std::vector<double> commanded_;
+  CycleFeedback feedback_{};
+  FaultList pending_{};
+  FaultList write_faults_{};
+  std::uint64_t sync_count_{0};
+  TimeNs next_master_heartbeat_ns_{0};
+  bool configured_{false};
+};
+
+}  // namespace teleop::hal::canopen

@@ -1,0 +1,98 @@
+#include "teleop/hal/canopen/pdo.hpp"
+
+#include "teleop/hal/canopen/protocol.hpp"
+
+namespace teleop::hal::canopen {
+
+int PdoMapping::size_bytes() const noexcept {
+  int bits = 0;
+  for (const PdoEntry& e : view()) {
+    bits += e.bits;
+  }
+  return (bits + 7) / 8;
+}
+
+bool PdoMapping::add(PdoEntry entry) noexcept {
+  if (count >= kMaxPdoEntries) {
+    return false;
+  }
+  entries[count++] = entry;
+  return true;
+}
+
+void pack_bits(std::span<std::uint8_t> data, int bit_offset, int bits,
+               std::uint32_t value) noexcept {
+  for (int i = 0; i < bits; ++i) {
+    const int bit = bit_offset + i;
+    const auto byte = static_cast<std::size_t>(bit / 8);
+    if (byte >= data.size()) {
+      return;
+    }
+    const auto mask = static_cast<std::uint8_t>(1U << static_cast<unsigned>(bit % 8));
+    if (((value >> static_cast<unsigned>(i)) & 1U) != 0) {
+      data[byte] = static_cast<std::uint8_t>(data[byte] | mask);
+    } else {
+      data[byte] = static_cast<std::uint8_t>(data[byte] & ~mask);
+    }
+  }
+}
+
+std::uint32_t unpack_bits(std::span<const std::uint8_t> data, int bit_offset, int bits) noexcept {
+  std::uint32_t value = 0;
+  for (int i = 0; i < bits && i < 32; ++i) {
+    const int bit = bit_offset + i;
+    const auto byte = static_cast<std::size_t>(bit / 8);
+    if (byte >= data.size()) {
+      break;
+    }
+    if (((data[byte] >> static_cast<unsigned>(bit % 8)) & 1U) != 0) {
+      value |= 1U << static_cast<unsigned>(i);
+    }
+  }
+  return value;
+}
+
+std::int32_t sign_extend(std::uint32_t value, int bits) noexcept {
+  if (bits <= 0 || bits >= 32) {
+    return static_cast<std::int32_t>(value);
+  }
+  const std::uint32_t sign = 1U << static_cast<unsigned>(bits - 1);
+  const std::uint32_t mask = (1U << static_cast<unsigned>(bits)) - 1U;
+  value &= mask;
+  return static_cast<std::int32_t>((value ^ sign)) - static_cast<std::int32_t>(sign);
+}
+
+DrivePdoLayout make_drive_pdo_layout(std::uint8_t node, bool control_status_cyclic,
+                                     int feedback_every_n_sync,
+                                     std::uint16_t status_event_timer_ms) noexcept {
+  const PdoEntry target{od::kTargetPosition, 0, 32};
+  const PdoEntry control{od::kControlword, 0, 16};
+  const PdoEntry actual{od::kPositionActual, 0, 32};
+  const PdoEntry status{od::kStatusword, 0, 16};
+  DrivePdoLayout layout{};
+  layout.control_status_cyclic = control_status_cyclic;
+  layout.rpdo_cyclic.cob_id = cob::rpdo(1, node);
+  layout.rpdo_cyclic.transmission_type = 1;
+  layout.rpdo_cyclic.mapping.add(target);
+  layout.tpdo_cyclic.cob_id = cob::tpdo(1, node);
+  layout.tpdo_cyclic.transmission_type = static_cast<std::uint8_t>(
+      feedback_every_n_sync < 1 ? 1 : (feedback_every_n_sync > 240 ? 240 : feedback_every_n_sync));
+  layout.tpdo_cyclic.mapping.add(actual);
+  layout.rpdo_event.cob_id = cob::rpdo(2, node);
+  layout.tpdo_event.cob_id = cob::tpdo(2, node);
+  if (control_status_cyclic) {
+    layout.rpdo_cyclic.mapping.add(control);
+    layout.tpdo_cyclic.mapping.add(status);
+    layout.rpdo_event.cob_id |= pdo_comm::kCobIdInvalid;
+    layout.tpdo_event.cob_id |= pdo_comm::kCobIdInvalid;
+  } else {
+    layout.rpdo_event.transmission_type = pdo_comm::kEventProfile;
+    layout.rpdo_event.mapping.add(control);
+    layout.tpdo_event.transmission_type = pdo_comm::kEventProfile;
+    layout.tpdo_event.event_timer_ms = status_event_timer_ms;
+    layout.tpdo_event.mapping.add(status);
+  }
+  return layout;
+}
+
+}  // namespace teleop::hal::canopen

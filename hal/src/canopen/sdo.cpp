@@ -1,0 +1,166 @@
+#include "teleop/hal/canopen/sdo.hpp"
+
+namespace teleop::hal::canopen {
+
+const char* sdo_abort_message(std::uint32_t code) noexcept {
+  switch (code) {
+    case sdo_abort::kToggleBit:
+      return "toggle bit not alternated";
+    case sdo_abort::kTimeout:
+      return "SDO protocol timed out (no reply from the node)";
+    case sdo_abort::kBadCommand:
+      return "client/server command specifier not valid or unknown";
+    case 0x05040005:
+      return "out of memory";
+    case sdo_abort::kUnsupportedAccess:
+      return "unsupported access to an object";
+    case sdo_abort::kWriteOnly:
+      return "attempt to read a write-only object";
+    case sdo_abort::kReadOnly:
+      return "attempt to write a read-only object";
+    case sdo_abort::kNoObject:
+      return "object does not exist in the object dictionary";
+    case sdo_abort::kNotMappable:
+      return "object cannot be mapped to the PDO";
+    case sdo_abort::kMappingTooLong:
+      return "number and length of mapped objects would exceed the PDO length";
+    case sdo_abort::kIncompatible:
+      return "general parameter incompatibility";
+    case 0x06040047:
+      return "general internal incompatibility in the device";
+    case sdo_abort::kHardware:
+      return "access failed due to a hardware error";
+    case sdo_abort::kTypeMismatch:
+      return "data type does not match, length of service parameter does not match";
+    case sdo_abort::kTooLong:
+      return "data type does not match, length of service parameter too high";
+    case sdo_abort::kTooShort:
+      return "data type does not match, length of service parameter too low";
+    case sdo_abort::kNoSubIndex:
+      return "sub-index does not exist";
+    case sdo_abort::kInvalidValue:
+      return "invalid value for parameter (value range exceeded)";
+    case sdo_abort::kValueTooHigh:
+      return "value of parameter written too high";
+    case sdo_abort::kValueTooLow:
+      return "value of parameter written too low";
+    case 0x06090036:
+      return "maximum value is less than minimum value";
+    case sdo_abort::kGeneral:
+      return "general error";
+    case sdo_abort::kCannotTransfer:
+      return "data cannot be transferred or stored to the application";
+    case sdo_abort::kLocalControl:
+      return "data cannot be transferred because of local control";
+    case sdo_abort::kDeviceState:
+      return "data cannot be transferred because of the present device state";
+    case 0x08000023:
+      return "object dictionary not present";
+    default:
+      break;
+  }
+  return "unknown abort code";
+}
+
+SdoMessage decode_sdo(const CanFrame& frame) noexcept {
+  SdoMessage msg{};
+  if (frame.len != 8 || frame.rtr || frame.fd) {
+    return msg;
+  }
+  const std::uint8_t cs = frame.data[0];
+  msg.index = static_cast<std::uint16_t>(frame.data[1] | (frame.data[2] << 8U));
+  msg.sub = frame.data[3];
+  msg.value = static_cast<std::uint32_t>(frame.data[4]) |
+              (static_cast<std::uint32_t>(frame.data[5]) << 8U) |
+              (static_cast<std::uint32_t>(frame.data[6]) << 16U) |
+              (static_cast<std::uint32_t>(frame.data[7]) << 24U);
+  const unsigned ccs = cs >> 5U;
+  const bool expedited = (cs & 0x02U) != 0;
+  const bool size_indicated = (cs & 0x01U) != 0;
+  const int size = size_indicated ? 4 - static_cast<int>((cs >> 2U) & 0x03U) : 0;
+  auto truncate = [&msg](int n) {
+    if (n > 0 && n < 4) {
+      msg.value &= (1U << (8U * static_cast<unsigned>(n))) - 1U;
+    }
+  };
+  switch (ccs) {
+    case 1:  // initiate download request (client) — 0x2x
+      msg.kind = expedited ? SdoMessage::Kind::kDownloadRequest : SdoMessage::Kind::kSegmented;
+      msg.size = static_cast<std::uint8_t>(size);
+      truncate(size);
+      break;
+    case 3:  // initiate download response (server) — 0x60
+      msg.kind = SdoMessage::Kind::kDownloadReply;
+      msg.value = 0;
+      break;
+    case 2:  // initiate upload: request 0x40 (client) or response 0x4x (server)
+      if ((cs & 0x1FU) == 0) {
+        msg.kind = SdoMessage::Kind::kUploadRequest;
+        msg.value = 0;
+      } else {
+        msg.kind = expedited ? SdoMessage::Kind::kUploadReply : SdoMessage::Kind::kSegmented;
+        msg.size = static_cast<std::uint8_t>(size);
+        truncate(size);
+      }
+      break;
+    case 4:  // abort 0x80
+      msg.kind = SdoMessage::Kind::kAbort;
+      break;
+    case 0:  // segment transfers
+    case 5:  // block upload
+    case 6:  // block download
+      msg.kind = SdoMessage::Kind::kSegmented;
+      break;
+    default:
+      msg.kind = SdoMessage::Kind::kInvalid;
+      break;
+  }
+  return msg;
+}
+
+CanFrame encode_sdo(std::uint32_t cob_id, const SdoMessage& msg) noexcept {
+  CanFrame frame{};
+  frame.id = cob_id;
+  frame.len = 8;
+  std::uint8_t cs = 0;
+  std::uint32_t value = msg.value;
+  switch (msg.kind) {
+    case SdoMessage::Kind::kDownloadRequest:
+      cs = msg.size >= 1 && msg.size <= 4 ? sdo_cs::download_request(msg.size) : 0x22;
+      break;
+    case SdoMessage::Kind::kDownloadReply:
+      cs = sdo_cs::kDownloadReply;
+      value = 0;
+      break;
+    case SdoMessage::Kind::kUploadRequest:
+      cs = sdo_cs::kUploadRequest;
+      value = 0;
+      break;
+    case SdoMessage::Kind::kUploadReply:
+      cs = msg.size >= 1 && msg.size <= 4 ? sdo_cs::upload_reply(msg.size) : 0x42;
+      break;
+    case SdoMessage::Kind::kAbort:
+      cs = sdo_cs::kAbort;
+      break;
+    case SdoMessage::Kind::kSegmented:
+      cs = 0x00;
+      break;
+    case SdoMessage::Kind::kInvalid:
+      cs = 0xE0;
+      break;
+  }
+  if (msg.size >= 1 && msg.size < 4) {
+    value &= (1U << (8U * msg.size)) - 1U;
+  }
+  frame.data[0] = cs;
+  frame.data[1] = static_cast<std::uint8_t>(msg.index & 0xFFU);
+  frame.data[2] = static_cast<std::uint8_t>(msg.index >> 8U);
+  frame.data[3] = msg.sub;
+  frame.data[4] = static_cast<std::uint8_t>(value & 0xFFU);
+  frame.data[5] = static_cast<std::uint8_t>((value >> 8U) & 0xFFU);
+  frame.data[6] = static_cast<std::uint8_t>((value >> 16U) & 0xFFU);
+  frame.data[7] = static_cast<std::uint8_t>(value >> 24U);
+  return frame;
+}
+
+}  // namespace teleop::hal::canopen
