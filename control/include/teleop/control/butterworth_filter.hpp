@@ -48,7 +48,7 @@ class ButterworthFilter {
 
   /// Filters sample `x`.
   Vec filter(const Vec& x) noexcept {
-    const Vec y = b0_ * x + z1_;
+    Vec y = b0_ * x + z1_;
     z1_ = b1_ * x - a1_ * y + z2_;
     z2_ = b2_ * x - a2_ * y;
     return y;

@@ -1,0 +1,51 @@
+// Damped least squares with manipulability-based damping.
+#include "teleop/control/dls_ik.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace teleop::control {
+
+DampedLeastSquares::DampedLeastSquares(double damping_max, double manipulability_threshold)
+    : damping_max_(damping_max), threshold_(manipulability_threshold) {
+  if (!std::isfinite(damping_max) || damping_max < 0.0) {
+    throw std::invalid_argument("ik_damping_max must be finite and >= 0, got " +
+                                std::to_string(damping_max));
+  }
+  if (!std::isfinite(manipulability_threshold) || manipulability_threshold < 0.0) {
+    throw std::invalid_argument("manipulability_threshold must be finite and >= 0, got " +
+                                std::to_string(manipulability_threshold));
+  }
+}
+
+DlsResult DampedLeastSquares::solve(const Matrix6& jac, const Vector6& dx) const noexcept {
+  DlsResult r;
+  const Eigen::PartialPivLU<Matrix6> lu(jac);
+  r.manipulability = std::abs(lu.determinant());
+  double lambda2 = 0.0;
+  if (threshold_ > 0.0 && r.manipulability < threshold_) {
+    r.near_singular = true;
+    const double ratio = 1.0 - r.manipulability / threshold_;
+    lambda2 = damping_max_ * damping_max_ * ratio * ratio;
+  }
+  if (lambda2 > 0.0) {
+    r.damping = std::sqrt(lambda2);
+    const Matrix6 a = jac * jac.transpose() + lambda2 * Matrix6::Identity();
+    r.dq = jac.transpose() * a.ldlt().solve(dx);
+    return r;
+  }
+  r.dq = lu.solve(dx);
+  if (!r.dq.allFinite()) {
+    // Exactly singular with damping disabled: fall back to a tiny damping rather than inf/NaN.
+    constexpr double kFallback2 = 1e-12;
+    r.damping = std::sqrt(kFallback2);
+    const Matrix6 a = jac * jac.transpose() + kFallback2 * Matrix6::Identity();
+    r.dq = jac.transpose() * a.ldlt().solve(dx);
+  }
+  return r;
+}
+
+}  // namespace teleop::control

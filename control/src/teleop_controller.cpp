@@ -1,0 +1,223 @@
+// TeleopController::step(): master filter -> mapping (eq. 4-9 + orientation) -> DLS IK (eq. 3) ->
+// limits -> slave filter. noexcept and allocation-free.
+#include "teleop/control/teleop_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "so3.hpp"
+
+namespace teleop::control {
+
+namespace {
+
+Pose to_pose(const Isometry3& t) noexcept {
+  Pose p;
+  p.position = t.translation();
+  p.orientation = Quaternion(t.linear());
+  p.orientation.normalize();
+  return p;
+}
+
+/// Clips the translation `dp` [m] from `p` so the tip never moves further out of the box; inward
+/// motion is always allowed. Returns true if anything was clipped.
+bool clip_to_box(const Vector3& p, const Vector3& lo, const Vector3& hi, Vector3& dp) noexcept {
+  bool clipped = false;
+  for (int i = 0; i < 3; ++i) {
+    if (dp[i] > 0.0 && p[i] + dp[i] > hi[i]) {
+      dp[i] = std::max(hi[i] - p[i], 0.0);
+      clipped = true;
+    } else if (dp[i] < 0.0 && p[i] + dp[i] < lo[i]) {
+      dp[i] = std::min(lo[i] - p[i], 0.0);
+      clipped = true;
+    }
+  }
+  return clipped;
+}
+
+}  // namespace
+
+void TeleopController::reset(const JointVector& measured) noexcept {
+  for (int i = 0; i < kSlaveJoints; ++i) {
+    if (std::isfinite(measured[i])) {
+      q_out_[i] = std::clamp(measured[i], limits_.position_min[i], limits_.position_max[i]);
+    }
+  }
+  q_int_ = q_out_;
+  slave_filter_.reset(q_out_);
+  engaged_ = false;
+  need_anchor_ = true;
+  filters_primed_ = false;
+}
+
+bool TeleopController::set_scale(const Vector3& scale) noexcept {
+  if (!scale.allFinite() || !(scale.array() > 0.0).all()) {
+    return false;
+  }
+  config_.scale = scale;
+  need_anchor_ = true;
+  return true;
+}
+
+bool TeleopController::input_valid(const StepInput& in) const noexcept {
+  if (!in.master_position.allFinite() || !in.measured_joints.allFinite()) {
+    return false;
+  }
+  if (!in.master_orientation.coeffs().allFinite()) {
+    return false;
+  }
+  const double qn = in.master_orientation.norm();
+  if (!(qn > 0.5 && qn < 1.5)) {
+    return false;
+  }
+  if (in.has_master_velocity && !in.master_velocity.allFinite()) {
+    return false;
+  }
+  return std::isfinite(in.dt_s) && in.dt_s > 0.0 && in.dt_s <= config_.max_dt_s;
+}
+
+void TeleopController::take_anchor(const Vector3& master_position, const Matrix3& master_rotation,
+                                   const Isometry3& slave_pose) noexcept {
+  anchor_.master_position = master_position;
+  anchor_.master_rotation = master_rotation;
+  anchor_.slave_position = slave_pose.translation();
+  anchor_.slave_rotation = slave_pose.linear();
+  prev_master_filtered_ = master_position;
+  prev_desired_rotation_ = anchor_.slave_rotation;
+  need_anchor_ = false;
+}
+
+StepOutput TeleopController::hold(const StepInput& in, bool invalid) noexcept {
+  // Holding is exact: the integrator and the slave filter restart from the held output.
+  q_int_ = q_out_;
+  slave_filter_.reset(q_out_);
+  need_anchor_ = true;
+  StepOutput out;
+  out.joint_command = q_out_;
+  out.increment.setZero();
+  Isometry3 tip;
+  Matrix6 jac;
+  chain_.forward_and_jacobian(q_out_, tip, jac);
+  out.commanded_pose = to_pose(tip);
+  out.manipulability = std::abs(jac.determinant());
+  out.flags.held = true;
+  out.flags.input_invalid = invalid;
+  out.flags.engaged = false;
+  (void)in;
+  return out;
+}
+
+StepOutput TeleopController::step(const StepInput& in) noexcept {
+  if (!input_valid(in)) {
+    return hold(in, true);
+  }
+  const double dt = in.dt_s;
+
+  // Master filter (runs whether or not the clutch is engaged, so it is settled at engagement).
+  Vector3 pm = in.master_position;
+  if (!filters_primed_) {
+    master_filter_.reset(pm);
+    prev_master_filtered_ = pm;
+    filters_primed_ = true;
+  } else {
+    pm = master_filter_.filter(pm, dt);
+  }
+  const Matrix3 rm = in.master_orientation.normalized().toRotationMatrix();
+
+  if (!in.engaged) {
+    engaged_ = false;
+    prev_master_filtered_ = pm;
+    return hold(in, false);
+  }
+
+  StepOutput out;
+  out.flags.engaged = true;
+
+  Isometry3 x_cmd;
+  Matrix6 jac;
+  chain_.forward_and_jacobian(q_int_, x_cmd, jac);
+  const Isometry3 x_fb =
+      config_.feedback == FeedbackSource::kCommanded ? x_cmd : chain_.forward(in.measured_joints);
+
+  if (need_anchor_ || !engaged_) {
+    take_anchor(pm, rm, x_fb);
+    out.flags.anchored = true;
+  }
+  engaged_ = true;
+
+  const Matrix3& reg = config_.registration;
+  const Vector3& k = config_.scale;
+
+  // Translation, eq. (4)-(8), in slave-base axes. e is in master units [m of master motion].
+  Vector3 dm = reg * (pm - anchor_.master_position);
+  Vector3 vm = Vector3::Zero();
+  if (config_.master_velocity_source == MasterVelocitySource::kMasterJacobian &&
+      in.has_master_velocity) {
+    vm = reg * in.master_velocity;
+  } else {
+    vm = reg * (pm - prev_master_filtered_) / dt;
+  }
+  if (config_.lock_translation) {
+    dm.setZero();
+    vm.setZero();
+  }
+  const Vector3 e = dm - k.cwiseProduct(x_fb.translation() - anchor_.slave_position);
+  // Pole Kp/Kd; per-step gain clamped to 1 (dead-beat) so a long cycle cannot destabilise.
+  const double pole_step = std::min(config_.kp / config_.kd * dt, 1.0);
+  const Vector3 dp = (vm * dt + pole_step * e).cwiseQuotient(k);
+
+  // Orientation: R_des = R_ms (Rm Rm0^T) R_ms^T Rs0; error = log(R_des Rs^T).
+  Matrix3 r_des = anchor_.slave_rotation;
+  if (!config_.lock_orientation) {
+    r_des =
+        reg * (rm * anchor_.master_rotation.transpose()) * reg.transpose() * anchor_.slave_rotation;
+  }
+  const Vector3 eo = detail::log_so3(r_des * x_fb.linear().transpose());
+  const Vector3 dphi_ff = detail::log_so3(r_des * prev_desired_rotation_.transpose());
+  const double orient_step = std::min(config_.orientation_gain * dt, 1.0);
+  const Vector3 dphi = dphi_ff + orient_step * eo;
+  prev_desired_rotation_ = r_des;
+  prev_master_filtered_ = pm;
+
+  // Workspace box on the commanded tip.
+  Vector6 dx;
+  Vector3 dp_box = dp;
+  out.flags.workspace_limited =
+      clip_to_box(x_cmd.translation(), config_.workspace_min, config_.workspace_max, dp_box);
+  dx << dp_box, dphi;
+
+  // Inverse differential kinematics, eq. (3), and joint limits.
+  const DlsResult ik = ik_.solve(jac, dx);
+  JointVector dq = ik.dq;
+  const LimitFlags lf = apply_joint_limits(limits_, q_int_, dt, dq);
+  const JointVector q_next = q_int_ + dq;
+  if (!q_next.allFinite()) {
+    return hold(in, true);
+  }
+  q_int_ = q_next;
+
+  // Slave-side filter, then the limits again against the previous output.
+  JointVector q_new = q_int_;
+  LimitFlags lf2;
+  if (slave_filter_.kind() != FilterKind::kNone) {
+    JointVector dq_out = slave_filter_.filter(q_int_, dt) - q_out_;
+    lf2 = apply_joint_limits(limits_, q_out_, dt, dq_out);
+    q_new = q_out_ + dq_out;
+  }
+  out.increment = q_new - q_out_;
+  q_out_ = q_new;
+
+  out.joint_command = q_out_;
+  out.commanded_pose = to_pose(chain_.forward(q_out_));
+  out.error_master = e;
+  out.error_slave << e.cwiseQuotient(k), eo;
+  out.manipulability = ik.manipulability;
+  out.damping = ik.damping;
+  out.flags.near_singular = ik.near_singular;
+  out.flags.velocity_limited = lf.velocity || lf2.velocity;
+  out.flags.increment_limited = lf.increment || lf2.increment;
+  out.flags.position_limited = lf.position || lf2.position;
+  return out;
+}
+
+}  // namespace teleop::control
