@@ -25,6 +25,16 @@ void check_transform(const Isometry3& t, const std::string& field) {
 
 }  // namespace
 
+Isometry3 transform_from_xyz_rpy(const Vector3& xyz_m, const Vector3& rpy_rad) noexcept {
+  Isometry3 t = Isometry3::Identity();
+  t.linear() = (Eigen::AngleAxisd(rpy_rad.z(), Vector3::UnitZ()) *
+                Eigen::AngleAxisd(rpy_rad.y(), Vector3::UnitY()) *
+                Eigen::AngleAxisd(rpy_rad.x(), Vector3::UnitX()))
+                   .toRotationMatrix();
+  t.translation() = xyz_m;
+  return t;
+}
+
 void validate(const ChainDescription& chain) {
   if (chain.convention != "standard_dh") {
     fail("convention '" + chain.convention + "' is not supported (allowed: standard_dh)");

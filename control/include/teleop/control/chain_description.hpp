@@ -41,6 +41,10 @@ struct ChainDescription {
   Isometry3 tool{Isometry3::Identity()};  ///< frame 6 -> tool tip (tool offset)
 };
 
+/// Transform from a translation `xyz_m` [m] and roll-pitch-yaw angles `rpy_rad` [rad] with the
+/// URDF convention R = Rz(yaw) * Ry(pitch) * Rx(roll) (the `base`/`tool` keys of the robot YAML).
+Isometry3 transform_from_xyz_rpy(const Vector3& xyz_m, const Vector3& rpy_rad) noexcept;
+
 /// Checks a description; throws std::invalid_argument naming the offending field
 /// (e.g. "joints[2].max_velocity must be > 0").
 void validate(const ChainDescription& chain);
