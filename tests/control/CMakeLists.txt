@@ -4,3 +4,6 @@ find_package(orocos_kdl REQUIRED)
 
 teleop_add_test(NAME control_servo_plant_test SOURCES servo_plant_test.cpp
                 DEPS teleop_control LABELS unit)
+
+teleop_add_test(NAME control_kinematics_test SOURCES kinematics_test.cpp
+                DEPS teleop_control orocos-kdl LABELS unit)
