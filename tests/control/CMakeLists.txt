@@ -7,3 +7,6 @@ teleop_add_test(NAME control_servo_plant_test SOURCES servo_plant_test.cpp
 
 teleop_add_test(NAME control_kinematics_test SOURCES kinematics_test.cpp
                 DEPS teleop_control orocos-kdl LABELS unit)
+
+teleop_add_test(NAME control_filters_test SOURCES filters_test.cpp
+                DEPS teleop_control LABELS unit)
