@@ -88,6 +88,9 @@ class CanChannel {
 
   /// Interface or endpoint name (e.g. "vcan0"), for messages.
   [[nodiscard]] virtual std::string_view name() const noexcept = 0;
+
+  /// errno of the last send/receive that failed with a system error (0 when none; kError detail).
+  [[nodiscard]] virtual int last_errno() const noexcept { return 0; }
 };
 
 }  // namespace teleop::hal

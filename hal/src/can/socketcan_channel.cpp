@@ -1,0 +1,355 @@
+#include "teleop/hal/socketcan_channel.hpp"
+
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <net/if_arp.h>
+#include <poll.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cstring>
+#include <ctime>
+
+#include "teleop/hal/can_codec.hpp"
+#include "teleop/hal/can_error_frame.hpp"
+
+namespace teleop::hal {
+namespace {
+
+constexpr TimeNs kNsPerSecond = 1'000'000'000;
+constexpr std::size_t kMaxFilters = 512;  // CAN_RAW_FILTER_MAX
+
+constexpr can_err_mask_t kErrorMask = CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_PROT |
+                                      CAN_ERR_TRX | CAN_ERR_ACK | CAN_ERR_BUSOFF |
+                                      CAN_ERR_BUSERROR | CAN_ERR_RESTARTED | CAN_ERR_CNT;
+
+TimeNs to_ns(const timespec& ts) noexcept {
+  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec;
+}
+
+TimeNs clock_ns(clockid_t id) noexcept {
+  timespec ts{};
+  (void)clock_gettime(id, &ts);  // cannot fail for these clocks with a valid pointer
+  return to_ns(ts);
+}
+
+std::string errno_text(int err) {
+  return std::string(std::strerror(err)) + " (errno " + std::to_string(err) + ")";
+}
+
+/// Closes the socket if construction fails part-way.
+struct FdGuard {
+  int fd;
+  ~FdGuard() {
+    if (fd >= 0) {
+      (void)close(fd);
+    }
+  }
+  int release() noexcept {
+    const int f = fd;
+    fd = -1;
+    return f;
+  }
+};
+
+[[noreturn]] void fail(CanErrorCode code, const std::string& ifname, int err,
+                       const std::string& what) {
+  throw CanError(code, ifname, err, "CAN interface '" + ifname + "': " + what);
+}
+
+void set_option(int fd, int level, int option, const void* value, socklen_t size,
+                const std::string& ifname, const char* option_name) {
+  if (setsockopt(fd, level, option, value, size) != 0) {
+    const int err = errno;
+    fail(CanErrorCode::kSystem, ifname, err,
+         std::string("setsockopt(") + option_name + ") failed: " + errno_text(err));
+  }
+}
+
+ifreq make_ifreq(const std::string& ifname) noexcept {
+  ifreq ifr{};
+  std::memcpy(ifr.ifr_name, ifname.c_str(), ifname.size() + 1);
+  return ifr;
+}
+
+}  // namespace
+
+SocketCanChannel::SocketCanChannel(SocketCanConfig config) : config_(std::move(config)) {
+  const std::string& ifname = config_.interface;
+  if (ifname.empty() || ifname.size() >= IFNAMSIZ) {
+    fail(CanErrorCode::kInvalidArgument, ifname, 0, "interface names are 1 to 15 characters long");
+  }
+  if (config_.filters.size() > kMaxFilters) {
+    fail(CanErrorCode::kInvalidArgument, ifname, 0,
+         std::to_string(config_.filters.size()) + " filters given, the kernel takes at most 512");
+  }
+
+  FdGuard guard{socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW)};
+  if (guard.fd < 0) {
+    const int err = errno;
+    if (err == EAFNOSUPPORT) {
+      throw CanError(CanErrorCode::kNoKernelSupport, ifname, err,
+                     "cannot open CAN interface '" + ifname +
+                         "': this kernel has no CAN support (PF_CAN, EAFNOSUPPORT): load the can "
+                         "and can_raw modules (`modprobe can_raw`) or run the HIL tests in "
+                         "user-mode Linux (tests/hil/uml-run)");
+    }
+    if (err == EPROTONOSUPPORT) {
+      throw CanError(CanErrorCode::kNoKernelSupport, ifname, err,
+                     "cannot open CAN interface '" + ifname +
+                         "': the kernel has PF_CAN but no CAN_RAW protocol: `modprobe can_raw`");
+    }
+    fail(CanErrorCode::kSystem, ifname, err, "socket(PF_CAN, CAN_RAW) failed: " + errno_text(err));
+  }
+  const int fd = guard.fd;
+
+  ifreq ifr = make_ifreq(ifname);
+  if (ioctl(fd, SIOCGIFINDEX, &ifr) != 0) {
+    const int err = errno;
+    if (err == ENODEV) {
+      fail(CanErrorCode::kNoSuchInterface, ifname, err,
+           "interface '" + ifname + "' not found: create it with `ip link add dev " + ifname +
+               " type vcan && ip link set up " + ifname +
+               "` (virtual CAN), or for a real controller load its driver and bring it up with "
+               "`ip link set " +
+               ifname + " up type can bitrate 1000000` (check `ip link show`)");
+    }
+    fail(CanErrorCode::kSystem, ifname, err, "SIOCGIFINDEX failed: " + errno_text(err));
+  }
+  const int ifindex = ifr.ifr_ifindex;
+
+  ifr = make_ifreq(ifname);
+  if (ioctl(fd, SIOCGIFHWADDR, &ifr) == 0 && ifr.ifr_hwaddr.sa_family != ARPHRD_CAN) {
+    fail(CanErrorCode::kNotCanInterface, ifname, 0,
+         "'" + ifname + "' is not a CAN interface (link type " +
+             std::to_string(ifr.ifr_hwaddr.sa_family) + "); see `ip -details link show " + ifname +
+             "`");
+  }
+
+  ifr = make_ifreq(ifname);
+  if (ioctl(fd, SIOCGIFFLAGS, &ifr) != 0) {
+    const int err = errno;
+    fail(CanErrorCode::kSystem, ifname, err, "SIOCGIFFLAGS failed: " + errno_text(err));
+  }
+  if (config_.require_up && (ifr.ifr_flags & IFF_UP) == 0) {
+    fail(CanErrorCode::kInterfaceDown, ifname, 0,
+         "interface is down: bring it up with `ip link set up " + ifname +
+             "` (real CAN: `ip link set " + ifname + " up type can bitrate <bit/s>`)");
+  }
+
+  ifr = make_ifreq(ifname);
+  if (ioctl(fd, SIOCGIFMTU, &ifr) != 0) {
+    const int err = errno;
+    fail(CanErrorCode::kSystem, ifname, err, "SIOCGIFMTU failed: " + errno_text(err));
+  }
+  mtu_ = ifr.ifr_mtu;
+  const bool fd_capable = mtu_ == static_cast<int>(CANFD_MTU);
+  if (config_.fd == CanFdMode::kRequired && !fd_capable) {
+    fail(CanErrorCode::kFdNotSupported, ifname, 0,
+         "CAN FD required but the interface MTU is " + std::to_string(mtu_) +
+             " (CAN FD needs 72): `ip link set " + ifname + " mtu 72` (vcan) or `ip link set " +
+             ifname + " type can bitrate <b> dbitrate <b> fd on` (real CAN)");
+  }
+  fd_ = config_.fd != CanFdMode::kOff && fd_capable;
+
+  // Acceptance filters (same semantics as can_filter_matches).
+  if (!config_.filters.empty()) {
+    std::vector<can_filter> kf;
+    kf.reserve(config_.filters.size());
+    for (const CanFilter& f : config_.filters) {
+      can_filter k{};
+      if (f.mask != 0) {
+        k.can_id = (f.id & CAN_EFF_MASK) | (f.extended ? CAN_EFF_FLAG : 0U);
+        k.can_mask = (f.mask & CAN_EFF_MASK) | CAN_EFF_FLAG;
+      }
+      kf.push_back(k);
+    }
+    set_option(fd, SOL_CAN_RAW, CAN_RAW_FILTER, kf.data(),
+               static_cast<socklen_t>(kf.size() * sizeof(can_filter)), ifname, "CAN_RAW_FILTER");
+  }
+  const can_err_mask_t err_mask = kErrorMask;
+  set_option(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof(err_mask), ifname,
+             "CAN_RAW_ERR_FILTER");
+  if (fd_) {
+    const int on = 1;
+    set_option(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof(on), ifname, "CAN_RAW_FD_FRAMES");
+  }
+  const int on = 1;
+  set_option(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof(on), ifname, "SO_TIMESTAMPNS");
+  set_option(fd, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof(on), ifname, "SO_RXQ_OVFL");
+  if (config_.send_buffer_bytes > 0) {
+    set_option(fd, SOL_SOCKET, SO_SNDBUF, &config_.send_buffer_bytes, sizeof(int), ifname,
+               "SO_SNDBUF");
+  }
+  if (config_.receive_buffer_bytes > 0) {
+    set_option(fd, SOL_SOCKET, SO_RCVBUF, &config_.receive_buffer_bytes, sizeof(int), ifname,
+               "SO_RCVBUF");
+  }
+
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = ifindex;
+  if (bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0) {
+    const int err = errno;
+    fail(err == ENODEV ? CanErrorCode::kNoSuchInterface : CanErrorCode::kSystem, ifname, err,
+         "bind failed: " + errno_text(err));
+  }
+  fd_socket_ = guard.release();
+}
+
+SocketCanChannel::~SocketCanChannel() {
+  if (fd_socket_ >= 0) {
+    (void)close(fd_socket_);  // nothing useful to do on failure in a destructor
+  }
+}
+
+SendStatus SocketCanChannel::send(const CanFrame& frame) noexcept {
+  if (!can_frame_valid(frame) || (frame.fd && !fd_)) {
+    return SendStatus::kInvalid;
+  }
+  if (state_.load(std::memory_order_acquire) == BusState::kBusOff) {
+    return SendStatus::kBusOff;
+  }
+  canfd_frame kf{};
+  kf.can_id = frame.id | (frame.extended ? CAN_EFF_FLAG : 0U) | (frame.rtr ? CAN_RTR_FLAG : 0U);
+  kf.len = frame.len;
+  if (frame.fd) {
+    kf.flags = frame.brs ? CANFD_BRS : 0;
+  }
+  std::memcpy(kf.data, frame.data.data(), frame.len);
+  const std::size_t size = frame.fd ? CANFD_MTU : CAN_MTU;
+  const ssize_t n = write(fd_socket_, &kf, size);
+  if (n == static_cast<ssize_t>(size)) {
+    sent_.fetch_add(1, std::memory_order_relaxed);
+    return SendStatus::kOk;
+  }
+  const int err = n < 0 ? errno : EIO;
+  last_errno_.store(err, std::memory_order_relaxed);
+  const SendStatus status = send_status_from_errno(err);
+  if (status == SendStatus::kTxQueueFull) {
+    tx_queue_full_.fetch_add(1, std::memory_order_relaxed);
+  }
+  return status;
+}
+
+void SocketCanChannel::apply_error_frame(std::uint32_t can_id, const std::uint8_t* data) noexcept {
+  std::array<std::uint8_t, 8> bytes{};
+  std::memcpy(bytes.data(), data, bytes.size());
+  const CanErrorFrameInfo info =
+      decode_can_error_frame(can_id, bytes, state_.load(std::memory_order_acquire));
+  state_.store(info.state, std::memory_order_release);
+  errors_.fetch_or(info.flags, std::memory_order_acq_rel);
+  error_frames_.fetch_add(1, std::memory_order_relaxed);
+}
+
+bool SocketCanChannel::receive(CanFrame& frame) noexcept {
+  for (;;) {
+    canfd_frame kf{};
+    iovec iov{&kf, sizeof(kf)};
+    alignas(cmsghdr)
+        std::array<char, CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t))>
+            control{};
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control.data();
+    msg.msg_controllen = control.size();
+    const ssize_t n = recvmsg(fd_socket_, &msg, MSG_DONTWAIT);
+    if (n < 0) {
+      const int err = errno;
+      if (err != EAGAIN && err != EINTR) {
+        last_errno_.store(err, std::memory_order_relaxed);
+      }
+      return false;
+    }
+    // Receive time: measure the realtime-monotonic offset now, convert the kernel's stamp.
+    const TimeNs mono_before = clock_ns(CLOCK_MONOTONIC);
+    const TimeNs real_now = clock_ns(CLOCK_REALTIME);
+    const TimeNs mono_after = clock_ns(CLOCK_MONOTONIC);
+    TimeNs stamp = mono_after;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level != SOL_SOCKET) {
+        continue;
+      }
+      if (c->cmsg_type == SCM_TIMESTAMPNS) {
+        timespec ts{};
+        std::memcpy(&ts, CMSG_DATA(c), sizeof(ts));
+        const TimeNs offset = real_now - (mono_before + (mono_after - mono_before) / 2);
+        stamp = to_ns(ts) - offset;
+      } else if (c->cmsg_type == SO_RXQ_OVFL) {
+        std::uint32_t total = 0;
+        std::memcpy(&total, CMSG_DATA(c), sizeof(total));
+        if (total != last_overflow_) {
+          dropped_.fetch_add(static_cast<std::uint32_t>(total - last_overflow_),
+                             std::memory_order_relaxed);
+          errors_.fetch_or(kCanErrRxOverflow, std::memory_order_acq_rel);
+          last_overflow_ = total;
+        }
+      }
+    }
+    stamp = std::clamp(stamp, last_stamp_ns_, std::max(mono_after, last_stamp_ns_));
+    last_stamp_ns_ = stamp;
+
+    if (n != static_cast<ssize_t>(CAN_MTU) && n != static_cast<ssize_t>(CANFD_MTU)) {
+      continue;  // not a frame (CAN XL is not enabled); ignore
+    }
+    if ((kf.can_id & CAN_ERR_FLAG) != 0) {
+      apply_error_frame(kf.can_id, kf.data);
+      continue;
+    }
+    frame = CanFrame{};
+    frame.extended = (kf.can_id & CAN_EFF_FLAG) != 0;
+    frame.rtr = (kf.can_id & CAN_RTR_FLAG) != 0;
+    frame.id = kf.can_id & (frame.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
+    frame.fd = n == static_cast<ssize_t>(CANFD_MTU);
+    frame.brs = frame.fd && (kf.flags & CANFD_BRS) != 0;
+    frame.len = std::min<std::uint8_t>(kf.len, frame.fd ? kCanFdMaxLen : kCanMaxLen);
+    if (!frame.rtr) {
+      std::memcpy(frame.data.data(), kf.data, frame.len);
+    }
+    frame.timestamp_ns = stamp;
+    received_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  }
+}
+
+bool SocketCanChannel::wait_readable(std::chrono::nanoseconds timeout) noexcept {
+  pollfd p{fd_socket_, POLLIN, 0};
+  const auto ns = std::max<std::int64_t>(timeout.count(), 0);
+  const timespec ts{static_cast<time_t>(ns / kNsPerSecond), static_cast<long>(ns % kNsPerSecond)};
+  const int r = ppoll(&p, 1, &ts, nullptr);
+  if (r < 0) {
+    const int err = errno;
+    if (err != EINTR) {
+      last_errno_.store(err, std::memory_order_relaxed);
+    }
+    return err == EINTR;  // interrupted: let the caller look
+  }
+  return r > 0;
+}
+
+BusState SocketCanChannel::bus_state() const noexcept {
+  return state_.load(std::memory_order_acquire);
+}
+
+std::uint32_t SocketCanChannel::take_errors() noexcept {
+  return errors_.exchange(0, std::memory_order_acq_rel);
+}
+
+CanCounters SocketCanChannel::counters() const noexcept {
+  CanCounters c;
+  c.sent = sent_.load(std::memory_order_relaxed);
+  c.received = received_.load(std::memory_order_relaxed);
+  c.dropped = dropped_.load(std::memory_order_relaxed);
+  c.tx_queue_full = tx_queue_full_.load(std::memory_order_relaxed);
+  c.error_frames = error_frames_.load(std::memory_order_relaxed);
+  return c;
+}
+
+}  // namespace teleop::hal
