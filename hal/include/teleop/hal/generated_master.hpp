@@ -1,0 +1,78 @@
+#pragma once
+// Common machinery of the generated backends (mock, replay): a producer that runs in its own
+// thread at a fixed rate on the Clock, or is stepped deterministically (step_to, SimClock hook).
+#include <atomic>
+#include <cstdint>
+#include <thread>
+
+#include "teleop/hal/clock.hpp"
+#include "teleop/hal/master_channel.hpp"
+#include "teleop/hal/master_config.hpp"
+#include "teleop/hal/master_device.hpp"
+
+namespace teleop::hal {
+
+/// Base of the mock and replay backends. Subclasses implement produce(); this class owns the
+/// sample channel, the force channel, the producer thread and the stepping logic.
+class GeneratedMaster : public MasterDevice {
+ public:
+  /// `rate_hz` [Hz] production rate, `stale_age_ms` [ms], `drive` how it advances; `clock` must
+  /// outlive the device. Throws MasterError on a bad rate / age or kSimClock without a SimClock.
+  GeneratedMaster(Clock& clock, double rate_hz, double stale_age_ms, ProducerDrive drive);
+  ~GeneratedMaster() override;
+  GeneratedMaster(const GeneratedMaster&) = delete;
+  GeneratedMaster& operator=(const GeneratedMaster&) = delete;
+  GeneratedMaster(GeneratedMaster&&) = delete;
+  GeneratedMaster& operator=(GeneratedMaster&&) = delete;
+
+  /// Starts at the clock's current time (t = 0 of the scenario / recording); produces the first
+  /// sample at once. Throws MasterError when not opened, already running, or the thread fails.
+  void start() override;
+  void stop() noexcept override;
+  [[nodiscard]] MasterSample latest(TimeNs now_ns) const noexcept override;
+  void set_force(const control::Vector3& force_n) noexcept override;
+
+  /// Produces every sample due up to `now_ns` (stepped and sim_clock drives; harmless in thread
+  /// mode from the producer itself only). Real-time safe: no allocation, no lock.
+  void step_to(TimeNs now_ns) noexcept;
+
+  /// The drive actually used (kAuto resolved).
+  [[nodiscard]] ProducerDrive drive() const noexcept { return drive_; }
+  /// Last commanded (clamped) force [N].
+  [[nodiscard]] control::Vector3 commanded_force() const noexcept;
+  /// Number of samples produced since start().
+  [[nodiscard]] std::uint64_t produced() const noexcept { return channel_.published(); }
+  /// Production period [ns].
+  [[nodiscard]] TimeNs period_ns() const noexcept { return period_ns_; }
+
+ protected:
+  /// Fills `out` (everything except sequence) for time `t_ns` since start; `stamp_ns` is the
+  /// absolute grid time. Returns false to publish nothing at this tick. Real-time safe.
+  virtual bool produce(TimeNs t_ns, TimeNs stamp_ns, MasterSample& out) noexcept = 0;
+  /// Called by start() before the first sample (reset generator state). May throw MasterError.
+  virtual void on_start() {}
+  /// Set by subclasses' open().
+  void set_opened(bool opened) noexcept { opened_ = opened; }
+  /// Whether open() succeeded.
+  [[nodiscard]] bool opened() const noexcept { return opened_; }
+  /// The force channel (subclasses set the clamp in open()).
+  MasterForceChannel& force_channel() noexcept { return force_; }
+
+ private:
+  static void hook(void* context, TimeNs now_ns);
+  void run() noexcept;
+
+  Clock& clock_;
+  TimeNs period_ns_;
+  ProducerDrive drive_;
+  MasterSampleChannel channel_;
+  MasterForceChannel force_{3.3};
+  std::thread thread_;
+  std::atomic<bool> running_{false};
+  bool opened_{false};
+  TimeNs start_ns_{0};
+  TimeNs next_ns_{0};
+  std::uint64_t sequence_{0};
+};
+
+}  // namespace teleop::hal

@@ -1,0 +1,126 @@
+#include "teleop/hal/generated_master.hpp"
+
+#include <cmath>
+#include <string>
+#include <system_error>
+
+#include "teleop/hal/master_error.hpp"
+
+namespace teleop::hal {
+
+GeneratedMaster::GeneratedMaster(Clock& clock, double rate_hz, double stale_age_ms,
+                                 ProducerDrive drive)
+    : clock_(clock), period_ns_(0), drive_(drive), channel_(stale_age_ns_from_ms(stale_age_ms)) {
+  if (!std::isfinite(rate_hz) || rate_hz <= 0.0 || rate_hz > 100000.0) {
+    throw MasterError("master.rate_hz = " + std::to_string(rate_hz) +
+                      " is invalid: allowed (0, 100000] Hz (the Omni runs at 1000 Hz)");
+  }
+  if (!std::isfinite(stale_age_ms) || stale_age_ms <= 0.0) {
+    throw MasterError("master.stale_age_ms = " + std::to_string(stale_age_ms) +
+                      " is invalid: allowed > 0 ms (e.g. 5)");
+  }
+  period_ns_ = static_cast<TimeNs>(std::llround(1e9 / rate_hz));
+  auto* sim = dynamic_cast<SimClock*>(&clock_);
+  if (drive_ == ProducerDrive::kAuto) {
+    drive_ = sim != nullptr ? ProducerDrive::kSimClock : ProducerDrive::kThread;
+  }
+  if (drive_ == ProducerDrive::kSimClock && sim == nullptr) {
+    throw MasterError(
+        "master drive 'sim_clock' needs the simulated clock (run with simulated time), or use "
+        "drive 'thread'");
+  }
+}
+
+GeneratedMaster::~GeneratedMaster() {
+  stop();
+}
+
+void GeneratedMaster::start() {
+  if (!opened_) {
+    throw MasterError("master: start() before open()");
+  }
+  if (running_.load(std::memory_order_acquire)) {
+    throw MasterError("master: start() while already running");
+  }
+  start_ns_ = clock_.now_ns();
+  next_ns_ = start_ns_;
+  sequence_ = 0;
+  on_start();
+  running_.store(true, std::memory_order_release);
+  switch (drive_) {
+    case ProducerDrive::kThread:
+      try {
+        thread_ = std::thread([this] { run(); });
+      } catch (const std::system_error& e) {
+        running_.store(false, std::memory_order_release);
+        throw MasterError(std::string("master: cannot start the producer thread: ") + e.what());
+      }
+      break;
+    case ProducerDrive::kSimClock: {
+      auto* sim = dynamic_cast<SimClock*>(&clock_);
+      if (sim == nullptr || !sim->add_advance_hook(&GeneratedMaster::hook, this)) {
+        running_.store(false, std::memory_order_release);
+        throw MasterError("master: no free SimClock advance hook slot (max " +
+                          std::to_string(SimClock::kMaxHooks) + ")");
+      }
+      step_to(start_ns_);
+      break;
+    }
+    case ProducerDrive::kStepped:
+    case ProducerDrive::kAuto:
+      step_to(start_ns_);
+      break;
+  }
+}
+
+void GeneratedMaster::stop() noexcept {
+  const bool was_running = running_.exchange(false, std::memory_order_acq_rel);
+  if (thread_.joinable()) {
+    thread_.join();
+  }
+  if (was_running && drive_ == ProducerDrive::kSimClock) {
+    if (auto* sim = dynamic_cast<SimClock*>(&clock_); sim != nullptr) {
+      sim->remove_advance_hooks(this);
+    }
+  }
+}
+
+MasterSample GeneratedMaster::latest(TimeNs now_ns) const noexcept {
+  return channel_.read(now_ns);
+}
+
+void GeneratedMaster::set_force(const control::Vector3& force_n) noexcept {
+  (void)force_.command(force_n);
+}
+
+control::Vector3 GeneratedMaster::commanded_force() const noexcept {
+  const Vec3Array f = force_.current();
+  return {f[0], f[1], f[2]};
+}
+
+void GeneratedMaster::step_to(TimeNs now_ns) noexcept {
+  if (!running_.load(std::memory_order_acquire)) {
+    return;
+  }
+  while (next_ns_ <= now_ns) {
+    MasterSample sample;
+    if (produce(next_ns_ - start_ns_, next_ns_, sample)) {
+      sample.sequence = ++sequence_;
+      channel_.publish(sample);
+    }
+    next_ns_ += period_ns_;
+  }
+}
+
+void GeneratedMaster::hook(void* context, TimeNs now_ns) {
+  static_cast<GeneratedMaster*>(context)->step_to(now_ns);
+}
+
+void GeneratedMaster::run() noexcept {
+  while (running_.load(std::memory_order_acquire)) {
+    clock_.sleep_until_ns(next_ns_);
+    step_to(clock_.now_ns());
+  }
+}
+
+}  // namespace teleop::hal
