@@ -87,7 +87,7 @@ void TeleopController::take_anchor(const Vector3& master_position, const Matrix3
   need_anchor_ = false;
 }
 
-StepOutput TeleopController::hold(const StepInput& in, bool invalid) noexcept {
+StepOutput TeleopController::hold(bool invalid) noexcept {
   // Holding is exact: the integrator and the slave filter restart from the held output.
   q_int_ = q_out_;
   slave_filter_.reset(q_out_);
@@ -103,13 +103,12 @@ StepOutput TeleopController::hold(const StepInput& in, bool invalid) noexcept {
   out.flags.held = true;
   out.flags.input_invalid = invalid;
   out.flags.engaged = false;
-  (void)in;
   return out;
 }
 
 StepOutput TeleopController::step(const StepInput& in) noexcept {
   if (!input_valid(in)) {
-    return hold(in, true);
+    return hold(true);
   }
   const double dt = in.dt_s;
 
@@ -127,7 +126,7 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   if (!in.engaged) {
     engaged_ = false;
     prev_master_filtered_ = pm;
-    return hold(in, false);
+    return hold(false);
   }
 
   StepOutput out;
@@ -148,42 +147,47 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   const Matrix3& reg = config_.registration;
   const Vector3& k = config_.scale;
 
-  // Translation, eq. (4)-(8), in slave-base axes. e is in master units [m of master motion].
+  // Translation, eq. (4)-(8), in slave-base axes; e is in master units [m of master motion].
+  // Forward-Euler discretisation of eq. (8) over the period [t_{k-1}, t_k]: the PD term uses the
+  // error at the start of the period, e_{k-1} = R (Xm_{k-1} - Xm0) - k (Xs - Xs0), and the
+  // feed-forward carries the master's motion over the period. The error then obeys
+  // e_k = (1 - Kp/Kd T) e_{k-1}.
   Vector3 dm = reg * (pm - anchor_.master_position);
-  Vector3 vm = Vector3::Zero();
+  Vector3 dm_prev = reg * (prev_master_filtered_ - anchor_.master_position);
+  Vector3 dm_step = dm - dm_prev;
   if (config_.master_velocity_source == MasterVelocitySource::kMasterJacobian &&
       in.has_master_velocity) {
-    vm = reg * in.master_velocity;
-  } else {
-    vm = reg * (pm - prev_master_filtered_) / dt;
+    dm_step = reg * in.master_velocity * dt;
   }
   if (config_.lock_translation) {
     dm.setZero();
-    vm.setZero();
+    dm_prev.setZero();
+    dm_step.setZero();
   }
-  const Vector3 e = dm - k.cwiseProduct(x_fb.translation() - anchor_.slave_position);
-  // Pole Kp/Kd; per-step gain clamped to 1 (dead-beat) so a long cycle cannot destabilise.
+  const Vector3 e_prev = dm_prev - k.cwiseProduct(x_fb.translation() - anchor_.slave_position);
+  // Per-step gain Kp/Kd T, clamped to 1 (dead-beat) so that a long cycle cannot destabilise.
   const double pole_step = std::min(config_.kp / config_.kd * dt, 1.0);
-  const Vector3 dp = (vm * dt + pole_step * e).cwiseQuotient(k);
+  const Vector3 dp = (dm_step + pole_step * e_prev).cwiseQuotient(k);
 
-  // Orientation: R_des = R_ms (Rm Rm0^T) R_ms^T Rs0; error = log(R_des Rs^T).
+  // Orientation: R_des = R_ms (Rm Rm0^T) R_ms^T Rs0; error log(R_des,k-1 Rs^T) with its own
+  // pole, feed-forward log(R_des,k R_des,k-1^T).
   Matrix3 r_des = anchor_.slave_rotation;
   if (!config_.lock_orientation) {
     r_des =
         reg * (rm * anchor_.master_rotation.transpose()) * reg.transpose() * anchor_.slave_rotation;
   }
-  const Vector3 eo = detail::log_so3(r_des * x_fb.linear().transpose());
+  const Vector3 eo_prev = detail::log_so3(prev_desired_rotation_ * x_fb.linear().transpose());
   const Vector3 dphi_ff = detail::log_so3(r_des * prev_desired_rotation_.transpose());
   const double orient_step = std::min(config_.orientation_gain * dt, 1.0);
-  const Vector3 dphi = dphi_ff + orient_step * eo;
+  const Vector3 dphi = dphi_ff + orient_step * eo_prev;
   prev_desired_rotation_ = r_des;
   prev_master_filtered_ = pm;
 
   // Workspace box on the commanded tip.
-  Vector6 dx;
   Vector3 dp_box = dp;
   out.flags.workspace_limited =
       clip_to_box(x_cmd.translation(), config_.workspace_min, config_.workspace_max, dp_box);
+  Vector6 dx;
   dx << dp_box, dphi;
 
   // Inverse differential kinematics, eq. (3), and joint limits.
@@ -192,7 +196,7 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   const LimitFlags lf = apply_joint_limits(limits_, q_int_, dt, dq);
   const JointVector q_next = q_int_ + dq;
   if (!q_next.allFinite()) {
-    return hold(in, true);
+    return hold(true);
   }
   q_int_ = q_next;
 
@@ -208,9 +212,13 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   q_out_ = q_new;
 
   out.joint_command = q_out_;
-  out.commanded_pose = to_pose(chain_.forward(q_out_));
+  const Isometry3 x_out = chain_.forward(q_out_);
+  out.commanded_pose = to_pose(x_out);
+  // Errors now (after this step): against the new command, or the measured pose this cycle.
+  const Isometry3& x_now = config_.feedback == FeedbackSource::kCommanded ? x_out : x_fb;
+  const Vector3 e = dm - k.cwiseProduct(x_now.translation() - anchor_.slave_position);
   out.error_master = e;
-  out.error_slave << e.cwiseQuotient(k), eo;
+  out.error_slave << e.cwiseQuotient(k), detail::log_so3(r_des * x_now.linear().transpose());
   out.manipulability = ik.manipulability;
   out.damping = ik.damping;
   out.flags.near_singular = ik.near_singular;

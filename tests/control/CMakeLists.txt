@@ -10,3 +10,6 @@ teleop_add_test(NAME control_kinematics_test SOURCES kinematics_test.cpp
 
 teleop_add_test(NAME control_filters_test SOURCES filters_test.cpp
                 DEPS teleop_control LABELS unit)
+
+teleop_add_test(NAME control_closed_loop_test SOURCES closed_loop_test.cpp
+                DEPS teleop_control LABELS integration)

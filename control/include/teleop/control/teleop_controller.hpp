@@ -141,7 +141,7 @@ class TeleopController {
 
   void take_anchor(const Vector3& master_position, const Matrix3& master_rotation,
                    const Isometry3& slave_pose) noexcept;
-  StepOutput hold(const StepInput& in, bool invalid) noexcept;
+  StepOutput hold(bool invalid) noexcept;
   [[nodiscard]] bool input_valid(const StepInput& in) const noexcept;
 
   SerialChain chain_;

@@ -1,0 +1,53 @@
+// Closed-loop reproduction of the paper's tracking claims in simulated time (1 kHz, Kp = 0.3,
+// Kd = 0.001), slave = the PUMA-like arm through the servo plant model (1 cycle delay, 1 ms lag,
+// 2^17 counts/rev). Prints every figure (collected in docs/performance.md).
+#include "closed_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+namespace teleop::control {
+namespace {
+
+TeleopControllerConfig paper_config(double k, bool with_pd) {
+  TeleopControllerConfig c;
+  c.kp = with_pd ? 0.3 : 0.0;
+  c.kd = 0.001;
+  c.scale = Vector3::Constant(k);
+  return c;
+}
+
+std::vector<test::MasterTrajectory> paper_trajectories() {
+  return {test::x_axis("x slow (30 mm, 0.1 Hz)", 0.030, 0.1, 10.0),
+          test::x_axis("x fast (30 mm, 1 Hz)", 0.030, 1.0, 3.0),
+          test::cone(0.030, 0.5, 0.010, 0.1, 10.0)};
+}
+
+TEST(ClosedLoop, PaperTrackingClaims) {
+  std::printf(
+      "| trajectory | k | max slave speed [mm/s] | max command error [mm] | max measured "
+      "error [mm] | RMS measured error [mm] | no-PD command drift [mm] | drift ratio |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (const auto& traj : paper_trajectories()) {
+    for (const double k : {0.5, 1.0, 5.0}) {
+      const test::RunResult pd = test::run_closed_loop(paper_config(k, true), traj);
+      const test::RunResult open = test::run_closed_loop(paper_config(k, false), traj);
+      const double ratio = open.max_command_error_m / pd.max_command_error_m;
+      std::printf("| %s | %.1f | %.1f | %.6f | %.4f | %.4f | %.4f | %.0f |\n", traj.name.c_str(), k,
+                  pd.max_slave_speed_mps * 1e3, pd.max_command_error_m * 1e3,
+                  pd.max_measured_error_m * 1e3, pd.rms_measured_error_m * 1e3,
+                  open.max_command_error_m * 1e3, ratio);
+      EXPECT_FALSE(pd.any_non_finite);
+      EXPECT_LE(pd.max_command_error_m, 1e-5) << traj.name << " k=" << k;
+      if (pd.max_slave_speed_mps <= 0.100) {
+        EXPECT_LT(pd.max_measured_error_m, 4e-4) << traj.name << " k=" << k;
+      }
+      EXPECT_GE(ratio, 10.0) << traj.name << " k=" << k;
+      EXPECT_LE(pd.max_orientation_error_rad, 1e-6) << traj.name << " k=" << k;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace teleop::control
