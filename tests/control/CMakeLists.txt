@@ -13,3 +13,6 @@ teleop_add_test(NAME control_filters_test SOURCES filters_test.cpp
 
 teleop_add_test(NAME control_closed_loop_test SOURCES closed_loop_test.cpp
                 DEPS teleop_control LABELS integration)
+
+teleop_add_test(NAME control_clutch_test SOURCES clutch_test.cpp
+                DEPS teleop_control LABELS integration)
