@@ -1,0 +1,5 @@
+# Tests of the daemon services: logging, systemd notifier/watchdog, control socket, recording.
+teleop_add_test(NAME services_log_test SOURCES log_test.cpp DEPS teleop_daemon LABELS unit
+                ALLOC_COUNTER)
+teleop_add_test(NAME services_systemd_notifier_test SOURCES systemd_notifier_test.cpp
+                DEPS teleop_daemon LABELS unit)
