@@ -208,10 +208,15 @@ class OpenHapticsMaster final : public MasterDevice {
     if (HD_DEVICE_ERROR(err)) {
       const char* text = hdGetErrorString(err.errorCode);
       s.status = MasterStatus::kError;
-      std::snprintf(s.error.text, MasterErrorText::kCapacity,
-                    "OpenHaptics device '%s': %s in servo callback (HD error 0x%04X, internal %d)",
-                    name_.data(), text != nullptr ? text : "unknown HD error",
-                    static_cast<unsigned>(err.errorCode), static_cast<int>(err.internalErrorCode));
+      // Device name and HD error string first: they are what the field engineer needs.
+      const int n = std::snprintf(s.error.text, MasterErrorText::kCapacity,
+                                  "OpenHaptics '%s': %s (HD error 0x%04X/%d) in servo callback",
+                                  name_.data(), text != nullptr ? text : "unknown HD error",
+                                  static_cast<unsigned>(err.errorCode),
+                                  static_cast<int>(err.internalErrorCode));
+      if (n >= static_cast<int>(MasterErrorText::kCapacity)) {
+        std::snprintf(s.error.text + MasterErrorText::kCapacity - 4, 4, "...");
+      }
       channel_.publish(s);
       return HD_CALLBACK_DONE;  // the device is gone; the status stays kError
     }

@@ -1,0 +1,334 @@
+// Test-only implementation of the HD API stand-in (see HD/hd.h and hd_standin_control.hpp).
+#include <algorithm>
+#include <utility>
+
+#include "hd_standin_control.hpp"
+
+namespace teleop::test::hd_standin {
+namespace {
+
+struct Scheduled {
+  HDSchedulerCallback callback{nullptr};
+  void* user_data{nullptr};
+  HDSchedulerHandle handle{0};
+};
+
+struct State {
+  std::vector<std::string> known{"Default Device"};
+  std::vector<std::string> log;
+  std::vector<HDErrorInfo> errors;
+  std::vector<Scheduled> callbacks;
+  Script script;
+  DeviceState current;
+  HDerror init_error{HD_SUCCESS};
+  int init_internal{0};
+  HDerror start_error{HD_SUCCESS};
+  bool comm_armed{false};
+  std::uint64_t comm_tick{0};
+  int comm_internal{0};
+  std::uint64_t ticks{0};
+  HHD device{HD_INVALID_HANDLE};
+  bool scheduler_running{false};
+  bool paused{false};
+  bool in_frame{false};
+  bool force_enabled{false};
+  unsigned priority{0};
+  std::array<double, 3> force{};
+  std::size_t force_writes{0};
+  std::size_t out_of_frame{0};
+  HDSchedulerHandle next_handle{1};
+  std::string model{"PHANTOM Omni (stand-in)"};
+  std::string serial{"STANDIN-0001"};
+};
+
+State& state() {
+  static State s;
+  return s;
+}
+
+void push_error(HDerror code, int internal) {
+  state().errors.push_back(HDErrorInfo{code, internal, state().device});
+}
+
+void log_call(const char* name) {
+  state().log.emplace_back(name);
+}
+
+bool is_current(HDenum name) {
+  switch (name) {
+    case HD_CURRENT_BUTTONS:
+    case HD_CURRENT_POSITION:
+    case HD_CURRENT_VELOCITY:
+    case HD_CURRENT_TRANSFORM:
+    case HD_CURRENT_JOINT_ANGLES:
+    case HD_CURRENT_GIMBAL_ANGLES:
+    case HD_CURRENT_FORCE:
+      return true;
+    default:
+      return false;
+  }
+}
+
+}  // namespace
+
+void reset() {
+  state() = State{};
+}
+void set_known_devices(std::vector<std::string> names) {
+  state().known = std::move(names);
+}
+void fail_init(HDerror code, int internal_code) {
+  state().init_error = code;
+  state().init_internal = internal_code;
+}
+void fail_start_scheduler(HDerror code) {
+  state().start_error = code;
+}
+void fail_comm_at_tick(std::uint64_t tick, int internal_code) {
+  state().comm_armed = true;
+  state().comm_tick = tick;
+  state().comm_internal = internal_code;
+}
+void set_script(Script script) {
+  state().script = std::move(script);
+}
+void pause_scheduler(bool paused) {
+  state().paused = paused;
+}
+
+std::size_t tick(std::size_t n) {
+  State& s = state();
+  std::size_t invoked = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!s.scheduler_running || s.paused) {
+      continue;
+    }
+    if (s.script) {
+      s.current = s.script(s.ticks);
+    }
+    std::vector<Scheduled> keep;
+    for (const Scheduled& c : s.callbacks) {
+      ++invoked;
+      if (c.callback(c.user_data) == HD_CALLBACK_CONTINUE) {
+        keep.push_back(c);
+      }
+    }
+    s.callbacks = std::move(keep);
+    ++s.ticks;
+  }
+  return invoked;
+}
+
+const std::vector<std::string>& calls() {
+  return state().log;
+}
+unsigned last_priority() {
+  return state().priority;
+}
+std::array<double, 3> last_force() {
+  return state().force;
+}
+std::size_t force_writes() {
+  return state().force_writes;
+}
+bool force_output_enabled() {
+  return state().force_enabled;
+}
+std::size_t out_of_frame_accesses() {
+  return state().out_of_frame;
+}
+std::size_t scheduled_callbacks() {
+  return state().callbacks.size();
+}
+bool device_open() {
+  return state().device != HD_INVALID_HANDLE;
+}
+
+}  // namespace teleop::test::hd_standin
+
+using teleop::test::hd_standin::DeviceState;
+namespace sb = teleop::test::hd_standin;
+
+extern "C" {
+
+HHD hdInitDevice(HDstring config_name) {
+  sb::log_call("hdInitDevice");
+  sb::State& s = sb::state();
+  const std::string name = config_name == nullptr ? s.known.front() : std::string(config_name);
+  if (s.init_error != HD_SUCCESS) {
+    sb::push_error(s.init_error, s.init_internal);
+    return HD_INVALID_HANDLE;
+  }
+  if (std::find(s.known.begin(), s.known.end(), name) == s.known.end()) {
+    sb::push_error(HD_DEVICE_FAULT, 0x1);
+    return HD_INVALID_HANDLE;
+  }
+  s.device = 1;
+  return s.device;
+}
+
+void hdDisableDevice(HHD /*hhd*/) {
+  sb::log_call("hdDisableDevice");
+  sb::state().device = HD_INVALID_HANDLE;
+}
+
+void hdEnable(HDenum cap) {
+  sb::log_call("hdEnable");
+  if (cap == HD_FORCE_OUTPUT) {
+    sb::state().force_enabled = true;
+  }
+}
+
+void hdDisable(HDenum cap) {
+  sb::log_call("hdDisable");
+  if (cap == HD_FORCE_OUTPUT) {
+    sb::state().force_enabled = false;
+  }
+}
+
+void hdStartScheduler(void) {
+  sb::log_call("hdStartScheduler");
+  sb::State& s = sb::state();
+  if (s.start_error != HD_SUCCESS) {
+    sb::push_error(s.start_error, 0);
+    return;
+  }
+  s.scheduler_running = true;
+}
+
+void hdStopScheduler(void) {
+  sb::log_call("hdStopScheduler");
+  sb::state().scheduler_running = false;
+}
+
+HDSchedulerHandle hdScheduleAsynchronous(HDSchedulerCallback callback, void* user_data,
+                                         HDushort priority) {
+  sb::log_call("hdScheduleAsynchronous");
+  sb::State& s = sb::state();
+  s.priority = priority;
+  const HDSchedulerHandle h = s.next_handle++;
+  s.callbacks.push_back(sb::Scheduled{callback, user_data, h});
+  return h;
+}
+
+void hdUnschedule(HDSchedulerHandle handle) {
+  sb::log_call("hdUnschedule");
+  auto& cbs = sb::state().callbacks;
+  cbs.erase(std::remove_if(cbs.begin(), cbs.end(),
+                           [handle](const sb::Scheduled& c) { return c.handle == handle; }),
+            cbs.end());
+}
+
+void hdBeginFrame(HHD /*hhd*/) {
+  sb::log_call("hdBeginFrame");
+  sb::state().in_frame = true;
+}
+
+void hdEndFrame(HHD /*hhd*/) {
+  sb::log_call("hdEndFrame");
+  sb::State& s = sb::state();
+  s.in_frame = false;
+  if (s.comm_armed && s.ticks == s.comm_tick) {
+    s.comm_armed = false;
+    sb::push_error(HD_COMM_ERROR, s.comm_internal);
+  }
+}
+
+void hdGetDoublev(HDenum name, HDdouble* value) {
+  sb::State& s = sb::state();
+  if (sb::is_current(name) && !s.in_frame) {
+    ++s.out_of_frame;
+  }
+  const DeviceState& d = s.current;
+  switch (name) {
+    case HD_CURRENT_POSITION:
+      std::copy(d.position_mm.begin(), d.position_mm.end(), value);
+      break;
+    case HD_CURRENT_VELOCITY:
+      std::copy(d.velocity_mmps.begin(), d.velocity_mmps.end(), value);
+      break;
+    case HD_CURRENT_TRANSFORM:
+      std::copy(d.transform.begin(), d.transform.end(), value);
+      break;
+    case HD_CURRENT_JOINT_ANGLES:
+      std::copy(d.joints_rad.begin(), d.joints_rad.end(), value);
+      break;
+    case HD_CURRENT_GIMBAL_ANGLES:
+      std::copy(d.gimbal_rad.begin(), d.gimbal_rad.end(), value);
+      break;
+    case HD_NOMINAL_MAX_FORCE:
+      value[0] = 3.3;
+      break;
+    case HD_USABLE_WORKSPACE_DIMENSIONS: {
+      const double ws[6] = {-80.0, -60.0, -35.0, 80.0, 60.0, 35.0};
+      std::copy(ws, ws + 6, value);
+      break;
+    }
+    default:
+      sb::push_error(HD_INVALID_INPUT_TYPE, 0);
+  }
+}
+
+void hdGetIntegerv(HDenum name, HDint* value) {
+  sb::State& s = sb::state();
+  if (sb::is_current(name) && !s.in_frame) {
+    ++s.out_of_frame;
+  }
+  if (name == HD_CURRENT_BUTTONS) {
+    *value = s.current.buttons;
+  } else {
+    sb::push_error(HD_INVALID_INPUT_TYPE, 0);
+  }
+}
+
+void hdSetDoublev(HDenum name, const HDdouble* value) {
+  sb::State& s = sb::state();
+  if (sb::is_current(name) && !s.in_frame) {
+    ++s.out_of_frame;
+  }
+  if (name == HD_CURRENT_FORCE) {
+    s.force = {value[0], value[1], value[2]};
+    ++s.force_writes;
+  } else {
+    sb::push_error(HD_INVALID_INPUT_TYPE, 0);
+  }
+}
+
+HDstring hdGetString(HDenum name) {
+  sb::State& s = sb::state();
+  if (name == HD_DEVICE_MODEL_TYPE) {
+    return s.model.c_str();
+  }
+  if (name == HD_DEVICE_SERIAL_NUMBER) {
+    return s.serial.c_str();
+  }
+  sb::push_error(HD_INVALID_INPUT_TYPE, 0);
+  return nullptr;
+}
+
+HDErrorInfo hdGetError(void) {
+  sb::State& s = sb::state();
+  if (s.errors.empty()) {
+    return HDErrorInfo{HD_SUCCESS, 0, s.device};
+  }
+  const HDErrorInfo e = s.errors.back();
+  s.errors.pop_back();
+  return e;
+}
+
+HDstring hdGetErrorString(HDerror code) {
+  switch (code) {
+    case HD_SUCCESS:
+      return "No error";
+    case HD_COMM_ERROR:
+      return "Communication error (stand-in)";
+    case HD_DEVICE_FAULT:
+      return "Device fault: device not found (stand-in)";
+    case HD_INVALID_INPUT_TYPE:
+      return "Invalid input type (stand-in)";
+    default:
+      return "Unknown error (stand-in)";
+  }
+}
+
+}  // extern "C"

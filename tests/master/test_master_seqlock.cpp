@@ -1,0 +1,118 @@
+// The producer -> 1 kHz reader handover (seqlock through MasterSampleChannel): a fast writer and
+// two reader threads; every sample a reader sees must be internally consistent (all fields derived
+// from the same counter), and sequences never go backwards. Also run under the tsan preset.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "teleop/hal/master_channel.hpp"
+
+namespace {
+
+using teleop::hal::MasterSample;
+using teleop::hal::MasterSampleChannel;
+using teleop::hal::MasterStatus;
+
+MasterSample make_sample(std::uint64_t k) {
+  MasterSample s;
+  const auto x = static_cast<double>(k);
+  s.timestamp_ns = static_cast<teleop::hal::TimeNs>(k) * 1000;
+  s.sequence = k;
+  s.position_m = {x, x + 0.5, x + 0.25};
+  s.orientation_wxyz = {x + 1, x + 2, x + 3, x + 4};
+  s.velocity_mps = {-x, -x - 1, -x - 2};
+  s.joint_angles_rad = {x * 2, x * 3, x * 4};
+  s.gimbal_angles_rad = {x * 5, x * 6, x * 7};
+  s.buttons = static_cast<std::uint32_t>(k * 2654435761U);
+  s.status = MasterStatus::kOk;
+  std::snprintf(s.error.text, sizeof s.error.text, "sample %llu",
+                static_cast<unsigned long long>(k));
+  return s;
+}
+
+// Oracle: the sample is exactly what make_sample(k) gives for its own sequence number.
+bool consistent(const MasterSample& s) {
+  const MasterSample e = make_sample(s.sequence);
+  return std::memcmp(&s, &e, sizeof s) == 0;
+}
+
+TEST(MasterSeqlock, ReaderNeverSeesATornSample) {
+  // A writer publishing as fast as it can, two readers: every read is checked.
+  MasterSampleChannel channel(std::numeric_limits<teleop::hal::TimeNs>::max() / 2);
+  channel.publish(make_sample(1));
+  std::atomic<bool> done{false};
+  std::atomic<std::uint64_t> written{1};
+  std::thread writer([&] {
+    std::uint64_t k = 1;
+    while (!done.load(std::memory_order_relaxed)) {
+      ++k;
+      channel.publish(make_sample(k));
+    }
+    written.store(k);
+  });
+  struct ReaderStats {
+    std::uint64_t reads{0};
+    std::uint64_t torn{0};
+    std::uint64_t backwards{0};
+    std::uint64_t distinct{0};
+  };
+  std::vector<ReaderStats> stats(2);
+  std::vector<std::thread> readers;
+  for (ReaderStats& st : stats) {
+    readers.emplace_back([&channel, &done, &st] {
+      std::uint64_t last = 0;
+      while (!done.load(std::memory_order_relaxed)) {
+        const MasterSample s = channel.read(0);
+        ++st.reads;
+        if (!consistent(s)) {
+          ++st.torn;
+        }
+        if (s.sequence < last) {
+          ++st.backwards;
+        }
+        if (s.sequence != last) {
+          ++st.distinct;
+        }
+        last = s.sequence;
+      }
+    });
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  done.store(true);
+  writer.join();
+  for (std::thread& r : readers) {
+    r.join();
+  }
+  for (const ReaderStats& st : stats) {
+    EXPECT_EQ(st.torn, 0U);
+    EXPECT_EQ(st.backwards, 0U);
+    EXPECT_GT(st.reads, 1000U);
+    EXPECT_GT(st.distinct, 100U);  // the reader really raced the writer
+    std::printf(
+        "reads %llu, distinct %llu, torn %llu (writes %llu)\n",
+        static_cast<unsigned long long>(st.reads), static_cast<unsigned long long>(st.distinct),
+        static_cast<unsigned long long>(st.torn), static_cast<unsigned long long>(written.load()));
+  }
+  EXPECT_EQ(channel.published(), written.load());
+}
+
+TEST(MasterSeqlock, StaleAndNotStartedStatus) {
+  MasterSampleChannel channel(5'000'000);  // 5 ms
+  EXPECT_EQ(channel.read(0).status, MasterStatus::kNotStarted);
+  MasterSample s = make_sample(3);
+  s.timestamp_ns = 1'000'000'000;
+  channel.publish(s);
+  EXPECT_EQ(channel.read(1'005'000'000).status, MasterStatus::kOk);     // exactly the age: fresh
+  EXPECT_EQ(channel.read(1'005'000'001).status, MasterStatus::kStale);  // 1 ns older: stale
+  s.status = MasterStatus::kError;
+  channel.publish(s);
+  EXPECT_EQ(channel.read(2'000'000'000).status, MasterStatus::kError);  // errors are not masked
+}
+
+}  // namespace

@@ -1,0 +1,220 @@
+// Replay backend: round trip (mock -> CSV -> replay), recorded timing, looping, the recorder's
+// column names, and malformed files with line numbers.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "mock_helpers.hpp"
+#include "teleop/control/omni_kinematics.hpp"
+#include "teleop/hal/master_error.hpp"
+#include "teleop/hal/replay_master.hpp"
+
+namespace {
+
+using teleop::control::Vector3;
+using teleop::hal::MasterConfig;
+using teleop::hal::MasterError;
+using teleop::hal::MasterSample;
+using teleop::hal::MasterStatus;
+using teleop::hal::ProducerDrive;
+using teleop::hal::ReplayMaster;
+using teleop::hal::ReplayRow;
+using teleop::hal::SimClock;
+using teleop::hal::TimeNs;
+
+constexpr TimeNs kMs = 1'000'000;
+
+class TempFile {
+ public:
+  explicit TempFile(const std::string& content) {
+    path_ =
+        (std::filesystem::temp_directory_path() / ("teleop_replay_" + std::to_string(::getpid()) +
+                                                   "_" + std::to_string(counter_++) + ".csv"))
+            .string();
+    std::ofstream(path_) << content;
+  }
+  ~TempFile() { std::filesystem::remove(path_); }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  TempFile(TempFile&&) = delete;
+  TempFile& operator=(TempFile&&) = delete;
+  [[nodiscard]] const std::string& path() const { return path_; }
+
+ private:
+  static inline int counter_ = 0;
+  std::string path_;
+};
+
+MasterConfig replay_config(const std::string& path, bool loop = false) {
+  MasterConfig c;
+  c.backend = teleop::hal::MasterBackend::kReplay;
+  c.replay.path = path;
+  c.replay.loop = loop;
+  c.replay.drive = ProducerDrive::kStepped;
+  return c;
+}
+
+std::string open_error(const std::string& content) {
+  const TempFile f(content);
+  SimClock clock;
+  ReplayMaster replay(replay_config(f.path()), clock);
+  try {
+    replay.open();
+  } catch (const MasterError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ReplayMaster, RoundTripOfAMockRecording) {
+  MasterConfig mc;
+  mc.mock.scenario = teleop::hal::MockScenario::kCircle;
+  mc.mock.frequency_hz = 0.5;
+  mc.mock.orientation_wxyz = {std::cos(0.3), std::sin(0.3), 0.0, 0.0};
+  mc.mock.tremor.components = {{10.0, 100.0, 0.0, Vector3(0, 1, 0)}};
+  mc.mock.buttons = {{0.2, 1}, {0.4, 0}};
+  const auto recorded = teleop::test::run_stepped(mc, 0.5);
+  std::vector<ReplayRow> rows;
+  for (const MasterSample& s : recorded) {
+    ReplayRow r;
+    r.t_ns = s.timestamp_ns;
+    r.position_m = s.position();
+    r.orientation = s.orientation();
+    r.buttons = s.buttons;
+    rows.push_back(r);
+  }
+  std::ostringstream csv;
+  teleop::hal::write_replay_csv(csv, rows);
+  const TempFile f(csv.str());
+
+  SimClock clock(7 * kMs);
+  ReplayMaster replay(replay_config(f.path()), clock);
+  replay.open();
+  ASSERT_EQ(replay.rows().size(), recorded.size());
+  replay.start();
+  const teleop::control::OmniKinematics model;
+  for (std::size_t i = 0; i < recorded.size(); ++i) {
+    clock.set_ns(7 * kMs + static_cast<TimeNs>(i) * kMs);
+    replay.step_to(clock.now_ns());
+    const MasterSample s = replay.latest(clock.now_ns());
+    const MasterSample& e = recorded[i];
+    ASSERT_EQ(s.status, MasterStatus::kOk);
+    ASSERT_EQ(s.sequence, i + 1);
+    ASSERT_EQ(s.timestamp_ns, 7 * kMs + static_cast<TimeNs>(i) * kMs);  // recorded timing
+    ASSERT_LT((s.position() - e.position()).norm(), 1e-15) << i;        // max_digits10: exact
+    ASSERT_LT(s.orientation().angularDistance(e.orientation()), 1e-12);
+    ASSERT_EQ(s.buttons, e.buttons) << i;
+    for (int j = 0; j < 3; ++j) {
+      ASSERT_NEAR(s.joint_angles_rad[static_cast<std::size_t>(j)],
+                  e.joint_angles_rad[static_cast<std::size_t>(j)], 1e-9);
+      ASSERT_NEAR(s.gimbal_angles_rad[static_cast<std::size_t>(j)],
+                  e.gimbal_angles_rad[static_cast<std::size_t>(j)], 1e-9);
+    }
+    if (i > 0) {  // backward difference of the recorded positions
+      const Vector3 v = (e.position() - recorded[i - 1].position()) / 1e-3;
+      ASSERT_LT((s.velocity() - v).norm(), 1e-9);
+    }
+  }
+  // After the last row: no new sample, stale after the age.
+  clock.set_ns(clock.now_ns() + 10 * kMs);
+  replay.step_to(clock.now_ns());
+  EXPECT_EQ(replay.latest(clock.now_ns()).status, MasterStatus::kStale);
+  EXPECT_EQ(replay.latest(clock.now_ns()).sequence, recorded.size());
+}
+
+TEST(ReplayMaster, RecordedTimingWithGapsAndLoop) {
+  // Rows 0, 10, 30 ms; loop period = 30 ms + mean interval 15 ms = 45 ms.
+  const TempFile f(
+      "# a comment\nt_s,x_m,y_m,z_m\n0.000,0.001,0,0\n0.010,0.002,0,0\n"
+      "0.030,0.003,0,0\n");
+  SimClock clock;
+  ReplayMaster replay(replay_config(f.path(), true), clock);
+  replay.open();
+  EXPECT_EQ(replay.pass_ns(), 45 * kMs);
+  replay.start();
+  auto at = [&](TimeNs t) {
+    clock.set_ns(t);
+    replay.step_to(t);
+    return replay.latest(t);
+  };
+  EXPECT_DOUBLE_EQ(at(9 * kMs).position_m[0], 0.001);
+  EXPECT_EQ(at(9 * kMs).status, MasterStatus::kStale);  // 9 ms old, 5 ms age
+  EXPECT_DOUBLE_EQ(at(10 * kMs).position_m[0], 0.002);
+  EXPECT_EQ(at(10 * kMs).timestamp_ns, 10 * kMs);
+  EXPECT_DOUBLE_EQ(at(31 * kMs).position_m[0], 0.003);
+  EXPECT_EQ(at(31 * kMs).timestamp_ns, 30 * kMs);
+  EXPECT_DOUBLE_EQ(at(45 * kMs).position_m[0], 0.001);  // second pass
+  EXPECT_EQ(at(45 * kMs).timestamp_ns, 45 * kMs);
+  EXPECT_DOUBLE_EQ(at(56 * kMs).position_m[0], 0.002);
+  EXPECT_EQ(at(56 * kMs).sequence, 5U);
+}
+
+TEST(ReplayMaster, AcceptsTheRecorderColumnsByName) {
+  const TempFile f(
+      "t_ns,cycle,state,clutch,master_buttons,master_raw_x_m,master_raw_y_m,master_raw_z_m,"
+      "slave_cmd_x_m\n"
+      "1000000000,0,enabled,1,1,0.01,0.02,0.03,0.5\n"
+      "1001000000,1,enabled,1,0,0.011,0.02,0.03,0.5\n");
+  SimClock clock;
+  ReplayMaster replay(replay_config(f.path()), clock);
+  replay.open();
+  ASSERT_EQ(replay.rows().size(), 2U);
+  EXPECT_EQ(replay.rows()[1].t_ns - replay.rows()[0].t_ns, kMs);
+  EXPECT_DOUBLE_EQ(replay.rows()[1].position_m.x(), 0.011);
+  EXPECT_EQ(replay.rows()[0].buttons, 1U);
+  EXPECT_EQ(replay.rows()[1].buttons, 0U);
+}
+
+TEST(ReplayMaster, HeaderlessNativeOrder) {
+  const TempFile f("0,0.01,0,0,1,0,0,0,2\n0.001,0.02,0,0,1,0,0,0,0\n");
+  SimClock clock;
+  ReplayMaster replay(replay_config(f.path()), clock);
+  replay.open();
+  EXPECT_EQ(replay.rows()[0].buttons, 2U);
+}
+
+TEST(ReplayMaster, MalformedFilesNameFileLineAndProblem) {
+  const std::string h = "t_s,x_m,y_m,z_m,qw,qx,qy,qz,buttons\n";
+  const std::string ok = "0,0,0,0,1,0,0,0,0\n";
+  std::string e = open_error(h + ok + "0.001,0,0,0,1,0,0\n");
+  EXPECT_NE(e.find("line 3: expected 9 columns, found 7"), std::string::npos) << e;
+  e = open_error(h + ok + "0.001,abc,0,0,1,0,0,0,0\n");
+  EXPECT_NE(e.find("line 3: column 2 (x_m): 'abc' is not a finite number"), std::string::npos) << e;
+  e = open_error(h + ok + "0.001,nan,0,0,1,0,0,0,0\n");
+  EXPECT_NE(e.find("line 3"), std::string::npos) << e;
+  e = open_error(h + ok + "0,0,0,0,1,0,0,0,0\n");
+  EXPECT_NE(e.find("line 3: time 0.000000 does not increase (previous row: line 2)"),
+            std::string::npos)
+      << e;
+  e = open_error(h + ok + "0.001,0,0,0,0,0,0,0,0\n");
+  EXPECT_NE(e.find("line 3: quaternion"), std::string::npos) << e;
+  e = open_error(h + ok + "0.001,0,0,0,1,0,0,0,1.5\n");
+  EXPECT_NE(e.find("line 3: buttons '1.5'"), std::string::npos) << e;
+  e = open_error("time,a,b\n0,1,2\n");
+  EXPECT_NE(e.find("line 1: header has no column 't_s'"), std::string::npos) << e;
+  e = open_error("t_s,x_m,y_m,z_m,qw\n0,0,0,0,1\n");
+  EXPECT_NE(e.find("only part of the quaternion"), std::string::npos) << e;
+  e = open_error("# only a comment\n");
+  EXPECT_NE(e.find("no data rows"), std::string::npos) << e;
+  e = open_error("0,1,2\n");
+  EXPECT_NE(e.find("line 1: no header line and 3 columns"), std::string::npos) << e;
+  EXPECT_NE(e.find("replay file '"), std::string::npos) << e;
+}
+
+TEST(ReplayMaster, MissingFile) {
+  SimClock clock;
+  ReplayMaster replay(replay_config("/nonexistent/rec.csv"), clock);
+  try {
+    replay.open();
+    FAIL();
+  } catch (const MasterError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot open '/nonexistent/rec.csv'"), std::string::npos);
+  }
+}
+
+}  // namespace
