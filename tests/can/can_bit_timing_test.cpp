@@ -189,6 +189,17 @@ TEST(CanBitTiming, FrameTimes) {
       6 * can_frame_time_ns(6, true, true, false, CanStuffing::kNominal, fd_rates) +
       can_frame_time_ns(0, false, false, false, CanStuffing::kNominal, one_mbit);
   EXPECT_NEAR(static_cast<double>(cycle) / 1e6, 0.44, 0.005);
+  // The CanFrame overload: an RTR frame carries no data bits whatever its len.
+  CanFrame rtr{};
+  rtr.id = 0x701;
+  rtr.rtr = true;
+  rtr.len = 8;
+  EXPECT_EQ(can_frame_time_ns(rtr, CanStuffing::kNominal, one_mbit), 47'000);
+  CanFrame ext{};
+  ext.id = 0x18FF0001;
+  ext.extended = true;
+  ext.len = 8;
+  EXPECT_EQ(can_frame_time_ns(ext, CanStuffing::kNominal, one_mbit), 131'000);  // 67 + 64 bits
   // Non-integer ns per bit rounds up: 3 bits at 800 kbit/s = 3.75 us.
   EXPECT_EQ(can_bits_to_ns(3, 800'000), 3750);
   EXPECT_EQ(can_bits_to_ns(1, 3'000'000), 334);

@@ -9,8 +9,9 @@ teleop_add_hil_test(NAME hil_uml_environment
 
 # SocketCAN on vcan: round trips (classical, FD), filters, timestamps, error frames, open errors.
 add_executable(socketcan_roundtrip_test socketcan_roundtrip_test.cpp)
-target_link_libraries(socketcan_roundtrip_test PRIVATE teleop_hal_can GTest::gtest GTest::gmock
-                                                       GTest::gtest_main teleop_warnings)
+target_link_libraries(socketcan_roundtrip_test PRIVATE teleop_hal_can teleop_alloc_counter
+                                                       GTest::gtest GTest::gmock GTest::gtest_main
+                                                       teleop_warnings)
 teleop_add_hil_test(NAME hil_socketcan_roundtrip COMMAND socketcan_roundtrip_test TIMEOUT 300)
 
 # The host unit test of open errors, inside UML: there the kernel has CAN, so it checks the

@@ -15,6 +15,7 @@
 #include <ctime>
 #include <string>
 
+#include "alloc_counter.hpp"
 #include "teleop/hal/can_codec.hpp"
 #include "teleop/hal/socketcan_channel.hpp"
 
@@ -212,6 +213,31 @@ TEST_F(SocketCanHil, ErrorFramesAreDecoded) {
   EXPECT_EQ(rx.take_errors(), kCanErrBusOff | kCanErrRestarted);
   EXPECT_EQ(rx.counters().error_frames, 3U);
   EXPECT_EQ(close(raw), 0);
+}
+
+TEST_F(SocketCanHil, SendAndReceiveDoNotAllocate) {
+  SocketCanChannel tx(config("vcan1", CanFdMode::kRequired));
+  SocketCanChannel rx(config("vcan1", CanFdMode::kRequired, {CanFilter{0x200, 0x700, false}}));
+  CanFrame fd_frame = make_can_frame(0x201, {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12}, true);
+  fd_frame.brs = true;
+  const CanFrame classic = make_can_frame(0x202, {1, 2, 3, 4, 5, 6, 7, 8});
+  int received = 0;
+  const teleop::test::AllocationScope scope;
+  for (int i = 0; i < 500; ++i) {
+    if (tx.send(i % 2 == 0 ? fd_frame : classic) != SendStatus::kOk) {
+      break;
+    }
+    CanFrame f;
+    (void)rx.wait_readable(100ms);
+    while (rx.receive(f)) {
+      ++received;
+    }
+    (void)rx.take_errors();
+    (void)rx.counters();
+  }
+  EXPECT_EQ(scope.allocations(), 0U) << "send/receive/wait_readable are real-time paths";
+  EXPECT_EQ(received, 500);
+  EXPECT_EQ(tx.counters().sent, 500U);
 }
 
 TEST_F(SocketCanHil, OpenErrorsNameTheInterfaceAndTheFix) {

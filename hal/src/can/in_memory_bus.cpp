@@ -229,9 +229,7 @@ InMemoryEndpoint& InMemoryBus::add_endpoint(InMemoryEndpointConfig config) {
 }
 
 TimeNs InMemoryBus::frame_time_ns(const CanFrame& frame) const noexcept {
-  const std::uint32_t len = frame.rtr ? 0U : frame.len;
-  return can_frame_time_ns(len, frame.fd, frame.brs, frame.extended, config_.stuffing,
-                           config_.bitrates);
+  return can_frame_time_ns(frame, config_.stuffing, config_.bitrates);
 }
 
 SendStatus InMemoryBus::transmit(const InMemoryEndpoint& sender, const CanFrame& frame) noexcept {

@@ -21,6 +21,8 @@
 //   arbitration part (extended: 36 dynamic arbitration bits -> 8).
 #include <cstdint>
 
+#include "teleop/hal/can_frame.hpp"
+
 namespace teleop::hal {
 
 /// Which stuff-bit count a bit-time calculation assumes.
@@ -100,6 +102,13 @@ struct CanBitrates {
   const CanFdFrameBits bits = can_fd_frame_bits(len, stuffing, extended);
   const std::uint32_t data_rate = (brs && rates.data_bps != 0) ? rates.data_bps : rates.nominal_bps;
   return can_bits_to_ns(bits.arbitration, rates.nominal_bps) + can_bits_to_ns(bits.data, data_rate);
+}
+
+/// Time [ns] `frame` occupies the bus (an RTR frame carries no data bits).
+[[nodiscard]] constexpr std::int64_t can_frame_time_ns(const CanFrame& frame, CanStuffing stuffing,
+                                                       CanBitrates rates) noexcept {
+  return can_frame_time_ns(frame.rtr ? 0U : frame.len, frame.fd, frame.brs, frame.extended,
+                           stuffing, rates);
 }
 
 }  // namespace teleop::hal
