@@ -310,6 +310,7 @@ void DriveSystem::enable() {
   if (!m.configured_) {
     throw DriveStateError("enable() before configure(): configure the drives first", 0);
   }
+  m.sleep_step(kPollStepNs);  // take in the latest statuswords first
   // target := actual, so the drive does not jump when it enables.
   for (DriveRuntime& d : m.drives_) {
     SdoClient& sdo = *m.buses_[static_cast<std::size_t>(d.bus)].sdo;
@@ -370,6 +371,7 @@ void DriveSystem::enable() {
 
 void DriveSystem::disable() {
   Impl& m = *impl_;
+  m.sleep_step(kPollStepNs);  // take in the latest statuswords first
   for (DriveRuntime& d : m.drives_) {
     d.expect_enabled = false;
     m.send_controlword(d, controlword::kShutdown);
@@ -382,6 +384,7 @@ void DriveSystem::disable() {
 
 void DriveSystem::quick_stop() {
   Impl& m = *impl_;
+  m.sleep_step(kPollStepNs);  // take in the latest statuswords first
   for (DriveRuntime& d : m.drives_) {
     d.expect_enabled = false;
     m.send_controlword(d, controlword::kQuickStop);
@@ -395,6 +398,7 @@ void DriveSystem::quick_stop() {
 
 void DriveSystem::fault_reset() {
   Impl& m = *impl_;
+  m.sleep_step(kPollStepNs);  // take in the latest statuswords first
   for (DriveRuntime& d : m.drives_) {
     m.refresh_status(d);
     if (d.state == Cia402State::kFault) {

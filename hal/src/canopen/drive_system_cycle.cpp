@@ -110,7 +110,8 @@ void DriveSystem::Impl::dispatch(int bus, const CanFrame& frame, TimeNs now_ns) 
       push_fault(FaultKind::kNodeStateChanged, bus, idx, static_cast<std::uint16_t>(state), now_ns);
     }
     d.nmt = state;
-    d.last_heartbeat_ns = now_ns;
+    d.last_heartbeat_ns =
+        frame.timestamp_ns != 0 && frame.timestamp_ns <= now_ns ? frame.timestamp_ns : now_ns;
     d.heartbeat_timed_out = false;
   } else if (function == cob::kEmcy) {
     const auto msg = decode_emcy(frame);
@@ -257,6 +258,7 @@ const CycleFeedback& DriveSystem::read_feedback() noexcept {
     s.missed_tpdo = d.missed;
     s.position_counts = d.position;
     s.target_counts = d.target;
+    s.last_heartbeat_ns = d.last_heartbeat_ns;
     fb.all_operation_enabled =
         fb.all_operation_enabled && d.state == Cia402State::kOperationEnabled;
   }

@@ -44,6 +44,7 @@ struct DriveStatus {
   int missed_tpdo{0};                        ///< consecutive expected TPDOs not received
   std::int32_t position_counts{0};           ///< last 0x6064 [counts]
   std::int32_t target_counts{0};             ///< last commanded 0x607A [counts]
+  TimeNs last_heartbeat_ns{0};  ///< receive time of the last heartbeat [ns] (Clock time)
 };
 
 /// Result of read_feedback(): one cycle's measurement.

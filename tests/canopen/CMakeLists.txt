@@ -1,0 +1,42 @@
+# tests/canopen: CiA 301/402 master, drive emulator, bus budget (unit on the in-memory bus), the
+# per-cycle benchmark, and the HIL tests on vcan inside user-mode Linux.
+set(canopen_deps teleop_hal_canopen teleop_drivesim teleop_hal_can teleop_control)
+
+teleop_add_test(NAME canopen_codec_test SOURCES test_codec.cpp test_cia402.cpp
+                DEPS ${canopen_deps} LABELS unit)
+teleop_add_test(NAME canopen_budget_test SOURCES test_bus_budget.cpp
+                DEPS ${canopen_deps} LABELS unit)
+teleop_add_test(NAME canopen_sdo_test SOURCES test_sdo.cpp
+                DEPS ${canopen_deps} LABELS unit)
+teleop_add_test(NAME canopen_drive_system_test
+                SOURCES test_drive_system.cpp test_drive_faults.cpp
+                DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
+
+if(TELEOP_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(canopen_cycle_bench bench_drive_cycle.cpp)
+  target_include_directories(canopen_cycle_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(canopen_cycle_bench PRIVATE ${canopen_deps} benchmark::benchmark
+                        teleop_warnings)
+endif()
+
+# HIL: the master side (this test driver) and drivesim as separate processes on vcan0/vcan1.
+add_executable(canopen_hil_master hil_master.cpp)
+target_link_libraries(canopen_hil_master PRIVATE ${canopen_deps} CLI11::CLI11 teleop_warnings)
+set_source_files_properties(hil_master.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
+
+set(hil_args --drivesim $<TARGET_FILE:drivesim>)
+if(COMMAND teleop_add_hil_test)
+  teleop_add_hil_test(NAME canopen_hil_track COMMAND canopen_hil_master --scenario track ${hil_args}
+                      TIMEOUT 240)
+  teleop_add_hil_test(NAME canopen_hil_heartbeat_loss
+                      COMMAND canopen_hil_master --scenario heartbeat ${hil_args} TIMEOUT 240)
+  teleop_add_hil_test(NAME canopen_hil_emcy COMMAND canopen_hil_master --scenario emcy ${hil_args}
+                      TIMEOUT 240)
+  teleop_add_hil_test(NAME canopen_hil_following_error
+                      COMMAND canopen_hil_master --scenario following ${hil_args} TIMEOUT 240)
+else()
+  add_test(NAME canopen_hil_harness_missing
+           COMMAND sh -c "echo 'HIL harness missing: cmake/TeleopHil.cmake (teleop_add_hil_test) not found, the canopen HIL tests cannot run' >&2; exit 1")
+  set_tests_properties(canopen_hil_harness_missing PROPERTIES LABELS hil)
+endif()

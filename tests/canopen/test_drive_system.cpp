@@ -1,0 +1,204 @@
+// DriveSystem against emulated drives on the in-memory bus (SimClock, one thread): configuration
+// over SDO, enabling, CSP tracking, the services, and the allocation-free cycle.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "alloc_counter.hpp"
+#include "sim_rig.hpp"
+#include "teleop/hal/canopen/errors.hpp"
+
+namespace co = teleop::hal::canopen;
+using co::Cia402State;
+using teleop::test::SimRig;
+
+TEST(DriveSystem, ConfigureRemapsPdosAndSetsTimingObjects) {
+  SimRig rig(teleop::test::six_drive_config());
+  rig.system->configure();
+  for (int node = 1; node <= 6; ++node) {
+    auto* d = rig.drives.drive(static_cast<co::NodeId>(node));
+    ASSERT_NE(d, nullptr);
+    auto& od = d->od();
+    EXPECT_EQ(d->nmt_state(), co::NmtState::kOperational);
+    EXPECT_EQ(od.get(co::od::kRpdoMap, 0), 1U);
+    EXPECT_EQ(od.get(co::od::kRpdoMap, 1), 0x607A0020U);
+    EXPECT_EQ(od.get(co::od::kRpdoComm, 1), 0x200U + node);
+    EXPECT_EQ(od.get(co::od::kRpdoComm, 2), 1U);
+    EXPECT_EQ(od.get(co::od::kRpdoMap + 1, 0), 1U);
+    EXPECT_EQ(od.get(co::od::kRpdoMap + 1, 1), 0x60400010U);
+    EXPECT_EQ(od.get(co::od::kRpdoComm + 1, 2), 255U);
+    EXPECT_EQ(od.get(co::od::kTpdoMap, 0), 1U);
+    EXPECT_EQ(od.get(co::od::kTpdoMap, 1), 0x60640020U);
+    EXPECT_EQ(od.get(co::od::kTpdoComm, 2), 1U);
+    EXPECT_EQ(od.get(co::od::kTpdoMap + 1, 1), 0x60410010U);
+    EXPECT_EQ(od.get(co::od::kTpdoComm + 1, 5), 100U);
+    EXPECT_NE(od.get(co::od::kTpdoComm + 2, 1) & co::pdo_comm::kCobIdInvalid, 0U);
+    EXPECT_EQ(od.get(co::od::kProducerHeartbeat, 0), 100U);
+    EXPECT_EQ(od.get(co::od::kConsumerHeartbeat, 1), (0x7FU << 16) | 150U);
+    EXPECT_EQ(od.get(co::od::kCommunicationCyclePeriod, 0), 1000U);
+    EXPECT_EQ(od.get(co::od::kInterpolationPeriod, 1), 1U);
+    EXPECT_EQ(static_cast<std::int8_t>(od.get(co::od::kInterpolationPeriod, 2)), -3);
+    EXPECT_EQ(static_cast<std::int8_t>(od.get(co::od::kModesDisplay, 0)), co::kModeCsp);
+    // 0.05 rad × 2^17 × 100 / 2π counts.
+    EXPECT_EQ(
+        od.get(co::od::kFollowingErrorWindow, 0),
+        static_cast<std::uint32_t>(std::lround(0.05 * 131072.0 * 100.0 / (2 * std::numbers::pi))));
+  }
+}
+
+TEST(DriveSystem, EnableTargetsEqualActualSoNothingJumps) {
+  teleop::tools::drivesim::MotorParams motor{};
+  motor.initial_position = 123456;  // drives start away from zero
+  SimRig rig(teleop::test::six_drive_config(), motor);
+  rig.bring_up();
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_NEAR(rig.system->commanded_positions()[static_cast<std::size_t>(j)],
+                rig.system->counts_to_joint(j, 123456), 1e-12);
+  }
+  // Hold the commanded positions for 50 cycles: no drive moves by a single count.
+  std::array<double, 6> hold{};
+  for (std::size_t j = 0; j < 6; ++j) {
+    hold[j] = rig.system->commanded_positions()[j];
+  }
+  for (int k = 0; k < 50; ++k) {
+    const auto& fb = rig.next_cycle();
+    ASSERT_TRUE(fb.faults.empty()) << rig.system->describe(fb.faults.items[0]);
+    EXPECT_TRUE(fb.all_operation_enabled);
+    rig.system->write_commands(hold);
+  }
+  for (int node = 1; node <= 6; ++node) {
+    EXPECT_EQ(rig.drives.drive(static_cast<co::NodeId>(node))->position(), 123456);
+  }
+}
+
+TEST(DriveSystem, CspTracksASinePerJointWithinThePlantLag) {
+  SimRig rig(teleop::test::six_drive_config());
+  rig.bring_up();
+  const double dt = 0.001;
+  std::array<double, 6> target{};
+  double worst_error = 0.0;
+  double worst_lag_model_error = 0.0;
+  for (int k = 0; k < 2000; ++k) {
+    const auto& fb = rig.next_cycle();
+    ASSERT_TRUE(fb.faults.empty()) << k << ": " << rig.system->describe(fb.faults.items[0]);
+    const double t = k * dt;
+    for (std::size_t j = 0; j < 6; ++j) {
+      const double amp = 0.2 + 0.05 * static_cast<double>(j);
+      const double w = 2 * std::numbers::pi * 0.5;
+      if (k > 200) {
+        // Feedback lags the target by the loop (1 cycle), the transport delay (1 cycle) and the
+        // lag (2 ms): compare with the target 4 cycles back, allowing the velocity × error bound.
+        const double past = amp * std::sin(w * (t - 0.004));
+        worst_lag_model_error = std::max(worst_lag_model_error, std::abs(fb.positions[j] - past));
+        worst_error = std::max(worst_error, std::abs(fb.positions[j] - target[j]));
+      }
+      target[j] = amp * std::sin(w * t);
+    }
+    rig.system->write_commands(target);
+  }
+  // Peak velocity 0.45 × π rad/s ≈ 1.41 rad/s: 4 ms of lag ≈ 5.7 mrad between target and feedback.
+  EXPECT_LT(worst_error, 0.0075);
+  EXPECT_GT(worst_error, 0.001);  // a lag must exist: the plant is not bypassed
+  EXPECT_LT(worst_lag_model_error, 0.002);
+}
+
+TEST(DriveSystem, SignOffsetAndCountsMapJointToDrive) {
+  auto cfg = teleop::test::six_drive_config();
+  cfg.drives[2].sign = -1;
+  cfg.drives[2].offset = 0.5;
+  SimRig rig(cfg);
+  rig.bring_up();
+  std::array<double, 6> target{};
+  for (std::size_t j = 0; j < 6; ++j) {
+    target[j] = rig.system->commanded_positions()[j];
+  }
+  target[2] = 0.6;  // 0.1 rad from the offset, negative direction in counts
+  for (int k = 0; k < 300; ++k) {
+    (void)rig.next_cycle();
+    rig.system->write_commands(target);
+  }
+  const double cpr = 131072.0 * 100.0 / (2 * std::numbers::pi);
+  // The emulated drive 3 starts at count 0 = joint 0.5 rad.
+  EXPECT_EQ(rig.drives.drive(3)->target(), static_cast<std::int32_t>(std::lround(-0.1 * cpr)));
+  EXPECT_NEAR(rig.next_cycle().positions[2], 0.6, 1.0 / cpr);
+}
+
+TEST(DriveSystem, DisableQuickStopAndFaultResetServices) {
+  SimRig rig(teleop::test::six_drive_config());
+  rig.bring_up();
+  rig.system->disable();
+  for (int n = 1; n <= 6; ++n) {
+    EXPECT_EQ(rig.drives.drive(static_cast<co::NodeId>(n))->state(), Cia402State::kReadyToSwitchOn);
+  }
+  rig.system->enable();
+  rig.system->quick_stop();
+  for (int n = 1; n <= 6; ++n) {
+    EXPECT_EQ(rig.drives.drive(static_cast<co::NodeId>(n))->state(), Cia402State::kQuickStopActive);
+  }
+  rig.system->enable();  // from quick stop: disable voltage, then the normal sequence
+  rig.drives.drive(4)->inject_fault(0x2310);
+  rig.clock.advance_ns(1'000'000);
+  rig.system->fault_reset();
+  EXPECT_EQ(rig.drives.drive(4)->state(), Cia402State::kSwitchOnDisabled);
+  rig.system->enable();
+  EXPECT_EQ(rig.drives.drive(4)->state(), Cia402State::kOperationEnabled);
+}
+
+TEST(DriveSystem, EnableRecoversADriveThatStartsInFault) {
+  SimRig rig(teleop::test::six_drive_config());
+  rig.system->configure();
+  rig.drives.drive(2)->inject_fault(0x4210);
+  rig.clock.advance_ns(1'000'000);
+  rig.system->enable();  // fault → reset edge → switch on disabled → ... → operation enabled
+  EXPECT_EQ(rig.drives.drive(2)->state(), Cia402State::kOperationEnabled);
+}
+
+TEST(DriveSystem, EnableTimesOutWithTheDriveNamed) {
+  SimRig rig(teleop::test::six_drive_config());
+  rig.system->configure();
+  rig.drives.drive(5)->set_mute(true);
+  try {
+    rig.system->enable();
+    FAIL() << "enable succeeded with a silent drive";
+  } catch (const co::CanopenError& e) {
+    EXPECT_NE(std::string(e.what()).find("node 5"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DriveSystem, BootTimeoutNamesTheMissingDrive) {
+  auto cfg = teleop::test::six_drive_config();
+  cfg.boot_timeout_ms = 100;
+  SimRig rig(cfg);
+  rig.drives.drive(6)->set_mute(true);
+  try {
+    rig.system->configure();
+    FAIL();
+  } catch (const co::DriveStateError& e) {
+    EXPECT_EQ(e.node(), 6);
+    EXPECT_NE(std::string(e.what()).find("no boot-up message from drive 'j6'"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(DriveSystem, CycleIsAllocationFree) {
+  SimRig rig(teleop::test::six_drive_config());
+  rig.bring_up();
+  std::array<double, 6> target{};
+  std::uint64_t allocations = 0;
+  for (int k = 0; k < 500; ++k) {
+    rig.next_cycle_ns += 1'000'000;
+    rig.clock.sleep_until_ns(rig.next_cycle_ns);  // the emulator (which may allocate) runs here
+    teleop::test::AllocationScope scope;
+    const auto& fb = rig.system->read_feedback();
+    for (std::size_t j = 0; j < 6; ++j) {
+      target[j] = 0.1 * std::sin(0.01 * k + static_cast<double>(j)) + fb.positions[j] * 0.0;
+    }
+    rig.system->write_commands(target);
+    if (k == 250) {
+      rig.system->request_quick_stop();
+    }
+    allocations += scope.allocations();
+  }
+  EXPECT_EQ(allocations, 0U);
+}

@@ -1,0 +1,238 @@
+// drivesim: emulates CiA 402 drives (CSP) on SocketCAN interfaces, for HIL tests and bench use.
+//
+//   drivesim --bus vcan0:1,2,3 --bus vcan1:4,5,6 [--lag-ms 2] [--fault 2:fault=0x2310@3.5] [--log]
+//
+// Faults (NODE:KIND[=ARG][@SECONDS after start]): mute, fault[=EMCY code], following (motor
+// stalls, a real following error develops), drop=N (every N-th TPDO), tpdo-length (TPDOs one byte
+// too long).
+#include <poll.h>
+#include <sched.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "teleop/hal/clock.hpp"
+#include "teleop/hal/socketcan_channel.hpp"
+#include "teleop/tools/drivesim/drive_simulator.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int /*sig*/) {
+  g_stop.store(true);
+}
+
+struct BusSpec {
+  std::string interface;
+  std::vector<int> nodes;
+};
+
+struct FaultSpec {
+  int node{0};
+  std::string kind;
+  std::string arg;
+  double at_s{0.0};
+  bool done{false};
+};
+
+BusSpec parse_bus(const std::string& text) {
+  const auto colon = text.find(':');
+  if (colon == std::string::npos || colon == 0) {
+    throw CLI::ValidationError("--bus", "expected IFACE:NODE[,NODE...], got '" + text + "'");
+  }
+  BusSpec spec{text.substr(0, colon), {}};
+  std::string rest = text.substr(colon + 1);
+  std::size_t pos = 0;
+  while (pos <= rest.size()) {
+    const auto comma = rest.find(',', pos);
+    const std::string item =
+        rest.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+    const int node = std::stoi(item);
+    if (node < 1 || node > 127) {
+      throw CLI::ValidationError("--bus", "node id " + item + " is outside 1..127");
+    }
+    spec.nodes.push_back(node);
+    if (comma == std::string::npos) {
+      break;
+    }
+    pos = comma + 1;
+  }
+  return spec;
+}
+
+FaultSpec parse_fault(const std::string& text) {
+  FaultSpec f{};
+  std::string s = text;
+  const auto at = s.find('@');
+  if (at != std::string::npos) {
+    f.at_s = std::stod(s.substr(at + 1));
+    s = s.substr(0, at);
+  }
+  const auto colon = s.find(':');
+  if (colon == std::string::npos) {
+    throw CLI::ValidationError("--fault", "expected NODE:KIND[=ARG][@SECONDS], got '" + text + "'");
+  }
+  f.node = std::stoi(s.substr(0, colon));
+  f.kind = s.substr(colon + 1);
+  const auto eq = f.kind.find('=');
+  if (eq != std::string::npos) {
+    f.arg = f.kind.substr(eq + 1);
+    f.kind = f.kind.substr(0, eq);
+  }
+  if (f.kind != "mute" && f.kind != "fault" && f.kind != "following" && f.kind != "drop" &&
+      f.kind != "tpdo-length") {
+    throw CLI::ValidationError("--fault", "unknown fault kind '" + f.kind +
+                                              "' (mute, fault[=code], following, drop=N, "
+                                              "tpdo-length)");
+  }
+  return f;
+}
+
+void apply_fault(teleop::tools::drivesim::EmulatedDrive& d, const FaultSpec& f) {
+  if (f.kind == "mute") {
+    d.set_mute(true);
+  } else if (f.kind == "fault") {
+    d.inject_fault(
+        static_cast<std::uint16_t>(f.arg.empty() ? 0x1000 : std::stoul(f.arg, nullptr, 0)));
+  } else if (f.kind == "following") {
+    d.set_stalled(true);
+  } else if (f.kind == "drop") {
+    d.set_drop_every_nth_tpdo(f.arg.empty() ? 2 : std::stoi(f.arg));
+  } else if (f.kind == "tpdo-length") {
+    d.set_tpdo_wrong_length(true);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using teleop::tools::drivesim::DriveParams;
+  using teleop::tools::drivesim::DriveSimulator;
+  CLI::App app{"drivesim: CiA 402 drive emulator (CSP) on SocketCAN"};
+  std::vector<std::string> bus_texts;
+  std::vector<std::string> fault_texts;
+  teleop::tools::drivesim::MotorParams motor{};
+  double lag_ms = motor.lag_time_constant_s * 1e3;
+  bool log = false;
+  int rt_priority = 0;
+  double duration_s = 0.0;
+  int period_us = 100;
+  double boot_delay_ms = 2.0;
+  app.add_option("--bus", bus_texts, "IFACE:NODE[,NODE...] (repeatable), e.g. vcan0:1,2,3")
+      ->required();
+  app.add_option("--delay-cycles", motor.delay_cycles, "motor transport delay [SYNC cycles]");
+  app.add_option("--lag-ms", lag_ms, "motor first-order lag time constant [ms]");
+  app.add_option("--max-velocity", motor.max_velocity_counts_s, "motor velocity limit [counts/s]");
+  app.add_option("--initial-position", motor.initial_position, "position at power-on [counts]");
+  app.add_option("--boot-delay-ms", boot_delay_ms, "power-on to boot-up message [ms]");
+  app.add_option("--fault", fault_texts,
+                 "NODE:KIND[=ARG][@SECONDS]: mute, fault[=EMCY code], following, drop=N, "
+                 "tpdo-length (repeatable)");
+  app.add_flag("--log", log, "print every frame received and sent (candump style) to stdout");
+  app.add_option("--rt-priority", rt_priority, "SCHED_FIFO priority (0 = normal scheduling)");
+  app.add_option("--duration", duration_s, "exit after this many seconds (0 = until SIGTERM)");
+  app.add_option("--period-us", period_us, "longest wait between two polls [µs]");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    std::vector<BusSpec> buses;
+    for (const auto& t : bus_texts) {
+      buses.push_back(parse_bus(t));
+    }
+    std::vector<FaultSpec> faults;
+    for (const auto& t : fault_texts) {
+      faults.push_back(parse_fault(t));
+    }
+    motor.lag_time_constant_s = lag_ms * 1e-3;
+    if (rt_priority > 0) {
+      sched_param sp{};
+      sp.sched_priority = rt_priority;
+      if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+        std::fprintf(stderr,
+                     "drivesim: SCHED_FIFO %d refused: %s (run as root or with "
+                     "CAP_SYS_NICE, or drop --rt-priority)\n",
+                     rt_priority, std::strerror(errno));
+        return 2;
+      }
+    }
+    std::vector<std::unique_ptr<teleop::hal::SocketCanChannel>> channels;
+    std::vector<std::unique_ptr<DriveSimulator>> sims;
+    std::vector<pollfd> fds;
+    teleop::hal::MonotonicClock clock;
+    for (const BusSpec& b : buses) {
+      teleop::hal::SocketCanConfig cfg{};
+      cfg.interface = b.interface;
+      channels.push_back(std::make_unique<teleop::hal::SocketCanChannel>(cfg));
+      std::vector<DriveParams> drives;
+      for (int node : b.nodes) {
+        DriveParams p{};
+        p.node = static_cast<std::uint8_t>(node);
+        p.motor = motor;
+        p.boot_delay_ns = static_cast<std::int64_t>(boot_delay_ms * 1e6);
+        drives.push_back(p);
+      }
+      sims.push_back(std::make_unique<DriveSimulator>(*channels.back(), drives));
+      if (log) {
+        const std::string iface = b.interface;
+        const teleop::hal::TimeNs t0 = clock.now_ns();
+        sims.back()->set_log(
+            [iface, t0](const teleop::hal::CanFrame& f, bool tx, teleop::hal::TimeNs now) {
+              std::printf("(%.6f) %s %s\n", static_cast<double>(now - t0) * 1e-9, tx ? "TX" : "RX",
+                          teleop::tools::drivesim::format_frame(iface, f).c_str());
+            });
+      }
+      fds.push_back(pollfd{channels.back()->fd(), POLLIN, 0});
+    }
+    if (std::signal(SIGINT, on_signal) == SIG_ERR || std::signal(SIGTERM, on_signal) == SIG_ERR) {
+      std::fprintf(stderr, "drivesim: cannot install signal handlers\n");
+      return 2;
+    }
+    const teleop::hal::TimeNs start = clock.now_ns();
+    for (auto& s : sims) {
+      s->start(start);
+    }
+    std::fprintf(stderr, "drivesim: %zu bus(es) up, emulating drives\n", sims.size());
+    while (!g_stop.load()) {
+      const teleop::hal::TimeNs now = clock.now_ns();
+      const double t = static_cast<double>(now - start) * 1e-9;
+      if (duration_s > 0.0 && t >= duration_s) {
+        break;
+      }
+      for (FaultSpec& f : faults) {
+        if (!f.done && t >= f.at_s) {
+          f.done = true;
+          for (auto& s : sims) {
+            if (auto* d = s->drive(static_cast<std::uint8_t>(f.node))) {
+              apply_fault(*d, f);
+              std::fprintf(stderr, "drivesim: injected %s on node %d at %.3f s\n", f.kind.c_str(),
+                           f.node, t);
+            }
+          }
+        }
+      }
+      for (auto& s : sims) {
+        s->poll(now);
+      }
+      if (log) {
+        (void)std::fflush(stdout);
+      }
+      timespec ts{0, static_cast<long>(period_us) * 1000};
+      if (ppoll(fds.data(), fds.size(), &ts, nullptr) < 0 && errno != EINTR) {
+        std::fprintf(stderr, "drivesim: ppoll failed: %s\n", std::strerror(errno));
+        return 1;
+      }
+    }
+    std::fprintf(stderr, "drivesim: stopped\n");
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "drivesim: %s\n", e.what());
+    return 1;
+  }
+}
