@@ -1,0 +1,91 @@
+#pragma once
+// Per-cycle recording: the loop pushes TelemetryRecords (wait-free, allocation-free) into an SPSC
+// ring; a writer thread turns them into CSV rows (telemetry_csv.hpp). Recording is started and
+// stopped at run time (control socket `record start FILE` / `record stop`, or the config).
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "teleop/daemon/telemetry_record.hpp"
+#include "teleop/hal/spsc_ring.hpp"
+
+namespace teleop::daemon {
+
+/// A recording could not be started (bad path, permission, already recording, ...).
+class RecorderError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Recorder settings (the `recording:` section of the config).
+struct RecorderConfig {
+  std::string directory{"."};                   ///< where relative FILE names are created
+  std::chrono::milliseconds writer_period{10};  ///< writer thread wake-up period [ms]
+};
+
+/// What `teleopctl status` shows about recording.
+struct RecorderStatus {
+  bool active{false};             ///< a file is open and rows are being written
+  std::string path;               ///< current (or last) file
+  std::uint64_t rows_written{0};  ///< rows in the current (or last) file
+  std::uint64_t dropped{0};       ///< records lost because the ring was full (this file)
+  std::string error;              ///< last write/open error, "" when none
+};
+
+/// Telemetry ring + CSV writer thread.
+class Recorder {
+ public:
+  /// Ring capacity [records] (8192 ≈ 8 s at 1 kHz of writer stall before a drop).
+  static constexpr std::size_t kRingCapacity = 8192;
+
+  /// Starts the writer thread (idle until start()).
+  explicit Recorder(RecorderConfig config = {});
+  /// Stops any recording (flushing it) and joins the writer thread.
+  ~Recorder();
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  /// Loop side (single producer): queues `record` when recording; counts a drop when the ring
+  /// is full. Returns true when queued. Wait-free, no allocation, no lock.
+  bool push(const TelemetryRecord& record) noexcept;
+  /// Loop side: true while recording (cheap; lets the loop skip filling a record).
+  [[nodiscard]] bool active() const noexcept { return active_.load(std::memory_order_acquire); }
+
+  /// Opens `file` (relative names under config.directory), writes the header, starts recording.
+  /// Returns the absolute path. Throws RecorderError (already recording, cannot open).
+  std::string start(const std::string& file);
+  /// Stops recording: writes every queued row, closes the file. Returns its status. No-op
+  /// (returns the last status) when not recording.
+  RecorderStatus stop();
+  /// Current status.
+  [[nodiscard]] RecorderStatus status() const;
+
+ private:
+  void run();
+  void drain_locked();  // mutex_ held
+  void close_locked();  // mutex_ held
+
+  RecorderConfig config_;
+  std::unique_ptr<hal::SpscRing<TelemetryRecord, kRingCapacity>> ring_;
+  std::atomic<bool> active_{false};
+  std::atomic<std::uint64_t> dropped_{0};
+  mutable std::mutex mutex_;  // guards everything below and the consumer side of ring_
+  std::FILE* file_{nullptr};
+  std::string path_;
+  std::string buffer_;
+  std::uint64_t rows_{0};
+  std::int64_t t0_ns_{0};
+  bool have_t0_{false};
+  std::string error_;
+  std::atomic<bool> quit_{false};
+  std::thread thread_;
+};
+
+}  // namespace teleop::daemon

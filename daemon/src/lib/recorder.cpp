@@ -1,0 +1,158 @@
+// Telemetry ring + CSV writer thread (see recorder.hpp).
+#include "teleop/daemon/recorder.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+
+#include "teleop/daemon/telemetry_csv.hpp"
+
+namespace teleop::daemon {
+
+Recorder::Recorder(RecorderConfig config)
+    : config_(std::move(config)),
+      ring_(std::make_unique<hal::SpscRing<TelemetryRecord, kRingCapacity>>()) {
+  buffer_.reserve(1U << 17U);
+  thread_ = std::thread([this] { run(); });
+}
+
+Recorder::~Recorder() {
+  (void)stop();
+  quit_.store(true, std::memory_order_release);
+  thread_.join();
+}
+
+bool Recorder::push(const TelemetryRecord& record) noexcept {
+  if (!active_.load(std::memory_order_acquire)) {
+    return false;
+  }
+  if (ring_->try_push(record)) {
+    return true;
+  }
+  dropped_.fetch_add(1, std::memory_order_relaxed);
+  return false;
+}
+
+std::string Recorder::start(const std::string& file) {
+  if (file.empty()) {
+    throw RecorderError("record start: no file name given");
+  }
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (file_ != nullptr) {
+    throw RecorderError("record start: already recording to " + path_ +
+                        " (run 'record stop' first)");
+  }
+  std::filesystem::path p(file);
+  if (p.is_relative()) {
+    p = std::filesystem::path(config_.directory) / p;
+  }
+  std::error_code ec;
+  const std::filesystem::path abs = std::filesystem::absolute(p, ec);
+  const std::string path = ec ? p.string() : abs.lexically_normal().string();
+  std::FILE* f = std::fopen(path.c_str(), "wx");  // never overwrite an existing recording
+  if (f == nullptr) {
+    const int err = errno;
+    throw RecorderError("record start: cannot create " + path + ": " +
+                        std::strerror(err) +  // NOLINT(concurrency-mt-unsafe)
+                        (err == EEXIST ? " (choose a new name)" : ""));
+  }
+  const std::string header = telemetry_csv_header();
+  if (std::fwrite(header.data(), 1, header.size(), f) != header.size()) {
+    const int err = errno;
+    (void)std::fclose(f);
+    throw RecorderError("record start: cannot write " + path + ": " +
+                        std::strerror(err));  // NOLINT(concurrency-mt-unsafe)
+  }
+  // Discard anything a racing push left in the ring after the previous stop.
+  TelemetryRecord stale;
+  while (ring_->try_pop(stale)) {
+  }
+  file_ = f;
+  path_ = path;
+  rows_ = 0;
+  have_t0_ = false;
+  error_.clear();
+  dropped_.store(0, std::memory_order_relaxed);
+  active_.store(true, std::memory_order_release);
+  return path_;
+}
+
+RecorderStatus Recorder::stop() {
+  active_.store(false, std::memory_order_release);
+  const std::lock_guard<std::mutex> lock(mutex_);
+  while (file_ != nullptr && ring_->size_approx() > 0) {
+    drain_locked();  // write everything that is left
+  }
+  close_locked();
+  RecorderStatus s;
+  s.active = false;
+  s.path = path_;
+  s.rows_written = rows_;
+  s.dropped = dropped_.load(std::memory_order_relaxed);
+  s.error = error_;
+  return s;
+}
+
+RecorderStatus Recorder::status() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  RecorderStatus s;
+  s.active = file_ != nullptr;
+  s.path = path_;
+  s.rows_written = rows_;
+  s.dropped = dropped_.load(std::memory_order_relaxed);
+  s.error = error_;
+  return s;
+}
+
+void Recorder::run() {
+  while (!quit_.load(std::memory_order_acquire)) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (file_ != nullptr) {
+        drain_locked();
+      }
+    }
+    std::this_thread::sleep_for(config_.writer_period);
+  }
+}
+
+void Recorder::drain_locked() {
+  TelemetryRecord record;
+  buffer_.clear();
+  std::uint64_t rows = 0;
+  while (ring_->try_pop(record)) {
+    if (!have_t0_) {
+      t0_ns_ = record.t_ns;
+      have_t0_ = true;
+    }
+    append_telemetry_csv_row(record, t0_ns_, buffer_);
+    ++rows;
+    if (buffer_.size() > (1U << 16U)) {
+      break;  // bounded work per lock hold; the rest comes next round
+    }
+  }
+  if (buffer_.empty()) {
+    return;
+  }
+  if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
+    error_ =
+        "write to " + path_ + " failed: " + std::strerror(errno);  // NOLINT(concurrency-mt-unsafe)
+    active_.store(false, std::memory_order_release);
+    close_locked();
+    return;
+  }
+  rows_ += rows;
+}
+
+void Recorder::close_locked() {
+  if (file_ == nullptr) {
+    return;
+  }
+  if (std::fclose(file_) != 0 && error_.empty()) {
+    error_ =
+        "closing " + path_ + " failed: " + std::strerror(errno);  // NOLINT(concurrency-mt-unsafe)
+  }
+  file_ = nullptr;
+}
+
+}  // namespace teleop::daemon

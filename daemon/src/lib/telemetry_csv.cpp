@@ -1,0 +1,93 @@
+// CSV columns and row formatting of the recording (see telemetry_csv.hpp, docs/recording.md).
+#include "teleop/daemon/telemetry_csv.hpp"
+
+#include <spdlog/fmt/fmt.h>
+
+#include <array>
+#include <cmath>
+#include <iterator>
+
+namespace teleop::daemon {
+namespace {
+
+constexpr std::array<std::string_view, 3> kAxes{"x", "y", "z"};
+
+void add_xyz(std::vector<std::string>& cols, std::string_view prefix) {
+  for (const auto axis : kAxes) {
+    cols.push_back(fmt::format("{}_{}_m", prefix, axis));
+  }
+}
+
+void add_joints(std::vector<std::string>& cols, std::string_view prefix) {
+  for (int j = 0; j < kTelemetryJoints; ++j) {
+    cols.push_back(fmt::format("{}_{}", prefix, j));
+  }
+}
+
+std::vector<std::string> make_columns() {
+  std::vector<std::string> cols{"t_s", "cycle", "state", "clutch", "master_buttons", "scale_k"};
+  add_xyz(cols, "master_raw");
+  add_xyz(cols, "master_filt");
+  add_xyz(cols, "slave_cmd");
+  add_xyz(cols, "slave_meas");
+  add_xyz(cols, "error");
+  add_joints(cols, "q_cmd");
+  add_joints(cols, "q_meas");
+  cols.emplace_back("wake_latency_us");
+  cols.emplace_back("compute_us");
+  cols.emplace_back("overruns");
+  return cols;
+}
+
+template <typename Out>
+void put(Out& it, double v) {
+  if (std::isfinite(v)) {
+    fmt::format_to(it, ",{:.9g}", v);
+  } else {
+    fmt::format_to(it, ",nan");
+  }
+}
+
+template <typename Out, std::size_t N>
+void put_all(Out& it, const std::array<double, N>& values) {
+  for (const double v : values) {
+    put(it, v);
+  }
+}
+
+}  // namespace
+
+const std::vector<std::string>& telemetry_columns() {
+  static const std::vector<std::string> kColumns = make_columns();
+  return kColumns;
+}
+
+std::string telemetry_csv_header() {
+  std::string out;
+  for (const auto& c : telemetry_columns()) {
+    if (!out.empty()) {
+      out += ',';
+    }
+    out += c;
+  }
+  out += '\n';
+  return out;
+}
+
+void append_telemetry_csv_row(const TelemetryRecord& r, std::int64_t t0_ns, std::string& out) {
+  auto it = std::back_inserter(out);
+  fmt::format_to(it, "{:.6f},{},{},{},{},{:.9g}", static_cast<double>(r.t_ns - t0_ns) * 1e-9,
+                 r.cycle, to_string(r.state), r.clutch ? 1 : 0, r.master_buttons, r.scale_k);
+  put_all(it, r.master_raw_m);
+  put_all(it, r.master_filt_m);
+  put_all(it, r.slave_cmd_m);
+  put_all(it, r.slave_meas_m);
+  put_all(it, r.error_m);
+  put_all(it, r.joint_cmd);
+  put_all(it, r.joint_meas);
+  put(it, r.wake_latency_us);
+  put(it, r.compute_us);
+  fmt::format_to(it, ",{}\n", r.overruns);
+}
+
+}  // namespace teleop::daemon

@@ -1,0 +1,207 @@
+// Recorder: CSV header and rows, no drops at 1 kHz, drops counted when overwhelmed, no allocation
+// on the loop side, start/stop errors.
+#include "teleop/daemon/recorder.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "teleop/daemon/telemetry_csv.hpp"
+
+namespace teleop::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temp_dir() {
+  const fs::path d =
+      fs::temp_directory_path() / ("teleop-rec-" + std::to_string(::getpid()) + "-" +
+                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TelemetryRecord sample(std::uint64_t i) {
+  TelemetryRecord r;
+  r.t_ns = 5'000'000'000 + static_cast<std::int64_t>(i) * 1'000'000;
+  r.cycle = i;
+  r.state = DaemonState::kFollowing;
+  r.clutch = true;
+  r.master_buttons = 1;
+  r.scale_k = 2.0;
+  const double t = static_cast<double>(i) * 1e-3;
+  for (int a = 0; a < 3; ++a) {
+    const auto ua = static_cast<std::size_t>(a);
+    r.master_raw_m[ua] = 0.01 * std::sin(t + a);
+    r.master_filt_m[ua] = 0.01 * std::sin(t + a - 0.007);
+    r.slave_cmd_m[ua] = 0.3 + 0.005 * std::sin(t + a);
+    r.slave_meas_m[ua] = 0.3 + 0.005 * std::sin(t + a - 0.002);
+    r.error_m[ua] = 1e-4 * std::cos(t + a);
+  }
+  for (std::size_t j = 0; j < kTelemetryJoints; ++j) {
+    r.joint_cmd[j] = 0.1 * static_cast<double>(j) + t;
+    r.joint_meas[j] = 0.1 * static_cast<double>(j) + t - 1e-4;
+  }
+  r.wake_latency_us = 12.5;
+  r.compute_us = 40.25;
+  r.overruns = i / 1000;
+  return r;
+}
+
+std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    std::string f;
+    while (std::getline(ss, f, ',')) {
+      fields.push_back(f);
+    }
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+std::size_t column(const std::vector<std::string>& header, const std::string& name) {
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == name) {
+      return i;
+    }
+  }
+  ADD_FAILURE() << "no column " << name;
+  return 0;
+}
+
+TEST(TelemetryCsv, HeaderNamesTheDocumentedColumns) {
+  const auto& cols = telemetry_columns();
+  ASSERT_EQ(cols.size(), 6U + 15U + 12U + 3U);
+  EXPECT_EQ(cols[0], "t_s");
+  EXPECT_EQ(cols[6], "master_raw_x_m");
+  EXPECT_EQ(cols[9], "master_filt_x_m");
+  EXPECT_EQ(cols[20], "error_z_m");
+  EXPECT_EQ(cols[21], "q_cmd_0");
+  EXPECT_EQ(cols.back(), "overruns");
+  std::string row;
+  append_telemetry_csv_row(sample(3), 5'000'000'000, row);
+  EXPECT_EQ(std::count(row.begin(), row.end(), ','), static_cast<long>(cols.size() - 1));
+  EXPECT_EQ(row.rfind("0.003000,3,following,1,1,2,", 0), 0U) << row;
+  TelemetryRecord nan_record;
+  nan_record.slave_meas_m[1] = std::nan("");
+  row.clear();
+  append_telemetry_csv_row(nan_record, 0, row);
+  EXPECT_NE(row.find(",nan,"), std::string::npos);
+}
+
+TEST(Recorder, WritesEveryRowAtOneKilohertzWithoutDrops) {
+  const fs::path dir = temp_dir();
+  Recorder rec({dir.string(), std::chrono::milliseconds(10)});
+  EXPECT_FALSE(rec.push(sample(0)));  // not recording: ignored, not a drop
+  const std::string path = rec.start("run1.csv");
+  EXPECT_EQ(fs::path(path), dir / "run1.csv");
+  // 3 s of data at 1 kHz, paced in real time like the loop.
+  constexpr std::uint64_t kRows = 3000;
+  auto next = std::chrono::steady_clock::now();
+  for (std::uint64_t i = 0; i < kRows; ++i) {
+    EXPECT_TRUE(rec.push(sample(i)));
+    next += std::chrono::milliseconds(1);
+    std::this_thread::sleep_until(next);
+  }
+  const RecorderStatus st = rec.stop();
+  EXPECT_EQ(st.rows_written, kRows);
+  EXPECT_EQ(st.dropped, 0U);
+  EXPECT_TRUE(st.error.empty()) << st.error;
+  const auto rows = read_csv(path);
+  ASSERT_EQ(rows.size(), kRows + 1);
+  const auto& h = rows[0];
+  EXPECT_EQ(h, telemetry_columns());
+  const auto& last = rows.back();
+  ASSERT_EQ(last.size(), h.size());
+  EXPECT_DOUBLE_EQ(std::stod(last[column(h, "t_s")]), 2.999);
+  EXPECT_EQ(last[column(h, "cycle")], "2999");
+  EXPECT_EQ(last[column(h, "state")], "following");
+  const TelemetryRecord expect = sample(kRows - 1);
+  EXPECT_NEAR(std::stod(last[column(h, "master_raw_y_m")]), expect.master_raw_m[1], 1e-9);
+  EXPECT_NEAR(std::stod(last[column(h, "slave_meas_z_m")]), expect.slave_meas_m[2], 1e-9);
+  EXPECT_NEAR(std::stod(last[column(h, "q_meas_5")]), expect.joint_meas[5], 1e-8);
+  EXPECT_EQ(last[column(h, "overruns")], "2");
+  fs::remove_all(dir);
+}
+
+TEST(Recorder, CountsDropsWhenTheRingOverflows) {
+  const fs::path dir = temp_dir();
+  Recorder rec({dir.string(), std::chrono::milliseconds(200)});
+  const std::string path = rec.start("burst.csv");
+  std::uint64_t queued = 0;
+  constexpr std::uint64_t kPushes = Recorder::kRingCapacity + 1000;
+  for (std::uint64_t i = 0; i < kPushes; ++i) {
+    queued += rec.push(sample(i)) ? 1U : 0U;
+  }
+  const RecorderStatus st = rec.stop();
+  EXPECT_GT(st.dropped, 0U);
+  EXPECT_EQ(st.dropped + queued, kPushes);
+  EXPECT_EQ(st.rows_written, queued);
+  EXPECT_EQ(read_csv(path).size(), queued + 1);
+  fs::remove_all(dir);
+}
+
+TEST(Recorder, LoopSidePushDoesNotAllocate) {
+  const fs::path dir = temp_dir();
+  Recorder rec({dir.string(), std::chrono::milliseconds(500)});
+  (void)rec.start("alloc.csv");
+  const TelemetryRecord r = sample(1);
+  std::uint64_t queued = 0;
+  {
+    teleop::test::AllocationScope scope;
+    for (int i = 0; i < 1000; ++i) {
+      queued += rec.push(r) ? 1U : 0U;
+      queued += rec.active() ? 0U : 1000U;
+    }
+    EXPECT_EQ(scope.allocations(), 0U);
+  }
+  EXPECT_EQ(queued, 1000U);
+  EXPECT_EQ(rec.stop().rows_written, 1000U);
+  fs::remove_all(dir);
+}
+
+TEST(Recorder, StartErrorsNameTheProblem) {
+  const fs::path dir = temp_dir();
+  Recorder rec({dir.string()});
+  (void)rec.start("a.csv");
+  try {
+    (void)rec.start("b.csv");
+    FAIL() << "second start accepted";
+  } catch (const RecorderError& e) {
+    EXPECT_NE(std::string(e.what()).find("already recording to"), std::string::npos);
+  }
+  (void)rec.stop();
+  try {
+    (void)rec.start("a.csv");  // exists: never overwritten
+    FAIL() << "overwrote an existing recording";
+  } catch (const RecorderError& e) {
+    EXPECT_NE(std::string(e.what()).find("File exists"), std::string::npos) << e.what();
+  }
+  try {
+    (void)rec.start("/nonexistent-dir/x.csv");
+    FAIL();
+  } catch (const RecorderError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot create /nonexistent-dir/x.csv"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(rec.status().active);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace teleop::daemon
