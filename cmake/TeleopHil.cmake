@@ -7,7 +7,8 @@
 # root, CAN modules loaded, vcan0 and vcan1 up with mtu 72) and runs <cmd> [args...] in it, in the
 # build tree (CMAKE_BINARY_DIR). The test passes or fails with the command's exit status; when UML
 # cannot run at all the harness exits 125 with a message saying why (never a silent skip).
-# <cmd> may be a CMake target name (replaced by its file). TIMEOUT (default 300 s) bounds boot +
+# <cmd> may be a CMake target name (replaced by its file; the target must already be defined, as
+# every library, tool and daemon target is when tests/ is processed). TIMEOUT (default 300 s) bounds boot +
 # command + halt; ctest's own timeout is set 60 s higher so the harness reports the timeout itself.
 # Inside the guest TELEOP_IN_UML=1 and TELEOP_UML_OUT names a host directory writable from the guest.
 set(TELEOP_UML_RUN ${CMAKE_CURRENT_LIST_DIR}/../tests/hil/uml-run CACHE INTERNAL "UML harness")

@@ -169,6 +169,26 @@ TEST(InMemoryBus, FaultHooks) {
   EXPECT_FALSE(b.receive(f));
 }
 
+TEST(InMemoryBus, PulledCable) {
+  SimClock clock;
+  InMemoryBus bus(clock);
+  InMemoryEndpoint& a = bus.add_endpoint(ep("a"));
+  InMemoryEndpoint& b = bus.add_endpoint(ep("b"));
+  a.set_connected(false);
+  EXPECT_FALSE(a.connected());
+  EXPECT_EQ(a.send(make_can_frame(0x701, {0x05})), SendStatus::kOk);
+  EXPECT_EQ(a.take_errors(), kCanErrAck) << "nobody acknowledges a detached controller";
+  ASSERT_EQ(b.send(make_can_frame(0x702, {0x05})), SendStatus::kOk);
+  CanFrame f;
+  EXPECT_FALSE(b.receive(f)) << "a's frame reached nobody";
+  EXPECT_FALSE(a.receive(f)) << "a detached endpoint receives nothing";
+  a.set_connected(true);
+  ASSERT_EQ(a.send(make_can_frame(0x703, {})), SendStatus::kOk);
+  EXPECT_EQ(a.take_errors(), kCanErrNone);
+  ASSERT_TRUE(b.receive(f));
+  EXPECT_EQ(f.id, 0x703U);
+}
+
 TEST(InMemoryBus, SendAndReceiveDoNotAllocate) {
   SimClock clock;
   InMemoryBusConfig cfg;

@@ -73,6 +73,11 @@ SendStatus InMemoryEndpoint::send(const CanFrame& frame) noexcept {
   if (state_.load(std::memory_order_acquire) == BusState::kBusOff) {
     return SendStatus::kBusOff;
   }
+  if (!connected_.load(std::memory_order_acquire)) {
+    inject_errors(kCanErrAck);
+    sent_.fetch_add(1, std::memory_order_relaxed);
+    return SendStatus::kOk;
+  }
   const SendStatus status = bus_.transmit(*this, frame);
   if (status == SendStatus::kOk) {
     sent_.fetch_add(1, std::memory_order_relaxed);
@@ -86,7 +91,8 @@ bool InMemoryEndpoint::accepts(const CanFrame& frame) const noexcept {
   if (frame.fd && !fd_) {
     return false;
   }
-  if (state_.load(std::memory_order_acquire) == BusState::kBusOff) {
+  if (state_.load(std::memory_order_acquire) == BusState::kBusOff ||
+      !connected_.load(std::memory_order_acquire)) {
     return false;
   }
   if (filters_.empty()) {
@@ -204,6 +210,10 @@ void InMemoryEndpoint::force_bus_state(BusState state) noexcept {
 void InMemoryEndpoint::inject_errors(std::uint32_t flags) noexcept {
   errors_.fetch_or(flags, std::memory_order_acq_rel);
   error_frames_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void InMemoryEndpoint::set_connected(bool connected) noexcept {
+  connected_.store(connected, std::memory_order_release);
 }
 
 // ---------------------------------------------------------------- InMemoryBus

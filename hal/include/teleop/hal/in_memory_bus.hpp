@@ -99,6 +99,14 @@ class InMemoryEndpoint final : public CanChannel {
   /// Adds error flags (CanErrorFlags) as if an error frame had carried them; counts one error
   /// frame.
   void inject_errors(std::uint32_t flags) noexcept;
+  /// Simulates a pulled cable (false) or its reconnection (true). While disconnected the endpoint
+  /// receives nothing and its frames reach nobody; send() still returns kOk (the controller took
+  /// the frame) but raises kCanErrAck, as a controller that gets no acknowledgement does.
+  void set_connected(bool connected) noexcept;
+  /// False while disconnected by set_connected(false).
+  [[nodiscard]] bool connected() const noexcept {
+    return connected_.load(std::memory_order_acquire);
+  }
 
   /// True when a frame is queued whose delivery time has been reached.
   [[nodiscard]] bool readable() const noexcept;
@@ -125,6 +133,7 @@ class InMemoryEndpoint final : public CanChannel {
   alignas(64) std::uint64_t head_{0};               // the consumer
   alignas(64) std::atomic<BusState> state_{BusState::kErrorActive};
   std::atomic<std::uint32_t> errors_{0};
+  std::atomic<bool> connected_{true};
   std::atomic<std::uint64_t> sent_{0};
   std::atomic<std::uint64_t> received_{0};
   std::atomic<std::uint64_t> dropped_{0};
