@@ -62,6 +62,7 @@ int run(const hal::MasterConfig& config, const Options& opt) {
   const hal::TimeNs start = clock.now_ns();
   const hal::TimeNs end = start + static_cast<hal::TimeNs>(opt.duration_s * 1e9);
   std::uint64_t last_seq = 0;
+  hal::TimeNs first_ts = -1;
   int rc = 0;
   for (hal::TimeNs next = start; next < end; next += poll_ns) {
     clock.sleep_until_ns(next);
@@ -69,8 +70,11 @@ int run(const hal::MasterConfig& config, const Options& opt) {
     stats.add(s);
     if (!opt.record.empty() && s.sequence != last_seq &&
         s.status != hal::MasterStatus::kNotStarted) {
+      if (first_ts < 0) {
+        first_ts = s.timestamp_ns;
+      }
       recorded.push_back(
-          hal::ReplayRow{s.timestamp_ns - start, s.position(), s.orientation(), s.buttons, 0});
+          hal::ReplayRow{s.timestamp_ns - first_ts, s.position(), s.orientation(), s.buttons, 0});
     }
     last_seq = s.sequence;
     if (print_every > 0 && stats.polls() % print_every == 1) {

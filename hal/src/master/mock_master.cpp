@@ -101,12 +101,14 @@ MockMaster::MockMaster(const MasterConfig& config, Clock& clock)
     control::Vector3 v;
     reference(t, p, v);
     if (!model_.inverse_position(p).reachable) {
+      const Eigen::IOFormat fmt(6, Eigen::DontAlignCols, ", ", ", ", "", "", "(", ")");
       std::ostringstream msg;
-      msg << "master.mock: scenario '" << to_string(config_.scenario) << "' reaches ("
-          << p.transpose() << ") m at t = " << t << " s, outside the Omni's reach (links "
-          << config_.geometry.link1_m << " / " << config_.geometry.link2_m << " m, shoulder at ("
-          << config_.geometry.shoulder_in_device_m.transpose()
-          << ") m): reduce amplitude_m / radius_m or move centre_m";
+      msg << "master.mock: scenario '" << to_string(config_.scenario) << "' reaches "
+          << p.transpose().format(fmt) << " m at t = " << t
+          << " s, outside the Omni's reach (links " << config_.geometry.link1_m << " / "
+          << config_.geometry.link2_m << " m, shoulder at "
+          << config_.geometry.shoulder_in_device_m.transpose().format(fmt)
+          << " m): reduce amplitude_m / radius_m or move centre_m";
       throw MasterError(msg.str());
     }
   }

@@ -193,9 +193,9 @@ class OpenHapticsMaster final : public MasterDevice {
     s.position_m = {pos[0] * kMmToM, pos[1] * kMmToM, pos[2] * kMmToM};
     s.velocity_mps = {vel[0] * kMmToM, vel[1] * kMmToM, vel[2] * kMmToM};
     control::Matrix3 rot;  // HD_CURRENT_TRANSFORM is column-major: element (r, c) at [4c + r]
-    for (int c = 0; c < 3; ++c) {
-      for (int r = 0; r < 3; ++r) {
-        rot(r, c) = xf[static_cast<std::size_t>(4 * c + r)];
+    for (std::size_t c = 0; c < 3; ++c) {
+      for (std::size_t r = 0; r < 3; ++r) {
+        rot(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = xf[4 * c + r];
       }
     }
     s.set_orientation(control::Quaternion(rot).normalized());

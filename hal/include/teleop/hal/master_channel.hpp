@@ -68,18 +68,21 @@ class MasterForceChannel {
       const double scale = norm > max_force_n_ ? max_force_n_ / norm : 1.0;
       f = {force_n.x() * scale, force_n.y() * scale, force_n.z() * scale};
     }
-    lock_.store(f);
+    lock_.store(Force{f});
     return f;
   }
   /// Device thread: the latest commanded force [N].
-  [[nodiscard]] Vec3Array current() const noexcept { return lock_.load(); }
+  [[nodiscard]] Vec3Array current() const noexcept { return lock_.load().newton; }
   /// Changes the clamp [N] (before the device starts).
   void set_max_force_n(double max_force_n) noexcept { max_force_n_ = max_force_n; }
   /// The clamp [N].
   [[nodiscard]] double max_force_n() const noexcept { return max_force_n_; }
 
  private:
-  Seqlock<Vec3Array> lock_;
+  struct Force {
+    Vec3Array newton{};  // [N]
+  };
+  Seqlock<Force> lock_;
   double max_force_n_;
 };
 
