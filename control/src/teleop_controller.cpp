@@ -159,6 +159,9 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
       in.has_master_velocity) {
     dm_step = reg * in.master_velocity * dt;
   }
+  if (out.flags.anchored) {
+    dm_step.setZero();  // nothing moves at the anchoring instant, whatever the velocity source
+  }
   if (config_.lock_translation) {
     dm.setZero();
     dm_prev.setZero();

@@ -16,3 +16,12 @@ teleop_add_test(NAME control_closed_loop_test SOURCES closed_loop_test.cpp
 
 teleop_add_test(NAME control_clutch_test SOURCES clutch_test.cpp
                 DEPS teleop_control LABELS integration)
+
+teleop_add_test(NAME control_singularity_test SOURCES singularity_test.cpp
+                DEPS teleop_control LABELS integration)
+
+teleop_add_test(NAME control_controller_test SOURCES controller_test.cpp
+                DEPS teleop_control LABELS unit)
+
+teleop_add_test(NAME control_allocation_test SOURCES allocation_test.cpp
+                DEPS teleop_control LABELS unit ALLOC_COUNTER)

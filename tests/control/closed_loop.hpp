@@ -82,6 +82,7 @@ inline RunResult run_closed_loop(const TeleopControllerConfig& config, const Mas
   TeleopController controller(desc, config);
   const SerialChain chain(desc);
   std::vector<JointServoPlant> plants;
+  plants.reserve(kSlaveJoints);
   for (int i = 0; i < kSlaveJoints; ++i) {
     plants.emplace_back(paper_plant(chain.velocity_max()[i]), q0[i]);
   }

@@ -22,6 +22,7 @@ struct Rig {
   JointVector q_meas{test::puma_nominal()};
 
   explicit Rig(const TeleopControllerConfig& config) : controller(desc, config) {
+    plants.reserve(kSlaveJoints);
     for (int i = 0; i < kSlaveJoints; ++i) {
       plants.emplace_back(test::paper_plant(chain.velocity_max()[i]), q_meas[i]);
     }
@@ -34,7 +35,7 @@ struct Rig {
     in.engaged = engaged;
     in.measured_joints = q_meas;
     in.dt_s = kDt;
-    const StepOutput out = controller.step(in);
+    StepOutput out = controller.step(in);
     for (int i = 0; i < kSlaveJoints; ++i) {
       q_meas[i] = plants[static_cast<std::size_t>(i)].step(out.joint_command[i], kDt);
     }

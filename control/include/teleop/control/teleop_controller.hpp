@@ -43,8 +43,8 @@ struct TeleopControllerConfig {
   bool lock_orientation{false};    ///< slave holds its anchor orientation
   MasterVelocitySource master_velocity_source{MasterVelocitySource::kFilteredDifference};
   FeedbackSource feedback{FeedbackSource::kCommanded};  ///< Xs for the PD law
-  double ik_damping_max{0.02};                          ///< DLS lambda_max [m]
-  double manipulability_threshold{1e-3};  ///< w0 for |det J| [m^3]; below it damping rises
+  double ik_damping_max{0.05};                          ///< DLS lambda_max [m]
+  double manipulability_threshold{5e-3};  ///< w0 for |det J| [m^3]; below it damping rises
   /// Per-joint velocity limits [rad/s|m/s]; empty = the chain's values. Must be > 0 and not above
   /// the chain's.
   std::optional<JointVector> velocity_limits{};
