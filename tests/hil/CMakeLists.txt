@@ -26,3 +26,9 @@ set_tests_properties(uml_harness_selftest_quick PROPERTIES LABELS unit TIMEOUT 6
 add_test(NAME uml_harness_selftest_boot COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/harness-selftest boot)
 set_tests_properties(uml_harness_selftest_boot PROPERTIES LABELS hil TIMEOUT 900
                      RESOURCE_LOCK teleop_uml_cpu)
+
+# The in-memory bus and SocketCAN give identical results for one scenario (filters, FD, RTR, ...).
+add_executable(can_conformance_test can_conformance_test.cpp)
+target_link_libraries(can_conformance_test PRIVATE teleop_hal_can GTest::gtest GTest::gtest_main
+                                                   teleop_warnings)
+teleop_add_hil_test(NAME hil_can_conformance COMMAND can_conformance_test TIMEOUT 300)

@@ -16,7 +16,10 @@
 // the previous frame ends (FIFO in send order; ID arbitration is not modelled). A frame becomes
 // receivable only when the clock reaches the end of its bit time, which is also its timestamp_ns.
 // An overloaded schedule therefore shows up as late delivery, measured in the clock's time. Without
-// timing, frames are receivable at once and stamped with the send time.
+// timing, frames are receivable at once and stamped with the send time. With several threads
+// sending at once and timing on, frames of different senders can enter a receiver's queue in an
+// order other than their bus slots (each sender's own order is always kept); a frame whose time
+// has come then waits for the one ahead of it.
 //
 // Single-threaded simulation: with a SimClock, everything can be stepped from one thread; time
 // only moves when the caller sleeps on the clock. wait_readable() then sleeps on the clock too
