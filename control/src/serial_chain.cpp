@@ -10,6 +10,8 @@ SerialChain::SerialChain(const ChainDescription& description) {
   for (int i = 0; i < kSlaveJoints; ++i) {
     const auto& j = description.joints[static_cast<std::size_t>(i)];
     joints_[static_cast<std::size_t>(i)] = j;
+    cos_alpha_[static_cast<std::size_t>(i)] = std::cos(j.alpha_rad);
+    sin_alpha_[static_cast<std::size_t>(i)] = std::sin(j.alpha_rad);
     q_min_[i] = j.min;
     q_max_[i] = j.max;
     qd_max_[i] = j.max_velocity;
@@ -19,29 +21,39 @@ SerialChain::SerialChain(const ChainDescription& description) {
   name_ = description.name;
 }
 
-Isometry3 SerialChain::link(int i, double q) const noexcept {
-  const DhJoint& j = joints_[static_cast<std::size_t>(i)];
-  const bool revolute = j.type == JointType::kRevolute;
-  const double theta = revolute ? q + j.theta_offset_rad : j.theta_offset_rad;
-  const double d = revolute ? j.d_m : j.d_m + q;
+namespace {
+
+/// Advances (r, p) by one standard-DH link without forming 4x4 products:
+/// R' = R Rz(theta) Rx(alpha), p' = p + d z + a x'.
+inline void advance(Matrix3& r, Vector3& p, double theta, double d, double a, double ca,
+                    double sa) noexcept {
   const double ct = std::cos(theta);
   const double st = std::sin(theta);
-  const double ca = std::cos(j.alpha_rad);
-  const double sa = std::sin(j.alpha_rad);
-  Isometry3 t;
-  t.matrix() << ct, -st * ca, st * sa, j.a_m * ct,  //
-      st, ct * ca, -ct * sa, j.a_m * st,            //
-      0.0, sa, ca, d,                               //
-      0.0, 0.0, 0.0, 1.0;
-  return t;
+  const Vector3 x = ct * r.col(0) + st * r.col(1);
+  const Vector3 u = ct * r.col(1) - st * r.col(0);
+  const Vector3 z = r.col(2);
+  p += d * z + a * x;
+  r.col(0) = x;
+  r.col(1) = ca * u + sa * z;
+  r.col(2) = ca * z - sa * u;
 }
 
+}  // namespace
+
 Isometry3 SerialChain::forward(const JointVector& q) const noexcept {
-  Isometry3 t = base_;
+  Matrix3 r = base_.linear();
+  Vector3 p = base_.translation();
   for (int i = 0; i < kSlaveJoints; ++i) {
-    t = t * link(i, q[i]);
+    const auto n = static_cast<std::size_t>(i);
+    const DhJoint& j = joints_[n];
+    const bool revolute = j.type == JointType::kRevolute;
+    advance(r, p, revolute ? q[i] + j.theta_offset_rad : j.theta_offset_rad,
+            revolute ? j.d_m : j.d_m + q[i], j.a_m, cos_alpha_[n], sin_alpha_[n]);
   }
-  return t * tool_;
+  Isometry3 tip = Isometry3::Identity();
+  tip.translation() = p + r * tool_.translation();
+  tip.linear() = r * tool_.linear();
+  return tip;
 }
 
 void SerialChain::forward_and_jacobian(const JointVector& q, Isometry3& tip,
@@ -49,21 +61,28 @@ void SerialChain::forward_and_jacobian(const JointVector& q, Isometry3& tip,
   // Axis z_{i-1} and origin p_{i-1} of the frame each joint moves about, in the base frame.
   std::array<Vector3, kSlaveJoints> axis{};
   std::array<Vector3, kSlaveJoints> origin{};
-  Isometry3 t = base_;
+  Matrix3 r = base_.linear();
+  Vector3 p = base_.translation();
   for (int i = 0; i < kSlaveJoints; ++i) {
-    axis[static_cast<std::size_t>(i)] = t.linear().col(2);
-    origin[static_cast<std::size_t>(i)] = t.translation();
-    t = t * link(i, q[i]);
+    const auto n = static_cast<std::size_t>(i);
+    const DhJoint& j = joints_[n];
+    axis[n] = r.col(2);
+    origin[n] = p;
+    const bool revolute = j.type == JointType::kRevolute;
+    advance(r, p, revolute ? q[i] + j.theta_offset_rad : j.theta_offset_rad,
+            revolute ? j.d_m : j.d_m + q[i], j.a_m, cos_alpha_[n], sin_alpha_[n]);
   }
-  tip = t * tool_;
-  const Vector3 p = tip.translation();
+  tip.setIdentity();
+  tip.translation() = p + r * tool_.translation();
+  tip.linear() = r * tool_.linear();
+  const Vector3 pe = tip.translation();
   for (int i = 0; i < kSlaveJoints; ++i) {
-    const Vector3& z = axis[static_cast<std::size_t>(i)];
-    if (joints_[static_cast<std::size_t>(i)].type == JointType::kRevolute) {
-      jac.block<3, 1>(0, i) = z.cross(p - origin[static_cast<std::size_t>(i)]);
-      jac.block<3, 1>(3, i) = z;
+    const auto n = static_cast<std::size_t>(i);
+    if (joints_[n].type == JointType::kRevolute) {
+      jac.block<3, 1>(0, i) = axis[n].cross(pe - origin[n]);
+      jac.block<3, 1>(3, i) = axis[n];
     } else {
-      jac.block<3, 1>(0, i) = z;
+      jac.block<3, 1>(0, i) = axis[n];
       jac.block<3, 1>(3, i).setZero();
     }
   }

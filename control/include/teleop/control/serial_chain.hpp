@@ -44,10 +44,9 @@ class SerialChain {
   [[nodiscard]] const Isometry3& tool() const noexcept { return tool_; }
 
  private:
-  /// Link transform T_i(q_i).
-  [[nodiscard]] Isometry3 link(int i, double q) const noexcept;
-
   std::array<DhJoint, kSlaveJoints> joints_{};
+  std::array<double, kSlaveJoints> cos_alpha_{};  ///< cached cos(alpha_i)
+  std::array<double, kSlaveJoints> sin_alpha_{};  ///< cached sin(alpha_i)
   JointVector q_min_{JointVector::Zero()};
   JointVector q_max_{JointVector::Zero()};
   JointVector qd_max_{JointVector::Zero()};

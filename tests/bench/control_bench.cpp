@@ -1,0 +1,172 @@
+// TeleopController::step() and the FK + Jacobian + DLS core against OROCOS KDL's
+// ChainFkSolverPos_recursive + ChainJntToJacSolver + ChainIkSolverVel_wdls on the same 6R chain,
+// in one binary and one run; prints the ratios at the end.
+//   build-*/tests/bench/control_bench [--benchmark_repetitions=5]
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainiksolvervel_wdls.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "kdl_chain.hpp"
+#include "teleop/control/dls_ik.hpp"
+#include "teleop/control/robots.hpp"
+#include "teleop/control/serial_chain.hpp"
+#include "teleop/control/teleop_controller.hpp"
+
+namespace {
+
+using namespace teleop::control;  // NOLINT(google-build-using-namespace)
+
+JointVector nominal() {
+  JointVector q;
+  q << 0.0, 0.3, 2.8, 0.0, 0.9, 0.0;
+  return q;
+}
+
+/// A slightly varying configuration so nothing is constant-folded.
+JointVector wobble(const JointVector& q, long i) {
+  return q + JointVector::Constant(1e-4 * std::sin(0.001 * static_cast<double>(i)));
+}
+
+void bm_teleop_step(benchmark::State& state) {
+  TeleopController controller(robots::puma560_like(), TeleopControllerConfig{});
+  controller.reset(nominal());
+  StepInput in;
+  in.engaged = true;
+  in.dt_s = 0.001;
+  in.measured_joints = nominal();
+  long i = 0;
+  for (auto _ : state) {
+    const double t = 0.001 * static_cast<double>(i++ % 10000);
+    in.master_position = Vector3(0.03 * std::sin(6.28 * t), 0.0, 0.01 * std::cos(3.0 * t));
+    StepOutput out = controller.step(in);
+    benchmark::DoNotOptimize(out);
+  }
+}
+BENCHMARK(bm_teleop_step);
+
+void bm_teleop_step_ma15(benchmark::State& state) {
+  TeleopControllerConfig c;
+  c.master_filter.kind = FilterKind::kMovingAverage;
+  c.feedback = FeedbackSource::kMeasured;
+  TeleopController controller(robots::puma560_like(), c);
+  controller.reset(nominal());
+  StepInput in;
+  in.engaged = true;
+  in.dt_s = 0.001;
+  in.measured_joints = nominal();
+  long i = 0;
+  for (auto _ : state) {
+    const double t = 0.001 * static_cast<double>(i++ % 10000);
+    in.master_position = Vector3(0.03 * std::sin(6.28 * t), 0.0, 0.01 * std::cos(3.0 * t));
+    in.measured_joints = controller.command();
+    StepOutput out = controller.step(in);
+    benchmark::DoNotOptimize(out);
+  }
+}
+BENCHMARK(bm_teleop_step_ma15);
+
+void bm_core_fk_jac_dls(benchmark::State& state) {
+  const SerialChain chain(robots::puma560_like());
+  const DampedLeastSquares dls(0.05, 5e-3);
+  Vector6 dx;
+  dx << 1e-4, -2e-4, 5e-5, 1e-3, 0.0, -2e-3;
+  long i = 0;
+  for (auto _ : state) {
+    const JointVector q = wobble(nominal(), i++);
+    Isometry3 tip;
+    Matrix6 jac;
+    chain.forward_and_jacobian(q, tip, jac);
+    DlsResult r = dls.solve(jac, dx);
+    benchmark::DoNotOptimize(tip);
+    benchmark::DoNotOptimize(r);
+  }
+}
+BENCHMARK(bm_core_fk_jac_dls);
+
+void bm_kdl_fk_jac_wdls(benchmark::State& state) {
+  const KDL::Chain chain = test::make_kdl_chain(robots::puma560_like());
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  KDL::ChainJntToJacSolver jac_solver(chain);
+  KDL::ChainIkSolverVel_wdls ik(chain);
+  ik.setLambda(0.05);
+  KDL::JntArray q(6);
+  KDL::JntArray qdot(6);
+  KDL::Jacobian jac(6);
+  KDL::Frame tip;
+  const KDL::Twist dx(KDL::Vector(1e-4, -2e-4, 5e-5), KDL::Vector(1e-3, 0.0, -2e-3));
+  long i = 0;
+  for (auto _ : state) {
+    const JointVector qv = wobble(nominal(), i++);
+    for (unsigned j = 0; j < 6; ++j) {
+      q(j) = qv[static_cast<int>(j)];
+    }
+    fk.JntToCart(q, tip);
+    jac_solver.JntToJac(q, jac);
+    ik.CartToJnt(q, dx, qdot);
+    benchmark::DoNotOptimize(tip);
+    benchmark::DoNotOptimize(qdot);
+  }
+}
+BENCHMARK(bm_kdl_fk_jac_wdls);
+
+/// Console output plus the per-iteration times, for the ratios.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& r : runs) {
+      if (r.run_type == Run::RT_Iteration || r.aggregate_name == "median") {
+        real_ns_[r.run_name.function_name] = r.GetAdjustedRealTime();
+        cpu_ns_[r.run_name.function_name] = r.GetAdjustedCPUTime();
+      }
+    }
+  }
+  /// Per-iteration CPU time [ns] of benchmark `name` (the one to compare on a loaded machine).
+  [[nodiscard]] double cpu_ns(const std::string& name) const { return find(cpu_ns_, name); }
+  /// Per-iteration wall time [ns].
+  [[nodiscard]] double real_ns(const std::string& name) const { return find(real_ns_, name); }
+
+ private:
+  static double find(const std::map<std::string, double>& m, const std::string& name) {
+    const auto it = m.find(name);
+    return it == m.end() ? std::numeric_limits<double>::quiet_NaN() : it->second;
+  }
+  std::map<std::string, double> real_ns_;
+  std::map<std::string, double> cpu_ns_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) {
+    return 1;
+  }
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  for (const bool cpu : {true, false}) {
+    auto t = [&](const char* name) { return cpu ? reporter.cpu_ns(name) : reporter.real_ns(name); };
+    const double kdl = t("bm_kdl_fk_jac_wdls");
+    const double core = t("bm_core_fk_jac_dls");
+    const double step = t("bm_teleop_step");
+    const double step_ma = t("bm_teleop_step_ma15");
+    std::printf(
+        "\n[%s time] KDL FK+Jacobian+WDLS %.1f ns; ours FK+Jacobian+DLS %.1f ns; "
+        "TeleopController::step %.1f ns (MA15 + measured feedback %.1f ns)\n",
+        cpu ? "CPU" : "wall", kdl, core, step, step_ma);
+    std::printf(
+        "[%s time] ratio KDL / core = %.2fx; KDL / whole step = %.2fx (target >= 4x); "
+        "KDL / step(MA15, measured) = %.2fx\n",
+        cpu ? "CPU" : "wall", kdl / core, kdl / step, kdl / step_ma);
+  }
+  return 0;
+}
