@@ -22,3 +22,7 @@ target_link_libraries(teleop_hal_openhaptics_standin PUBLIC teleop_control teleo
 target_include_directories(teleop_hal_openhaptics_standin PUBLIC ${CMAKE_SOURCE_DIR}/hal/include)
 teleop_add_test(NAME test_openhaptics_master SOURCES test_openhaptics_master.cpp
                 DEPS teleop_hal_openhaptics_standin LABELS unit ALLOC_COUNTER)
+
+teleop_add_test(NAME test_probe_stats SOURCES test_probe_stats.cpp DEPS teleop_hal_master
+                LABELS unit)
+target_include_directories(test_probe_stats PRIVATE ${CMAKE_SOURCE_DIR}/tools/master_probe)

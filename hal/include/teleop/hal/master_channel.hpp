@@ -1,13 +1,14 @@
 #pragma once
 // The producer -> reader handover of master samples, shared by every backend: a seqlock holding
-// the latest MasterSample plus the stale check, and a seqlock for the commanded force.
+// the latest MasterSample plus the stale check, and a seqlock for the commanded force. Both use
+// AcqRelSeqlock (acq_rel_seqlock.hpp: the fence-free variant that builds and checks under TSan).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string_view>
 
+#include "teleop/hal/acq_rel_seqlock.hpp"
 #include "teleop/hal/master_sample.hpp"
-#include "teleop/hal/seqlock.hpp"
 
 namespace teleop::hal {
 
@@ -49,8 +50,13 @@ class MasterSampleChannel {
   [[nodiscard]] TimeNs stale_age_ns() const noexcept { return stale_age_ns_; }
 
  private:
-  Seqlock<MasterSample> lock_;
+  AcqRelSeqlock<MasterSample> lock_;
   TimeNs stale_age_ns_;
+};
+
+/// A commanded tip force [N], device frame (payload of MasterForceChannel).
+struct MasterForce {
+  Vec3Array newton{};  ///< force [N]
 };
 
 /// Force command handed from the control thread to the producer (device) thread.
@@ -68,7 +74,7 @@ class MasterForceChannel {
       const double scale = norm > max_force_n_ ? max_force_n_ / norm : 1.0;
       f = {force_n.x() * scale, force_n.y() * scale, force_n.z() * scale};
     }
-    lock_.store(Force{f});
+    lock_.store(MasterForce{f});
     return f;
   }
   /// Device thread: the latest commanded force [N].
@@ -79,10 +85,7 @@ class MasterForceChannel {
   [[nodiscard]] double max_force_n() const noexcept { return max_force_n_; }
 
  private:
-  struct Force {
-    Vec3Array newton{};  // [N]
-  };
-  Seqlock<Force> lock_;
+  AcqRelSeqlock<MasterForce> lock_;
   double max_force_n_;
 };
 
