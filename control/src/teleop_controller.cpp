@@ -192,6 +192,9 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
       clip_to_box(x_cmd.translation(), config_.workspace_min, config_.workspace_max, dp_box);
   Vector6 dx;
   dx << dp_box, dphi;
+  if (out.flags.anchored) {
+    dx.setZero();  // the anchoring step holds exactly (no rounding-level motion either)
+  }
 
   // Inverse differential kinematics, eq. (3), and joint limits.
   const DlsResult ik = ik_.solve(jac, dx);
