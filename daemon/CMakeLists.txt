@@ -2,8 +2,14 @@
 teleop_add_library(NAME teleop_daemon DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/lib
                    PUBLIC_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/include
                    DEPS teleop_control teleop_hal yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json
-                        PkgConfig::SYSTEMD Threads::Threads)
+                        PkgConfig::SYSTEMD Threads::Threads teleop_drivesim)
 add_library(teleop::daemon ALIAS teleop_daemon)
+# Where the loader looks for the installed config and robot models, and the source tree fallback.
+target_compile_definitions(teleop_daemon PRIVATE
+  TELEOP_SYSCONF_DIR="${CMAKE_INSTALL_FULL_SYSCONFDIR}"
+  TELEOP_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/teleopd"
+  TELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  TELEOP_VERSION="${PROJECT_VERSION}")
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   add_executable(teleopd src/main.cpp)

@@ -1,0 +1,48 @@
+#pragma once
+// The CAN side of the daemon: one channel per configured bus (SocketCAN interface, or an in-memory
+// bus with the drives emulated in-process for the embedded default), and the drive system on top.
+#include <memory>
+#include <vector>
+
+#include "teleop/daemon/config.hpp"
+#include "teleop/hal/canopen/drive_system.hpp"
+#include "teleop/hal/clock.hpp"
+#include "teleop/hal/in_memory_bus.hpp"
+#include "teleop/tools/drivesim/emulated_drive_set.hpp"
+
+namespace teleop::daemon {
+
+/// Channels of every bus, and the in-process emulation when configured.
+class BusSet {
+ public:
+  /// Opens every bus of `cfg` (SocketCAN channels throw hal::CanError naming the interface).
+  BusSet(const DaemonConfig& cfg, hal::Clock& clock);
+  ~BusSet();
+  BusSet(const BusSet&) = delete;
+  BusSet& operator=(const BusSet&) = delete;
+
+  /// Channel of each bus by name, for the DriveSystem.
+  [[nodiscard]] const hal::canopen::ChannelMap& channels() const noexcept { return channels_; }
+
+  /// Starts the emulated drives (no-op without emulation): at `home` joint positions, converted
+  /// to counts by `drives`; stepped by the SimClock's advance hook when `clock` is a SimClock,
+  /// else on a background thread. Throws std::runtime_error when no hook slot is free.
+  void start_emulation(const hal::canopen::DriveSystem& drives, const control::JointVector& home);
+  /// Stops the emulation thread or hook.
+  void stop_emulation() noexcept;
+  /// The emulated drives (nullptr without emulation).
+  [[nodiscard]] tools::drivesim::EmulatedDriveSet* emulation() noexcept { return emulation_.get(); }
+  /// The in-memory bus of bus `index` (nullptr for SocketCAN buses).
+  [[nodiscard]] hal::InMemoryBus* memory_bus(std::size_t index) noexcept;
+
+ private:
+  const DaemonConfig& cfg_;
+  hal::Clock& clock_;
+  std::vector<std::unique_ptr<hal::InMemoryBus>> memory_buses_;   // by bus index (null: socketcan)
+  std::vector<std::unique_ptr<hal::CanChannel>> owned_channels_;  // SocketCAN channels
+  std::vector<hal::CanChannel*> emulator_endpoints_;              // by bus index (null: socketcan)
+  hal::canopen::ChannelMap channels_;
+  std::unique_ptr<tools::drivesim::EmulatedDriveSet> emulation_;
+};
+
+}  // namespace teleop::daemon

@@ -1,0 +1,152 @@
+#pragma once
+// The teleopd configuration: one YAML file, every key documented in docs/configuration.md. Units
+// are in the key names ([m], [rad], [Hz], [ms], [bit/s]). Defaults are the values used when a key
+// is absent; config/teleopd.yaml (the embedded default) spells every section out.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "teleop/control/chain_description.hpp"
+#include "teleop/hal/canopen/drive_config.hpp"
+#include "teleop/hal/master_config.hpp"
+
+namespace teleop::daemon {
+
+/// `loop:` the real-time cycle.
+struct LoopConfig {
+  double rate_hz{1000.0};        ///< cycle rate [Hz] (100..4000)
+  int cpu{-1};                   ///< CPU the loop is pinned to; -1 = no affinity
+  int priority{80};              ///< SCHED_FIFO priority (1..99)
+  bool require_realtime{false};  ///< refuse to run when SCHED_FIFO/mlockall is not permitted
+  bool lock_memory{true};        ///< mlockall(MCL_CURRENT | MCL_FUTURE)
+  int stack_prefault_kib{256};   ///< stack pre-faulted by the loop thread [KiB]
+  int overrun_fault_after{10};   ///< this many consecutive overruns -> fault (0 = count only)
+  /// Cycle period [ns].
+  [[nodiscard]] std::int64_t period_ns() const noexcept {
+    return static_cast<std::int64_t>(1e9 / rate_hz + 0.5);
+  }
+};
+
+/// `master:` the master HAL's settings (hal::MasterConfig, YAML key = field name) plus the
+/// daemon's own fault thresholds on the sample stream.
+struct MasterSection {
+  hal::MasterConfig hal;  ///< backend, rate, stale age, mock/replay/openhaptics settings
+  double stale_fault_ms{
+      20.0};  ///< no fresh sample for longer than this while following -> fault [ms]
+  double jump_threshold_m{0.01};  ///< sample-to-sample jump beyond this -> fault [m]
+};
+
+/// Filter types.
+enum class FilterType : std::uint8_t { kNone, kMovingAverage, kButterworth, kOneEuro };
+
+/// `filters.master:` / `filters.slave:`.
+struct FilterConfig {
+  FilterType type{FilterType::kNone};  ///< which filter
+  int order{15};                       ///< moving average order n (1..1000)
+  double cutoff_hz{4.0};               ///< Butterworth cutoff [Hz]
+  double min_cutoff_hz{1.0};           ///< One Euro minimum cutoff [Hz]
+  double beta{0.007};                  ///< One Euro speed coefficient [s/m]
+  double derivative_cutoff_hz{1.0};    ///< One Euro derivative cutoff [Hz]
+};
+
+/// Clutch behaviour of the button.
+enum class ClutchMode : std::uint8_t {
+  kHold,    ///< engaged while the button is held
+  kToggle,  ///< each press toggles
+};
+
+/// `mapping:` master -> slave.
+struct MappingConfig {
+  std::array<double, 3> k{1.0, 1.0, 1.0};  ///< motion scale per axis (master/slave, eq. 9)
+  std::array<double, 3> registration_rpy_deg{0.0, 0.0, 0.0};  ///< master->slave base rotation
+  double kp{0.3};                                             ///< PD proportional gain (eq. 8)
+  double kd{0.001};                                           ///< PD derivative gain (eq. 8) [s]
+  double orientation_gain_per_s{300.0};       ///< PD pole of the orientation error [1/s]
+  bool lock_translation{false};               ///< slave position held
+  bool lock_orientation{true};                ///< slave orientation held
+  int clutch_button{1};                       ///< stylus button 1 or 2
+  ClutchMode clutch_mode{ClutchMode::kHold};  ///< hold or toggle
+};
+
+/// Which slave position the PD law uses.
+enum class FeedbackSource : std::uint8_t { kCommanded, kMeasured };
+
+/// `slave:`.
+struct SlaveConfig {
+  control::ChainDescription robot;   ///< kinematics and limits
+  std::string robot_source;          ///< robot file path, or "inline"
+  std::array<double, 6> home_rad{};  ///< start posture (emulated drives) [rad]/[m]
+  FeedbackSource feedback{FeedbackSource::kCommanded};      ///< Xs for the PD law
+  std::array<double, 3> workspace_min_m{-1.0, -1.0, -1.0};  ///< tip box, base frame [m]
+  std::array<double, 3> workspace_max_m{1.0, 1.0, 1.0};     ///< tip box, base frame [m]
+  double ik_damping_max_m{0.02};                            ///< maximum DLS damping lambda [m]
+  double ik_manipulability_threshold{1e-3};  ///< damping rises below this |det J| [m^3]
+  double max_increment{0.005};               ///< largest joint step per cycle [rad] or [m]
+};
+
+/// Bus backends.
+enum class BusBackend : std::uint8_t {
+  kMemory,     ///< in-process in-memory bus (embedded default, tests)
+  kSocketCan,  ///< kernel SocketCAN interface (can0, vcan0)
+};
+
+/// `can.emulation:` drives emulated in-process (embedded default).
+struct EmulationConfig {
+  bool enabled{false};                ///< run the drive emulator in the daemon
+  int delay_cycles{1};                ///< plant transport delay [cycles]
+  double lag_time_constant_s{0.001};  ///< plant first-order lag [s]
+  double max_velocity_rad_s{10.0};    ///< plant velocity limit [rad/s]
+};
+
+/// `can:` the drive system (fields and keys of hal::canopen::DriveSystemConfig, see docs/can.md)
+/// plus how each bus is reached and the optional in-process emulation.
+struct CanConfig {
+  hal::canopen::DriveSystemConfig system;  ///< buses, drives, heartbeat and timeouts
+  std::vector<BusBackend> bus_backends;    ///< per entry of system.buses
+  EmulationConfig emulation;               ///< in-process emulated drives
+};
+
+/// `safety:`.
+struct SafetyConfig {
+  double max_joint_error_rad{0.2};  ///< |commanded - measured| beyond this -> fault [rad]/[m]
+};
+
+/// `logging:`.
+struct LoggingConfig {
+  std::string level{"info"};   ///< trace, debug, info, warn, error
+  std::string target{"auto"};  ///< auto (journal under systemd), journal, console
+  int rate_limit_per_s{5};     ///< identical messages per second before suppression
+};
+
+/// `recording:`.
+struct RecordingConfig {
+  bool enabled{false};  ///< record from start
+  std::string path;     ///< CSV file (relative: to the working directory)
+  int decimation{1};    ///< record every n-th cycle
+};
+
+/// `control_socket:`.
+struct ControlSocketConfig {
+  bool enabled{true};                             ///< serve the control socket
+  std::string path{"/run/teleopd/teleopd.sock"};  ///< socket path
+  std::uint32_t mode{0660};                       ///< file mode (octal)
+};
+
+/// The whole file.
+struct DaemonConfig {
+  std::string source_file;             ///< path it was loaded from
+  LoopConfig loop;                     ///< `loop:`
+  MasterSection master;                ///< `master:`
+  FilterConfig master_filter;          ///< `filters.master:`
+  FilterConfig slave_filter;           ///< `filters.slave:`
+  MappingConfig mapping;               ///< `mapping:`
+  SlaveConfig slave;                   ///< `slave:`
+  CanConfig can;                       ///< `can:`
+  SafetyConfig safety;                 ///< `safety:`
+  LoggingConfig logging;               ///< `logging:`
+  RecordingConfig recording;           ///< `recording:`
+  ControlSocketConfig control_socket;  ///< `control_socket:`
+};
+
+}  // namespace teleop::daemon

@@ -1,0 +1,180 @@
+#pragma once
+// The teleoperation application: master device, buses and drives, controller and state machine,
+// wired into the 1 kHz cycle (docs/architecture.md, "The data path of one cycle"). The same object
+// runs on the real clock (its own SCHED_FIFO thread, see main.cpp) and on a SimClock (--sim-time,
+// tests: single-threaded and deterministic; the SimClock's hooks step the mock master and the
+// emulated drives).
+//
+// Threads: start(), run() and shutdown() are called from one thread (the loop thread). The status
+// seqlock, the command ring, the event queue and the telemetry sink are the only things other
+// threads touch.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "teleop/control/teleop_controller.hpp"
+#include "teleop/daemon/bus_setup.hpp"
+#include "teleop/daemon/config.hpp"
+#include "teleop/daemon/control_command.hpp"
+#include "teleop/daemon/event_queue.hpp"
+#include "teleop/daemon/rt_loop.hpp"
+#include "teleop/daemon/state_machine.hpp"
+#include "teleop/daemon/status_snapshot.hpp"
+#include "teleop/daemon/telemetry_record.hpp"
+#include "teleop/hal/canopen/drive_system.hpp"
+#include "teleop/hal/master_device.hpp"
+#include "teleop/hal/seqlock.hpp"
+
+namespace teleop::daemon {
+
+/// Receives one TelemetryRecord per cycle (the recorder); must be real-time safe.
+class TelemetrySink {
+ public:
+  virtual ~TelemetrySink() = default;
+  /// Takes a copy of `record`; never blocks (drops and counts when full).
+  virtual void push(const TelemetryRecord& record) noexcept = 0;
+};
+
+/// Tracking-error statistics while following [m] (slave space).
+struct TrackingStats {
+  std::uint64_t samples{0};           ///< cycles in following (command error samples)
+  std::uint64_t measured_samples{0};  ///< measured error samples (following, after the first)
+  double command_sum_sq{0.0};         ///< sum of |commanded - reference|^2 [m^2]
+  double command_max{0.0};            ///< max |commanded - reference| [m]
+  double measured_sum_sq{0.0};        ///< sum of |measured - reference|^2 [m^2]
+  double measured_max{0.0};           ///< max |measured - reference| [m]
+  /// RMS of the command tracking error [m].
+  [[nodiscard]] double command_rms() const noexcept;
+  /// RMS of the measured tracking error [m].
+  [[nodiscard]] double measured_rms() const noexcept;
+};
+
+/// Counters of things that happened (for tests and the summary).
+struct AppCounters {
+  std::uint64_t engagements{0};           ///< ready -> following
+  std::uint64_t faults{0};                ///< transitions to fault
+  std::uint64_t fault_resets{0};          ///< fault -> ready
+  std::uint64_t refused_engagements{0};   ///< engagement edges refused (invalid master)
+  std::uint64_t limited_cycles{0};        ///< following cycles in which a controller limit acted
+  std::uint64_t near_singular_cycles{0};  ///< following cycles with DLS damping active
+  hal::TimeNs last_fault_ns{0};           ///< loop time of the last fault transition [ns]
+  std::uint64_t last_fault_cycle{0};      ///< cycle of the last fault transition
+  FaultReason last_fault_reason{FaultReason::kNone};  ///< its reason
+};
+
+/// The application.
+class TeleopApp final : public CycleHandler {
+ public:
+  /// Builds every component from `cfg` (throws on a device or bus that cannot be opened).
+  /// `cfg`, `clock` and `events` must outlive the app.
+  TeleopApp(const DaemonConfig& cfg, hal::Clock& clock, EventQueue& events);
+  ~TeleopApp() override;
+  TeleopApp(const TeleopApp&) = delete;
+  TeleopApp& operator=(const TeleopApp&) = delete;
+
+  /// Non-RT: starts the master, configures and enables the drives (init -> configuring drives ->
+  /// enabling -> ready). On failure the state becomes fault and the exception is rethrown.
+  void start();
+  /// Runs cycles until `stop` is set or `duration_s` [s] of loop time passed (0 = no limit). A
+  /// fault keeps cycling (slave holds, SYNC continues). A fault-reset command is carried out
+  /// between cycles (drive fault reset + enable are non-RT), then cycling resumes.
+  void run(const std::atomic<bool>& stop, double duration_s);
+  /// Non-RT: stopping -> quick stop, disable drives, stop the master -> stopped. Never throws.
+  void shutdown() noexcept;
+
+  /// One cycle (RT). See docs/architecture.md.
+  bool on_cycle(const CycleInfo& info) noexcept override;
+
+  /// Published status (read from any thread).
+  [[nodiscard]] const hal::Seqlock<StatusSnapshot>& status() const noexcept { return status_; }
+  /// Commands for the loop (the control socket is the single producer).
+  [[nodiscard]] ControlCommandRing& commands() noexcept { return commands_; }
+  /// Non-RT messages (start-up, fault reset, shutdown errors) go here in full; without one they
+  /// go to the event queue (truncated to an event's text size).
+  void set_message_sink(std::function<void(Severity, const std::string&)> sink) {
+    message_sink_ = std::move(sink);
+  }
+  /// Installs the telemetry sink (before run()); nullptr = none.
+  void set_telemetry_sink(TelemetrySink* sink) noexcept { telemetry_ = sink; }
+  /// Loop timing (loop thread, or after run()).
+  [[nodiscard]] const LoopTiming& timing() const noexcept { return loop_.timing(); }
+  /// Tracking statistics while following.
+  [[nodiscard]] const TrackingStats& tracking() const noexcept { return tracking_; }
+  /// Cycle counter, incremented at the end of every cycle (the watchdog supervisor reads it).
+  [[nodiscard]] const std::atomic<std::uint64_t>& cycle_counter() const noexcept {
+    return cycle_counter_;
+  }
+  /// Event counters.
+  [[nodiscard]] const AppCounters& counters() const noexcept { return counters_; }
+  /// Current state.
+  [[nodiscard]] DaemonState state() const noexcept { return sm_.state(); }
+  /// The drive system (tests).
+  [[nodiscard]] hal::canopen::DriveSystem& drives() noexcept { return *drives_; }
+  /// The buses (tests: emulation, in-memory buses).
+  [[nodiscard]] BusSet& buses() noexcept { return *buses_; }
+  /// The master device (tests).
+  [[nodiscard]] hal::MasterDevice& master() noexcept { return *master_; }
+  /// Average bus load of bus `index` since start [%] (in-memory buses: measured; SocketCAN:
+  /// the computed nominal budget).
+  [[nodiscard]] double bus_load_percent(std::size_t index) const noexcept;
+
+ private:
+  struct MasterCheck;
+  void handle_commands(hal::TimeNs now_ns) noexcept;
+  bool evaluate_master(const hal::MasterSample& sample, hal::TimeNs now_ns) noexcept;
+  void check_drive_faults(const hal::canopen::CycleFeedback& fb) noexcept;
+  void enter_fault(FaultReason reason, hal::TimeNs now_ns, const char* detail) noexcept;
+  void log_transition(const Transition& t, hal::TimeNs now_ns) noexcept;
+  void publish(const CycleInfo& info, const hal::MasterSample& sample,
+               const hal::canopen::CycleFeedback& fb) noexcept;
+  void record(const CycleInfo& info, const hal::MasterSample& sample,
+              const hal::canopen::CycleFeedback& fb) noexcept;
+  bool clutch_level(const hal::MasterSample& sample) noexcept;
+  void perform_fault_reset();
+  void message(Severity severity, const std::string& text);
+
+  const DaemonConfig& cfg_;
+  hal::Clock& clock_;
+  EventQueue& events_;
+  std::unique_ptr<hal::MasterDevice> master_;
+  std::unique_ptr<BusSet> buses_;
+  std::unique_ptr<hal::canopen::DriveSystem> drives_;
+  std::unique_ptr<control::TeleopController> controller_;
+  StateMachine sm_;
+  RtLoop loop_;
+  hal::Seqlock<StatusSnapshot> status_;
+  ControlCommandRing commands_;
+  TelemetrySink* telemetry_{nullptr};
+  std::function<void(Severity, const std::string&)> message_sink_;
+  std::atomic<std::uint64_t> cycle_counter_{0};
+  TrackingStats tracking_;
+  AppCounters counters_;
+  std::vector<double> budget_load_percent_;    // per bus, computed at start
+  std::vector<hal::TimeNs> busy_at_start_ns_;  // in-memory bus busy time when run() began
+
+  // Cycle state (loop thread only).
+  StatusSnapshot snapshot_{};
+  control::JointVector command_{control::JointVector::Zero()};
+  control::JointVector measured_{control::JointVector::Zero()};
+  control::StepOutput last_output_{};
+  control::Vector3 reference_{control::Vector3::Zero()};  // previous cycle's reference [m]
+  bool have_reference_{false};
+  control::Vector3 measured_tip_{control::Vector3::Zero()};
+  std::uint64_t last_master_sequence_{0};
+  control::Vector3 last_master_position_{control::Vector3::Zero()};
+  bool have_last_master_{false};
+  hal::TimeNs master_fresh_ns_{0};  // last time the master sample was fresh
+  bool remote_engage_{false};       // engage/disengage from the control socket
+  bool button_prev_{false};
+  bool toggle_state_{false};
+  bool pending_reset_{false};
+  double scale_k_{1.0};
+  hal::TimeNs start_ns_{0};
+  hal::TimeNs end_ns_{0};  // 0 = no duration limit
+  std::uint64_t cycle_{0};
+  FaultReason pending_master_reason_{FaultReason::kNone};
+};
+
+}  // namespace teleop::daemon

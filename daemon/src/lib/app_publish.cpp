@@ -1,0 +1,89 @@
+// TeleopApp: status snapshot and telemetry record of each cycle (RT-safe).
+#include <cmath>
+#include <limits>
+
+#include "teleop/daemon/teleop_app.hpp"
+
+namespace teleop::daemon {
+namespace {
+/// Cycles between two recomputations of the timing percentiles (they walk ~1900 bins).
+constexpr std::uint64_t kStatsEvery = 100;
+}  // namespace
+
+void TeleopApp::publish(const CycleInfo& info, const hal::MasterSample& sample,
+                        const hal::canopen::CycleFeedback& fb) noexcept {
+  snapshot_.t_ns = info.wake_ns;
+  snapshot_.state = sm_.state();
+  snapshot_.master_valid = sample.status == hal::MasterStatus::kOk;
+  snapshot_.clutch_engaged = sm_.following();
+  snapshot_.scale_k = scale_k_;
+  if (info.cycle % kStatsEvery == 0) {
+    snapshot_.loop = loop_.timing().summary();
+  } else {
+    snapshot_.loop.cycles = loop_.timing().cycles;
+    snapshot_.loop.overruns = loop_.timing().overruns;
+  }
+  snapshot_.tracking_error_m = sm_.following() ? last_output_.error_master.norm() : 0.0;
+  snapshot_.tracking_error_rms_m = tracking_.measured_rms();
+  snapshot_.tracking_error_max_m = tracking_.measured_max;
+  const int n = std::min<int>(fb.joints, static_cast<int>(kMaxStatusDrives));
+  for (int j = 0; j < n; ++j) {
+    const auto ju = static_cast<std::size_t>(j);
+    DriveStatus& d = snapshot_.drives.at(ju);
+    const hal::canopen::DriveStatus& s = fb.drives.at(ju);
+    d.statusword = s.statusword;
+    d.enabled = s.state == hal::canopen::Cia402State::kOperationEnabled;
+    d.fault = s.state == hal::canopen::Cia402State::kFault ||
+              s.state == hal::canopen::Cia402State::kFaultReactionActive || !s.heartbeat_ok;
+    copy_fixed_text(d.state, hal::canopen::cia402_state_name(s.state));
+    d.position = fb.positions.at(ju);
+    d.command = j < control::kSlaveJoints ? command_(j) : 0.0;
+  }
+  if (info.cycle % kStatsEvery == 0) {
+    for (std::size_t b = 0; b < snapshot_.bus_count; ++b) {
+      snapshot_.buses.at(b).load_percent = bus_load_percent(b);
+    }
+  }
+  for (int i = 0; i < fb.faults.count; ++i) {
+    const auto& f = fb.faults.items[static_cast<std::size_t>(i)];
+    if (f.kind == hal::canopen::FaultKind::kBusOff && f.bus >= 0 &&
+        static_cast<std::size_t>(f.bus) < snapshot_.bus_count) {
+      snapshot_.buses.at(static_cast<std::size_t>(f.bus)).bus_off = true;
+    }
+  }
+  status_.store(snapshot_);
+}
+
+void TeleopApp::record(const CycleInfo& info, const hal::MasterSample& sample,
+                       const hal::canopen::CycleFeedback& fb) noexcept {
+  if (telemetry_ == nullptr) {
+    return;
+  }
+  (void)fb;
+  constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+  TelemetryRecord r;
+  r.t_ns = info.deadline_ns;
+  r.cycle = info.cycle;
+  r.state = sm_.state();
+  r.clutch = sm_.following();
+  r.master_buttons = sample.buttons;
+  r.scale_k = scale_k_;
+  r.master_raw_m = sample.position_m;
+  // The filtered master is internal to the controller; its image in slave space is the reference.
+  r.master_filt_m = {kNan, kNan, kNan};
+  const control::Vector3& c = last_output_.commanded_pose.position;
+  r.slave_cmd_m = {c.x(), c.y(), c.z()};
+  r.slave_meas_m = {measured_tip_.x(), measured_tip_.y(), measured_tip_.z()};
+  const control::Vector3& e = last_output_.error_master;
+  r.error_m = {e.x(), e.y(), e.z()};
+  for (int j = 0; j < kTelemetryJoints && j < control::kSlaveJoints; ++j) {
+    r.joint_cmd.at(static_cast<std::size_t>(j)) = command_(j);
+    r.joint_meas.at(static_cast<std::size_t>(j)) = measured_(j);
+  }
+  r.wake_latency_us = static_cast<double>(info.wake_ns - info.deadline_ns) / 1000.0;
+  r.compute_us = static_cast<double>(clock_.now_ns() - info.wake_ns) / 1000.0;
+  r.overruns = loop_.timing().overruns;
+  telemetry_->push(r);
+}
+
+}  // namespace teleop::daemon

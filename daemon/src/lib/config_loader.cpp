@@ -1,0 +1,154 @@
+// Loading: file -> YAML -> sections -> cross-field validation.
+#include "teleop/daemon/config_loader.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "config_reader.hpp"
+#include "config_sections.hpp"
+
+namespace teleop::daemon {
+namespace {
+
+/// Reads a file into a string; a ConfigError naming the file when it cannot be read.
+std::string read_file(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw ConfigError({ConfigIssue{path, 0, 0, "", "file not found"}});
+  }
+  if (std::filesystem::is_directory(path, ec)) {
+    throw ConfigError({ConfigIssue{path, 0, 0, "", "is a directory, expected a YAML file"}});
+  }
+  std::ifstream in(path);
+  if (!in) {
+    throw ConfigError({ConfigIssue{path, 0, 0, "", "cannot be opened (check permissions)"}});
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// Parses YAML text; a syntax error becomes a ConfigError with the parser's line:column.
+YAML::Node parse_yaml(const std::string& text, const std::string& name) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    ConfigIssue issue{name, e.mark.line >= 0 ? e.mark.line + 1 : 0,
+                      e.mark.column >= 0 ? e.mark.column + 1 : 0, "",
+                      "YAML syntax error: " + e.msg};
+    throw ConfigError({issue});
+  }
+}
+
+}  // namespace
+
+DaemonConfig parse_config(const std::string& text, const std::string& name,
+                          const std::string& base_dir) {
+  const YAML::Node root = parse_yaml(text, name);
+  detail::ConfigContext ctx(name);
+  DaemonConfig cfg;
+  cfg.source_file = name;
+  if (!root.IsMap()) {
+    ctx.error(root, "<top level>",
+              "expected a map of sections (loop, master, filters, mapping, slave, can, ...), got " +
+                  detail::describe_value(root));
+    throw ConfigError(ctx.take_issues());
+  }
+  detail::MapReader top(ctx, root, "");
+  auto section = [&](const char* key, bool required, auto&& parse) {
+    if (!top.has(key)) {
+      if (required) {
+        top.missing(key);
+      }
+      return;
+    }
+    detail::MapReader r(ctx, top.child(key), key);
+    if (r.valid()) {
+      parse(r);
+    }
+  };
+  section("loop", false, [&](detail::MapReader& r) { detail::parse_loop(r, cfg.loop); });
+  section("master", true, [&](detail::MapReader& r) { detail::parse_master(r, cfg.master); });
+  section("filters", false, [&](detail::MapReader& r) {
+    if (r.has("master")) {
+      detail::MapReader m(ctx, r.child("master"), r.path_of("master"));
+      detail::parse_filter(m, cfg.master_filter);
+    }
+    if (r.has("slave")) {
+      detail::MapReader s(ctx, r.child("slave"), r.path_of("slave"));
+      detail::parse_filter(s, cfg.slave_filter);
+    }
+    r.finish();
+  });
+  section("mapping", false, [&](detail::MapReader& r) { detail::parse_mapping(r, cfg.mapping); });
+  section("slave", true,
+          [&](detail::MapReader& r) { detail::parse_slave(r, cfg.slave, base_dir); });
+  section("can", true, [&](detail::MapReader& r) { detail::parse_can(r, cfg.can); });
+  section("safety", false, [&](detail::MapReader& r) { detail::parse_safety(r, cfg.safety); });
+  section("logging", false, [&](detail::MapReader& r) { detail::parse_logging(r, cfg.logging); });
+  section("recording", false,
+          [&](detail::MapReader& r) { detail::parse_recording(r, cfg.recording); });
+  section("control_socket", false,
+          [&](detail::MapReader& r) { detail::parse_control_socket(r, cfg.control_socket); });
+  top.finish();
+  // Derived values: the drive layer runs at the loop period; joint limits come from the robot.
+  cfg.can.system.cycle_period_s = 1.0 / cfg.loop.rate_hz;
+  for (auto& d : cfg.can.system.drives) {
+    if (d.joint >= 0 && static_cast<std::size_t>(d.joint) < cfg.slave.robot.joints.size()) {
+      const control::DhJoint& j = cfg.slave.robot.joints[static_cast<std::size_t>(d.joint)];
+      d.min_position = j.min;
+      d.max_position = j.max;
+      d.prismatic = j.type == control::JointType::kPrismatic;
+    }
+  }
+  if (ctx.issues().empty()) {
+    detail::validate(ctx, root, cfg);
+  }
+  if (!ctx.issues().empty()) {
+    throw ConfigError(ctx.take_issues());
+  }
+  return cfg;
+}
+
+DaemonConfig load_config(const std::string& path) {
+  const std::string text = read_file(path);
+  const std::string base = std::filesystem::path(path).parent_path().string();
+  return parse_config(text, path, base.empty() ? "." : base);
+}
+
+control::ChainDescription load_robot_model(const std::string& path) {
+  const std::string text = read_file(path);
+  const YAML::Node root = parse_yaml(text, path);
+  detail::ConfigContext ctx(path);
+  control::ChainDescription robot;
+  detail::MapReader r(ctx, root, "");
+  if (!root.IsMap()) {
+    ctx.error(root, "<top level>", "expected a robot model map (name, joints, ...)");
+  } else {
+    detail::parse_robot(r, robot);
+  }
+  if (!ctx.issues().empty()) {
+    throw ConfigError(ctx.take_issues());
+  }
+  return robot;
+}
+
+std::string default_config_path() {
+  std::error_code ec;
+#ifdef TELEOP_SYSCONF_DIR
+  const std::string installed = std::string(TELEOP_SYSCONF_DIR) + "/teleopd/teleopd.yaml";
+#else
+  const std::string installed = "/etc/teleopd/teleopd.yaml";
+#endif
+  if (std::filesystem::exists(installed, ec)) {
+    return installed;
+  }
+#ifdef TELEOP_SOURCE_DIR
+  return std::string(TELEOP_SOURCE_DIR) + "/config/teleopd.yaml";
+#else
+  return "config/teleopd.yaml";
+#endif
+}
+
+}  // namespace teleop::daemon

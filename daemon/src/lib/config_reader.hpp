@@ -1,0 +1,145 @@
+#pragma once
+// Strict reading of YAML maps for the configuration loader: every key read is remembered, so keys
+// nobody asked for are reported as unknown (typos caught); every problem becomes a ConfigIssue with
+// the key path, line:column, the bad value and what is allowed. Reading never throws on bad input.
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "teleop/daemon/config_error.hpp"
+
+namespace teleop::daemon::detail {
+
+/// Collects issues for one file.
+class ConfigContext {
+ public:
+  /// `file` is used in messages only.
+  explicit ConfigContext(std::string file) : file_(std::move(file)) {}
+  /// Records an issue at `node`'s position (or at no position when the node has no mark).
+  void error(const YAML::Node& node, const std::string& path, const std::string& message);
+  /// Records an issue at an explicit mark.
+  void error_at(const YAML::Mark& mark, const std::string& path, const std::string& message);
+  /// Records an already formatted issue (e.g. one of an included file) as it is.
+  void add(ConfigIssue issue) { issues_.push_back(std::move(issue)); }
+  /// Issues so far.
+  [[nodiscard]] const std::vector<ConfigIssue>& issues() const noexcept { return issues_; }
+  /// Moves the issues out.
+  std::vector<ConfigIssue> take_issues() noexcept { return std::move(issues_); }
+  /// The file name given at construction.
+  [[nodiscard]] const std::string& file() const noexcept { return file_; }
+
+ private:
+  std::string file_;
+  std::vector<ConfigIssue> issues_;
+};
+
+/// Closed or open numeric range for a value; messages quote it.
+struct Range {
+  double min{-std::numeric_limits<double>::infinity()};  ///< lower bound
+  double max{std::numeric_limits<double>::infinity()};   ///< upper bound
+  bool min_exclusive{false};                             ///< value must be > min (not >=)
+  /// Human-readable form, e.g. "> 0" or "1..99".
+  [[nodiscard]] std::string describe() const;
+  /// True when `v` lies in the range (NaN never does).
+  [[nodiscard]] bool contains(double v) const noexcept;
+};
+
+/// Range helpers.
+Range positive();
+/// [0, inf)
+Range non_negative();
+/// [lo, hi]
+Range between(double lo, double hi);
+
+/// One allowed spelling of an enumerated value.
+template <typename E>
+struct EnumChoice {
+  const char* name;  ///< spelling in the file
+  E value;           ///< parsed value
+};
+
+/// Reads one YAML map. Create with the node, its dotted path and the context; call finish() at the
+/// end to report unknown keys.
+class MapReader {
+ public:
+  /// A missing node (`required` false) reads as an empty map; a non-map node is an error.
+  MapReader(ConfigContext& ctx, const YAML::Node& node, std::string path);
+
+  /// True when the node is a map (or absent).
+  [[nodiscard]] bool valid() const noexcept { return valid_; }
+  /// True when `key` is present (and marks it known).
+  bool has(const char* key);
+  /// The raw child node (marks the key known); undefined node when absent.
+  YAML::Node child(const char* key);
+  /// The path of a child key.
+  [[nodiscard]] std::string path_of(const char* key) const;
+  /// The whole map node.
+  [[nodiscard]] const YAML::Node& node() const noexcept { return node_; }
+  /// The context.
+  ConfigContext& ctx() noexcept { return ctx_; }
+
+  /// Reads a number when present; checks the range. Returns false on a problem (already recorded).
+  bool read(const char* key, double& out, const Range& range = {}, bool required = false);
+  /// Reads an integer when present; checks the range.
+  bool read(const char* key, int& out, const Range& range = {}, bool required = false);
+  /// Reads an unsigned 32-bit integer (accepts 0x hex) when present; checks the range.
+  bool read(const char* key, std::uint32_t& out, const Range& range = {}, bool required = false);
+  /// Reads a boolean when present.
+  bool read(const char* key, bool& out, bool required = false);
+  /// Reads a non-empty string when present.
+  bool read(const char* key, std::string& out, bool required = false);
+  /// Reads a 3-vector [x, y, z] when present; checks each element against the range.
+  bool read(const char* key, std::array<double, 3>& out, const Range& range = {},
+            bool required = false);
+
+  /// Reads one of the allowed spellings when present.
+  template <typename E, std::size_t N>
+  bool read_enum(const char* key, E& out, const std::array<EnumChoice<E>, N>& choices,
+                 bool required = false) {
+    std::string text;
+    if (!read(key, text, required)) {
+      return false;
+    }
+    if (!has(key)) {
+      return true;
+    }
+    std::string allowed;
+    for (const auto& c : choices) {
+      if (text == c.name) {
+        out = c.value;
+        return true;
+      }
+      allowed += allowed.empty() ? "" : ", ";
+      allowed += c.name;
+    }
+    ctx_.error(child(key), path_of(key), "'" + text + "' is not allowed; allowed: " + allowed);
+    return false;
+  }
+
+  /// Reports a missing required key.
+  void missing(const char* key);
+  /// Reports every key that was never asked for, with a suggestion for near misses.
+  void finish();
+
+ private:
+  bool fetch_scalar(const char* key, bool required, YAML::Node& out);
+  ConfigContext& ctx_;
+  YAML::Node node_;
+  std::string path_;
+  bool valid_{true};
+  std::vector<std::string> known_;
+};
+
+/// Text of a scalar for messages ("<map>", "<sequence>", "<null>" otherwise).
+std::string describe_value(const YAML::Node& node);
+
+/// Elements of a sequence child; an error when present and not a sequence.
+std::vector<YAML::Node> read_sequence(MapReader& map, const char* key, bool required = false);
+
+}  // namespace teleop::daemon::detail

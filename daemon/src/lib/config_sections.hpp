@@ -1,0 +1,37 @@
+#pragma once
+// Section parsers of the configuration loader (private).
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+
+#include "config_reader.hpp"
+#include "teleop/daemon/config.hpp"
+
+namespace teleop::daemon::detail {
+
+/// Parses `loop:`.
+void parse_loop(MapReader& r, LoopConfig& out);
+/// Parses `master:`.
+void parse_master(MapReader& r, MasterSection& out);
+/// Parses `filters.master:` or `filters.slave:`.
+void parse_filter(MapReader& r, FilterConfig& out);
+/// Parses `mapping:`.
+void parse_mapping(MapReader& r, MappingConfig& out);
+/// Parses the joints of a robot model (file or inline); `source` is recorded.
+void parse_robot(MapReader& r, control::ChainDescription& out);
+/// Parses `slave:` (robot file resolved against `base_dir`).
+void parse_slave(MapReader& r, SlaveConfig& out, const std::string& base_dir);
+/// Parses `can:`.
+void parse_can(MapReader& r, CanConfig& out);
+/// Parses `safety:`, `logging:`, `recording:`, `control_socket:`.
+void parse_safety(MapReader& r, SafetyConfig& out);
+/// Parses `logging:`.
+void parse_logging(MapReader& r, LoggingConfig& out);
+/// Parses `recording:`.
+void parse_recording(MapReader& r, RecordingConfig& out);
+/// Parses `control_socket:`.
+void parse_control_socket(MapReader& r, ControlSocketConfig& out);
+/// Cross-field rules over a parsed configuration; issues go to `ctx` at the nodes of `root`.
+void validate(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg);
+
+}  // namespace teleop::daemon::detail

@@ -1,0 +1,309 @@
+// Parsers for slave (robot model), can, safety, logging, recording and control_socket.
+#include <array>
+#include <cmath>
+#include <filesystem>
+
+#include "config_sections.hpp"
+#include "teleop/daemon/config_loader.hpp"
+
+namespace teleop::daemon::detail {
+namespace {
+
+std::string index_path(const std::string& base, std::size_t i) {
+  return base + "[" + std::to_string(i) + "]";
+}
+
+/// Resolves a robot file: as given when absolute, else next to the config file, else in the
+/// installed data directory (/usr/share/teleopd), else in the source tree's config/.
+std::string resolve_robot_file(const std::string& file, const std::string& base_dir) {
+  namespace fs = std::filesystem;
+  const fs::path p(file);
+  if (p.is_absolute()) {
+    return file;
+  }
+  const fs::path next_to_config = fs::path(base_dir) / p;
+  std::error_code ec;
+  if (fs::exists(next_to_config, ec)) {
+    return next_to_config.string();
+  }
+#ifdef TELEOP_DATA_DIR
+  const fs::path installed = fs::path(TELEOP_DATA_DIR) / p;
+  if (fs::exists(installed, ec)) {
+    return installed.string();
+  }
+#endif
+#ifdef TELEOP_SOURCE_DIR
+  const fs::path source_tree = fs::path(TELEOP_SOURCE_DIR) / "config" / p;
+  if (fs::exists(source_tree, ec)) {
+    return source_tree.string();
+  }
+#endif
+  return next_to_config.string();
+}
+
+}  // namespace
+
+namespace {
+
+/// Reads an optional rigid transform {xyz_m: [x,y,z], rpy_rad: [roll,pitch,yaw]} (URDF order).
+void parse_transform(MapReader& parent, const char* key, control::Isometry3& out) {
+  if (!parent.has(key)) {
+    return;
+  }
+  MapReader t(parent.ctx(), parent.child(key), parent.path_of(key));
+  std::array<double, 3> p{0.0, 0.0, 0.0};
+  std::array<double, 3> rpy{0.0, 0.0, 0.0};
+  t.read("xyz_m", p, between(-5.0, 5.0));
+  t.read("rpy_rad", rpy, between(-7.0, 7.0));
+  t.finish();
+  out = control::transform_from_xyz_rpy(control::Vector3(p[0], p[1], p[2]),
+                                        control::Vector3(rpy[0], rpy[1], rpy[2]));
+}
+
+}  // namespace
+
+void parse_robot(MapReader& r, control::ChainDescription& out) {
+  r.read("name", out.name, true);
+  static constexpr std::array<EnumChoice<int>, 1> kConventions{{{"standard_dh", 0}}};
+  int convention = 0;
+  r.read_enum("convention", convention, kConventions);
+  parse_transform(r, "base", out.base);
+  parse_transform(r, "tool", out.tool);
+  out.joints.clear();
+  const std::vector<YAML::Node> joints = read_sequence(r, "joints", true);
+  static constexpr std::array<EnumChoice<control::JointType>, 2> kTypes{{
+      {"revolute", control::JointType::kRevolute},
+      {"prismatic", control::JointType::kPrismatic},
+  }};
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    MapReader j(r.ctx(), joints[i], index_path(r.path_of("joints"), i));
+    control::DhJoint jc;
+    j.read_enum("type", jc.type, kTypes, true);
+    j.read("a_m", jc.a_m, between(-5.0, 5.0), true);
+    j.read("alpha_rad", jc.alpha_rad, between(-7.0, 7.0), true);
+    j.read("d_m", jc.d_m, between(-5.0, 5.0), true);
+    j.read("theta_offset_rad", jc.theta_offset_rad, between(-7.0, 7.0));
+    j.read("min", jc.min, between(-10.0, 10.0), true);
+    j.read("max", jc.max, between(-10.0, 10.0), true);
+    j.read("max_velocity", jc.max_velocity, Range{0.0, 100.0, true}, true);
+    j.finish();
+    if (jc.min >= jc.max) {
+      r.ctx().error(joints[i], index_path(r.path_of("joints"), i),
+                    "min must be below max (got " + std::to_string(jc.min) +
+                        " >= " + std::to_string(jc.max) + ")");
+    }
+    out.joints.push_back(jc);
+  }
+  if (!joints.empty() && joints.size() != static_cast<std::size_t>(control::kSlaveJoints)) {
+    r.ctx().error(r.child("joints"), r.path_of("joints"),
+                  "a list of " + std::to_string(joints.size()) +
+                      " joints; allowed: exactly 6 (the slave is a 6-DOF arm)");
+  }
+  r.finish();
+}
+
+void parse_slave(MapReader& r, SlaveConfig& out, const std::string& base_dir) {
+  const bool has_file = r.has("robot_file");
+  const bool has_inline = r.has("robot");
+  if (has_file && has_inline) {
+    r.ctx().error(r.child("robot"), r.path_of("robot"),
+                  "give either 'robot_file' or an inline 'robot', not both");
+  } else if (!has_file && !has_inline) {
+    r.ctx().error(r.node(), r.path_of("robot_file"),
+                  "required key is missing: give 'robot_file' (e.g. robots/puma560.yaml) or an "
+                  "inline 'robot'");
+  } else if (has_file) {
+    std::string file;
+    if (r.read("robot_file", file, true)) {
+      const std::string resolved = resolve_robot_file(file, base_dir);
+      try {
+        out.robot = load_robot_model(resolved);
+        out.robot_source = resolved;
+      } catch (const ConfigError& e) {
+        // Point at the key, and carry the robot file's own messages.
+        r.ctx().error(r.child("robot_file"), r.path_of("robot_file"),
+                      "robot file '" + resolved + "' is not usable:");
+        for (const ConfigIssue& issue : e.issues()) {
+          r.ctx().add(ConfigIssue{"", 0, 0, "", "  " + issue.to_string()});
+        }
+      }
+    }
+  } else {
+    MapReader m(r.ctx(), r.child("robot"), r.path_of("robot"));
+    parse_robot(m, out.robot);
+    out.robot_source = "inline";
+  }
+  const YAML::Node home = r.child("home");
+  if (home.IsDefined()) {
+    if (!home.IsSequence() || home.size() != 6) {
+      r.ctx().error(home, r.path_of("home"),
+                    describe_value(home) + " is not a list of 6 joint positions [rad or m]");
+    } else {
+      for (std::size_t i = 0; i < 6; ++i) {
+        double v = 0.0;
+        bool ok = home[i].IsScalar();
+        if (ok) {
+          try {
+            v = home[i].as<double>();
+          } catch (const YAML::Exception&) {
+            ok = false;
+          }
+        }
+        if (!ok || !std::isfinite(v)) {
+          r.ctx().error(home[i], index_path(r.path_of("home"), i),
+                        describe_value(home[i]) + " is not a number");
+          continue;
+        }
+        out.home_rad.at(i) = v;
+      }
+    }
+  }
+  static constexpr std::array<EnumChoice<FeedbackSource>, 2> kFeedback{{
+      {"commanded", FeedbackSource::kCommanded},
+      {"measured", FeedbackSource::kMeasured},
+  }};
+  r.read_enum("feedback", out.feedback, kFeedback);
+  if (r.has("workspace")) {
+    MapReader w(r.ctx(), r.child("workspace"), r.path_of("workspace"));
+    w.read("min_m", out.workspace_min_m, between(-5.0, 5.0), true);
+    w.read("max_m", out.workspace_max_m, between(-5.0, 5.0), true);
+    w.finish();
+  }
+  if (r.has("ik")) {
+    MapReader ik(r.ctx(), r.child("ik"), r.path_of("ik"));
+    ik.read("damping_max_m", out.ik_damping_max_m, between(0.0, 10.0));
+    ik.read("manipulability_threshold", out.ik_manipulability_threshold, between(0.0, 10.0));
+    ik.read("max_increment", out.max_increment, Range{0.0, 1.0, true});
+    ik.finish();
+  }
+  r.finish();
+}
+
+void parse_can(MapReader& r, CanConfig& out) {
+  static constexpr std::array<EnumChoice<BusBackend>, 2> kBusBackends{{
+      {"memory", BusBackend::kMemory},
+      {"socketcan", BusBackend::kSocketCan},
+  }};
+  hal::canopen::DriveSystemConfig& sys = out.system;
+  sys.buses.clear();
+  out.bus_backends.clear();
+  double ceiling_percent = 80.0;
+  r.read("budget_ceiling_percent", ceiling_percent, Range{0.0, 100.0, true});
+  const std::vector<YAML::Node> buses = read_sequence(r, "buses", true);
+  for (std::size_t i = 0; i < buses.size(); ++i) {
+    MapReader b(r.ctx(), buses[i], index_path(r.path_of("buses"), i));
+    hal::canopen::BusConfig bc;
+    BusBackend backend = BusBackend::kMemory;
+    b.read("name", bc.name, true);
+    b.read("interface", bc.interface, true);
+    b.read_enum("backend", backend, kBusBackends, true);
+    b.read("bitrate_bps", bc.bitrate_bps, between(10000.0, 1000000.0));
+    b.read("sync", bc.sync);
+    b.read("feedback_every_n_sync", bc.feedback_every_n_sync, between(1.0, 240.0));
+    b.read("fd", bc.fd);
+    b.read("fd_data_bitrate_bps", bc.fd_data_bitrate_bps, between(1000000.0, 8000000.0));
+    double bus_ceiling = ceiling_percent;
+    b.read("budget_ceiling_percent", bus_ceiling, Range{0.0, 100.0, true});
+    bc.budget_ceiling = bus_ceiling / 100.0;
+    b.finish();
+    sys.buses.push_back(bc);
+    out.bus_backends.push_back(backend);
+  }
+  sys.drives.clear();
+  const std::vector<YAML::Node> drives = read_sequence(r, "drives", true);
+  for (std::size_t i = 0; i < drives.size(); ++i) {
+    MapReader d(r.ctx(), drives[i], index_path(r.path_of("drives"), i));
+    hal::canopen::DriveConfig dc;
+    dc.name = "j" + std::to_string(i + 1);
+    dc.joint = static_cast<int>(i);
+    int node_id = 1;
+    d.read("name", dc.name);
+    d.read("joint", dc.joint, between(0.0, control::kSlaveJoints - 1.0));
+    d.read("bus", dc.bus, true);
+    d.read("node_id", node_id, between(1.0, 127.0), true);
+    dc.node_id = static_cast<std::uint8_t>(node_id);
+    d.read("counts_per_unit", dc.counts_per_unit, Range{0.0, 1e9, true}, true);
+    d.read("sign", dc.sign, between(-1.0, 1.0));
+    if (dc.sign == 0) {
+      r.ctx().error(d.child("sign"), d.path_of("sign"), "'0' is not allowed; allowed: 1, -1");
+    }
+    d.read("offset", dc.offset, between(-100.0, 100.0));
+    d.read("following_error_window", dc.following_error_window, between(0.0, 10.0));
+    int fe_timeout = dc.following_error_timeout_ms;
+    d.read("following_error_timeout_ms", fe_timeout, between(0.0, 65535.0));
+    dc.following_error_timeout_ms = static_cast<std::uint16_t>(fe_timeout);
+    d.finish();
+    sys.drives.push_back(dc);
+  }
+  auto read_u16 = [&](const char* key, std::uint16_t& field, double lo) {
+    int v = field;
+    if (r.read(key, v, between(lo, 65535.0))) {
+      field = static_cast<std::uint16_t>(v);
+    }
+  };
+  int master_node = sys.master_node_id;
+  if (r.read("master_node_id", master_node, between(1.0, 127.0))) {
+    sys.master_node_id = static_cast<std::uint8_t>(master_node);
+  }
+  read_u16("master_heartbeat_ms", sys.master_heartbeat_ms, 0.0);
+  read_u16("drive_master_timeout_ms", sys.drive_master_timeout_ms, 0.0);
+  read_u16("drive_heartbeat_ms", sys.drive_heartbeat_ms, 1.0);
+  read_u16("heartbeat_timeout_ms", sys.heartbeat_timeout_ms, 1.0);
+  read_u16("sdo_timeout_ms", sys.sdo_timeout_ms, 1.0);
+  read_u16("enable_timeout_ms", sys.enable_timeout_ms, 1.0);
+  read_u16("boot_timeout_ms", sys.boot_timeout_ms, 1.0);
+  r.read("reset_nodes", sys.reset_nodes);
+  r.read("control_status_cyclic", sys.control_status_cyclic);
+  read_u16("status_event_timer_ms", sys.status_event_timer_ms, 0.0);
+  r.read("tpdo_miss_limit", sys.tpdo_miss_limit, between(1.0, 1000.0));
+  if (r.has("emulation")) {
+    MapReader e(r.ctx(), r.child("emulation"), r.path_of("emulation"));
+    e.read("enabled", out.emulation.enabled);
+    e.read("delay_cycles", out.emulation.delay_cycles, between(0.0, 64.0));
+    e.read("lag_time_constant_s", out.emulation.lag_time_constant_s, between(0.0, 1.0));
+    e.read("max_velocity_rad_s", out.emulation.max_velocity_rad_s, Range{0.0, 1000.0, true});
+    e.finish();
+  }
+  r.finish();
+}
+
+void parse_safety(MapReader& r, SafetyConfig& out) {
+  r.read("max_joint_error_rad", out.max_joint_error_rad, Range{0.0, 10.0, true});
+  r.finish();
+}
+
+void parse_logging(MapReader& r, LoggingConfig& out) {
+  static constexpr std::array<EnumChoice<int>, 6> kLevels{
+      {{"trace", 0}, {"debug", 1}, {"info", 2}, {"warn", 3}, {"error", 4}, {"off", 5}}};
+  int level = 2;
+  if (r.read_enum("level", level, kLevels) && r.has("level")) {
+    out.level = kLevels.at(static_cast<std::size_t>(level)).name;
+  }
+  static constexpr std::array<EnumChoice<int>, 3> kTargets{
+      {{"auto", 0}, {"journal", 1}, {"console", 2}}};
+  int target = 0;
+  if (r.read_enum("target", target, kTargets) && r.has("target")) {
+    out.target = kTargets.at(static_cast<std::size_t>(target)).name;
+  }
+  r.read("rate_limit_per_s", out.rate_limit_per_s, between(0.0, 10000.0));
+  r.finish();
+}
+
+void parse_recording(MapReader& r, RecordingConfig& out) {
+  r.read("enabled", out.enabled);
+  r.read("path", out.path);
+  r.read("decimation", out.decimation, between(1.0, 10000.0));
+  if (out.enabled && out.path.empty()) {
+    r.ctx().error(r.node(), r.path_of("path"), "recording is enabled but no 'path' is given");
+  }
+  r.finish();
+}
+
+void parse_control_socket(MapReader& r, ControlSocketConfig& out) {
+  r.read("enabled", out.enabled);
+  r.read("path", out.path);
+  r.read("mode", out.mode, between(0.0, 0777.0));
+  r.finish();
+}
+
+}  // namespace teleop::daemon::detail

@@ -1,0 +1,65 @@
+#include "teleop/daemon/controller_setup.hpp"
+
+#include <numbers>
+
+namespace teleop::daemon {
+
+control::FilterConfig to_control_filter(const FilterConfig& filter, double rate_hz) {
+  control::FilterConfig out;
+  switch (filter.type) {
+    case FilterType::kNone:
+      out.kind = control::FilterKind::kNone;
+      break;
+    case FilterType::kMovingAverage:
+      out.kind = control::FilterKind::kMovingAverage;
+      break;
+    case FilterType::kButterworth:
+      out.kind = control::FilterKind::kButterworth;
+      break;
+    case FilterType::kOneEuro:
+      out.kind = control::FilterKind::kOneEuro;
+      break;
+  }
+  out.moving_average_order = filter.order;
+  out.butterworth_cutoff_hz = filter.cutoff_hz;
+  out.sample_rate_hz = rate_hz;
+  out.one_euro_min_cutoff_hz = filter.min_cutoff_hz;
+  out.one_euro_beta = filter.beta;
+  out.one_euro_d_cutoff_hz = filter.derivative_cutoff_hz;
+  return out;
+}
+
+control::Matrix3 registration_from_rpy_deg(const std::array<double, 3>& rpy_deg) {
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  return (Eigen::AngleAxisd(rpy_deg[2] * kDeg, control::Vector3::UnitZ()) *
+          Eigen::AngleAxisd(rpy_deg[1] * kDeg, control::Vector3::UnitY()) *
+          Eigen::AngleAxisd(rpy_deg[0] * kDeg, control::Vector3::UnitX()))
+      .toRotationMatrix();
+}
+
+control::TeleopControllerConfig make_controller_config(const DaemonConfig& cfg) {
+  control::TeleopControllerConfig c;
+  c.master_filter = to_control_filter(cfg.master_filter, cfg.loop.rate_hz);
+  c.slave_filter = to_control_filter(cfg.slave_filter, cfg.loop.rate_hz);
+  c.scale = control::Vector3(cfg.mapping.k[0], cfg.mapping.k[1], cfg.mapping.k[2]);
+  c.registration = registration_from_rpy_deg(cfg.mapping.registration_rpy_deg);
+  c.kp = cfg.mapping.kp;
+  c.kd = cfg.mapping.kd;
+  c.orientation_gain = cfg.mapping.orientation_gain_per_s;
+  c.lock_translation = cfg.mapping.lock_translation;
+  c.lock_orientation = cfg.mapping.lock_orientation;
+  c.feedback = cfg.slave.feedback == FeedbackSource::kMeasured
+                   ? control::FeedbackSource::kMeasured
+                   : control::FeedbackSource::kCommanded;
+  c.ik_damping_max = cfg.slave.ik_damping_max_m;
+  c.manipulability_threshold = cfg.slave.ik_manipulability_threshold;
+  c.max_increment = control::JointVector::Constant(cfg.slave.max_increment);
+  c.workspace_min = control::Vector3(cfg.slave.workspace_min_m[0], cfg.slave.workspace_min_m[1],
+                                     cfg.slave.workspace_min_m[2]);
+  c.workspace_max = control::Vector3(cfg.slave.workspace_max_m[0], cfg.slave.workspace_max_m[1],
+                                     cfg.slave.workspace_max_m[2]);
+  c.nominal_period_s = 1.0 / cfg.loop.rate_hz;
+  return c;
+}
+
+}  // namespace teleop::daemon

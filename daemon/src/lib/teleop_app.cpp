@@ -1,0 +1,211 @@
+// TeleopApp: construction, start-up, the run loop with fault reset, and shutdown (non-RT parts).
+#include "teleop/daemon/teleop_app.hpp"
+
+#include <cmath>
+#include <exception>
+
+#include "teleop/daemon/controller_setup.hpp"
+#include "teleop/hal/canopen/bus_budget.hpp"
+#include "teleop/hal/master_factory.hpp"
+
+namespace teleop::daemon {
+
+double TrackingStats::command_rms() const noexcept {
+  return samples == 0 ? 0.0 : std::sqrt(command_sum_sq / static_cast<double>(samples));
+}
+
+double TrackingStats::measured_rms() const noexcept {
+  return measured_samples == 0 ? 0.0
+                               : std::sqrt(measured_sum_sq / static_cast<double>(measured_samples));
+}
+
+TeleopApp::TeleopApp(const DaemonConfig& cfg, hal::Clock& clock, EventQueue& events)
+    : cfg_(cfg), clock_(clock), events_(events), loop_(clock, cfg.loop.period_ns()) {
+  master_ = hal::make_master_device(cfg.master.hal, clock);
+  buses_ = std::make_unique<BusSet>(cfg, clock);
+  drives_ = std::make_unique<hal::canopen::DriveSystem>(cfg.can.system, buses_->channels(), clock);
+  controller_ =
+      std::make_unique<control::TeleopController>(cfg.slave.robot, make_controller_config(cfg));
+  scale_k_ = cfg.mapping.k[0];
+  const hal::canopen::BudgetReport budget = hal::canopen::compute_bus_budget(cfg.can.system);
+  for (const auto& b : budget.buses) {
+    budget_load_percent_.push_back(100.0 * b.nominal_load);
+  }
+  snapshot_.drive_count = static_cast<std::uint8_t>(cfg.can.system.drives.size());
+  snapshot_.bus_count = static_cast<std::uint8_t>(
+      std::min<std::size_t>(cfg.can.system.buses.size(), kMaxStatusBuses));
+  for (std::size_t i = 0; i < snapshot_.bus_count; ++i) {
+    copy_fixed_text(snapshot_.buses.at(i).name, cfg.can.system.buses[i].interface);
+  }
+  for (std::size_t i = 0; i < cfg.can.system.drives.size() && i < kMaxStatusDrives; ++i) {
+    const auto& d = cfg.can.system.drives[i];
+    snapshot_.drives.at(i).node_id = d.node_id;
+    for (std::size_t b = 0; b < cfg.can.system.buses.size(); ++b) {
+      if (cfg.can.system.buses[b].name == d.bus) {
+        snapshot_.drives.at(i).bus = static_cast<std::uint8_t>(b);
+      }
+    }
+  }
+  snapshot_.scale_k = scale_k_;
+  snapshot_.loop.period_us = static_cast<double>(cfg.loop.period_ns()) / 1000.0;
+  status_.store(snapshot_);
+}
+
+TeleopApp::~TeleopApp() {
+  master_->stop();
+  master_->close();
+  buses_->stop_emulation();
+}
+
+void TeleopApp::log_transition(const Transition& t, hal::TimeNs now_ns) noexcept {
+  if (!t.changed) {
+    return;
+  }
+  char text[kEventTextBytes]{};
+  const std::string_view from = to_string(t.from);
+  const std::string_view to = to_string(t.to);
+  std::size_t n = 0;
+  auto append = [&](std::string_view s) {
+    for (char c : s) {
+      if (n + 1 < sizeof(text)) {
+        text[n++] = c;
+      }
+    }
+  };
+  append(from);
+  append(" -> ");
+  append(to);
+  if (t.reason != FaultReason::kNone && t.reason != FaultReason::kOperatorRequest) {
+    append(": ");
+    append(to_string(t.reason));
+  }
+  events_.emit(EventCode::kStateChange,
+               t.to == DaemonState::kFault ? Severity::kError : Severity::kInfo, now_ns,
+               std::string_view(text, n), static_cast<double>(cycle_));
+  snapshot_.state = t.to;
+  copy_fixed_text(snapshot_.reason,
+                  t.to == DaemonState::kFault ? to_string(t.reason) : std::string_view{});
+}
+
+void TeleopApp::message(Severity severity, const std::string& text) {
+  if (message_sink_) {
+    message_sink_(severity, text);
+  } else {
+    events_.emit(EventCode::kGeneric, severity, clock_.now_ns(), text);
+  }
+}
+
+void TeleopApp::start() {
+  const hal::TimeNs t0 = clock_.now_ns();
+  try {
+    master_->open();
+    master_->start();
+    log_transition(sm_.begin_configuring(), t0);
+    status_.store(snapshot_);
+    control::JointVector home;
+    for (int j = 0; j < control::kSlaveJoints; ++j) {
+      home(j) = cfg_.slave.home_rad.at(static_cast<std::size_t>(j));
+    }
+    buses_->start_emulation(*drives_, home);
+    drives_->configure();
+    log_transition(sm_.begin_enabling(), clock_.now_ns());
+    status_.store(snapshot_);
+    drives_->enable();
+  } catch (const std::exception& e) {
+    log_transition(sm_.fault(FaultReason::kStartupFailed), clock_.now_ns());
+    message(Severity::kCritical, std::string("start-up failed: ") + e.what());
+    status_.store(snapshot_);
+    throw;
+  }
+  const auto positions = drives_->commanded_positions();
+  for (int j = 0; j < control::kSlaveJoints; ++j) {
+    command_(j) = positions[static_cast<std::size_t>(j)];
+  }
+  measured_ = command_;
+  controller_->reset(command_);
+  events_.emit(EventCode::kDrivesEnabled, Severity::kInfo, clock_.now_ns(), {},
+               static_cast<double>(drives_->joints()));
+  log_transition(sm_.drives_enabled(), clock_.now_ns());
+  status_.store(snapshot_);
+}
+
+void TeleopApp::perform_fault_reset() {
+  pending_reset_ = false;
+  const hal::TimeNs now = clock_.now_ns();
+  try {
+    drives_->fault_reset();
+    drives_->enable();
+  } catch (const std::exception& e) {
+    (void)now;
+    message(Severity::kError, std::string("fault reset failed: ") + e.what());
+    snapshot_.command_ack_result = CommandResult::kRejected;
+    copy_fixed_text(snapshot_.command_ack_message, "drives did not re-enable (see the log)");
+    status_.store(snapshot_);
+    return;
+  }
+  const auto positions = drives_->commanded_positions();
+  for (int j = 0; j < control::kSlaveJoints; ++j) {
+    command_(j) = positions[static_cast<std::size_t>(j)];
+  }
+  controller_->reset(command_);  // the next engagement re-anchors
+  have_last_master_ = false;
+  remote_engage_ = false;
+  toggle_state_ = false;
+  ++counters_.fault_resets;
+  events_.emit(EventCode::kFaultReset, Severity::kInfo, clock_.now_ns(), "operator");
+  log_transition(sm_.reset_fault(), clock_.now_ns());
+  snapshot_.command_ack_result = CommandResult::kOk;
+  status_.store(snapshot_);
+}
+
+void TeleopApp::run(const std::atomic<bool>& stop, double duration_s) {
+  start_ns_ = clock_.now_ns();
+  end_ns_ = duration_s > 0.0 ? start_ns_ + static_cast<hal::TimeNs>(duration_s * 1e9) : 0;
+  busy_at_start_ns_.assign(cfg_.can.system.buses.size(), 0);
+  for (std::size_t i = 0; i < busy_at_start_ns_.size(); ++i) {
+    if (hal::InMemoryBus* bus = buses_->memory_bus(i)) {
+      busy_at_start_ns_[i] = bus->stats().busy_ns;
+    }
+  }
+  while (!stop.load(std::memory_order_acquire)) {
+    loop_.run(*this, stop);
+    if (pending_reset_) {
+      perform_fault_reset();
+      continue;
+    }
+    break;
+  }
+}
+
+void TeleopApp::shutdown() noexcept {
+  const hal::TimeNs now = clock_.now_ns();
+  log_transition(sm_.begin_stopping(), now);
+  status_.store(snapshot_);
+  try {
+    drives_->quick_stop();
+  } catch (const std::exception& e) {
+    message(Severity::kError, std::string("quick stop on shutdown: ") + e.what());
+  }
+  try {
+    drives_->disable();
+    events_.emit(EventCode::kDrivesDisabled, Severity::kInfo, clock_.now_ns(), {},
+                 static_cast<double>(drives_->joints()));
+  } catch (const std::exception& e) {
+    message(Severity::kError, std::string("disabling the drives on shutdown: ") + e.what());
+  }
+  master_->stop();
+  log_transition(sm_.stopped(), clock_.now_ns());
+  status_.store(snapshot_);
+}
+
+double TeleopApp::bus_load_percent(std::size_t index) const noexcept {
+  hal::InMemoryBus* bus = buses_->memory_bus(index);
+  const hal::TimeNs elapsed = clock_.now_ns() - start_ns_;
+  if (bus != nullptr && elapsed > 0) {
+    const hal::TimeNs base = index < busy_at_start_ns_.size() ? busy_at_start_ns_[index] : 0;
+    return 100.0 * static_cast<double>(bus->stats().busy_ns - base) / static_cast<double>(elapsed);
+  }
+  return index < budget_load_percent_.size() ? budget_load_percent_[index] : 0.0;
+}
+
+}  // namespace teleop::daemon

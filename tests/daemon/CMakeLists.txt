@@ -1,0 +1,11 @@
+# Daemon tests: configuration, state machine, loop timing, and the whole daemon in simulated time.
+set(daemon_test_defs TELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+teleop_add_test(NAME daemon_config_test
+                SOURCES config_test.cpp bad_config_test.cpp
+                DEPS teleop_daemon LABELS unit)
+target_compile_definitions(daemon_config_test PRIVATE ${daemon_test_defs})
+
+teleop_add_test(NAME daemon_state_machine_test
+                SOURCES state_machine_test.cpp timing_test.cpp
+                DEPS teleop_daemon LABELS unit)

@@ -1,0 +1,166 @@
+// Table of bad configurations: each must be refused with its own specific message, naming the key
+// path and the line of the offending text (computed here from the text itself).
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "teleop/daemon/config_loader.hpp"
+#include "test_configs.hpp"
+
+namespace teleop::daemon {
+namespace {
+
+struct BadCase {
+  const char* name;     // what is wrong
+  const char* from;     // text of the base config to replace
+  const char* to;       // replacement
+  const char* path;     // expected key path in the issue
+  const char* message;  // expected substring of the message
+  bool check_line;      // the issue must point at the line of `to`
+};
+
+int line_of(const std::string& text, const std::string& needle) {
+  const std::size_t pos = text.find(needle);
+  if (pos == std::string::npos) {
+    return -1;
+  }
+  int line = 1;
+  for (std::size_t i = 0; i < pos; ++i) {
+    line += text[i] == '\n' ? 1 : 0;
+  }
+  return line;
+}
+
+const std::vector<BadCase>& cases() {
+  static const std::vector<BadCase> kCases = {
+      {"wrong type", "rate_hz: 1000\n  cpu", "rate_hz: fast\n  cpu", "loop.rate_hz",
+       "'fast' is not a number; allowed: a number 100..4000", true},
+      {"out of range", "priority: 80", "priority: 120", "loop.priority",
+       "'120' is out of range; allowed: 1..99", true},
+      {"unknown key (typo)", "kd: 0.001", "kdd: 0.001", "mapping.kdd",
+       "unknown key 'kdd' (did you mean 'kd'?)", true},
+      {"unknown section", "logging:\n  level: info", "loging:\n  level: info", "loging",
+       "unknown key 'loging' (did you mean 'logging'?)", true},
+      {"missing required key", "  backend: mock\n", "", "master.backend", "required key is missing",
+       false},
+      {"bad enum", "scenario: conical_pendulum", "scenario: spiral", "master.mock.scenario",
+       "'spiral' is not allowed; allowed: hold, line_x, circle, conical_pendulum, figure_eight",
+       true},
+      {"not a boolean", "require_realtime: false", "require_realtime: maybe",
+       "loop.require_realtime", "'maybe' is not a boolean; allowed: true, false", true},
+      {"negative scale", "k: 1.0", "k: -1", "mapping.k", "'-1' is out of range; allowed: 0.01..100",
+       true},
+      {"zero kd", "kd: 0.001", "kd: 0", "mapping.kd", "'0' is out of range; allowed: > 0 and <= 10",
+       true},
+      {"unknown bus", "{bus: bus1, node_id: 6,", "{bus: bus9, node_id: 6,", "can.drives[5].bus",
+       "'bus9' is not a configured bus; allowed: bus0, bus1", true},
+      {"duplicate node id", "{bus: bus1, node_id: 6,", "{bus: bus1, node_id:  5,",
+       "can.drives[5].node_id", "node id 5 is used twice on bus 'bus1'", true},
+      {"node id out of range", "{bus: bus1, node_id: 6,", "{bus: bus1, node_id: 128,",
+       "can.drives[5].node_id", "'128' is out of range; allowed: 1..127", true},
+      {"five drives", "    - {bus: bus1, node_id: 6, counts_per_unit: 20860.76}\n", "",
+       "can.drives", "a list of 5 drives; allowed: exactly 6", false},
+      {"robot with 5 joints",
+       "      - {type: revolute, a_m: 0.0, alpha_rad: 0.0, d_m: 0.1, min: -4.6, max: 4.6, "
+       "max_velocity: 3.0}\n",
+       "", "slave.robot.joints", "a list of 5 joints; allowed: exactly 6", false},
+      {"joint limits inverted", "min: -1.7, max: 1.7", "min: 1.7, max: -1.7",
+       "slave.robot.joints[4]", "min must be below max", true},
+      {"bad robot file", "  robot:\n    name: test_arm\n",
+       "  robot_file: /nonexistent/robot.yaml\n  robot_unused:\n    name: test_arm\n",
+       "slave.robot_file", "robot file '/nonexistent/robot.yaml' is not usable", true},
+      {"home outside limits", "home: [0.0, -0.6, 0.6, 0.0, 0.8, 0.0]",
+       "home: [0.0, -0.6, 0.6, 0.0, 2.5, 0.0]", "slave.home[4]",
+       "'2.5' is outside joint 5's limits; allowed: -1.7..1.7", true},
+      {"heartbeat timeout below period", "heartbeat_timeout_ms: 50", "heartbeat_timeout_ms: 10",
+       "can.heartbeat_timeout_ms", "allowed: > can.drive_heartbeat_ms (20)", true},
+      {"memory bus without emulation", "  emulation:\n    enabled: true",
+       "  emulation:\n    enabled: false", "can.buses[0].backend",
+       "'memory' bus without emulated drives", false},
+      {"over-budget bus", "{bus: bus1, node_id: 4,", "{bus: bus0, node_id: 4,", "can.buses",
+       "bus budget exceeded", false},
+      {"stale fault below stale age", "stale_fault_ms: 20", "stale_fault_ms: 2",
+       "master.stale_fault_ms", "allowed: >= master.stale_age_ms (5)", true},
+      {"list where a value belongs", "priority: 80", "priority: [80]", "loop.priority",
+       "expected a single value, got a list", true},
+      {"section is not a map", "safety:\n  max_joint_error_rad: 0.2", "safety: 3", "safety",
+       "expected a map of keys, got '3'", true},
+  };
+  return kCases;
+}
+
+class BadConfig : public ::testing::TestWithParam<std::size_t> {};
+
+TEST_P(BadConfig, IsRefusedWithItsSpecificMessage) {
+  const BadCase& c = cases().at(GetParam());
+  SCOPED_TRACE(c.name);
+  const std::string text = test::replaced(test::base_config(), c.from, c.to);
+  ASSERT_FALSE(text.empty()) << "test bug: '" << c.from << "' not in the base config";
+  try {
+    (void)parse_config(text, "bad.yaml", ".");
+    FAIL() << "accepted a config with: " << c.name;
+  } catch (const ConfigError& e) {
+    bool found = false;
+    for (const ConfigIssue& issue : e.issues()) {
+      if (issue.path == c.path && issue.message.find(c.message) != std::string::npos) {
+        found = true;
+        EXPECT_EQ(issue.file, "bad.yaml");
+        if (c.check_line) {
+          EXPECT_EQ(issue.line, line_of(text, c.to)) << issue.to_string();
+          EXPECT_GT(issue.column, 0);
+        }
+      }
+    }
+    EXPECT_TRUE(found) << "expected '" << c.path << ": ..." << c.message << "', got:\n" << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Table, BadConfig, ::testing::Range<std::size_t>(0, cases().size()));
+
+TEST(BadConfigText, YamlSyntaxErrorGivesLineAndColumn) {
+  const std::string text = test::replaced(test::base_config(), "kp: 0.3", "kp: [0.3");
+  try {
+    (void)parse_config(text, "broken.yaml", ".");
+    FAIL() << "accepted broken YAML";
+  } catch (const ConfigError& e) {
+    ASSERT_EQ(e.issues().size(), 1U);
+    EXPECT_NE(e.issues()[0].message.find("YAML syntax error"), std::string::npos);
+    EXPECT_GT(e.issues()[0].line, 0);
+  }
+}
+
+TEST(BadConfigText, EveryIssueIsReportedNotOnlyTheFirst) {
+  std::string text = test::replaced(test::base_config(), "priority: 80", "priority: 0");
+  text = test::replaced(text, "kp: 0.3", "kp: high");
+  try {
+    (void)parse_config(text, "two.yaml", ".");
+    FAIL();
+  } catch (const ConfigError& e) {
+    ASSERT_EQ(e.issues().size(), 2U) << e.what();
+    EXPECT_EQ(e.issues()[0].path, "loop.priority");
+    EXPECT_EQ(e.issues()[1].path, "mapping.kp");
+    // The exception text is one "file:line:col: path: message" line per issue.
+    EXPECT_NE(std::string(e.what()).find("two.yaml:4:13: loop.priority: '0' is out of range"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(BadConfigText, MissingFileIsNamed) {
+  try {
+    (void)load_config("/nonexistent/teleopd.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "/nonexistent/teleopd.yaml: file not found");
+  }
+}
+
+TEST(BadConfigText, EmptyAndScalarDocumentsAreRefused) {
+  EXPECT_THROW((void)parse_config("", "e.yaml", "."), ConfigError);
+  EXPECT_THROW((void)parse_config("42", "e.yaml", "."), ConfigError);
+  EXPECT_THROW((void)parse_config("- a\n- b\n", "e.yaml", "."), ConfigError);
+}
+
+}  // namespace
+}  // namespace teleop::daemon

@@ -1,0 +1,131 @@
+// Good configurations: the base text parses to the values written in it, every shipped config
+// validates, and the shipped robot files equal the control library's factories.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "teleop/control/robots.hpp"
+#include "teleop/daemon/config_loader.hpp"
+#include "test_configs.hpp"
+
+namespace teleop::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kSource{TELEOP_SOURCE_DIR};
+
+TEST(Config, BaseTextParsesToTheWrittenValues) {
+  const DaemonConfig cfg = parse_config(test::base_config(), "base.yaml", ".");
+  EXPECT_DOUBLE_EQ(cfg.loop.rate_hz, 1000.0);
+  EXPECT_EQ(cfg.loop.period_ns(), 1'000'000);
+  EXPECT_EQ(cfg.loop.priority, 80);
+  EXPECT_EQ(cfg.loop.overrun_fault_after, 10);
+  EXPECT_EQ(cfg.master.hal.backend, hal::MasterBackend::kMock);
+  EXPECT_EQ(cfg.master.hal.mock.scenario, hal::MockScenario::kConicalPendulum);
+  EXPECT_DOUBLE_EQ(cfg.master.hal.mock.radius_m, 0.03);
+  ASSERT_EQ(cfg.master.hal.mock.buttons.size(), 1U);
+  EXPECT_DOUBLE_EQ(cfg.master.hal.mock.buttons[0].t_s, 0.5);
+  EXPECT_EQ(cfg.master.hal.mock.buttons[0].buttons, 1U);
+  EXPECT_EQ(cfg.master_filter.type, FilterType::kMovingAverage);
+  EXPECT_EQ(cfg.master_filter.order, 15);
+  EXPECT_EQ(cfg.slave_filter.type, FilterType::kNone);
+  EXPECT_DOUBLE_EQ(cfg.mapping.k[0], 1.0);
+  EXPECT_DOUBLE_EQ(cfg.mapping.k[2], 1.0);
+  EXPECT_DOUBLE_EQ(cfg.mapping.kp, 0.3);
+  EXPECT_DOUBLE_EQ(cfg.mapping.kd, 0.001);
+  EXPECT_EQ(cfg.mapping.clutch_mode, ClutchMode::kHold);
+  ASSERT_EQ(cfg.slave.robot.joints.size(), 6U);
+  EXPECT_DOUBLE_EQ(cfg.slave.robot.joints[1].a_m, 0.4318);
+  EXPECT_DOUBLE_EQ(cfg.slave.home_rad[4], 0.8);
+  EXPECT_EQ(cfg.slave.robot_source, "inline");
+  ASSERT_EQ(cfg.can.system.buses.size(), 2U);
+  EXPECT_EQ(cfg.can.system.buses[1].interface, "mem1");
+  EXPECT_DOUBLE_EQ(cfg.can.system.buses[0].budget_ceiling, 0.8);
+  ASSERT_EQ(cfg.can.system.drives.size(), 6U);
+  EXPECT_EQ(cfg.can.system.drives[3].node_id, 4);
+  EXPECT_EQ(cfg.can.system.drives[3].joint, 3);
+  EXPECT_EQ(cfg.can.system.drives[3].name, "j4");
+  // Derived: joint limits from the robot, the drive cycle from the loop.
+  EXPECT_DOUBLE_EQ(cfg.can.system.drives[4].min_position, -1.7);
+  EXPECT_DOUBLE_EQ(cfg.can.system.drives[4].max_position, 1.7);
+  EXPECT_DOUBLE_EQ(cfg.can.system.cycle_period_s, 0.001);
+  EXPECT_EQ(cfg.can.system.heartbeat_timeout_ms, 50);
+  EXPECT_TRUE(cfg.can.emulation.enabled);
+}
+
+TEST(Config, PerAxisScaleAndOctalSocketMode) {
+  std::string text = test::replaced(test::base_config(), "k: 1.0", "k: [0.5, 1, 5]");
+  text += "control_socket:\n  path: /tmp/t.sock\n  mode: 0640\n";
+  const DaemonConfig cfg = parse_config(text, "k.yaml", ".");
+  EXPECT_DOUBLE_EQ(cfg.mapping.k[0], 0.5);
+  EXPECT_DOUBLE_EQ(cfg.mapping.k[2], 5.0);
+  EXPECT_EQ(cfg.control_socket.mode, 0640U);
+  EXPECT_EQ(cfg.control_socket.path, "/tmp/t.sock");
+}
+
+/// Every YAML file under config/ that is a daemon configuration (not a robot model).
+std::vector<fs::path> shipped_configs() {
+  std::vector<fs::path> out;
+  out.push_back(kSource / "config" / "teleopd.yaml");
+  const fs::path examples = kSource / "config" / "examples";
+  if (fs::exists(examples)) {
+    for (const auto& e : fs::recursive_directory_iterator(examples)) {
+      if (e.path().extension() == ".yaml") {
+        out.push_back(e.path());
+      }
+    }
+  }
+  return out;
+}
+
+TEST(Config, EveryShippedConfigValidates) {
+  const auto files = shipped_configs();
+  ASSERT_GE(files.size(), 3U) << "expected teleopd.yaml and two examples";
+  for (const fs::path& f : files) {
+    SCOPED_TRACE(f.string());
+    try {
+      const DaemonConfig cfg = load_config(f.string());
+      EXPECT_EQ(cfg.can.system.drives.size(), 6U);
+    } catch (const ConfigError& e) {
+      ADD_FAILURE() << e.what();
+    }
+  }
+}
+
+TEST(Config, DefaultPathIsTheInstalledOrTheSourceTreeConfig) {
+  const std::string p = default_config_path();
+  EXPECT_TRUE(p == "/etc/teleopd/teleopd.yaml" || p == (kSource / "config/teleopd.yaml").string())
+      << p;
+}
+
+void expect_same_chain(const control::ChainDescription& file,
+                       const control::ChainDescription& factory) {
+  EXPECT_EQ(file.name, factory.name);
+  ASSERT_EQ(file.joints.size(), factory.joints.size());
+  for (std::size_t i = 0; i < file.joints.size(); ++i) {
+    SCOPED_TRACE("joint " + std::to_string(i));
+    const auto& a = file.joints[i];
+    const auto& b = factory.joints[i];
+    EXPECT_EQ(a.type, b.type);
+    EXPECT_NEAR(a.a_m, b.a_m, 1e-12);
+    EXPECT_NEAR(a.alpha_rad, b.alpha_rad, 1e-12);
+    EXPECT_NEAR(a.d_m, b.d_m, 1e-12);
+    EXPECT_NEAR(a.theta_offset_rad, b.theta_offset_rad, 1e-12);
+    EXPECT_NEAR(a.min, b.min, 1e-12);
+    EXPECT_NEAR(a.max, b.max, 1e-12);
+    EXPECT_NEAR(a.max_velocity, b.max_velocity, 1e-12);
+  }
+  EXPECT_TRUE(file.base.isApprox(factory.base, 1e-12));
+  EXPECT_TRUE(file.tool.isApprox(factory.tool, 1e-12));
+}
+
+TEST(Config, ShippedRobotFilesEqualTheControlFactories) {
+  expect_same_chain(load_robot_model((kSource / "config/robots/puma560_like.yaml").string()),
+                    control::robots::puma560_like());
+  expect_same_chain(load_robot_model((kSource / "config/robots/puncture_arm.yaml").string()),
+                    control::robots::puncture_arm());
+}
+
+}  // namespace
+}  // namespace teleop::daemon
