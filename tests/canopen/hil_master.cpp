@@ -1,5 +1,368 @@
+// HIL test driver: the master side of the CANopen layer as its own process, against `drivesim` in
+// another process, on vcan0/vcan1 inside user-mode Linux. Exit status 0 = pass.
+//
+//   canopen_hil_master --scenario track|heartbeat|emcy|following --drivesim PATH
+//
+// track:     configure + enable 6 drives on two buses, CSP at 1 kHz for 5 s following a sine per
+//            joint; measured positions must track the targets within the plant's lag; the bus
+//            load measured by `canbusload` must agree with compute_bus_budget within 10 %.
+// heartbeat: kill drivesim; each drive's heartbeat loss must be reported within the timeout plus
+//            one cycle (plus that cycle's measured wake-up lateness).
+// emcy:      drivesim raises EMCY 0x2310 on node 5 (SIGUSR1): the master reports kEmcy with that
+//            code and the drive fault.
+// following: drivesim stalls node 2's motor (SIGUSR1): the master reports kFollowingError.
+#include <fcntl.h>
+#include <sched.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
-int main() {
-  std::fputs("canopen_hil_master: not implemented yet\n", stderr);
-  return 1;
+#include <cstring>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "teleop/hal/canopen/bus_budget.hpp"
+#include "teleop/hal/canopen/drive_system.hpp"
+#include "teleop/hal/clock.hpp"
+#include "teleop/hal/socketcan_channel.hpp"
+
+namespace co = teleop::hal::canopen;
+using teleop::hal::TimeNs;
+
+namespace {
+
+pid_t spawn(const std::vector<std::string>& args, int stdout_fd = -1) {
+  std::vector<char*> argv;
+  for (const auto& a : args) {
+    argv.push_back(const_cast<char*>(a.c_str()));
+  }
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (stdout_fd >= 0 && dup2(stdout_fd, STDOUT_FILENO) < 0) {
+      _exit(126);
+    }
+    sched_param normal{};
+    (void)sched_setscheduler(0, SCHED_OTHER, &normal);  // helpers never inherit the loop's FIFO
+    execv(argv[0], argv.data());
+    std::fprintf(stderr, "hil: exec %s failed: %s\n", argv[0], std::strerror(errno));
+    _exit(127);
+  }
+  if (pid < 0) {
+    std::fprintf(stderr, "hil: fork failed: %s\n", std::strerror(errno));
+  }
+  return pid;
+}
+
+void stop_child(pid_t pid, int sig) {
+  if (pid > 0) {
+    if (kill(pid, sig) != 0 && errno != ESRCH) {
+      std::fprintf(stderr, "hil: kill(%d) failed: %s\n", pid, std::strerror(errno));
+    }
+    int status = 0;
+    (void)waitpid(pid, &status, 0);
+  }
+}
+
+/// Parses canbusload lines "  vcan0@1000000   1046   54592  ...  5%" into per-interface loads.
+void parse_canbusload(const std::string& text, const std::string& iface, std::vector<double>& out) {
+  std::size_t pos = 0;
+  const std::string key = iface + "@";
+  while ((pos = text.find(key, pos)) != std::string::npos) {
+    const auto eol = text.find('\n', pos);
+    const std::string line = text.substr(pos, eol == std::string::npos ? std::string::npos : eol - pos);
+    unsigned long bitrate = 0;
+    unsigned long frames = 0;
+    unsigned long bits = 0;
+    if (std::sscanf(line.c_str() + key.size(), "%lu %lu %lu", &bitrate, &frames, &bits) == 3 &&
+        bitrate > 0) {
+      out.push_back(static_cast<double>(bits) / static_cast<double>(bitrate));
+    }
+    pos += key.size();
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"CANopen HIL test driver (master side)"};
+  std::string scenario = "track";
+  std::string drivesim;
+  std::string if0 = "vcan0";
+  std::string if1 = "vcan1";
+  double duration_s = 5.0;
+  int rt_priority = 80;
+  int sim_priority = 70;
+  std::string sim_log;
+  app.add_option("--scenario", scenario, "track | heartbeat | emcy | following");
+  app.add_option("--drivesim", drivesim, "path of the drivesim executable")->required();
+  app.add_option("--if0", if0, "first interface");
+  app.add_option("--if1", if1, "second interface");
+  app.add_option("--duration", duration_s, "CSP run time of the track scenario [s]");
+  app.add_option("--rt-priority", rt_priority, "SCHED_FIFO priority of the master loop");
+  app.add_option("--sim-priority", sim_priority, "SCHED_FIFO priority of drivesim (below)");
+  app.add_option("--sim-log", sim_log, "write drivesim's frame log (--log) to this file");
+  CLI11_PARSE(app, argc, argv);
+
+  co::DriveSystemConfig cfg = co::default_drive_system_config();
+  cfg.buses[0].interface = if0;
+  cfg.buses[1].interface = if1;
+  cfg.tpdo_miss_limit = 3;  // one CPU shared with the emulator: tolerate two late TPDOs
+  int failures = 0;
+  auto check = [&failures](bool ok, const std::string& what) {
+    std::fprintf(stderr, "hil: %s: %s\n", ok ? "PASS" : "FAIL", what.c_str());
+    failures += ok ? 0 : 1;
+  };
+
+  pid_t sim = -1;
+  pid_t load = -1;
+  try {
+    teleop::hal::SocketCanConfig c0{};
+    c0.interface = if0;
+    teleop::hal::SocketCanConfig c1{};
+    c1.interface = if1;
+    teleop::hal::SocketCanChannel ch0(c0);
+    teleop::hal::SocketCanChannel ch1(c1);
+    std::vector<std::string> sim_args{drivesim,         "--bus", if0 + ":1,2,3", "--bus",
+                                      if1 + ":4,5,6", "--rt-priority", std::to_string(sim_priority)};
+    if (scenario == "emcy") {
+      sim_args.insert(sim_args.end(), {"--fault", "5:fault=0x2310@usr1"});
+    } else if (scenario == "following") {
+      sim_args.insert(sim_args.end(), {"--fault", "2:following@usr1"});
+    }
+    int log_fd = -1;
+    if (!sim_log.empty()) {
+      log_fd = open(sim_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (log_fd < 0) {
+        throw std::runtime_error("cannot open " + sim_log + ": " + std::strerror(errno));
+      }
+      sim_args.emplace_back("--log");
+    }
+    sim = spawn(sim_args, log_fd);
+    if (log_fd >= 0) {
+      (void)close(log_fd);
+    }
+    if (sim < 0) {
+      return 2;
+    }
+    teleop::hal::MonotonicClock clock;
+    clock.sleep_until_ns(clock.now_ns() + 300'000'000);  // let drivesim open its sockets
+    co::DriveSystem system(cfg, co::ChannelMap{{"bus0", &ch0}, {"bus1", &ch1}}, clock);
+    const TimeNs t_cfg = clock.now_ns();
+    system.configure();
+    system.enable();
+    std::fprintf(stderr, "hil: configured and enabled 6 drives in %.1f ms\n",
+                 static_cast<double>(clock.now_ns() - t_cfg) * 1e-6);
+    // Configuration runs at normal priority (SDO waits poll); only the cycle is real-time.
+    if (rt_priority > 0) {
+      sched_param sp{};
+      sp.sched_priority = rt_priority;
+      if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+        std::fprintf(stderr, "hil: SCHED_FIFO %d refused (%s): expect late cycles\n", rt_priority,
+                     std::strerror(errno));
+      }
+    }
+
+    int load_pipe[2] = {-1, -1};
+    if (scenario == "track") {
+      if (pipe(load_pipe) != 0) {
+        throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+      }
+      // Line-buffered through stdbuf: canbusload writes to a pipe, and it is ended with SIGINT.
+      load = spawn({"/usr/bin/stdbuf", "-oL", "/usr/bin/canbusload", "-i", if0 + "@1000000", if1 + "@1000000"}, load_pipe[1]);
+      (void)close(load_pipe[1]);
+      if (fcntl(load_pipe[0], F_SETFL, O_NONBLOCK) != 0) {
+        throw std::runtime_error("fcntl O_NONBLOCK failed");
+      }
+    }
+
+    const TimeNs period = 1'000'000;
+    const int joints = system.joints();
+    std::vector<double> start(system.commanded_positions().begin(), system.commanded_positions().end());
+    std::vector<double> target = start;
+    std::vector<std::vector<double>> history;  // targets per cycle (for the lag check)
+    const double run_s = scenario == "track" ? duration_s : 3.0;
+    const auto cycles = static_cast<int>(run_s * 1000.0);
+    TimeNs next = clock.now_ns() + period;
+    TimeNs max_late = 0;
+    int overruns = 0;
+    std::vector<double> joint_worst(static_cast<std::size_t>(joints), 0.0);
+    std::vector<int> fresh(static_cast<std::size_t>(joints), 0);
+    double worst_error = 0.0;
+    double worst_lagged = 1e9;
+    int trigger_cycle = scenario == "track" ? -1 : 1000;
+    TimeNs t_kill = 0;
+    std::vector<TimeNs> hb_detect(static_cast<std::size_t>(joints), 0);
+    std::vector<TimeNs> hb_last(static_cast<std::size_t>(joints), 0);
+    std::vector<TimeNs> hb_late(static_cast<std::size_t>(joints), 0);
+    bool emcy_ok = false;
+    bool drive_fault_ok = false;
+    bool following_ok = false;
+    int other_faults = 0;
+    std::string load_text;
+    for (int k = 0; k < cycles; ++k) {
+      clock.sleep_until_ns(next);
+      const TimeNs late = clock.now_ns() - next;
+      max_late = std::max(max_late, late);
+      next += period;
+      if (late > period) {
+        // Overrun: skip the lost cycles instead of running them back to back (that would starve
+        // the emulator, which runs below this loop's priority on the same CPU).
+        ++overruns;
+        next = clock.now_ns() + period;
+      }
+      const co::CycleFeedback& fb = system.read_feedback();
+      for (int i = 0; i < fb.faults.count; ++i) {
+        const co::DriveFault& f = fb.faults.items[static_cast<std::size_t>(i)];
+        if (f.kind == co::FaultKind::kHeartbeatTimeout && f.drive >= 0 &&
+            hb_detect[static_cast<std::size_t>(f.drive)] == 0) {
+          hb_detect[static_cast<std::size_t>(f.drive)] = f.time_ns;
+          hb_last[static_cast<std::size_t>(f.drive)] =
+              fb.drives[static_cast<std::size_t>(f.drive)].last_heartbeat_ns;
+          hb_late[static_cast<std::size_t>(f.drive)] = late;
+        } else if (f.kind == co::FaultKind::kEmcy && f.node == 5 && f.code == 0x2310) {
+          emcy_ok = true;
+        } else if (f.kind == co::FaultKind::kDriveFault && f.node == 5) {
+          drive_fault_ok = true;
+        } else if (f.kind == co::FaultKind::kFollowingError && f.node == 2) {
+          following_ok = true;
+        } else if (k < trigger_cycle || trigger_cycle < 0) {
+          ++other_faults;
+          std::fprintf(stderr, "hil: cycle %d: %s\n", k, system.describe(f).c_str());
+        }
+      }
+      // Sine per joint around the start position.
+      const double t = static_cast<double>(k) * 1e-3;
+      for (int j = 0; j < joints; ++j) {
+        const auto jj = static_cast<std::size_t>(j);
+        const double amp = 0.2 + 0.02 * j;
+        const double w = 2.0 * std::numbers::pi * (0.5 + 0.1 * j);
+        if (k > 500 && trigger_cycle < 0) {
+          worst_error = std::max(worst_error, std::abs(fb.positions[jj] - target[jj]));
+          joint_worst[jj] = std::max(joint_worst[jj], std::abs(fb.positions[jj] - target[jj]));
+        }
+        fresh[jj] += fb.drives[jj].feedback_fresh ? 1 : 0;
+        target[jj] = start[jj] + amp * std::sin(w * t);
+      }
+      history.push_back(std::vector<double>(fb.positions.begin(), fb.positions.begin() + joints));
+      history.back().insert(history.back().end(), target.begin(), target.end());
+      system.write_commands(target);
+      if (k == trigger_cycle) {
+        if (scenario == "heartbeat") {
+          t_kill = clock.now_ns();
+          stop_child(sim, SIGKILL);
+          sim = -1;
+        } else if (kill(sim, SIGUSR1) != 0) {
+          throw std::runtime_error(std::string("kill SIGUSR1: ") + std::strerror(errno));
+        }
+      }
+      if (load_pipe[0] >= 0) {
+        char buf[512];
+        ssize_t n = 0;
+        while ((n = read(load_pipe[0], buf, sizeof buf)) > 0) {
+          load_text.append(buf, static_cast<std::size_t>(n));
+        }
+      }
+    }
+    std::fprintf(stderr, "hil: %d cycles, worst wake-up lateness %.3f ms, %d overruns\n", cycles,
+                 static_cast<double>(max_late) * 1e-6, overruns);
+    // REFERENCE §8: one CPU in UML; a guest starved by its host cannot hold 1 kHz, and then no
+    // protocol check below means anything. Say so instead of reporting protocol failures.
+    check(overruns <= cycles / 20,
+          "the master loop held 1 kHz (" + std::to_string(overruns) + " overruns in " +
+              std::to_string(cycles) + " cycles; more than 5 % means the UML guest is starved by "
+              "an overloaded host: rerun on a quieter machine)");
+    for (int j = 0; j < joints; ++j) {
+      std::fprintf(stderr, "hil: joint %d: worst |measured - target| %.5f rad, fresh feedback in %d of %d cycles\n",
+                   j, joint_worst[static_cast<std::size_t>(j)], fresh[static_cast<std::size_t>(j)], cycles);
+    }
+    if (scenario == "track") {
+      // Best lag L (cycles) between target and measurement, and the residual at that lag.
+      int best_lag = 0;
+      for (int lag = 0; lag <= 15; ++lag) {
+        double worst = 0.0;
+        for (std::size_t k = 600; k + static_cast<std::size_t>(lag) < history.size(); ++k) {
+          for (int j = 0; j < joints; ++j) {
+            worst = std::max(worst, std::abs(history[k + static_cast<std::size_t>(lag)][static_cast<std::size_t>(j)] -
+                                             history[k][static_cast<std::size_t>(joints + j)]));
+          }
+        }
+        if (worst < worst_lagged) {
+          worst_lagged = worst;
+          best_lag = lag;
+        }
+      }
+      std::fprintf(stderr,
+                   "hil: worst |measured - target| %.5f rad; best lag %d cycles leaves %.5f rad\n",
+                   worst_error, best_lag, worst_lagged);
+      // Plant: 1 cycle transport + 2 ms lag + 1 cycle sampling + 1 cycle loop ≈ 5 ms at up to
+      // 0.3 × 2π × 1.0 ≈ 1.9 rad/s (joint 5): ≤ 10 ms × 1.9 rad/s = 19 mrad with UML jitter.
+      check(worst_error < 0.02, "measured positions track the targets within the plant's lag");
+      check(best_lag >= 2 && best_lag <= 8, "the lag is the plant's (2..8 cycles)");
+      check(worst_lagged < 0.004, "after removing the lag the residual is below 4 mrad");
+      check(other_faults == 0, "no fault during 5 s of CSP at 1 kHz");
+      stop_child(load, SIGINT);
+      load = -1;
+      char buf[512];
+      ssize_t n = 0;
+      while ((n = read(load_pipe[0], buf, sizeof buf)) > 0) {
+        load_text.append(buf, static_cast<std::size_t>(n));
+      }
+      (void)close(load_pipe[0]);
+      const co::BudgetReport budget = co::compute_bus_budget(cfg);
+      for (int b = 0; b < 2; ++b) {
+        std::vector<double> loads;
+        parse_canbusload(load_text, b == 0 ? if0 : if1, loads);
+        // Skip the first and last report (partial seconds) and average the rest.
+        double sum = 0.0;
+        int count = 0;
+        for (std::size_t i = 1; i + 1 < loads.size(); ++i) {
+          sum += loads[i];
+          ++count;
+        }
+        const double measured = count > 0 ? sum / count : 0.0;
+        const double computed = budget.buses[static_cast<std::size_t>(b)].nominal_load;
+        char line[200];
+        std::snprintf(line, sizeof line,
+                      "bus %d: canbusload -i %.1f %% (mean of %d reports), budget nominal %.1f %%",
+                      b, measured * 100.0, count, computed * 100.0);
+        check(count > 0 && std::abs(measured - computed) <= 0.10 * computed, line);
+      }
+    } else if (scenario == "heartbeat") {
+      const TimeNs timeout = static_cast<TimeNs>(cfg.heartbeat_timeout_ms) * 1'000'000;
+      for (int j = 0; j < joints; ++j) {
+        const auto jj = static_cast<std::size_t>(j);
+        const TimeNs since = hb_detect[jj] - hb_last[jj];
+        char line[200];
+        std::snprintf(line, sizeof line,
+                      "joint %d: heartbeat loss reported %.3f ms after the last heartbeat "
+                      "(timeout %lld ms + 1 cycle + %.3f ms lateness), %.1f ms after the kill",
+                      j, static_cast<double>(since) * 1e-6, static_cast<long long>(timeout / 1'000'000),
+                      static_cast<double>(hb_late[jj]) * 1e-6,
+                      static_cast<double>(hb_detect[jj] - t_kill) * 1e-6);
+        check(hb_detect[jj] != 0 && since > timeout && since <= timeout + period + hb_late[jj], line);
+      }
+    } else if (scenario == "emcy") {
+      check(emcy_ok, "EMCY 0x2310 from node 5 reached the master as kEmcy");
+      check(drive_fault_ok, "node 5's fault state reached the master as kDriveFault");
+    } else if (scenario == "following") {
+      check(following_ok, "node 2's stalled motor reached the master as kFollowingError");
+    } else {
+      check(false, "unknown scenario " + scenario);
+    }
+    if (sim > 0) {
+      stop_child(sim, SIGTERM);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil: error: %s\n", e.what());
+    stop_child(sim, SIGKILL);
+    stop_child(load, SIGKILL);
+    return 1;
+  }
+  return failures == 0 ? 0 : 1;
 }

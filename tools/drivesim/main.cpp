@@ -2,7 +2,7 @@
 //
 //   drivesim --bus vcan0:1,2,3 --bus vcan1:4,5,6 [--lag-ms 2] [--fault 2:fault=0x2310@3.5] [--log]
 //
-// Faults (NODE:KIND[=ARG][@SECONDS after start]): mute, fault[=EMCY code], following (motor
+// Faults (NODE:KIND[=ARG][@SECONDS after start | @usr1 = on SIGUSR1]): mute, fault[=EMCY code], following (motor
 // stalls, a real following error develops), drop=N (every N-th TPDO), tpdo-length (TPDOs one byte
 // too long).
 #include <poll.h>
@@ -25,6 +25,8 @@
 namespace {
 
 std::atomic<bool> g_stop{false};
+std::atomic<int> g_usr1{0};
+extern "C" void on_usr1(int /*sig*/) { g_usr1.fetch_add(1); }
 extern "C" void on_signal(int /*sig*/) {
   g_stop.store(true);
 }
@@ -38,7 +40,7 @@ struct FaultSpec {
   int node{0};
   std::string kind;
   std::string arg;
-  double at_s{0.0};
+  double at_s{0.0};   ///< seconds after start; < 0: on SIGUSR1
   bool done{false};
 };
 
@@ -72,7 +74,8 @@ FaultSpec parse_fault(const std::string& text) {
   std::string s = text;
   const auto at = s.find('@');
   if (at != std::string::npos) {
-    f.at_s = std::stod(s.substr(at + 1));
+    const std::string when = s.substr(at + 1);
+    f.at_s = when == "usr1" ? -1.0 : std::stod(when);
     s = s.substr(0, at);
   }
   const auto colon = s.find(':');
@@ -123,7 +126,7 @@ int main(int argc, char** argv) {
   bool log = false;
   int rt_priority = 0;
   double duration_s = 0.0;
-  int period_us = 100;
+  int period_us = 1000;
   double boot_delay_ms = 2.0;
   app.add_option("--bus", bus_texts, "IFACE:NODE[,NODE...] (repeatable), e.g. vcan0:1,2,3")
       ->required();
@@ -133,7 +136,7 @@ int main(int argc, char** argv) {
   app.add_option("--initial-position", motor.initial_position, "position at power-on [counts]");
   app.add_option("--boot-delay-ms", boot_delay_ms, "power-on to boot-up message [ms]");
   app.add_option("--fault", fault_texts,
-                 "NODE:KIND[=ARG][@SECONDS]: mute, fault[=EMCY code], following, drop=N, "
+                 "NODE:KIND[=ARG][@SECONDS|@usr1]: mute, fault[=EMCY code], following, drop=N, "
                  "tpdo-length (repeatable)");
   app.add_flag("--log", log, "print every frame received and sent (candump style) to stdout");
   app.add_option("--rt-priority", rt_priority, "SCHED_FIFO priority (0 = normal scheduling)");
@@ -190,7 +193,8 @@ int main(int argc, char** argv) {
       }
       fds.push_back(pollfd{channels.back()->fd(), POLLIN, 0});
     }
-    if (std::signal(SIGINT, on_signal) == SIG_ERR || std::signal(SIGTERM, on_signal) == SIG_ERR) {
+    if (std::signal(SIGINT, on_signal) == SIG_ERR || std::signal(SIGTERM, on_signal) == SIG_ERR ||
+        std::signal(SIGUSR1, on_usr1) == SIG_ERR) {
       std::fprintf(stderr, "drivesim: cannot install signal handlers\n");
       return 2;
     }
@@ -205,8 +209,9 @@ int main(int argc, char** argv) {
       if (duration_s > 0.0 && t >= duration_s) {
         break;
       }
+      const bool usr1 = g_usr1.exchange(0) > 0;
       for (FaultSpec& f : faults) {
-        if (!f.done && t >= f.at_s) {
+        if (!f.done && (f.at_s < 0.0 ? usr1 : t >= f.at_s)) {
           f.done = true;
           for (auto& s : sims) {
             if (auto* d = s->drive(static_cast<std::uint8_t>(f.node))) {
