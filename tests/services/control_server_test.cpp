@@ -1,0 +1,353 @@
+// ControlServer against a fake loop end: round trips, acknowledgements, bad requests, many
+// clients, socket permissions.
+#include "teleop/daemon/control_server.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "control_client.hpp"
+#include "teleop/daemon/recorder.hpp"
+
+namespace teleop::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// The loop's end of the interface: consumes commands, runs a tiny state machine, publishes status.
+class FakeLoop {
+ public:
+  explicit FakeLoop(bool ack = true) : ack_(ack) {
+    snapshot_.state = DaemonState::kReady;
+    snapshot_.scale_k = 1.0;
+    snapshot_.loop.cycles = 1234;
+    snapshot_.loop.overruns = 2;
+    snapshot_.loop.compute = {35.0, 80.5, 120.25};
+    snapshot_.tracking_error_rms_m = 1.5e-4;
+    snapshot_.drive_count = 6;
+    for (std::uint8_t i = 0; i < 6; ++i) {
+      auto& d = snapshot_.drives[i];
+      d.node_id = static_cast<std::uint8_t>(i + 1);
+      d.bus = i < 3 ? 0 : 1;
+      d.enabled = true;
+      d.statusword = 0x0237;
+      copy_fixed_text(d.state, "operation enabled");
+      d.position = 0.1 * i;
+    }
+    snapshot_.bus_count = 2;
+    copy_fixed_text(snapshot_.buses[0].name, "can0");
+    snapshot_.buses[0].load_percent = 52.5;
+    copy_fixed_text(snapshot_.buses[1].name, "can1");
+    snapshot_.buses[1].load_percent = 51.0;
+    status_.store(snapshot_);
+    thread_ = std::thread([this] { run(); });
+  }
+  ~FakeLoop() {
+    done_ = true;
+    thread_.join();
+  }
+  ControlCommandRing& commands() { return commands_; }
+  const hal::Seqlock<StatusSnapshot>& status() const { return status_; }
+  int received() const { return received_.load(); }
+  double last_value() const { return last_value_.load(); }
+
+ private:
+  void run() {
+    while (!done_) {
+      ControlCommand c;
+      while (commands_.try_pop(c)) {
+        received_.fetch_add(1);
+        last_value_ = c.value;
+        if (!ack_) {
+          continue;
+        }
+        CommandResult result = CommandResult::kOk;
+        const char* why = "";
+        if (c.type == CommandType::kEngage) {
+          if (snapshot_.state == DaemonState::kReady) {
+            snapshot_.state = DaemonState::kFollowing;
+          } else {
+            result = CommandResult::kRejected;
+            why = "engage needs state ready";
+          }
+        } else if (c.type == CommandType::kDisengage) {
+          snapshot_.state = DaemonState::kReady;
+        } else if (c.type == CommandType::kSetScale) {
+          snapshot_.scale_k = c.value;
+        }
+        snapshot_.command_ack_id = c.id;
+        snapshot_.command_ack_result = result;
+        copy_fixed_text(snapshot_.command_ack_message, why);
+      }
+      snapshot_.loop.cycles += 1;
+      status_.store(snapshot_);
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
+  bool ack_;
+  ControlCommandRing commands_;
+  hal::Seqlock<StatusSnapshot> status_;
+  StatusSnapshot snapshot_;
+  std::atomic<bool> done_{false};
+  std::atomic<int> received_{0};
+  std::atomic<double> last_value_{0.0};
+  std::thread thread_;
+};
+
+std::string socket_path() {
+  return (fs::temp_directory_path() /
+          ("teleop-ctl-" + std::to_string(::getpid()) + "-" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".sock"))
+      .string();
+}
+
+json ask(test::ControlClient& c, const std::string& line) {
+  const auto r = c.request(line);
+  EXPECT_TRUE(r.has_value()) << "no reply to " << line;
+  return r ? json::parse(*r) : json{};
+}
+
+TEST(ControlServer, StatusRoundTripAndSocketMode) {
+  FakeLoop loop;
+  ControlServerConfig cfg;
+  cfg.socket_path = socket_path();
+  ControlServer server(cfg, loop.commands(), loop.status(), nullptr, [] {
+    return json{{"log", {{"dropped", 0}}}};
+  });
+  server.start();
+  struct stat st {};
+  ASSERT_EQ(::stat(cfg.socket_path.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISSOCK(st.st_mode));
+  EXPECT_EQ(st.st_mode & 0777U, 0660U);
+  test::ControlClient c(cfg.socket_path);
+  const auto raw = c.request(R"({"cmd":"status","id":7})");
+  ASSERT_TRUE(raw.has_value());
+  const json r = json::parse(*raw);
+  EXPECT_EQ(r["ok"], true);
+  EXPECT_EQ(r["id"], 7);
+  ASSERT_TRUE(r.contains("status")) << r.dump();
+  const json& s = r["status"];
+  EXPECT_EQ(s["state"], "ready");
+  EXPECT_EQ(s["loop"]["overruns"], 2);
+  EXPECT_GE(s["loop"]["cycles"].get<int>(), 1234);
+  EXPECT_DOUBLE_EQ(s["loop"]["compute"]["p99_us"].get<double>(), 80.5);
+  EXPECT_DOUBLE_EQ(s["tracking_error"]["rms_m"].get<double>(), 1.5e-4);
+  ASSERT_EQ(s["drives"].size(), 6U);
+  EXPECT_EQ(s["drives"][5]["node_id"], 6);
+  EXPECT_EQ(s["drives"][5]["bus"], 1);
+  EXPECT_EQ(s["drives"][5]["state"], "operation enabled");
+  EXPECT_DOUBLE_EQ(s["drives"][5]["position"].get<double>(), 0.5);
+  ASSERT_EQ(s["buses"].size(), 2U);
+  EXPECT_EQ(s["buses"][0]["name"], "can0");
+  EXPECT_DOUBLE_EQ(s["buses"][0]["load_percent"].get<double>(), 52.5);
+  EXPECT_EQ(r["recording"]["available"], false);
+  EXPECT_EQ(r["log"]["dropped"], 0);
+  server.stop();
+  EXPECT_FALSE(fs::exists(cfg.socket_path));
+}
+
+TEST(ControlServer, CommandsReachTheLoopAndCarryItsAnswer) {
+  FakeLoop loop;
+  ControlServerConfig cfg;
+  cfg.socket_path = socket_path();
+  ControlServer server(cfg, loop.commands(), loop.status(), nullptr);
+  server.start();
+  test::ControlClient c(cfg.socket_path);
+  json r = ask(c, R"({"cmd":"engage"})");
+  EXPECT_EQ(r["ok"], true) << r.dump();
+  EXPECT_EQ(r["result"], "ok");
+  EXPECT_EQ(r["state"], "following");
+  r = ask(c, R"({"cmd":"engage"})");
+  EXPECT_EQ(r["ok"], false);
+  EXPECT_EQ(r["result"], "rejected");
+  EXPECT_EQ(r["error"], "engage needs state ready");
+  r = ask(c, R"({"cmd":"set-scale","k":2.5})");
+  EXPECT_EQ(r["ok"], true);
+  EXPECT_EQ(loop.last_value(), 2.5);
+  // Pipelined requests on one connection are answered in order.
+  c.send_raw("{\"cmd\":\"disengage\",\"id\":1}\n{\"cmd\":\"status\",\"id\":2}\n");
+  const json a = json::parse(c.read_line().value());
+  const json b = json::parse(c.read_line().value());
+  EXPECT_EQ(a["id"], 1);
+  EXPECT_EQ(a["state"], "ready");
+  EXPECT_EQ(b["id"], 2);
+  EXPECT_EQ(b["status"]["state"], "ready");
+  EXPECT_DOUBLE_EQ(b["status"]["scale_k"].get<double>(), 2.5);
+  EXPECT_EQ(loop.received(), 4);
+  EXPECT_EQ(server.stats().commands_sent, 4U);
+}
+
+TEST(ControlServer, BadRequestsGetErrorsAndNeverReachTheLoop) {
+  FakeLoop loop;
+  ControlServerConfig cfg;
+  cfg.socket_path = socket_path();
+  cfg.max_request_bytes = 1024;
+  ControlServer server(cfg, loop.commands(), loop.status(), nullptr);
+  server.start();
+  test::ControlClient c(cfg.socket_path);
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"not json", "malformed JSON"},
+      {"[1,2]", "request must be a JSON object"},
+      {R"({"command":"status"})", "missing \"cmd\""},
+      {R"({"cmd":42})", "\"cmd\" must be a string"},
+      {R"({"cmd":"explode"})", "unknown command \"explode\"; allowed: status, engage"},
+      {R"({"cmd":"set-scale"})", "missing \"k\""},
+      {R"({"cmd":"set-scale","k":"2"})", "\"k\" must be a number"},
+      {R"({"cmd":"set-scale","k":-1})", "k = -1 out of range; allowed: 0.01 .. 100"},
+      {R"({"cmd":"set-scale","k":1e9})", "out of range"},
+      {R"({"cmd":"record-start"})", "missing \"file\""},
+      {R"({"cmd":"record-stop"})", "recording is not available"},
+  };
+  for (const auto& [request, expected] : cases) {
+    const json r = ask(c, request);
+    EXPECT_EQ(r["ok"], false) << request;
+    EXPECT_NE(r.value("error", "").find(expected), std::string::npos)
+        << request << " -> " << r.dump();
+  }
+  // The connection survives bad requests.
+  EXPECT_EQ(ask(c, R"({"cmd":"status"})")["ok"], true);
+  // Oversized: error reply, then the server closes that connection.
+  test::ControlClient big(cfg.socket_path);
+  const auto r = big.request(std::string(5000, 'x'));
+  ASSERT_TRUE(r.has_value());
+  EXPECT_NE(r->find("request longer than 1024 bytes"), std::string::npos) << *r;
+  EXPECT_FALSE(big.read_line(500).has_value());
+  EXPECT_EQ(loop.received(), 0);
+  EXPECT_EQ(server.stats().errors, cases.size() + 1);
+  // Other clients are unaffected.
+  EXPECT_EQ(ask(c, R"({"cmd":"status"})")["ok"], true);
+}
+
+TEST(ControlServer, LoopThatDoesNotAnswerTimesOut) {
+  FakeLoop loop(/*ack=*/false);
+  ControlServerConfig cfg;
+  cfg.socket_path = socket_path();
+  cfg.ack_timeout = std::chrono::milliseconds(100);
+  ControlServer server(cfg, loop.commands(), loop.status(), nullptr);
+  server.start();
+  test::ControlClient c(cfg.socket_path);
+  const json r = ask(c, R"({"cmd":"fault-reset"})");
+  EXPECT_EQ(r["ok"], false);
+  EXPECT_NE(r["error"].get<std::string>().find("did not acknowledge 'fault-reset' within 100 ms"),
+            std::string::npos);
+  EXPECT_EQ(loop.received(), 1);
+}
+
+TEST(ControlServer, ManyClientsConcurrentlyAndAClientLimit) {
+  FakeLoop loop;
+  ControlServerConfig cfg;
+  cfg.socket_path = socket_path();
+  cfg.max_clients = 8;
+  ControlServer server(cfg, loop.commands(), loop.status(), nullptr);
+  server.start();
+  std::atomic<int> ok{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&, t] {
+      test::ControlClient c(cfg.socket_path);
+      for (int i = 0; i < 25; ++i) {
+        const std::string req = (i % 5 == 0)
+                                    ? R"({"cmd":"set-scale","k":)" + std::to_string(1 + t) + "}"
+                                    : R"({"cmd":"status"})";
+        const auto r = c.request(req, 5000);
+        if (r && json::parse(*r)["ok"] == true) {
+          ok.fetch_add(1);
+        }
+      }
+    });
+  }
+  for (auto& t : threads) {
+    t.join();
+  }
+  EXPECT_EQ(ok.load(), 8 * 25);
+  EXPECT_EQ(loop.received(), 8 * 5);
+  // A ninth concurrent client is refused with a message.
+  std::vector<std::unique_ptr<test::ControlClient>> held;
+  for (int i = 0; i < 8; ++i) {
+    held.push_back(std::make_unique<test::ControlClient>(cfg.socket_path));
+    ASSERT_TRUE(held.back()->request(R"({"cmd":"status"})").has_value());
+  }
+  test::ControlClient extra(cfg.socket_path);
+  const auto r = extra.read_line();
+  ASSERT_TRUE(r.has_value());
+  EXPECT_NE(r->find("too many clients (max 8)"), std::string::npos);
+  EXPECT_EQ(server.stats().rejected_clients, 1U);
+}
+
+TEST(ControlServer, RecordStartStopThroughTheSocket) {
+  FakeLoop loop;
+  const fs::path dir = fs::temp_directory_path() / ("teleop-ctl-rec-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  Recorder recorder({dir.string()});
+  ControlServerConfig cfg;
+  cfg.socket_path = socket_path();
+  ControlServer server(cfg, loop.commands(), loop.status(), &recorder);
+  server.start();
+  test::ControlClient c(cfg.socket_path);
+  json r = ask(c, R"({"cmd":"record-start","file":"a.csv"})");
+  EXPECT_EQ(r["ok"], true) << r.dump();
+  EXPECT_EQ(r["path"], (dir / "a.csv").string());
+  EXPECT_TRUE(recorder.active());
+  for (int i = 0; i < 100; ++i) {
+    TelemetryRecord t;
+    t.cycle = static_cast<std::uint64_t>(i);
+    EXPECT_TRUE(recorder.push(t));
+  }
+  r = ask(c, R"({"cmd":"record-start","file":"b.csv"})");
+  EXPECT_EQ(r["ok"], false);
+  EXPECT_NE(r["error"].get<std::string>().find("already recording"), std::string::npos);
+  EXPECT_EQ(ask(c, R"({"cmd":"status"})")["recording"]["active"], true);
+  r = ask(c, R"({"cmd":"record-stop"})");
+  EXPECT_EQ(r["ok"], true);
+  EXPECT_EQ(r["rows_written"], 100);
+  EXPECT_EQ(r["dropped"], 0);
+  EXPECT_FALSE(recorder.active());
+  fs::remove_all(dir);
+}
+
+TEST(ControlServer, StaleSocketIsReplacedLiveOneIsNot) {
+  FakeLoop loop;
+  ControlServerConfig cfg;
+  cfg.socket_path = socket_path();
+  {
+    ControlServer first(cfg, loop.commands(), loop.status(), nullptr);
+    first.start();
+    ControlServer second(cfg, loop.commands(), loop.status(), nullptr);
+    try {
+      second.start();
+      FAIL() << "second server took over a live socket";
+    } catch (const ControlServerError& e) {
+      EXPECT_NE(std::string(e.what()).find("another process is serving"), std::string::npos);
+    }
+  }
+  // A leftover socket file from a crash (nobody listening) is replaced.
+  ControlServer crashed(cfg, loop.commands(), loop.status(), nullptr);
+  crashed.start();
+  ASSERT_EQ(::link(cfg.socket_path.c_str(), (cfg.socket_path + ".keep").c_str()), 0);
+  crashed.stop();
+  fs::rename(cfg.socket_path + ".keep", cfg.socket_path);
+  ControlServer again(cfg, loop.commands(), loop.status(), nullptr);
+  EXPECT_NO_THROW(again.start());
+  test::ControlClient c(cfg.socket_path);
+  EXPECT_TRUE(c.request(R"({"cmd":"status"})").has_value());
+  cfg.socket_path = "/nonexistent-teleop-dir/control.sock";
+  ControlServer missing(cfg, loop.commands(), loop.status(), nullptr);
+  try {
+    missing.start();
+    FAIL();
+  } catch (const ControlServerError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace teleop::daemon
