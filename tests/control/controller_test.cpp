@@ -10,6 +10,7 @@
 #include <string>
 
 #include "closed_loop.hpp"
+#include "teleop/control/config_names.hpp"
 #include "teleop/control/joint_limits.hpp"
 
 namespace teleop::control {
@@ -330,6 +331,26 @@ TEST(Controller, SlaveFilterSmoothsAndStaysWithinLimits) {
   EXPECT_NEAR(
       (chain.forward(controller.command()).translation() - chain.forward(q).translation()).x(),
       0.01, 1e-6);
+}
+
+TEST(ConfigNames, RoundTripAndRejectUnknown) {
+  for (const FilterKind k : {FilterKind::kNone, FilterKind::kMovingAverage,
+                             FilterKind::kButterworth, FilterKind::kOneEuro}) {
+    EXPECT_EQ(filter_kind_from_string(to_string(k)), k);
+  }
+  EXPECT_EQ(to_string(FilterKind::kMovingAverage), "moving_average");
+  EXPECT_FALSE(filter_kind_from_string("kalman").has_value());
+  EXPECT_EQ(master_velocity_source_from_string("master_jacobian"),
+            MasterVelocitySource::kMasterJacobian);
+  EXPECT_EQ(master_velocity_source_from_string("filtered_difference"),
+            MasterVelocitySource::kFilteredDifference);
+  EXPECT_FALSE(master_velocity_source_from_string("device").has_value());
+  EXPECT_EQ(feedback_source_from_string("measured"), FeedbackSource::kMeasured);
+  EXPECT_EQ(feedback_source_from_string("commanded"), FeedbackSource::kCommanded);
+  EXPECT_FALSE(feedback_source_from_string("both").has_value());
+  EXPECT_EQ(joint_type_from_string("prismatic"), JointType::kPrismatic);
+  EXPECT_EQ(to_string(JointType::kRevolute), "revolute");
+  EXPECT_FALSE(joint_type_from_string("spherical").has_value());
 }
 
 }  // namespace

@@ -1,0 +1,36 @@
+#pragma once
+// Text names of the configuration enums, as used in teleopd.yaml (so the daemon's parser and the
+// docs agree): filter kinds none|moving_average|butterworth|one_euro, master velocity sources
+// filtered_difference|master_jacobian, feedback sources commanded|measured, joint types
+// revolute|prismatic.
+#include <optional>
+#include <string_view>
+
+#include "teleop/control/chain_description.hpp"
+#include "teleop/control/teleop_controller.hpp"
+#include "teleop/control/vector_filter.hpp"
+
+namespace teleop::control {
+
+/// "none", "moving_average", "butterworth" or "one_euro".
+std::string_view to_string(FilterKind kind) noexcept;
+/// Parses a filter kind name; empty if unknown.
+std::optional<FilterKind> filter_kind_from_string(std::string_view name) noexcept;
+
+/// "filtered_difference" or "master_jacobian".
+std::string_view to_string(MasterVelocitySource source) noexcept;
+/// Parses a master velocity source name; empty if unknown.
+std::optional<MasterVelocitySource> master_velocity_source_from_string(
+    std::string_view name) noexcept;
+
+/// "commanded" or "measured".
+std::string_view to_string(FeedbackSource source) noexcept;
+/// Parses a feedback source name; empty if unknown.
+std::optional<FeedbackSource> feedback_source_from_string(std::string_view name) noexcept;
+
+/// "revolute" or "prismatic".
+std::string_view to_string(JointType type) noexcept;
+/// Parses a joint type name; empty if unknown.
+std::optional<JointType> joint_type_from_string(std::string_view name) noexcept;
+
+}  // namespace teleop::control
