@@ -49,5 +49,26 @@ TEST(ClosedLoop, PaperTrackingClaims) {
   }
 }
 
+TEST(ClosedLoop, MeasuredFeedbackIsStableThroughTheServoDelay) {
+  // The same runs with Xs = FK(measured joints): the PD loop now contains the plant's delay and
+  // lag; it must stay stable (bounded error) and is reported for comparison.
+  std::printf(
+      "| trajectory (measured feedback) | k | max command error [mm] | max measured error "
+      "[mm] | RMS measured error [mm] |\n|---|---|---|---|---|\n");
+  for (const auto& traj : paper_trajectories()) {
+    for (const double k : {0.5, 1.0, 5.0}) {
+      TeleopControllerConfig c = paper_config(k, true);
+      c.feedback = FeedbackSource::kMeasured;
+      const test::RunResult r = test::run_closed_loop(c, traj);
+      std::printf("| %s | %.1f | %.4f | %.4f | %.4f |\n", traj.name.c_str(), k,
+                  r.max_command_error_m * 1e3, r.max_measured_error_m * 1e3,
+                  r.rms_measured_error_m * 1e3);
+      EXPECT_FALSE(r.any_non_finite);
+      // Bounded: the measured error stays within 4 cycles of motion at the peak slave speed.
+      EXPECT_LT(r.max_measured_error_m, 0.004 * r.max_slave_speed_mps + 1e-4) << traj.name;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace teleop::control
