@@ -7,3 +7,10 @@ teleop_add_test(NAME services_recorder_test SOURCES recorder_test.cpp DEPS teleo
                 LABELS unit ALLOC_COUNTER)
 teleop_add_test(NAME services_control_server_test SOURCES control_server_test.cpp
                 DEPS teleop_daemon LABELS unit)
+if(TARGET teleopctl)
+  teleop_add_test(NAME services_teleopctl_test SOURCES teleopctl_test.cpp DEPS teleop_daemon
+                  LABELS unit)
+  target_compile_definitions(services_teleopctl_test PRIVATE
+                             TELEOPCTL_PATH="$<TARGET_FILE:teleopctl>")
+  add_dependencies(services_teleopctl_test teleopctl)
+endif()

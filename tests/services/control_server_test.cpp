@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "control_client.hpp"
+#include "fake_loop.hpp"
 #include "teleop/daemon/recorder.hpp"
 
 namespace teleop::daemon {
@@ -21,86 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-// The loop's end of the interface: consumes commands, runs a tiny state machine, publishes status.
-class FakeLoop {
- public:
-  explicit FakeLoop(bool ack = true) : ack_(ack) {
-    snapshot_.state = DaemonState::kReady;
-    snapshot_.scale_k = 1.0;
-    snapshot_.loop.cycles = 1234;
-    snapshot_.loop.overruns = 2;
-    snapshot_.loop.compute = {35.0, 80.5, 120.25};
-    snapshot_.tracking_error_rms_m = 1.5e-4;
-    snapshot_.drive_count = 6;
-    for (std::uint8_t i = 0; i < 6; ++i) {
-      auto& d = snapshot_.drives[i];
-      d.node_id = static_cast<std::uint8_t>(i + 1);
-      d.bus = i < 3 ? 0 : 1;
-      d.enabled = true;
-      d.statusword = 0x0237;
-      copy_fixed_text(d.state, "operation enabled");
-      d.position = 0.1 * i;
-    }
-    snapshot_.bus_count = 2;
-    copy_fixed_text(snapshot_.buses[0].name, "can0");
-    snapshot_.buses[0].load_percent = 52.5;
-    copy_fixed_text(snapshot_.buses[1].name, "can1");
-    snapshot_.buses[1].load_percent = 51.0;
-    status_.store(snapshot_);
-    thread_ = std::thread([this] { run(); });
-  }
-  ~FakeLoop() {
-    done_ = true;
-    thread_.join();
-  }
-  ControlCommandRing& commands() { return commands_; }
-  const hal::Seqlock<StatusSnapshot>& status() const { return status_; }
-  int received() const { return received_.load(); }
-  double last_value() const { return last_value_.load(); }
-
- private:
-  void run() {
-    while (!done_) {
-      ControlCommand c;
-      while (commands_.try_pop(c)) {
-        received_.fetch_add(1);
-        last_value_ = c.value;
-        if (!ack_) {
-          continue;
-        }
-        CommandResult result = CommandResult::kOk;
-        const char* why = "";
-        if (c.type == CommandType::kEngage) {
-          if (snapshot_.state == DaemonState::kReady) {
-            snapshot_.state = DaemonState::kFollowing;
-          } else {
-            result = CommandResult::kRejected;
-            why = "engage needs state ready";
-          }
-        } else if (c.type == CommandType::kDisengage) {
-          snapshot_.state = DaemonState::kReady;
-        } else if (c.type == CommandType::kSetScale) {
-          snapshot_.scale_k = c.value;
-        }
-        snapshot_.command_ack_id = c.id;
-        snapshot_.command_ack_result = result;
-        copy_fixed_text(snapshot_.command_ack_message, why);
-      }
-      snapshot_.loop.cycles += 1;
-      status_.store(snapshot_);
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
-  }
-  bool ack_;
-  ControlCommandRing commands_;
-  hal::Seqlock<StatusSnapshot> status_;
-  StatusSnapshot snapshot_;
-  std::atomic<bool> done_{false};
-  std::atomic<int> received_{0};
-  std::atomic<double> last_value_{0.0};
-  std::thread thread_;
-};
 
 std::string socket_path() {
   return (fs::temp_directory_path() /

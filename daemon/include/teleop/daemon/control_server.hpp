@@ -36,7 +36,7 @@ class ControlServerError : public std::runtime_error {
 
 /// Control socket settings (the `control:` section of the config).
 struct ControlServerConfig {
-  std::string socket_path{"/run/teleopd/control.sock"};  ///< Unix socket path
+  std::string socket_path{"/run/teleopd/teleopd.sock"};  ///< Unix socket path
   mode_t mode{0660};                                     ///< socket file permissions
   std::size_t max_request_bytes{4096};                   ///< longest accepted request line
   std::size_t max_clients{16};                           ///< concurrent connections

@@ -1,0 +1,256 @@
+// teleopctl: command-line client of teleopd's control socket (docs/control-interface.md).
+//   teleopctl [--socket PATH] [--json] [--timeout MS]
+//             status | engage | disengage | fault-reset | set-scale K | record start FILE |
+//             record stop
+// Exit status: 0 done, 1 the daemon refused (error reply), 2 cannot talk to the daemon.
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace teleop::tools {
+namespace {
+
+using nlohmann::json;
+
+constexpr const char* kDefaultSocket = "/run/teleopd/teleopd.sock";
+
+/// Failure to reach the daemon (exit status 2).
+struct ConnectionError {
+  std::string message;
+};
+
+/// Sends one request line and returns the reply line.
+std::string exchange(const std::string& path, const std::string& request, int timeout_ms) {
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) {
+    throw ConnectionError{std::string("socket: ") + std::strerror(errno)};
+  }
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  if (path.size() >= sizeof(addr.sun_path)) {
+    ::close(fd);
+    throw ConnectionError{"socket path too long: " + path};
+  }
+  std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0) {
+    const int err = errno;
+    ::close(fd);
+    std::string hint;
+    if (err == ENOENT || err == ECONNREFUSED) {
+      hint = " (is teleopd running? check: systemctl status teleopd)";
+    } else if (err == EACCES) {
+      hint = " (permission denied: run as root or as a member of the teleopd group)";
+    }
+    throw ConnectionError{"cannot connect to " + path + ": " + std::strerror(err) + hint};
+  }
+  const std::string line = request + "\n";
+  std::size_t off = 0;
+  while (off < line.size()) {
+    const ssize_t n = ::send(fd, line.data() + off, line.size() - off, MSG_NOSIGNAL);
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      throw ConnectionError{std::string("send: ") + std::strerror(err)};
+    }
+    off += static_cast<std::size_t>(n);
+  }
+  std::string reply;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  for (;;) {
+    if (const auto pos = reply.find('\n'); pos != std::string::npos) {
+      reply.resize(pos);
+      break;
+    }
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+                          deadline - std::chrono::steady_clock::now())
+                          .count();
+    pollfd p{fd, POLLIN, 0};
+    const int rc = left > 0 ? ::poll(&p, 1, static_cast<int>(left)) : 0;
+    if (rc <= 0) {
+      ::close(fd);
+      throw ConnectionError{"no reply from teleopd within " + std::to_string(timeout_ms) + " ms"};
+    }
+    char buf[4096];
+    const ssize_t n = ::recv(fd, buf, sizeof(buf), 0);
+    if (n <= 0) {
+      ::close(fd);
+      throw ConnectionError{"teleopd closed the connection without a reply"};
+    }
+    reply.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return reply;
+}
+
+/// `v` with `digits` decimals (digits < 0: shortest general form).
+std::string num(double v, int digits) {
+  std::ostringstream os;
+  if (digits >= 0) {
+    os << std::fixed << std::setprecision(digits);
+  }
+  os << v;
+  return os.str();
+}
+
+std::string timing(const json& t) {
+  return num(t.value("p50_us", 0.0), 1) + " / " + num(t.value("p99_us", 0.0), 1) + " / " +
+         num(t.value("max_us", 0.0), 1) + " us";
+}
+
+void print_status(const json& reply) {
+  const json& s = reply.at("status");
+  std::cout << "state:        " << s.value("state", "?");
+  if (const std::string reason = s.value("reason", ""); !reason.empty()) {
+    std::cout << " (" << reason << ")";
+  }
+  std::cout << "\n";
+  std::cout << "scale k:      " << num(s.value("scale_k", 0.0), -1)
+            << "    clutch: " << (s.value("clutch_engaged", false) ? "engaged" : "out")
+            << "    master: " << (s.value("master_valid", false) ? "valid" : "not valid") << "\n";
+  const json& loop = s.at("loop");
+  std::cout << "loop:         " << loop.value("cycles", 0ULL) << " cycles, "
+            << loop.value("overruns", 0ULL) << " overruns, period "
+            << num(loop.value("period_us", 0.0), 0) << " us\n";
+  std::cout << "  wake-up     p50 / p99 / max " << timing(loop.at("wake_latency")) << "\n";
+  std::cout << "  compute     p50 / p99 / max " << timing(loop.at("compute")) << "\n";
+  const json& e = s.at("tracking_error");
+  std::cout << "tracking:     now " << num(e.value("current_m", 0.0) * 1e3, 3) << " mm, rms "
+            << num(e.value("rms_m", 0.0) * 1e3, 3) << " mm, max "
+            << num(e.value("max_m", 0.0) * 1e3, 3) << " mm\n";
+  std::cout << "buses:       ";
+  for (const auto& b : s.at("buses")) {
+    std::cout << " " << b.value("name", "?") << " " << num(b.value("load_percent", 0.0), 1) << " %"
+              << (b.value("bus_off", false) ? " BUS-OFF" : "");
+  }
+  std::cout << "\n";
+  std::cout << "drives:\n";
+  std::printf("  %-4s %-3s %-24s %-6s %12s %12s\n", "node", "bus", "state", "fault", "position",
+              "command");
+  std::fflush(stdout);
+  for (const auto& d : s.at("drives")) {
+    std::printf("  %-4d %-3d %-24s %-6s %12.6f %12.6f\n", d.value("node_id", 0), d.value("bus", 0),
+                d.value("state", "?").c_str(), d.value("fault", false) ? "FAULT" : "-",
+                d.value("position", 0.0), d.value("command", 0.0));
+  }
+  std::fflush(stdout);
+  if (reply.contains("recording")) {
+    const json& r = reply.at("recording");
+    std::cout << "recording:    ";
+    if (!r.value("available", false)) {
+      std::cout << "not available\n";
+    } else if (r.value("active", false)) {
+      std::cout << r.value("path", "") << " (" << r.value("rows_written", 0ULL) << " rows, "
+                << r.value("dropped", 0ULL) << " dropped)\n";
+    } else {
+      std::cout << "off\n";
+    }
+  }
+}
+
+int run(int argc, char** argv) {
+  CLI::App cli{"teleopctl - control a running teleopd"};
+  const char* env_socket = std::getenv("TELEOPD_SOCKET");  // NOLINT(concurrency-mt-unsafe)
+  std::string socket = env_socket != nullptr ? env_socket : kDefaultSocket;
+  bool as_json = false;
+  int timeout_ms = 3000;
+  cli.add_option(
+      "-s,--socket", socket,
+      "control socket (default: $TELEOPD_SOCKET or " + std::string(kDefaultSocket) + ")");
+  cli.add_flag("--json", as_json, "print the daemon's JSON reply as is");
+  cli.add_option("--timeout", timeout_ms, "reply timeout [ms]")->check(CLI::PositiveNumber);
+  cli.require_subcommand(1);
+  auto* status = cli.add_subcommand("status", "state, loop statistics, drives, tracking, buses");
+  auto* engage = cli.add_subcommand("engage", "ready -> following (needs a valid master sample)");
+  auto* disengage = cli.add_subcommand("disengage", "following -> ready (slave holds)");
+  auto* reset = cli.add_subcommand("fault-reset", "fault -> ready (re-anchors)");
+  double k = 0.0;
+  auto* scale = cli.add_subcommand("set-scale", "set the motion scale k (slave moves 1/k)");
+  scale->add_option("K", k, "scale, 0.01 .. 100")->required();
+  auto* record = cli.add_subcommand("record", "start or stop recording telemetry to CSV");
+  record->require_subcommand(1);
+  std::string file;
+  auto* rec_start = record->add_subcommand("start", "start recording to FILE");
+  rec_start->add_option("FILE", file, "CSV file (relative: in the recording directory)")
+      ->required();
+  auto* rec_stop = record->add_subcommand("stop", "stop recording");
+  CLI11_PARSE(cli, argc, argv);
+
+  json request;
+  if (*status) {
+    request = {{"cmd", "status"}};
+  } else if (*engage) {
+    request = {{"cmd", "engage"}};
+  } else if (*disengage) {
+    request = {{"cmd", "disengage"}};
+  } else if (*reset) {
+    request = {{"cmd", "fault-reset"}};
+  } else if (*scale) {
+    request = {{"cmd", "set-scale"}, {"k", k}};
+  } else if (*rec_start) {
+    request = {{"cmd", "record-start"}, {"file", file}};
+  } else if (*rec_stop) {
+    request = {{"cmd", "record-stop"}};
+  }
+
+  std::string reply_text;
+  try {
+    reply_text = exchange(socket, request.dump(), timeout_ms);
+  } catch (const ConnectionError& e) {
+    std::cerr << "teleopctl: " << e.message << "\n";
+    return 2;
+  }
+  json reply;
+  try {
+    reply = json::parse(reply_text);
+  } catch (const json::parse_error&) {
+    std::cerr << "teleopctl: unreadable reply from teleopd: " << reply_text << "\n";
+    return 2;
+  }
+  const bool ok = reply.value("ok", false);
+  if (as_json) {
+    std::cout << reply.dump() << "\n";
+    return ok ? 0 : 1;
+  }
+  if (!ok) {
+    std::cerr << "teleopctl: " << request["cmd"].get<std::string>()
+              << " failed: " << reply.value("error", "unknown error");
+    if (reply.contains("state")) {
+      std::cerr << " (state " << reply.value("state", "?") << ")";
+    }
+    std::cerr << "\n";
+    return 1;
+  }
+  if (*status) {
+    print_status(reply);
+  } else if (*rec_start) {
+    std::cout << "recording to " << reply.value("path", "") << "\n";
+  } else if (*rec_stop) {
+    std::cout << "recording stopped: " << reply.value("path", "") << ", "
+              << reply.value("rows_written", 0ULL) << " rows, " << reply.value("dropped", 0ULL)
+              << " dropped\n";
+  } else {
+    std::cout << request["cmd"].get<std::string>() << ": " << reply.value("result", "ok")
+              << ", state " << reply.value("state", "?") << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace teleop::tools
+
+int main(int argc, char** argv) {
+  return teleop::tools::run(argc, argv);
+}

@@ -1,0 +1,100 @@
+// teleopctl (the real binary) against a ControlServer and a fake loop end.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "fake_loop.hpp"
+#include "teleop/daemon/control_server.hpp"
+
+namespace teleop::daemon {
+namespace {
+
+struct CtlRun {
+  int status{-1};
+  std::string out;  // stdout and stderr
+};
+
+CtlRun teleopctl(const std::string& args) {
+  const std::string cmd = std::string(TELEOPCTL_PATH) + " " + args + " 2>&1";
+  CtlRun r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) {
+    return r;
+  }
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) {
+    r.out.append(buf.data(), n);
+  }
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+class TeleopctlTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    cfg_.socket_path = (std::filesystem::temp_directory_path() /
+                        ("teleopctl-" + std::to_string(::getpid()) + ".sock"))
+                           .string();
+    server_ = std::make_unique<ControlServer>(cfg_, loop_.commands(), loop_.status(), nullptr);
+    server_->start();
+  }
+  std::string sock() const { return "--socket " + cfg_.socket_path; }
+  FakeLoop loop_;
+  ControlServerConfig cfg_;
+  std::unique_ptr<ControlServer> server_;
+};
+
+TEST_F(TeleopctlTest, StatusHumanAndJson) {
+  const CtlRun human = teleopctl(sock() + " status");
+  EXPECT_EQ(human.status, 0) << human.out;
+  EXPECT_NE(human.out.find("state:        ready"), std::string::npos) << human.out;
+  EXPECT_NE(human.out.find("can0 52.5 %"), std::string::npos) << human.out;
+  EXPECT_NE(human.out.find("compute     p50 / p99 / max 35.0 / 80.5 / 120.2 us"), std::string::npos)
+      << human.out;
+  EXPECT_NE(human.out.find("operation enabled"), std::string::npos);
+  EXPECT_NE(human.out.find("rms 0.150 mm"), std::string::npos) << human.out;
+  const CtlRun js = teleopctl(sock() + " --json status");
+  EXPECT_EQ(js.status, 0);
+  const auto j = nlohmann::json::parse(js.out);
+  EXPECT_EQ(j["status"]["drives"].size(), 6U);
+}
+
+TEST_F(TeleopctlTest, CommandsAndTheirExitStatus) {
+  CtlRun r = teleopctl(sock() + " set-scale 3");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(loop_.last_value(), 3.0);
+  r = teleopctl(sock() + " engage");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("engage: ok, state following"), std::string::npos) << r.out;
+  r = teleopctl(sock() + " engage");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("engage failed: engage needs state ready (state following)"),
+            std::string::npos)
+      << r.out;
+  r = teleopctl(sock() + " set-scale 1000");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("out of range"), std::string::npos) << r.out;
+  r = teleopctl(sock() + " record stop");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("recording is not available"), std::string::npos) << r.out;
+  EXPECT_EQ(loop_.received(), 3);
+}
+
+TEST_F(TeleopctlTest, NoDaemonIsExitStatusTwoWithAHint) {
+  const CtlRun r = teleopctl("--socket /tmp/teleopctl-nobody-here.sock status");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("is teleopd running?"), std::string::npos) << r.out;
+  const CtlRun usage = teleopctl(sock() + " explode");
+  EXPECT_NE(usage.status, 0);
+}
+
+}  // namespace
+}  // namespace teleop::daemon
