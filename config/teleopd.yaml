@@ -11,7 +11,7 @@ loop:
   require_realtime: false    # true: refuse to run without SCHED_FIFO and mlockall
   lock_memory: true          # mlockall(MCL_CURRENT | MCL_FUTURE)
   stack_prefault_kib: 256    # stack pre-faulted by the loop thread [KiB]
-  overrun_fault_after: 10    # consecutive overruns -> fault (0: count only)
+  overrun_fault_after: 50    # consecutive overruns -> fault (0: count only)
 
 master:
   backend: mock              # mock | replay | openhaptics
@@ -64,10 +64,14 @@ can:
     - {name: j4, bus: bus1, node_id: 4, counts_per_unit: 20860.756700940907}
     - {name: j5, bus: bus1, node_id: 5, counts_per_unit: 20860.756700940907}
     - {name: j6, bus: bus1, node_id: 6, counts_per_unit: 20860.756700940907}
+  # Timeouts of this simulation config tolerate a loaded laptop (stalls of ~100 ms seen on shared
+  # 2-core machines); config/examples/hardware.yaml uses tight values for the real arm.
   master_heartbeat_ms: 20     # our heartbeat [ms]
-  drive_master_timeout_ms: 100  # drives quick-stop when our heartbeat is missing this long [ms]
+  drive_master_timeout_ms: 500  # drives quick-stop when our heartbeat is missing this long [ms]
   drive_heartbeat_ms: 20      # drives' heartbeat [ms]
-  heartbeat_timeout_ms: 50    # a drive silent this long -> fault [ms]
+  heartbeat_timeout_ms: 250   # a drive silent this long -> fault [ms]
+  tpdo_miss_limit: 5          # consecutive missing position TPDOs -> fault
+  sdo_timeout_ms: 500         # SDO reply timeout during configuration [ms]
   emulation:
     enabled: true             # emulate the drives in-process on the memory buses
     delay_cycles: 1

@@ -1,5 +1,8 @@
 #include "teleop/daemon/bus_setup.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -70,15 +73,90 @@ void BusSet::start_emulation(const hal::canopen::DriveSystem& drives,
     emulation_->add_bus(*emulator_endpoints_[b], params);
   }
   if (auto* sim = dynamic_cast<hal::SimClock*>(&clock_)) {
+    sim_clock_ = true;
     if (!emulation_->attach(*sim)) {
       throw std::runtime_error("emulated drives: the simulated clock has no free hook slot");
     }
   } else {
-    emulation_->start_thread(clock_);
+    const hal::TimeNs now = clock_.now_ns();
+    for (auto& simulator : emulation_->buses()) {
+      simulator->start(now);  // power-on: boot-up messages follow
+    }
+    start_poller();
+  }
+}
+
+void BusSet::settle_emulation() {
+  if (!emulation_) {
+    return;
+  }
+  constexpr hal::TimeNs kSettleNs = 20'000'000;  // > the emulated boot delay (2 ms)
+  constexpr hal::TimeNs kTransitNs = 5'000'000;  // the in-memory bus delivers after bit time
+  clock_.sleep_until_ns(clock_.now_ns() + kSettleNs);
+  clock_.sleep_until_ns(clock_.now_ns() + kTransitNs);
+  hal::CanFrame frame;
+  for (const auto& [name, channel] : channels_) {
+    (void)name;
+    while (channel->receive(frame)) {
+    }
+  }
+}
+
+void BusSet::start_poller() {
+  if (poller_running_.load() || !emulation_ || sim_clock_) {
+    return;
+  }
+  poller_running_.store(true, std::memory_order_release);
+  poller_ = std::thread([this] {
+    // Just below the loop, so the emulated drives answer SDOs in time on a loaded machine (best
+    // effort: without the privilege it runs at normal priority).
+    sched_param param{};
+    param.sched_priority = cfg_.loop.priority > 1 ? cfg_.loop.priority - 1 : 1;
+    (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+    constexpr hal::TimeNs kPollPeriodNs = 100'000;
+    hal::TimeNs next = clock_.now_ns();
+    while (poller_running_.load(std::memory_order_acquire)) {
+      emulation_->poll(clock_.now_ns());
+      next += kPollPeriodNs;
+      const hal::TimeNs now = clock_.now_ns();
+      next = next < now ? now : next;
+      clock_.sleep_until_ns(next);
+    }
+  });
+}
+
+void BusSet::stop_poller() noexcept {
+  poller_running_.store(false, std::memory_order_release);
+  if (poller_.joinable()) {
+    poller_.join();
+  }
+}
+
+void BusSet::enter_loop_hosting() {
+  if (!emulation_ || sim_clock_) {
+    return;
+  }
+  stop_poller();
+  loop_hosting_ = true;
+}
+
+void BusSet::leave_loop_hosting() {
+  if (!loop_hosting_) {
+    return;
+  }
+  loop_hosting_ = false;
+  start_poller();
+}
+
+void BusSet::poll_emulation(hal::TimeNs now_ns) noexcept {
+  if (loop_hosting_) {
+    emulation_->poll(now_ns);
   }
 }
 
 void BusSet::stop_emulation() noexcept {
+  stop_poller();
+  loop_hosting_ = false;
   if (emulation_) {
     emulation_->stop();
   }

@@ -107,6 +107,7 @@ void TeleopApp::start() {
       home(j) = cfg_.slave.home_rad.at(static_cast<std::size_t>(j));
     }
     buses_->start_emulation(*drives_, home);
+    buses_->settle_emulation();
     drives_->configure();
     log_transition(sm_.begin_enabling(), clock_.now_ns());
     status_.store(snapshot_);
@@ -168,7 +169,9 @@ void TeleopApp::run(const std::atomic<bool>& stop, double duration_s) {
     }
   }
   while (!stop.load(std::memory_order_acquire)) {
+    buses_->enter_loop_hosting();
     loop_.run(*this, stop);
+    buses_->leave_loop_hosting();
     if (pending_reset_) {
       perform_fault_reset();
       continue;

@@ -1,7 +1,9 @@
 #pragma once
 // The CAN side of the daemon: one channel per configured bus (SocketCAN interface, or an in-memory
 // bus with the drives emulated in-process for the embedded default), and the drive system on top.
+#include <atomic>
 #include <memory>
+#include <thread>
 #include <vector>
 
 #include "teleop/daemon/config.hpp"
@@ -28,8 +30,19 @@ class BusSet {
   /// to counts by `drives`; stepped by the SimClock's advance hook when `clock` is a SimClock,
   /// else on a background thread. Throws std::runtime_error when no hook slot is free.
   void start_emulation(const hal::canopen::DriveSystem& drives, const control::JointVector& home);
+  /// Waits until the emulated drives have booted (power-on boot-up sent) and discards what they
+  /// sent so far, so the drive system's NMT reset sees only the boot-ups that follow it.
+  void settle_emulation();
   /// Stops the emulation thread or hook.
   void stop_emulation() noexcept;
+  /// Real clock: hands the emulation over to the loop (joins the poller thread); the loop then
+  /// calls poll_emulation() after each write_commands(), so the emulated drives answer every SYNC
+  /// in the same cycle whatever the machine load. No-op on a SimClock (its hook keeps polling).
+  void enter_loop_hosting();
+  /// Real clock: back to the poller thread (for the blocking drive services between cycles).
+  void leave_loop_hosting();
+  /// RT: polls the emulated drives once when the loop hosts them (no-op otherwise).
+  void poll_emulation(hal::TimeNs now_ns) noexcept;
   /// The emulated drives (nullptr without emulation).
   [[nodiscard]] tools::drivesim::EmulatedDriveSet* emulation() noexcept { return emulation_.get(); }
   /// The in-memory bus of bus `index` (nullptr for SocketCAN buses).
@@ -43,6 +56,12 @@ class BusSet {
   std::vector<hal::CanChannel*> emulator_endpoints_;              // by bus index (null: socketcan)
   hal::canopen::ChannelMap channels_;
   std::unique_ptr<tools::drivesim::EmulatedDriveSet> emulation_;
+  bool sim_clock_{false};     // the emulation is stepped by the SimClock hook
+  bool loop_hosting_{false};  // the loop polls (real clock)
+  std::atomic<bool> poller_running_{false};
+  std::thread poller_;
+  void start_poller();
+  void stop_poller() noexcept;
 };
 
 }  // namespace teleop::daemon

@@ -1,0 +1,124 @@
+// The whole daemon in simulated time on the embedded default (mock master, controller, CANopen
+// drive layer, emulated CiA 402 drives on in-memory buses) reproduces the control issue's tracking
+// numbers: command tracking <= 0.01 mm, measured < 0.4 mm where the slave moves <= 100 mm/s.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "sim_rig.hpp"
+
+namespace teleop::daemon {
+namespace {
+
+struct Motion {
+  const char* name;
+  hal::MockScenario scenario;
+  double size_m;        // amplitude (line) or radius (circle)
+  double frequency_hz;  // main frequency
+  double k;             // scale
+};
+
+/// Peak slave speed of a motion [m/s].
+double slave_speed(const Motion& m) {
+  return 2.0 * std::numbers::pi * m.frequency_hz * m.size_m / m.k;
+}
+
+class PaperMotion : public ::testing::TestWithParam<Motion> {};
+
+TEST_P(PaperMotion, TracksWithinTheControlIssueBounds) {
+  const Motion m = GetParam();
+  DaemonConfig cfg = test::default_config();
+  auto& mock = cfg.master.hal.mock;
+  mock.scenario = m.scenario;
+  mock.amplitude_m = m.size_m;
+  mock.radius_m = m.size_m;
+  mock.frequency_hz = m.frequency_hz;
+  mock.buttons = {{0.5, 1}};  // engage at 0.5 s, follow to the end
+  cfg.mapping.k = {m.k, m.k, m.k};
+  test::SimRig rig(cfg);
+  rig.start();
+  rig.run(6.0);
+  const TrackingStats& t = rig.app().tracking();
+  std::printf(
+      "%-22s k=%-4g slave speed %6.1f mm/s: command rms %.6f max %.6f mm; measured rms "
+      "%.4f max %.4f mm\n",
+      m.name, m.k, slave_speed(m) * 1e3, t.command_rms() * 1e3, t.command_max * 1e3,
+      t.measured_rms() * 1e3, t.measured_max * 1e3);
+  EXPECT_EQ(rig.app().counters().faults, 0U);
+  EXPECT_EQ(rig.app().counters().engagements, 1U);
+  EXPECT_GT(t.samples, 5000U);
+  EXPECT_LE(t.command_max, 0.01e-3);
+  if (slave_speed(m) <= 0.100) {
+    EXPECT_LT(t.measured_max, 0.4e-3);
+  }
+  // The slave really moved: its commanded tip covered the mapped motion (peak-to-peak / k).
+  double lo = 1e9;
+  double hi = -1e9;
+  for (const auto& r : rig.sink().records) {
+    if (r.clutch) {
+      lo = std::min(lo, r.slave_cmd_m[0]);
+      hi = std::max(hi, r.slave_cmd_m[0]);
+    }
+  }
+  EXPECT_GT(hi - lo, 1.5 * m.size_m / m.k);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Paper, PaperMotion,
+    ::testing::Values(
+        Motion{"x slow", hal::MockScenario::kLineX, 0.03, 0.1, 0.5},
+        Motion{"x slow", hal::MockScenario::kLineX, 0.03, 0.1, 1.0},
+        Motion{"x slow", hal::MockScenario::kLineX, 0.03, 0.1, 5.0},
+        Motion{"x fast", hal::MockScenario::kLineX, 0.03, 1.0, 1.0},
+        Motion{"x fast", hal::MockScenario::kLineX, 0.03, 1.0, 5.0},
+        Motion{"conical pendulum", hal::MockScenario::kConicalPendulum, 0.03, 0.5, 0.5},
+        Motion{"conical pendulum", hal::MockScenario::kConicalPendulum, 0.03, 0.5, 1.0},
+        Motion{"conical pendulum", hal::MockScenario::kConicalPendulum, 0.03, 0.5, 5.0}));
+
+TEST(DefaultConfig, TenSecondsWithOneClutchStroke) {
+  test::SimRig rig(test::default_config());
+  rig.start();
+  EXPECT_EQ(rig.app().state(), DaemonState::kReady);
+  rig.run(10.0);
+  const TrackingStats& t = rig.app().tracking();
+  EXPECT_EQ(rig.app().counters().engagements, 2U);  // engage, release, engage again
+  EXPECT_EQ(rig.app().counters().faults, 0U);
+  EXPECT_LE(t.command_max, 0.01e-3);
+  EXPECT_LT(t.measured_max, 0.4e-3);
+  EXPECT_EQ(rig.app().timing().cycles, 10000U);
+  EXPECT_EQ(rig.app().timing().overruns, 0U);
+  // While the clutch is out (5.0-6.0 s after start of the mock) the commanded slave holds exactly.
+  const auto& recs = rig.sink().records;
+  const TelemetryRecord* held = nullptr;
+  for (const auto& r : recs) {
+    if (r.state == DaemonState::kReady && rig.t_of(r) > 1.0) {
+      if (held == nullptr) {
+        held = &r;
+      }
+      for (int j = 0; j < 6; ++j) {
+        EXPECT_EQ(r.joint_cmd.at(static_cast<std::size_t>(j)),
+                  held->joint_cmd.at(static_cast<std::size_t>(j)));
+      }
+    }
+  }
+  ASSERT_NE(held, nullptr);
+  rig.app().shutdown();
+  EXPECT_EQ(rig.app().state(), DaemonState::kStopped);
+}
+
+TEST(DefaultConfig, SimulationIsDeterministic) {
+  double a = 0.0;
+  double b = 0.0;
+  for (double* out : {&a, &b}) {
+    test::SimRig rig(test::default_config());
+    rig.start();
+    rig.run(2.0);
+    *out = rig.app().tracking().measured_sum_sq;
+  }
+  EXPECT_EQ(a, b);
+}
+
+}  // namespace
+}  // namespace teleop::daemon
