@@ -99,6 +99,13 @@ int run(const hal::MasterConfig& config, const Options& opt) {
       static_cast<unsigned long long>(stats.stale_polls()),
       static_cast<unsigned long long>(stats.polls()),
       static_cast<unsigned long long>(stats.error_polls()));
+  if (rc == 0 && stats.samples() == 0) {
+    std::fprintf(stderr,
+                 "teleop-master-probe: the device opened but produced no sample in %.1f s (servo "
+                 "scheduler not running, or the device was lost after setup)\n",
+                 opt.duration_s);
+    rc = 3;
+  }
   if (!opt.record.empty()) {
     std::ofstream out(opt.record);
     hal::write_replay_csv(out, recorded);
