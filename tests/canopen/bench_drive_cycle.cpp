@@ -10,7 +10,7 @@
 
 namespace {
 
-void BM_DriveCycleSixDrives(benchmark::State& state) {
+void bm_drive_cycle_six_drives(benchmark::State& state) {
   teleop::test::SimRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   std::array<double, 6> target{};
@@ -36,9 +36,9 @@ void BM_DriveCycleSixDrives(benchmark::State& state) {
   state.counters["faults_last_cycle"] =
       static_cast<double>(rig.system->read_feedback().faults.count);
 }
-BENCHMARK(BM_DriveCycleSixDrives)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(bm_drive_cycle_six_drives)->UseManualTime()->Unit(benchmark::kMicrosecond);
 
-void BM_WriteCommandsOnly(benchmark::State& state) {
+void bm_write_commands_only(benchmark::State& state) {
   teleop::test::SimRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   std::array<double, 6> target{};
@@ -55,7 +55,7 @@ void BM_WriteCommandsOnly(benchmark::State& state) {
     state.SetIterationTime(std::chrono::duration<double>(t1 - t0).count());
   }
 }
-BENCHMARK(BM_WriteCommandsOnly)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(bm_write_commands_only)->UseManualTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

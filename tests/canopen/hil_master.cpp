@@ -38,6 +38,7 @@ namespace {
 
 pid_t spawn(const std::vector<std::string>& args, int stdout_fd = -1) {
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (const auto& a : args) {
     argv.push_back(const_cast<char*>(a.c_str()));
   }
@@ -75,7 +76,8 @@ void parse_canbusload(const std::string& text, const std::string& iface, std::ve
   const std::string key = iface + "@";
   while ((pos = text.find(key, pos)) != std::string::npos) {
     const auto eol = text.find('\n', pos);
-    const std::string line = text.substr(pos, eol == std::string::npos ? std::string::npos : eol - pos);
+    const std::string line =
+        text.substr(pos, eol == std::string::npos ? std::string::npos : eol - pos);
     unsigned long bitrate = 0;
     unsigned long frames = 0;
     unsigned long bits = 0;
@@ -128,8 +130,13 @@ int main(int argc, char** argv) {
     c1.interface = if1;
     teleop::hal::SocketCanChannel ch0(c0);
     teleop::hal::SocketCanChannel ch1(c1);
-    std::vector<std::string> sim_args{drivesim,         "--bus", if0 + ":1,2,3", "--bus",
-                                      if1 + ":4,5,6", "--rt-priority", std::to_string(sim_priority)};
+    std::vector<std::string> sim_args{drivesim,
+                                      "--bus",
+                                      if0 + ":1,2,3",
+                                      "--bus",
+                                      if1 + ":4,5,6",
+                                      "--rt-priority",
+                                      std::to_string(sim_priority)};
     if (scenario == "emcy") {
       sim_args.insert(sim_args.end(), {"--fault", "5:fault=0x2310@usr1"});
     } else if (scenario == "following") {
@@ -174,7 +181,9 @@ int main(int argc, char** argv) {
         throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
       }
       // Line-buffered through stdbuf: canbusload writes to a pipe, and it is ended with SIGINT.
-      load = spawn({"/usr/bin/stdbuf", "-oL", "/usr/bin/canbusload", "-i", if0 + "@1000000", if1 + "@1000000"}, load_pipe[1]);
+      load = spawn({"/usr/bin/stdbuf", "-oL", "/usr/bin/canbusload", "-i", if0 + "@1000000",
+                    if1 + "@1000000"},
+                   load_pipe[1]);
       (void)close(load_pipe[1]);
       if (fcntl(load_pipe[0], F_SETFL, O_NONBLOCK) != 0) {
         throw std::runtime_error("fcntl O_NONBLOCK failed");
@@ -183,7 +192,8 @@ int main(int argc, char** argv) {
 
     const TimeNs period = 1'000'000;
     const int joints = system.joints();
-    std::vector<double> start(system.commanded_positions().begin(), system.commanded_positions().end());
+    std::vector<double> start(system.commanded_positions().begin(),
+                              system.commanded_positions().end());
     std::vector<double> target = start;
     std::vector<std::vector<double>> history;  // targets per cycle (for the lag check)
     const double run_s = scenario == "track" ? duration_s : 3.0;
@@ -273,13 +283,15 @@ int main(int argc, char** argv) {
                  static_cast<double>(max_late) * 1e-6, overruns);
     // REFERENCE §8: one CPU in UML; a guest starved by its host cannot hold 1 kHz, and then no
     // protocol check below means anything. Say so instead of reporting protocol failures.
-    check(overruns <= cycles / 20,
-          "the master loop held 1 kHz (" + std::to_string(overruns) + " overruns in " +
-              std::to_string(cycles) + " cycles; more than 5 % means the UML guest is starved by "
-              "an overloaded host: rerun on a quieter machine)");
+    check(overruns <= cycles / 20, "the master loop held 1 kHz (" + std::to_string(overruns) +
+                                       " overruns in " + std::to_string(cycles) +
+                                       " cycles; more than 5 % means the UML guest is starved by "
+                                       "an overloaded host: rerun on a quieter machine)");
     for (int j = 0; j < joints; ++j) {
-      std::fprintf(stderr, "hil: joint %d: worst |measured - target| %.5f rad, fresh feedback in %d of %d cycles\n",
-                   j, joint_worst[static_cast<std::size_t>(j)], fresh[static_cast<std::size_t>(j)], cycles);
+      std::fprintf(
+          stderr,
+          "hil: joint %d: worst |measured - target| %.5f rad, fresh feedback in %d of %d cycles\n",
+          j, joint_worst[static_cast<std::size_t>(j)], fresh[static_cast<std::size_t>(j)], cycles);
     }
     if (scenario == "track") {
       // Best lag L (cycles) between target and measurement, and the residual at that lag.
@@ -288,8 +300,11 @@ int main(int argc, char** argv) {
         double worst = 0.0;
         for (std::size_t k = 600; k + static_cast<std::size_t>(lag) < history.size(); ++k) {
           for (int j = 0; j < joints; ++j) {
-            worst = std::max(worst, std::abs(history[k + static_cast<std::size_t>(lag)][static_cast<std::size_t>(j)] -
-                                             history[k][static_cast<std::size_t>(joints + j)]));
+            worst = std::max(
+                worst,
+                std::abs(
+                    history[k + static_cast<std::size_t>(lag)][static_cast<std::size_t>(j)] -
+                    history[k][static_cast<std::size_t>(joints) + static_cast<std::size_t>(j)]));
           }
         }
         if (worst < worst_lagged) {
@@ -342,10 +357,12 @@ int main(int argc, char** argv) {
         std::snprintf(line, sizeof line,
                       "joint %d: heartbeat loss reported %.3f ms after the last heartbeat "
                       "(timeout %lld ms + 1 cycle + %.3f ms lateness), %.1f ms after the kill",
-                      j, static_cast<double>(since) * 1e-6, static_cast<long long>(timeout / 1'000'000),
+                      j, static_cast<double>(since) * 1e-6,
+                      static_cast<long long>(timeout / 1'000'000),
                       static_cast<double>(hb_late[jj]) * 1e-6,
                       static_cast<double>(hb_detect[jj] - t_kill) * 1e-6);
-        check(hb_detect[jj] != 0 && since > timeout && since <= timeout + period + hb_late[jj], line);
+        check(hb_detect[jj] != 0 && since > timeout && since <= timeout + period + hb_late[jj],
+              line);
       }
     } else if (scenario == "emcy") {
       check(emcy_ok, "EMCY 0x2310 from node 5 reached the master as kEmcy");

@@ -2,9 +2,9 @@
 //
 //   drivesim --bus vcan0:1,2,3 --bus vcan1:4,5,6 [--lag-ms 2] [--fault 2:fault=0x2310@3.5] [--log]
 //
-// Faults (NODE:KIND[=ARG][@SECONDS after start | @usr1 = on SIGUSR1]): mute, fault[=EMCY code], following (motor
-// stalls, a real following error develops), drop=N (every N-th TPDO), tpdo-length (TPDOs one byte
-// too long).
+// Faults (NODE:KIND[=ARG][@SECONDS after start | @usr1 = on SIGUSR1]): mute, fault[=EMCY code],
+// following (motor stalls, a real following error develops), drop=N (every N-th TPDO), tpdo-length
+// (TPDOs one byte too long).
 #include <poll.h>
 #include <sched.h>
 
@@ -26,7 +26,9 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 std::atomic<int> g_usr1{0};
-extern "C" void on_usr1(int /*sig*/) { g_usr1.fetch_add(1); }
+extern "C" void on_usr1(int /*sig*/) {
+  g_usr1.fetch_add(1);
+}
 extern "C" void on_signal(int /*sig*/) {
   g_stop.store(true);
 }
@@ -40,7 +42,7 @@ struct FaultSpec {
   int node{0};
   std::string kind;
   std::string arg;
-  double at_s{0.0};   ///< seconds after start; < 0: on SIGUSR1
+  double at_s{0.0};  ///< seconds after start; < 0: on SIGUSR1
   bool done{false};
 };
 
@@ -146,10 +148,12 @@ int main(int argc, char** argv) {
 
   try {
     std::vector<BusSpec> buses;
+    buses.reserve(bus_texts.size());
     for (const auto& t : bus_texts) {
       buses.push_back(parse_bus(t));
     }
     std::vector<FaultSpec> faults;
+    faults.reserve(fault_texts.size());
     for (const auto& t : fault_texts) {
       faults.push_back(parse_fault(t));
     }

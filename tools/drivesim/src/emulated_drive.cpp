@@ -175,8 +175,8 @@ std::uint32_t EmulatedDrive::check_mapping_write(std::uint16_t index, std::uint8
       return abort_code::kMappingTooLong;
     }
     int bits = 0;
-    for (std::uint8_t s = 1; s <= value; ++s) {
-      const std::uint32_t code = check_entry(od_.get(index, s), bits);
+    for (std::uint32_t s = 1; s <= value; ++s) {
+      const std::uint32_t code = check_entry(od_.get(index, static_cast<std::uint8_t>(s)), bits);
       if (code != 0) {
         return code;
       }
@@ -375,8 +375,8 @@ void EmulatedDrive::on_rpdo(int n, const hal::CanFrame& frame, hal::TimeNs /*now
   const auto k = static_cast<std::size_t>(n - 1);
   const auto map = static_cast<std::uint16_t>(od::kRpdoMap + n - 1);
   int bits = 0;
-  for (std::uint8_t s = 1; s <= od_.get(map, 0); ++s) {
-    bits += static_cast<int>(od_.get(map, s) & 0xFFU);
+  for (std::uint32_t s = 1; s <= od_.get(map, 0); ++s) {
+    bits += static_cast<int>(od_.get(map, static_cast<std::uint8_t>(s)) & 0xFFU);
   }
   const int bytes = (bits + 7) / 8;
   if (frame.len != bytes) {
@@ -400,8 +400,8 @@ void EmulatedDrive::apply_rpdo(int n, const hal::CanFrame& frame) {
   const auto map = static_cast<std::uint16_t>(od::kRpdoMap + n - 1);
   int offset = 0;
   const std::span<const std::uint8_t> data(frame.data.data(), frame.len);
-  for (std::uint8_t s = 1; s <= od_.get(map, 0); ++s) {
-    const co::PdoEntry e = co::PdoEntry::decode(od_.get(map, s));
+  for (std::uint32_t s = 1; s <= od_.get(map, 0); ++s) {
+    const co::PdoEntry e = co::PdoEntry::decode(od_.get(map, static_cast<std::uint8_t>(s)));
     od_.set(e.index, e.sub, co::unpack_bits(data, offset, e.bits), true);
     offset += e.bits;
   }
@@ -414,8 +414,8 @@ hal::CanFrame EmulatedDrive::build_tpdo(int n) const {
   f.id = od_.get(comm, 1) & 0x7FFU;
   int offset = 0;
   const std::span<std::uint8_t> data(f.data.data(), hal::kCanMaxLen);
-  for (std::uint8_t s = 1; s <= od_.get(map, 0); ++s) {
-    const co::PdoEntry e = co::PdoEntry::decode(od_.get(map, s));
+  for (std::uint32_t s = 1; s <= od_.get(map, 0); ++s) {
+    const co::PdoEntry e = co::PdoEntry::decode(od_.get(map, static_cast<std::uint8_t>(s)));
     std::uint32_t v = 0;
     if (e.index == od::kStatusword) {
       v = statusword();
@@ -481,10 +481,10 @@ void EmulatedDrive::on_sync(hal::TimeNs now_ns) {
   const double dt = static_cast<double>(od_.get(od::kInterpolationPeriod, 1)) *
                     std::pow(10.0, static_cast<double>(exponent));
   const bool csp = static_cast<std::int8_t>(od_.get(od::kModesDisplay, 0)) == co::kModeCsp;
-  if (state_ == Cia402State::kOperationEnabled && csp && !stalled_.load()) {
+  // In quick stop active the target is the stop position: the motor holds there.
+  const bool moving = state_ == Cia402State::kOperationEnabled && csp && !stalled_.load();
+  if (moving || state_ == Cia402State::kQuickStopActive) {
     (void)plant_.step(static_cast<double>(target_), dt);
-  } else if (state_ == Cia402State::kQuickStopActive) {
-    (void)plant_.step(static_cast<double>(target_), dt);  // holds at the quick-stop position
   }
   // Following error: |target - actual| above the window for longer than the timeout.
   const std::uint32_t window = od_.get(od::kFollowingErrorWindow, 0);
