@@ -12,8 +12,8 @@
 #include <thread>
 #include <vector>
 
-#include "teleop/hal/acq_rel_seqlock.hpp"
 #include "teleop/hal/master_channel.hpp"
+#include "teleop/hal/seqlock.hpp"
 
 namespace {
 
@@ -125,7 +125,7 @@ struct Big {
 };
 
 TEST(MasterSeqlock, LargePayloadChecksumsHold) {
-  teleop::hal::AcqRelSeqlock<Big> lock;
+  teleop::hal::Seqlock<Big> lock;
   std::atomic<bool> done{false};
   std::thread writer([&] {
     for (std::uint64_t k = 1; !done.load(std::memory_order_relaxed); ++k) {

@@ -1,14 +1,14 @@
 #pragma once
 // The producer -> reader handover of master samples, shared by every backend: a seqlock holding
 // the latest MasterSample plus the stale check, and a seqlock for the commanded force. Both use
-// AcqRelSeqlock (acq_rel_seqlock.hpp: the fence-free variant that builds and checks under TSan).
+// Seqlock (seqlock.hpp: the fence-free variant that builds and checks under TSan).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string_view>
 
-#include "teleop/hal/acq_rel_seqlock.hpp"
 #include "teleop/hal/master_sample.hpp"
+#include "teleop/hal/seqlock.hpp"
 
 namespace teleop::hal {
 
@@ -50,7 +50,7 @@ class MasterSampleChannel {
   [[nodiscard]] TimeNs stale_age_ns() const noexcept { return stale_age_ns_; }
 
  private:
-  AcqRelSeqlock<MasterSample> lock_;
+  Seqlock<MasterSample> lock_;
   TimeNs stale_age_ns_;
 };
 
@@ -85,7 +85,7 @@ class MasterForceChannel {
   [[nodiscard]] double max_force_n() const noexcept { return max_force_n_; }
 
  private:
-  AcqRelSeqlock<MasterForce> lock_;
+  Seqlock<MasterForce> lock_;
   double max_force_n_;
 };
 
