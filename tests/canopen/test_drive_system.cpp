@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "alloc_counter.hpp"
@@ -97,6 +98,8 @@ TEST(DriveSystem, CspTracksASinePerJointWithinThePlantLag) {
     }
     rig.system->write_commands(target);
   }
+  std::printf("tracking: worst |measured - target| %.5f rad, vs target 4 ms earlier %.5f rad\n",
+              worst_error, worst_lag_model_error);
   // Peak velocity 0.45 × π rad/s ≈ 1.41 rad/s: 4 ms of lag ≈ 5.7 mrad between target and feedback.
   EXPECT_LT(worst_error, 0.0075);
   EXPECT_GT(worst_error, 0.001);  // a lag must exist: the plant is not bypassed
