@@ -142,7 +142,14 @@ bool TeleopApp::evaluate_master(const hal::MasterSample& sample, hal::TimeNs now
 bool TeleopApp::clutch_level(const hal::MasterSample& sample) noexcept {
   const std::uint32_t bit =
       cfg_.mapping.clutch_button == 2 ? hal::kMasterButton2 : hal::kMasterButton1;
-  const bool pressed = sample.status == hal::MasterStatus::kOk && (sample.buttons & bit) != 0U;
+  // A stale sample keeps the last button level (a short gap is not a clutch release); a device
+  // error or a sample that has not started reads as released.
+  bool pressed = button_prev_;
+  if (sample.status == hal::MasterStatus::kOk) {
+    pressed = (sample.buttons & bit) != 0U;
+  } else if (sample.status != hal::MasterStatus::kStale) {
+    pressed = false;
+  }
   const bool rising = pressed && !button_prev_;
   button_prev_ = pressed;
   if (cfg_.mapping.clutch_mode == ClutchMode::kToggle) {

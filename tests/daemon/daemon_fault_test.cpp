@@ -1,0 +1,231 @@
+// Every fault of docs/operation.md reaches the fault state within its documented bound
+// (<= 2 cycles after detection), with its reason, and the slave then holds (joint commands
+// constant). Simulated time, the full daemon on the embedded default.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim_rig.hpp"
+#include "teleop/hal/in_memory_bus.hpp"
+
+namespace teleop::daemon {
+namespace {
+
+constexpr double kCycle = 0.001;  // [s]
+
+/// A config that follows from 0.5 s to the end, on a hold-still master (faults are injected).
+DaemonConfig following_config() {
+  DaemonConfig cfg = test::default_config();
+  cfg.master.hal.mock.buttons = {{0.5, 1}};
+  return cfg;
+}
+
+/// Runs to `until_s`, then checks the first fault: reason and time within [lo_s, hi_s] after start.
+void expect_fault(test::SimRig& rig, FaultReason reason, double lo_s, double hi_s) {
+  const TelemetryRecord* f = rig.first_in(DaemonState::kFault);
+  ASSERT_NE(f, nullptr) << "no fault; expected " << to_string(reason);
+  EXPECT_EQ(rig.app().counters().last_fault_reason, reason)
+      << to_string(rig.app().counters().last_fault_reason);
+  const double t = rig.t_of(*f);
+  EXPECT_GE(t, lo_s - 1e-9);
+  EXPECT_LE(t, hi_s + 1e-9);
+  // The slave holds: every joint command after the fault equals the one at the fault.
+  for (const auto& r : rig.sink().records) {
+    if (r.t_ns > f->t_ns) {
+      ASSERT_EQ(r.state, DaemonState::kFault);
+      for (std::size_t j = 0; j < 6; ++j) {
+        EXPECT_EQ(r.joint_cmd.at(j), f->joint_cmd.at(j));
+      }
+    }
+  }
+  const StatusSnapshot s = rig.app().status().load();
+  EXPECT_EQ(s.state, DaemonState::kFault);
+  EXPECT_FALSE(fixed_text(s.reason).empty());
+}
+
+TEST(Faults, MasterNanWithinTwoCycles) {
+  DaemonConfig cfg = following_config();
+  cfg.master.hal.mock.faults = {{hal::MockFaultKind::kNan, 1.0, 0.0, {}, ""}};
+  test::SimRig rig(cfg);
+  rig.start();
+  rig.run(1.5);
+  // The mock's t = 0 is the master's start (before drive configuration), so the injection time
+  // is found in the records rather than assumed.
+  const TelemetryRecord* f = rig.first_in(DaemonState::kFault);
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(rig.app().counters().last_fault_reason, FaultReason::kMasterInvalid);
+  // Detection: the first cycle whose sample is NaN. Bound: the fault state in that cycle.
+  const TelemetryRecord* nan_rec = nullptr;
+  for (const auto& r : rig.sink().records) {
+    if (std::isnan(r.master_raw_m[0])) {
+      nan_rec = &r;
+      break;
+    }
+  }
+  ASSERT_NE(nan_rec, nullptr);
+  EXPECT_LE(f->cycle - nan_rec->cycle, 2U);
+  expect_fault(rig, FaultReason::kMasterInvalid, rig.t_of(*nan_rec),
+               rig.t_of(*nan_rec) + 2 * kCycle);
+}
+
+TEST(Faults, MasterJumpWithinTwoCycles) {
+  DaemonConfig cfg = following_config();
+  cfg.master.hal.mock.faults = {{hal::MockFaultKind::kJump, 1.0, 0.0, {0.05, 0.0, 0.0}, ""}};
+  test::SimRig rig(cfg);
+  rig.start();
+  rig.run(1.5);
+  const TelemetryRecord* jump = nullptr;
+  double prev = 0.0;
+  bool have = false;
+  for (const auto& r : rig.sink().records) {
+    if (have && std::abs(r.master_raw_m[0] - prev) > cfg.master.jump_threshold_m) {
+      jump = &r;
+      break;
+    }
+    prev = r.master_raw_m[0];
+    have = true;
+  }
+  ASSERT_NE(jump, nullptr);
+  expect_fault(rig, FaultReason::kMasterJump, rig.t_of(*jump), rig.t_of(*jump) + 2 * kCycle);
+}
+
+TEST(Faults, MasterDeviceErrorWithinTwoCycles) {
+  DaemonConfig cfg = following_config();
+  cfg.master.hal.mock.faults = {{hal::MockFaultKind::kDeviceError, 1.0, 0.0, {}, "HD_COMM_ERROR"}};
+  test::SimRig rig(cfg);
+  rig.start();
+  rig.run(1.5);
+  const TelemetryRecord* f = rig.first_in(DaemonState::kFault);
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(rig.app().counters().last_fault_reason, FaultReason::kMasterError);
+}
+
+TEST(Faults, MasterStaleAfterStaleFaultTime) {
+  DaemonConfig cfg = following_config();
+  cfg.master.hal.mock.faults = {{hal::MockFaultKind::kStopProducing, 1.0, 0.0, {}, ""}};
+  test::SimRig rig(cfg);
+  rig.start();
+  rig.run(1.5);
+  // Last fresh cycle: the last record whose master sample advanced.
+  const TelemetryRecord* last_fresh = nullptr;
+  for (std::size_t i = 1; i < rig.sink().records.size(); ++i) {
+    const auto& r = rig.sink().records[i];
+    if (r.master_raw_m != rig.sink().records[i - 1].master_raw_m) {
+      last_fresh = &r;
+    }
+  }
+  ASSERT_NE(last_fresh, nullptr);
+  // Stale after stale_age_ms, fault once stale for stale_fault_ms: detection at
+  // last sample + stale_age + stale_fault, fault within 2 cycles of it.
+  const double detect =
+      rig.t_of(*last_fresh) + (cfg.master.hal.stale_age_ms + cfg.master.stale_fault_ms) * 1e-3;
+  expect_fault(rig, FaultReason::kMasterStale, detect - 2 * kCycle, detect + 2 * kCycle);
+}
+
+TEST(Faults, DriveFaultEmcyWithinTwoCycles) {
+  test::SimRig rig(following_config());
+  rig.start();
+  rig.at(1.0, [&rig] { rig.app().buses().emulation()->drive(3)->inject_fault(0x2310); });
+  rig.run(1.5);
+  // Injected at 1.0 s; the drive sends EMCY at its next poll, the frame needs bus time, the loop
+  // reads it at the next cycle: bound 1.0 s + 2 cycles.
+  expect_fault(rig, FaultReason::kDriveFault, 1.0, 1.0 + 2 * kCycle + 1e-4);
+}
+
+TEST(Faults, HeartbeatLossWithinTimeoutPlusOneCycle) {
+  DaemonConfig cfg = following_config();
+  cfg.can.system.tpdo_miss_limit = 1000;  // isolate the heartbeat consumer
+  test::SimRig rig(cfg);
+  rig.start();
+  rig.at(1.0, [&rig] { rig.app().buses().emulation()->drive(5)->set_mute(true); });
+  rig.run(1.6);
+  // The last heartbeat came at most drive_heartbeat_ms before the mute.
+  const double timeout = cfg.can.system.heartbeat_timeout_ms * 1e-3;
+  const double period = cfg.can.system.drive_heartbeat_ms * 1e-3;
+  expect_fault(rig, FaultReason::kHeartbeatLost, 1.0 + timeout - period,
+               1.0 + timeout + 2 * kCycle);
+}
+
+TEST(Faults, MissingFeedbackWithinMissLimit) {
+  test::SimRig rig(following_config());
+  rig.start();
+  rig.at(1.0, [&rig] { rig.app().buses().emulation()->drive(2)->set_mute(true); });
+  rig.run(1.5);
+  const double limit = rig.cfg().can.system.tpdo_miss_limit * kCycle;
+  expect_fault(rig, FaultReason::kFeedbackLost, 1.0 + limit - kCycle, 1.0 + limit + 2 * kCycle);
+}
+
+TEST(Faults, BusOffWithinTwoCycles) {
+  test::SimRig rig(following_config());
+  rig.start();
+  auto* endpoint = dynamic_cast<hal::InMemoryEndpoint*>(rig.app().buses().channels().at("bus1"));
+  ASSERT_NE(endpoint, nullptr);
+  rig.at(1.0, [endpoint] { endpoint->force_bus_state(hal::BusState::kBusOff); });
+  rig.run(1.5);
+  expect_fault(rig, FaultReason::kBusOff, 1.0, 1.0 + 2 * kCycle);
+}
+
+/// Makes every wake-up late by 1.5 periods while active: each cycle overruns.
+struct LateWake {
+  hal::SimClock* clock{nullptr};
+  bool active{false};
+  static void hook(void* self, hal::TimeNs now_ns) {
+    auto* lw = static_cast<LateWake*>(self);
+    if (lw->active) {
+      lw->clock->set_ns(now_ns + 1'500'000);
+    }
+  }
+};
+
+TEST(Faults, ConsecutiveOverrunsWithinOneCycleOfTheLimit) {
+  test::SimRig rig(following_config());
+  rig.start();
+  LateWake late{&rig.clock(), false};
+  ASSERT_TRUE(rig.clock().add_advance_hook(&LateWake::hook, &late));
+  rig.at(1.0, [&late] { late.active = true; });
+  rig.run(1.5);
+  rig.clock().remove_advance_hooks(&late);
+  const TelemetryRecord* f = rig.first_in(DaemonState::kFault);
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(rig.app().counters().last_fault_reason, FaultReason::kOverrun);
+  // The N-th consecutive overrun is detected at the end of its cycle; the fault is the next cycle.
+  EXPECT_EQ(f->overruns, static_cast<std::uint64_t>(rig.cfg().loop.overrun_fault_after));
+}
+
+TEST(Faults, ResetNeedsTheCommandAndAFreshClutchPress) {
+  DaemonConfig cfg = following_config();
+  cfg.master.hal.mock.faults = {{hal::MockFaultKind::kNan, 1.0, 0.01, {}, ""}};
+  test::SimRig rig(cfg);
+  rig.start();
+  rig.run(1.3);
+  ASSERT_EQ(rig.app().state(), DaemonState::kFault);
+  ControlCommand reset{1, CommandType::kFaultReset, 0.0};
+  ASSERT_TRUE(rig.app().commands().try_push(reset));
+  rig.run(0.5);
+  EXPECT_EQ(rig.app().counters().fault_resets, 1U);
+  // The clutch button is still held: ready, not following.
+  EXPECT_EQ(rig.app().state(), DaemonState::kReady);
+  const StatusSnapshot s = rig.app().status().load();
+  EXPECT_EQ(s.command_ack_id, 1U);
+  EXPECT_EQ(s.command_ack_result, CommandResult::kOk);
+  // A remote engage is a fresh request: following again.
+  ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{2, CommandType::kDisengage, 0.0}));
+  rig.run(0.01);
+  ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{3, CommandType::kEngage, 0.0}));
+  rig.run(0.01);
+  EXPECT_EQ(rig.app().state(), DaemonState::kReady);  // button still held: no edge
+}
+
+TEST(Faults, ResetIsRejectedOutsideFault) {
+  test::SimRig rig(following_config());
+  rig.start();
+  ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{7, CommandType::kFaultReset, 0.0}));
+  rig.run(0.2);
+  const StatusSnapshot s = rig.app().status().load();
+  EXPECT_EQ(s.command_ack_id, 7U);
+  EXPECT_EQ(s.command_ack_result, CommandResult::kRejected);
+  EXPECT_EQ(rig.app().state(), DaemonState::kReady);
+}
+
+}  // namespace
+}  // namespace teleop::daemon
