@@ -25,3 +25,8 @@ teleop_add_test(NAME control_controller_test SOURCES controller_test.cpp
 
 teleop_add_test(NAME control_allocation_test SOURCES allocation_test.cpp
                 DEPS teleop_control LABELS unit ALLOC_COUNTER)
+
+teleop_add_test(NAME control_robot_models_test SOURCES robot_models_test.cpp
+                DEPS teleop_control yaml-cpp LABELS unit)
+target_compile_definitions(control_robot_models_test PRIVATE
+                           TELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
