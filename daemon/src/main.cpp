@@ -20,7 +20,9 @@
 #include <thread>
 
 #include "teleop/daemon/config_loader.hpp"
+#include "teleop/daemon/control_server.hpp"
 #include "teleop/daemon/log_service.hpp"
+#include "teleop/daemon/recorder.hpp"
 #include "teleop/daemon/rt_setup.hpp"
 #include "teleop/daemon/systemd_notifier.hpp"
 #include "teleop/daemon/systemd_watchdog.hpp"
@@ -137,8 +139,23 @@ void print_run_summary(const TeleopApp& app, const DaemonConfig& cfg, std::ostre
      << to_string(app.state()) << "\n";
 }
 
+/// Hands the loop's telemetry to the recorder only while it records.
+class RecorderSink final : public TelemetrySink {
+ public:
+  explicit RecorderSink(Recorder& recorder) : recorder_(recorder) {}
+  void push(const TelemetryRecord& record) noexcept override {
+    if (recorder_.active()) {
+      (void)recorder_.push(record);
+    }
+  }
+
+ private:
+  Recorder& recorder_;
+};
+
 struct Options {
   std::string config;
+  std::string record;
   bool check_config{false};
   double duration_s{0.0};
   bool sim_time{false};
@@ -184,6 +201,34 @@ int run_daemon(const DaemonConfig& cfg, const Options& opt) {
         break;
     }
   });
+  Recorder recorder;
+  RecorderSink sink(recorder);
+  app->set_telemetry_sink(&sink);
+  const std::string record_file = !opt.record.empty()     ? opt.record
+                                  : cfg.recording.enabled ? cfg.recording.path
+                                                          : std::string();
+  if (!record_file.empty()) {
+    try {
+      logger.info("recording to {}", recorder.start(record_file));
+    } catch (const std::exception& e) {
+      logger.error("cannot record: {}", e.what());
+    }
+  }
+  std::unique_ptr<ControlServer> server;
+  if (cfg.control_socket.enabled && !opt.sim_time) {
+    ControlServerConfig sc;
+    sc.socket_path = cfg.control_socket.path;
+    sc.mode = static_cast<mode_t>(cfg.control_socket.mode);
+    server = std::make_unique<ControlServer>(sc, app->commands(), app->status(), &recorder);
+    try {
+      server->start();
+      logger.info("control socket {}", sc.socket_path);
+    } catch (const std::exception& e) {
+      // Not safety-relevant: the daemon runs without it (teleopctl will not connect).
+      logger.error("control socket not available: {}", e.what());
+      server.reset();
+    }
+  }
   WatchdogSupervisor watchdog(notifier, app->cycle_counter(), [&app]() {
     const StatusSnapshot s = app->status().load();
     return std::string(to_string(s.state)) +
@@ -225,6 +270,14 @@ int run_daemon(const DaemonConfig& cfg, const Options& opt) {
     loop_thread.join();
   }
   watchdog.stop();
+  if (server) {
+    server->stop();
+  }
+  if (recorder.active()) {
+    const RecorderStatus rs = recorder.stop();
+    std::cout << "recording: " << rs.path << " (" << rs.rows_written << " rows, " << rs.dropped
+              << " dropped)\n";
+  }
   print_run_summary(*app, cfg, std::cout);
   app.reset();
   log.stop();
@@ -243,6 +296,8 @@ int main(int argc, char** argv) {
                "validate the configuration, print a summary and the bus budget, exit 0 or 1");
   cli.add_option("-d,--duration", opt.duration_s, "run for S seconds, then stop cleanly")
       ->check(CLI::NonNegativeNumber);
+  cli.add_option("-r,--record", opt.record,
+                 "record per-cycle telemetry to this CSV file (docs/recording.md)");
   cli.add_flag("--sim-time", opt.sim_time,
                "run the same loop on a simulated clock, as fast as possible, deterministic");
   cli.add_option("--log-level", opt.log_level, "override logging.level")

@@ -69,8 +69,18 @@ void TeleopApp::record(const CycleInfo& info, const hal::MasterSample& sample,
   r.master_buttons = sample.buttons;
   r.scale_k = scale_k_;
   r.master_raw_m = sample.position_m;
-  // The filtered master is internal to the controller; its image in slave space is the reference.
-  r.master_filt_m = {kNan, kNan, kNan};
+  // The controller's filter is internal: a copy of the same filter runs here, for the record.
+  const control::Vector3 raw = sample.position();
+  if (raw.allFinite()) {
+    if (!record_filter_primed_) {
+      record_filter_->reset(raw);
+      record_filter_primed_ = true;
+    }
+    const control::Vector3 f = record_filter_->filter(raw, static_cast<double>(info.dt_ns) * 1e-9);
+    r.master_filt_m = {f.x(), f.y(), f.z()};
+  } else {
+    r.master_filt_m = {kNan, kNan, kNan};
+  }
   const control::Vector3& c = last_output_.commanded_pose.position;
   r.slave_cmd_m = {c.x(), c.y(), c.z()};
   r.slave_meas_m = {measured_tip_.x(), measured_tip_.y(), measured_tip_.z()};

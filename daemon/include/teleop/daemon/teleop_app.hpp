@@ -142,6 +142,8 @@ class TeleopApp final : public CycleHandler {
   std::unique_ptr<BusSet> buses_;
   std::unique_ptr<hal::canopen::DriveSystem> drives_;
   std::unique_ptr<control::TeleopController> controller_;
+  std::unique_ptr<control::VectorFilter<3>> record_filter_;  // master filter copy, for telemetry
+  bool record_filter_primed_{false};
   StateMachine sm_;
   RtLoop loop_;
   hal::Seqlock<StatusSnapshot> status_;

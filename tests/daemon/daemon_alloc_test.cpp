@@ -1,0 +1,50 @@
+// Zero heap allocations in the loop after start: the whole daemon cycle (master sample, drive
+// feedback, controller, safety checks, commands + SYNC, status seqlock, telemetry, events) over
+// many cycles in simulated time, counted by the replaced operator new (tests/support).
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "alloc_counter.hpp"
+#include "sim_rig.hpp"
+
+namespace teleop::daemon {
+namespace {
+
+TEST(LoopAllocations, NoneAfterStartOverTenThousandCycles) {
+  DaemonConfig cfg = test::default_config();
+  test::SimRig rig(cfg);
+  rig.start();
+  rig.run(0.2);  // warm-up: first engagement edge pending at 0.5 s of mock time
+  const std::uint64_t cycles_before = rig.app().timing().cycles;
+  teleop::test::AllocationScope scope;
+  rig.run(10.0);  // engage, follow, clutch stroke, follow again; events, status, telemetry
+  const std::uint64_t allocations = scope.allocations();
+  const std::uint64_t cycles = rig.app().timing().cycles - cycles_before;
+  EXPECT_GE(cycles, 10000U);
+  EXPECT_EQ(rig.app().counters().engagements, 2U);  // the run exercised engage and release
+  EXPECT_EQ(allocations, 0U) << "over " << cycles << " cycles";
+  EXPECT_EQ(scope.deallocations(), 0U);
+}
+
+TEST(LoopAllocations, NoneThroughAFaultAndItsHold) {
+  DaemonConfig cfg = test::default_config();
+  cfg.master.hal.mock.faults = {{hal::MockFaultKind::kJump, 2.0, 0.0, {0.05, 0.0, 0.0}, ""}};
+  test::SimRig rig(cfg);
+  rig.start();
+  rig.run(0.2);
+  teleop::test::AllocationScope scope;
+  rig.run(4.0);
+  EXPECT_EQ(rig.app().state(), DaemonState::kFault);
+  EXPECT_EQ(scope.allocations(), 0U);
+}
+
+TEST(LoopAllocations, TheCounterSeesAnAllocation) {
+  teleop::test::AllocationScope scope;
+  auto p = std::make_unique<std::uint64_t>(42);
+  EXPECT_EQ(*p, 42U);
+  EXPECT_EQ(scope.allocations(), 1U);  // the counter is live in this binary
+}
+
+}  // namespace
+}  // namespace teleop::daemon
