@@ -75,9 +75,13 @@ struct RunResult {
   int limited_cycles{0};
 };
 
-/// Runs `traj` through a controller on the PUMA-like arm, engaged from t = 0.
+/// Runs `traj` through a controller on the PUMA-like arm, engaged from t = 0. With
+/// `reference_ma_order` > 0 the reference is built from the window mean of the last n master
+/// samples (computed directly here, the start sample repeated before t = 0), i.e. what a master
+/// moving-average filter of that order should deliver.
 inline RunResult run_closed_loop(const TeleopControllerConfig& config, const MasterTrajectory& traj,
-                                 const JointVector& q0 = puma_nominal(), double dt = 0.001) {
+                                 const JointVector& q0 = puma_nominal(), double dt = 0.001,
+                                 int reference_ma_order = 0) {
   const ChainDescription desc = robots::puma560_like();
   TeleopController controller(desc, config);
   const SerialChain chain(desc);
@@ -91,8 +95,19 @@ inline RunResult run_closed_loop(const TeleopControllerConfig& config, const Mas
   const Isometry3 x0 = chain.forward(q0);
   const Matrix3& reg = config.registration;
   const Vector3 k = config.scale;
+  auto master_ref = [&](double t) -> Vector3 {
+    if (reference_ma_order <= 0) {
+      return traj.position(t);
+    }
+    Vector3 sum = Vector3::Zero();
+    for (int j = 0; j < reference_ma_order; ++j) {
+      const double tj = std::round(t / dt - j) * dt;
+      sum += traj.position(std::max(tj, 0.0));
+    }
+    return sum / reference_ma_order;
+  };
   auto reference = [&](double t) -> Vector3 {
-    return x0.translation() + (reg * traj.position(t)).cwiseQuotient(k);
+    return x0.translation() + (reg * master_ref(t)).cwiseQuotient(k);
   };
 
   RunResult r;
@@ -123,7 +138,8 @@ inline RunResult run_closed_loop(const TeleopControllerConfig& config, const Mas
     r.max_orientation_error_rad =
         std::max(r.max_orientation_error_rad,
                  Eigen::AngleAxisd(x_cmd.linear() * x0.linear().transpose()).angle());
-    const Vector3 v_ref = (reference(t + 1e-4) - reference(t - 1e-4)) / 2e-4;
+    const Vector3 v_ref =
+        (reg * (traj.position(t + 1e-4) - traj.position(t - 1e-4))).cwiseQuotient(k) / 2e-4;
     r.max_slave_speed_mps = std::max(r.max_slave_speed_mps, v_ref.norm());
     // Plant: the command takes effect after the transport delay.
     for (int i = 0; i < kSlaveJoints; ++i) {

@@ -70,5 +70,31 @@ TEST(ClosedLoop, MeasuredFeedbackIsStableThroughTheServoDelay) {
   }
 }
 
+TEST(ClosedLoop, WithThePapersMovingAverageOnTheMaster) {
+  // Master filter = moving average n = 15 (eq. 10). The command tracks the filtered master
+  // (reference = window mean computed independently); against the raw master the filter's 7 ms
+  // delay shows.
+  std::printf(
+      "| trajectory (master MA n=15) | k | max command error vs filtered master [mm] | "
+      "max command error vs raw master [mm] | max measured error vs raw master [mm] "
+      "|\n|---|---|---|---|---|\n");
+  for (const auto& traj : paper_trajectories()) {
+    for (const double k : {0.5, 1.0, 5.0}) {
+      TeleopControllerConfig c = paper_config(k, true);
+      c.master_filter.kind = FilterKind::kMovingAverage;
+      c.master_filter.moving_average_order = 15;
+      const test::RunResult filtered =
+          test::run_closed_loop(c, traj, test::puma_nominal(), 0.001, 15);
+      const test::RunResult raw = test::run_closed_loop(c, traj);
+      std::printf("| %s | %.1f | %.6f | %.4f | %.4f |\n", traj.name.c_str(), k,
+                  filtered.max_command_error_m * 1e3, raw.max_command_error_m * 1e3,
+                  raw.max_measured_error_m * 1e3);
+      EXPECT_LE(filtered.max_command_error_m, 1e-5) << traj.name << " k=" << k;
+      // The delay against the raw master is about 7 ms of motion.
+      EXPECT_LE(raw.max_command_error_m, 0.0075 * raw.max_slave_speed_mps + 1e-5);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace teleop::control
