@@ -3,6 +3,7 @@
 // are in the key names ([m], [rad], [Hz], [ms], [bit/s]). Defaults are the values used when a key
 // is absent; config/teleopd.yaml (the embedded default) spells every section out.
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -24,7 +25,7 @@ struct LoopConfig {
   int overrun_fault_after{10};   ///< this many consecutive overruns -> fault (0 = count only)
   /// Cycle period [ns].
   [[nodiscard]] std::int64_t period_ns() const noexcept {
-    return static_cast<std::int64_t>(1e9 / rate_hz + 0.5);
+    return static_cast<std::int64_t>(std::llround(1e9 / rate_hz));
   }
 };
 
