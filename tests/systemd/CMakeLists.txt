@@ -14,3 +14,15 @@ if(TARGET teleopd AND TARGET teleopctl)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_check.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(systemd_package_check PROPERTIES LABELS integration TIMEOUT 300)
 endif()
+
+# (2) of issue 6: teleopd.service under a real systemd booted inside user-mode Linux. Fails (never
+# skips) when UML cannot run. The unit is the configured one with ExecStart pointing into the
+# build tree and --config at the embedded default configuration.
+if(TARGET teleopd)
+  set(hil_unit ${CMAKE_CURRENT_BINARY_DIR}/hil/teleopd.service)
+  file(GENERATE OUTPUT ${hil_unit}.sed CONTENT
+       "s|${CMAKE_INSTALL_FULL_SBINDIR}/teleopd|$<TARGET_FILE:teleopd>|g\ns|${CMAKE_INSTALL_FULL_SYSCONFDIR}/teleopd/teleopd.yaml|${CMAKE_SOURCE_DIR}/config/teleopd.yaml|g\n")
+  add_test(NAME systemd_uml_hil_test
+           COMMAND sh -c "mkdir -p ${CMAKE_CURRENT_BINARY_DIR}/hil && sed -f ${hil_unit}.sed ${CMAKE_BINARY_DIR}/systemd/teleopd.service > ${hil_unit} && exec ${CMAKE_CURRENT_SOURCE_DIR}/uml-systemd-run --unit ${hil_unit} --timeout 400 -- ${CMAKE_CURRENT_SOURCE_DIR}/systemd_hil_test.sh")
+  set_tests_properties(systemd_uml_hil_test PROPERTIES LABELS hil TIMEOUT 460)
+endif()
