@@ -23,10 +23,8 @@ master:
     frequency_hz: 0.5
     height_amplitude_m: 0.005
     height_frequency_hz: 0.1
-    buttons:
-      - {t_s: 0.5, buttons: 1}
-      - {t_s: 3.0, buttons: 0}
-      - {t_s: 3.5, buttons: 1}
+    # No button schedule: the HIL test engages and disengages through teleopctl (start-up time
+    # inside the single-CPU guest is not predictable).
 
 filters:
   master: {type: moving_average, order: 15}
@@ -59,6 +57,9 @@ can:
   drive_master_timeout_ms: 200
   drive_heartbeat_ms: 20
   heartbeat_timeout_ms: 60
+  sdo_timeout_ms: 1000        # the UML guest is slow; real drives answer within a few ms
+  enable_timeout_ms: 2000
+  boot_timeout_ms: 5000
   emulation:
     enabled: false
 

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <exception>
@@ -72,6 +73,8 @@ Severity severity_of(const std::string& level) {
 LogConfig log_config_of(const DaemonConfig& cfg) {
   LogConfig lc;
   lc.level = severity_of(cfg.logging.level);
+  lc.rate_limit.burst = static_cast<std::uint32_t>(std::max(1, cfg.logging.rate_limit_per_s));
+  lc.rate_limit.window_ns = cfg.logging.rate_limit_per_s > 0 ? 1'000'000'000 : 0;
   lc.sink = cfg.logging.target == "journal"   ? LogSink::kJournal
             : cfg.logging.target == "console" ? LogSink::kConsole
                                               : LogSink::kAuto;

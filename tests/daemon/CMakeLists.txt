@@ -21,3 +21,12 @@ target_compile_definitions(daemon_fault_test PRIVATE ${daemon_test_defs})
 teleop_add_test(NAME daemon_alloc_test SOURCES daemon_alloc_test.cpp
                 DEPS teleop_daemon LABELS integration ALLOC_COUNTER TIMEOUT 600)
 target_compile_definitions(daemon_alloc_test PRIVATE ${daemon_test_defs})
+
+# HIL (1): teleopd + drivesim processes on vcan0/vcan1 inside user-mode Linux.
+if(COMMAND teleop_add_hil_test AND TARGET drivesim AND TARGET teleopctl AND TARGET teleopd)
+  teleop_add_hil_test(NAME hil_teleopd
+                      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hil_teleopd.sh $<TARGET_FILE:teleopd>
+                              $<TARGET_FILE:drivesim> $<TARGET_FILE:teleopctl>
+                              ${CMAKE_SOURCE_DIR}/config/examples/hil.yaml
+                      TIMEOUT 300)
+endif()

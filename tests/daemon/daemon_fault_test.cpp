@@ -229,3 +229,19 @@ TEST(Faults, ResetIsRejectedOutsideFault) {
 
 }  // namespace
 }  // namespace teleop::daemon
+
+namespace teleop::daemon {
+namespace {
+
+TEST(Clutch, HeldBeforeTheDrivesAreEnabledDoesNotEngage) {
+  DaemonConfig cfg = test::default_config();
+  cfg.master.hal.mock.buttons = {{0.0, 1}};  // pressed from the master's first sample on
+  test::SimRig rig(cfg);
+  rig.start();
+  rig.run(1.0);
+  EXPECT_EQ(rig.app().counters().engagements, 0U);
+  EXPECT_EQ(rig.app().state(), DaemonState::kReady);
+}
+
+}  // namespace
+}  // namespace teleop::daemon

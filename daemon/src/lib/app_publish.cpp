@@ -86,7 +86,8 @@ void TeleopApp::record(const CycleInfo& info, const hal::MasterSample& sample,
   r.slave_meas_m = {measured_tip_.x(), measured_tip_.y(), measured_tip_.z()};
   const control::Vector3& e = last_output_.error_master;
   r.error_m = {e.x(), e.y(), e.z()};
-  for (int j = 0; j < kTelemetryJoints && j < control::kSlaveJoints; ++j) {
+  static_assert(kTelemetryJoints == control::kSlaveJoints, "one telemetry column per joint");
+  for (int j = 0; j < kTelemetryJoints; ++j) {
     r.joint_cmd.at(static_cast<std::size_t>(j)) = command_(j);
     r.joint_meas.at(static_cast<std::size_t>(j)) = measured_(j);
   }

@@ -128,6 +128,8 @@ void TeleopApp::start() {
   controller_->reset(command_);
   events_.emit(EventCode::kDrivesEnabled, Severity::kInfo, clock_.now_ns(), {},
                static_cast<double>(drives_->joints()));
+  // A clutch already held now must be released and pressed again before the slave follows.
+  (void)sm_.update_clutch(clutch_level(master_->latest(clock_.now_ns())), false);
   log_transition(sm_.drives_enabled(), clock_.now_ns());
   status_.store(snapshot_);
 }
