@@ -58,8 +58,8 @@ void put_all(Out& it, const std::array<double, N>& values) {
 }  // namespace
 
 const std::vector<std::string>& telemetry_columns() {
-  static const std::vector<std::string> kColumns = make_columns();
-  return kColumns;
+  static const std::vector<std::string> columns = make_columns();
+  return columns;
 }
 
 std::string telemetry_csv_header() {
