@@ -294,7 +294,7 @@ int main(int argc, char** argv) {
   Options opt;
   cli.add_option("-c,--config", opt.config,
                  "configuration file (default: /etc/teleopd/teleopd.yaml if present, else the "
-                 "source tree's config/teleopd.yaml)");
+                 "installed one, else the source tree's config/teleopd.yaml)");
   cli.add_flag("-t,--check-config", opt.check_config,
                "validate the configuration, print a summary and the bus budget, exit 0 or 1");
   cli.add_option("-d,--duration", opt.duration_s, "run for S seconds, then stop cleanly")

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "config_reader.hpp"
 #include "config_sections.hpp"
@@ -136,13 +137,15 @@ control::ChainDescription load_robot_model(const std::string& path) {
 
 std::string default_config_path() {
   std::error_code ec;
+  // The documented place first, then where this build's `cmake --install` puts it.
+  std::vector<std::string> candidates{"/etc/teleopd/teleopd.yaml"};
 #ifdef TELEOP_SYSCONF_DIR
-  const std::string installed = std::string(TELEOP_SYSCONF_DIR) + "/teleopd/teleopd.yaml";
-#else
-  const std::string installed = "/etc/teleopd/teleopd.yaml";
+  candidates.push_back(std::string(TELEOP_SYSCONF_DIR) + "/teleopd/teleopd.yaml");
 #endif
-  if (std::filesystem::exists(installed, ec)) {
-    return installed;
+  for (const std::string& c : candidates) {
+    if (std::filesystem::exists(c, ec)) {
+      return c;
+    }
   }
 #ifdef TELEOP_SOURCE_DIR
   return std::string(TELEOP_SOURCE_DIR) + "/config/teleopd.yaml";
