@@ -148,6 +148,19 @@ TEST(DriveSystem, DisableQuickStopAndFaultResetServices) {
   EXPECT_EQ(rig.drives.drive(4)->state(), Cia402State::kOperationEnabled);
 }
 
+TEST(DriveSystem, DisableAfterQuickStopDeEnergisesEveryDrive) {
+  // The daemon's shutdown order: quick stop, then disable. From quick stop active "shutdown" is no
+  // CiA 402 transition; the drives must still end de-energised (switch on disabled).
+  SimRig rig(teleop::test::six_drive_config());
+  rig.bring_up();
+  rig.system->quick_stop();
+  rig.system->disable();
+  for (int n = 1; n <= 6; ++n) {
+    EXPECT_EQ(rig.drives.drive(static_cast<co::NodeId>(n))->state(),
+              Cia402State::kSwitchOnDisabled);
+  }
+}
+
 TEST(DriveSystem, EnableRecoversADriveThatStartsInFault) {
   SimRig rig(teleop::test::six_drive_config());
   rig.system->configure();

@@ -374,12 +374,17 @@ void DriveSystem::disable() {
   m.sleep_step(kPollStepNs);  // take in the latest statuswords first
   for (DriveRuntime& d : m.drives_) {
     d.expect_enabled = false;
-    m.send_controlword(d, controlword::kShutdown);
+    m.refresh_status(d);
+    // CiA 402: "shutdown" (0x06) is no transition out of quick stop active; there the way to a
+    // de-energised drive is "disable voltage" (transition 12 -> switch on disabled).
+    m.send_controlword(d, d.state == Cia402State::kQuickStopActive ? controlword::kDisableVoltage
+                                                                   : controlword::kShutdown);
   }
-  m.wait_all("'ready to switch on' after shutdown", [](const DriveRuntime& d) {
-    return d.state == Cia402State::kReadyToSwitchOn || d.state == Cia402State::kSwitchOnDisabled ||
-           d.state == Cia402State::kFault;
-  });
+  m.wait_all("'ready to switch on' or 'switch on disabled' after shutdown",
+             [](const DriveRuntime& d) {
+               return d.state == Cia402State::kReadyToSwitchOn ||
+                      d.state == Cia402State::kSwitchOnDisabled || d.state == Cia402State::kFault;
+             });
 }
 
 void DriveSystem::quick_stop() {
