@@ -14,6 +14,7 @@ target_compile_definitions(teleop_daemon PRIVATE
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   add_executable(teleopd src/main.cpp)
   target_link_libraries(teleopd PRIVATE teleop_daemon CLI11::CLI11 teleop_warnings)
+  target_compile_definitions(teleopd PRIVATE TELEOP_VERSION="${PROJECT_VERSION}")
   install(TARGETS teleopd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/teleopctl.cpp)
