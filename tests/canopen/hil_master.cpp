@@ -1,11 +1,15 @@
 // HIL test driver: the master side of the CANopen layer as its own process, against `drivesim` in
 // another process, on vcan0/vcan1 inside user-mode Linux. Exit status 0 = pass.
 //
-//   canopen_hil_master --scenario track|heartbeat|emcy|following --drivesim PATH
+//   canopen_hil_master --scenario track|heartbeat|emcy|following --drivesim PATH [--period-us P]
 //
-// track:     configure + enable 6 drives on two buses, CSP at 1 kHz for 5 s following a sine per
-//            joint; measured positions must track the targets within the plant's lag; the bus
-//            load measured by `canbusload` must agree with compute_bus_budget within 10 %.
+// Every period-dependent figure follows --period-us (default 1000 = 1 kHz): the loop period, the
+// drives' SYNC / interpolation period (cycle_period_s → 0x1006, 0x60C2), cycle counts, trigger
+// cycles, the lag and error bounds of the track check and the bus budget compared with canbusload.
+//
+// track:     configure + enable 6 drives on two buses, CSP for 5 s following a sine per joint;
+//            measured positions must track the targets within the plant's lag; the bus load
+//            measured by `canbusload` [bit/s] must agree with compute_bus_budget within 10 %.
 // heartbeat: kill drivesim; each drive's heartbeat loss must be reported within the timeout plus
 //            one cycle (plus that cycle's measured wake-up lateness).
 // emcy:      drivesim raises EMCY 0x2310 on node 5 (SIGUSR1): the master reports kEmcy with that
@@ -70,7 +74,11 @@ void stop_child(pid_t pid, int sig) {
   }
 }
 
-/// Parses canbusload lines "  vcan0@1000000   1046   54592  ...  5%" into per-interface loads.
+/// The drives' first-order lag (drivesim --lag-ms, passed explicitly) [s].
+constexpr double kPlantLagS = 0.002;
+
+/// Parses canbusload lines "  vcan0@1000000   1046   54592  ...  5%" into per-interface bit counts
+/// per report (one report per second).
 void parse_canbusload(const std::string& text, const std::string& iface, std::vector<double>& out) {
   std::size_t pos = 0;
   const std::string key = iface + "@";
@@ -83,11 +91,40 @@ void parse_canbusload(const std::string& text, const std::string& iface, std::ve
     unsigned long bits = 0;
     if (std::sscanf(line.c_str() + key.size(), "%lu %lu %lu", &bitrate, &frames, &bits) == 3 &&
         bitrate > 0) {
-      out.push_back(static_cast<double>(bits) / static_cast<double>(bitrate));
+      out.push_back(static_cast<double>(bits));
     }
     pos += key.size();
   }
 }
+
+/// The master's clock: CLOCK_MONOTONIC, but read once per cycle. Inside UML every syscall costs
+/// ~42 µs (no vDSO, clock_gettime included), so the cycle takes one reading after the wake-up and
+/// DriveSystem's read_feedback/write_commands see that instant (the cycle's time stamp, as in a
+/// real-time loop). Sleeping unfreezes it, so every wait outside the cycle (configure, enable,
+/// shutdown) sees live time.
+class CycleClock final : public teleop::hal::Clock {
+ public:
+  [[nodiscard]] TimeNs now_ns() const noexcept override {
+    return frozen_ ? cycle_ns_ : real_.now_ns();
+  }
+  void sleep_until_ns(TimeNs deadline_ns) noexcept override {
+    frozen_ = false;
+    real_.sleep_until_ns(deadline_ns);
+  }
+  /// Reads the clock once and holds that reading until the next sleep.
+  TimeNs start_cycle() noexcept {
+    cycle_ns_ = real_.now_ns();
+    frozen_ = true;
+    return cycle_ns_;
+  }
+  /// A live reading even inside a cycle.
+  [[nodiscard]] TimeNs real_now_ns() const noexcept { return real_.now_ns(); }
+
+ private:
+  teleop::hal::MonotonicClock real_;
+  TimeNs cycle_ns_{0};
+  bool frozen_{false};
+};
 
 }  // namespace
 
@@ -101,6 +138,7 @@ int main(int argc, char** argv) {
   int rt_priority = 80;
   int sim_priority = 70;
   std::string sim_log;
+  int period_us = 1000;
   app.add_option("--scenario", scenario, "track | heartbeat | emcy | following");
   app.add_option("--drivesim", drivesim, "path of the drivesim executable")->required();
   app.add_option("--if0", if0, "first interface");
@@ -108,12 +146,16 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration_s, "CSP run time of the track scenario [s]");
   app.add_option("--rt-priority", rt_priority, "SCHED_FIFO priority of the master loop");
   app.add_option("--sim-priority", sim_priority, "SCHED_FIFO priority of drivesim (below)");
+  app.add_option("--period-us", period_us,
+                 "control period [µs]: loop, SYNC and interpolation period of the drives")
+      ->check(CLI::Range(100, 100000));
   app.add_option("--sim-log", sim_log, "write drivesim's frame log (--log) to this file");
   CLI11_PARSE(app, argc, argv);
 
   co::DriveSystemConfig cfg = co::default_drive_system_config();
   cfg.buses[0].interface = if0;
   cfg.buses[1].interface = if1;
+  cfg.cycle_period_s = static_cast<double>(period_us) * 1e-6;  // SYNC, 0x1006, 0x60C2
   cfg.tpdo_miss_limit = 3;  // one CPU shared with the emulator: tolerate two late TPDOs
   int failures = 0;
   auto check = [&failures](bool ok, const std::string& what) {
@@ -136,7 +178,11 @@ int main(int argc, char** argv) {
                                       "--bus",
                                       if1 + ":4,5,6",
                                       "--rt-priority",
-                                      std::to_string(sim_priority)};
+                                      std::to_string(sim_priority),
+                                      "--period-us",
+                                      std::to_string(period_us),
+                                      "--lag-ms",
+                                      std::to_string(kPlantLagS * 1e3)};
     if (scenario == "emcy") {
       sim_args.insert(sim_args.end(), {"--fault", "5:fault=0x2310@usr1"});
     } else if (scenario == "following") {
@@ -157,7 +203,7 @@ int main(int argc, char** argv) {
     if (sim < 0) {
       return 2;
     }
-    teleop::hal::MonotonicClock clock;
+    CycleClock clock;
     clock.sleep_until_ns(clock.now_ns() + 300'000'000);  // let drivesim open its sockets
     co::DriveSystem system(cfg, co::ChannelMap{{"bus0", &ch0}, {"bus1", &ch1}}, clock);
     const TimeNs t_cfg = clock.now_ns();
@@ -190,14 +236,22 @@ int main(int argc, char** argv) {
       }
     }
 
-    const TimeNs period = 1'000'000;
+    const TimeNs period = static_cast<TimeNs>(period_us) * 1000;
+    const double period_s = cfg.cycle_period_s;
+    // Cycle counts from times, so a longer period covers the same seconds.
+    const auto cycles_for = [period_s](double seconds) {
+      return static_cast<int>(std::lround(seconds / period_s));
+    };
     const int joints = system.joints();
     std::vector<double> start(system.commanded_positions().begin(),
                               system.commanded_positions().end());
     std::vector<double> target = start;
     std::vector<std::vector<double>> history;  // targets per cycle (for the lag check)
     const double run_s = scenario == "track" ? duration_s : 3.0;
-    const auto cycles = static_cast<int>(run_s * 1000.0);
+    const int cycles = cycles_for(run_s);
+    const int settle_cycles = cycles_for(0.5);  // tracking checked after the first 0.5 s
+    const int lag_from_cycle = cycles_for(0.6);
+    const int load_read_every = std::max(1, cycles_for(0.1));  // drain canbusload's pipe at 10 Hz
     TimeNs next = clock.now_ns() + period;
     TimeNs max_late = 0;
     int overruns = 0;
@@ -205,7 +259,7 @@ int main(int argc, char** argv) {
     std::vector<int> fresh(static_cast<std::size_t>(joints), 0);
     double worst_error = 0.0;
     double worst_lagged = 1e9;
-    int trigger_cycle = scenario == "track" ? -1 : 1000;
+    int trigger_cycle = scenario == "track" ? -1 : cycles_for(1.0);
     TimeNs t_kill = 0;
     std::vector<TimeNs> hb_detect(static_cast<std::size_t>(joints), 0);
     std::vector<TimeNs> hb_last(static_cast<std::size_t>(joints), 0);
@@ -217,14 +271,15 @@ int main(int argc, char** argv) {
     std::string load_text;
     for (int k = 0; k < cycles; ++k) {
       clock.sleep_until_ns(next);
-      const TimeNs late = clock.now_ns() - next;
+      const TimeNs now = clock.start_cycle();  // the cycle's only clock reading
+      const TimeNs late = now - next;
       max_late = std::max(max_late, late);
       next += period;
       if (late > period) {
         // Overrun: skip the lost cycles instead of running them back to back (that would starve
         // the emulator, which runs below this loop's priority on the same CPU).
         ++overruns;
-        next = clock.now_ns() + period;
+        next = now + period;
       }
       const co::CycleFeedback& fb = system.read_feedback();
       for (int i = 0; i < fb.faults.count; ++i) {
@@ -247,12 +302,12 @@ int main(int argc, char** argv) {
         }
       }
       // Sine per joint around the start position.
-      const double t = static_cast<double>(k) * 1e-3;
+      const double t = static_cast<double>(k) * period_s;
       for (int j = 0; j < joints; ++j) {
         const auto jj = static_cast<std::size_t>(j);
         const double amp = 0.2 + 0.02 * j;
         const double w = 2.0 * std::numbers::pi * (0.5 + 0.1 * j);
-        if (k > 500 && trigger_cycle < 0) {
+        if (k > settle_cycles && trigger_cycle < 0) {
           worst_error = std::max(worst_error, std::abs(fb.positions[jj] - target[jj]));
           joint_worst[jj] = std::max(joint_worst[jj], std::abs(fb.positions[jj] - target[jj]));
         }
@@ -264,14 +319,14 @@ int main(int argc, char** argv) {
       system.write_commands(target);
       if (k == trigger_cycle) {
         if (scenario == "heartbeat") {
-          t_kill = clock.now_ns();
+          t_kill = clock.real_now_ns();
           stop_child(sim, SIGKILL);
           sim = -1;
         } else if (kill(sim, SIGUSR1) != 0) {
           throw std::runtime_error(std::string("kill SIGUSR1: ") + std::strerror(errno));
         }
       }
-      if (load_pipe[0] >= 0) {
+      if (load_pipe[0] >= 0 && k % load_read_every == 0) {
         char buf[512];
         ssize_t n = 0;
         while ((n = read(load_pipe[0], buf, sizeof buf)) > 0) {
@@ -281,10 +336,11 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr, "hil: %d cycles, worst wake-up lateness %.3f ms, %d overruns\n", cycles,
                  static_cast<double>(max_late) * 1e-6, overruns);
-    // REFERENCE §8: one CPU in UML; a guest starved by its host cannot hold 1 kHz, and then no
+    // REFERENCE §8: one CPU in UML; a guest starved by its host cannot hold the period, and then no
     // protocol check below means anything. Say so instead of reporting protocol failures.
-    check(overruns <= cycles / 20, "the master loop held 1 kHz (" + std::to_string(overruns) +
-                                       " overruns in " + std::to_string(cycles) +
+    check(overruns <= cycles / 20, "the master loop held its " + std::to_string(period_us) +
+                                       " us period (" + std::to_string(overruns) + " overruns in " +
+                                       std::to_string(cycles) +
                                        " cycles; more than 5 % means the UML guest is starved by "
                                        "an overloaded host: rerun on a quieter machine)");
     for (int j = 0; j < joints; ++j) {
@@ -298,7 +354,8 @@ int main(int argc, char** argv) {
       int best_lag = 0;
       for (int lag = 0; lag <= 15; ++lag) {
         double worst = 0.0;
-        for (std::size_t k = 600; k + static_cast<std::size_t>(lag) < history.size(); ++k) {
+        for (auto k = static_cast<std::size_t>(lag_from_cycle);
+             k + static_cast<std::size_t>(lag) < history.size(); ++k) {
           for (int j = 0; j < joints; ++j) {
             worst = std::max(
                 worst,
@@ -315,12 +372,27 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "hil: worst |measured - target| %.5f rad; best lag %d cycles leaves %.5f rad\n",
                    worst_error, best_lag, worst_lagged);
-      // Plant: 1 cycle transport + 2 ms lag + 1 cycle sampling + 1 cycle loop ≈ 5 ms at up to
-      // 0.3 × 2π × 1.0 ≈ 1.9 rad/s (joint 5): ≤ 10 ms × 1.9 rad/s = 19 mrad with UML jitter.
-      check(worst_error < 0.02, "measured positions track the targets within the plant's lag");
-      check(best_lag >= 2 && best_lag <= 8, "the lag is the plant's (2..8 cycles)");
-      check(worst_lagged < 0.004, "after removing the lag the residual is below 4 mrad");
-      check(other_faults == 0, "no fault during 5 s of CSP at 1 kHz");
+      // Plant: 1 cycle transport + 1 cycle sampling + 1 cycle loop + the 2 ms lag (5 ms at 1 kHz)
+      // at up to 0.3 × 2π × 1.0 ≈ 1.9 rad/s (joint 5). Error bound: twice that lag × 1.9 rad/s
+      // (19 mrad at 1 kHz) for UML jitter. Lag: 2 .. 3 + ceil(2 ms / P) + 3 cycles (2..8 at 1 kHz).
+      // Residual at the best integer lag: 3 mrad + half a cycle × 1.9 rad/s (4 mrad at 1 kHz).
+      const double v_max = 0.3 * 2.0 * std::numbers::pi * 1.0;
+      const double plant_lag_s = 3.0 * period_s + kPlantLagS;
+      const double error_bound = 2.0 * plant_lag_s * v_max;
+      const int lag_max = 3 + static_cast<int>(std::ceil(kPlantLagS / period_s - 1e-9)) + 3;
+      const double residual_bound = 0.003 + 0.5 * period_s * v_max;
+      char what[200];
+      std::snprintf(what, sizeof what,
+                    "measured positions track the targets within the plant's lag (%.5f < %.5f rad)",
+                    worst_error, error_bound);
+      check(worst_error < error_bound, what);
+      std::snprintf(what, sizeof what, "the lag is the plant's (%d in 2..%d cycles)", best_lag,
+                    lag_max);
+      check(best_lag >= 2 && best_lag <= lag_max, what);
+      std::snprintf(what, sizeof what, "after removing the lag the residual is below %.2f mrad",
+                    residual_bound * 1e3);
+      check(worst_lagged < residual_bound, what);
+      check(other_faults == 0, "no fault during " + std::to_string(run_s) + " s of CSP");
       stop_child(load, SIGINT);
       load = -1;
       char buf[512];
@@ -331,22 +403,28 @@ int main(int argc, char** argv) {
       (void)close(load_pipe[0]);
       const co::BudgetReport budget = co::compute_bus_budget(cfg);
       for (int b = 0; b < 2; ++b) {
-        std::vector<double> loads;
-        parse_canbusload(load_text, b == 0 ? if0 : if1, loads);
+        // canbusload's load column is whole percent (coarse at a long period's ~10 %); compare
+        // the bit count it reports per 1 s interval with the budget's bits per cycle / period.
+        std::vector<double> bits;
+        parse_canbusload(load_text, b == 0 ? if0 : if1, bits);
         // Skip the first and last report (partial seconds) and average the rest.
         double sum = 0.0;
         int count = 0;
-        for (std::size_t i = 1; i + 1 < loads.size(); ++i) {
-          sum += loads[i];
+        for (std::size_t i = 1; i + 1 < bits.size(); ++i) {
+          sum += bits[i];
           ++count;
         }
-        const double measured = count > 0 ? sum / count : 0.0;
-        const double computed = budget.buses[static_cast<std::size_t>(b)].nominal_load;
-        char line[200];
+        const double measured_bps = count > 0 ? sum / count : 0.0;
+        const co::BusBudget& bb = budget.buses[static_cast<std::size_t>(b)];
+        const double computed_bps =
+            (bb.cyclic_bits_nominal + bb.background_bits_nominal) / bb.cycle_period_s;
+        char line[240];
         std::snprintf(line, sizeof line,
-                      "bus %d: canbusload -i %.1f %% (mean of %d reports), budget nominal %.1f %%",
-                      b, measured * 100.0, count, computed * 100.0);
-        check(count > 0 && std::abs(measured - computed) <= 0.10 * computed, line);
+                      "bus %d: canbusload -i %.0f bit/s = %.2f %% (mean of %d reports), budget "
+                      "nominal %.0f bit/s = %.2f %% at %d us",
+                      b, measured_bps, measured_bps / 1e6 * 100.0, count, computed_bps,
+                      bb.nominal_load * 100.0, period_us);
+        check(count > 0 && std::abs(measured_bps - computed_bps) <= 0.10 * computed_bps, line);
       }
     } else if (scenario == "heartbeat") {
       const TimeNs timeout = static_cast<TimeNs>(cfg.heartbeat_timeout_ms) * 1'000'000;
