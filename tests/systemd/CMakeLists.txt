@@ -17,12 +17,14 @@ endif()
 
 # (2) of issue 6: teleopd.service under a real systemd booted inside user-mode Linux. Fails (never
 # skips) when UML cannot run. The unit is the configured one with ExecStart pointing into the
-# build tree and --config at the embedded default configuration.
+# build tree and --config at /etc/teleopd/teleopd.yaml in the guest, where uml-systemd-run installs
+# teleopd-uml.yaml: the default 1 kHz config overruns every cycle in UML (~42 us per syscall,
+# clock_gettime included; see the comment in teleopd-uml.yaml).
 if(TARGET teleopd)
   set(hil_unit ${CMAKE_CURRENT_BINARY_DIR}/hil/teleopd.service)
   file(GENERATE OUTPUT ${hil_unit}.sed CONTENT
-       "s|${CMAKE_INSTALL_FULL_SBINDIR}/teleopd|$<TARGET_FILE:teleopd>|g\ns|${CMAKE_INSTALL_FULL_SYSCONFDIR}/teleopd/teleopd.yaml|${CMAKE_SOURCE_DIR}/config/teleopd.yaml|g\n")
+       "s|${CMAKE_INSTALL_FULL_SBINDIR}/teleopd|$<TARGET_FILE:teleopd>|g\ns|${CMAKE_INSTALL_FULL_SYSCONFDIR}/teleopd/teleopd.yaml|/etc/teleopd/teleopd.yaml|g\n")
   add_test(NAME systemd_uml_hil_test
-           COMMAND sh -c "mkdir -p ${CMAKE_CURRENT_BINARY_DIR}/hil && sed -f ${hil_unit}.sed ${CMAKE_BINARY_DIR}/systemd/teleopd.service > ${hil_unit} && exec ${CMAKE_CURRENT_SOURCE_DIR}/uml-systemd-run --unit ${hil_unit} --timeout 400 -- ${CMAKE_CURRENT_SOURCE_DIR}/systemd_hil_test.sh")
+           COMMAND sh -c "mkdir -p ${CMAKE_CURRENT_BINARY_DIR}/hil && sed -f ${hil_unit}.sed ${CMAKE_BINARY_DIR}/systemd/teleopd.service > ${hil_unit} && exec ${CMAKE_CURRENT_SOURCE_DIR}/uml-systemd-run --unit ${hil_unit} --etc-file ${CMAKE_CURRENT_SOURCE_DIR}/teleopd-uml.yaml teleopd/teleopd.yaml --timeout 400 -- ${CMAKE_CURRENT_SOURCE_DIR}/systemd_hil_test.sh")
   set_tests_properties(systemd_uml_hil_test PROPERTIES LABELS hil TIMEOUT 460)
 endif()
