@@ -284,19 +284,21 @@ int main(int argc, char** argv) {
       const co::CycleFeedback& fb = system.read_feedback();
       for (int i = 0; i < fb.faults.count; ++i) {
         const co::DriveFault& f = fb.faults.items[static_cast<std::size_t>(i)];
-        if (f.kind == co::FaultKind::kHeartbeatTimeout && f.drive >= 0 &&
+        // Only what follows the trigger counts (a starved guest can lose frames before it).
+        const bool after = trigger_cycle >= 0 && k > trigger_cycle;
+        if (f.kind == co::FaultKind::kHeartbeatTimeout && f.drive >= 0 && after &&
             hb_detect[static_cast<std::size_t>(f.drive)] == 0) {
           hb_detect[static_cast<std::size_t>(f.drive)] = f.time_ns;
           hb_last[static_cast<std::size_t>(f.drive)] =
               fb.drives[static_cast<std::size_t>(f.drive)].last_heartbeat_ns;
           hb_late[static_cast<std::size_t>(f.drive)] = late;
-        } else if (f.kind == co::FaultKind::kEmcy && f.node == 5 && f.code == 0x2310) {
+        } else if (after && f.kind == co::FaultKind::kEmcy && f.node == 5 && f.code == 0x2310) {
           emcy_ok = true;
-        } else if (f.kind == co::FaultKind::kDriveFault && f.node == 5) {
+        } else if (after && f.kind == co::FaultKind::kDriveFault && f.node == 5) {
           drive_fault_ok = true;
-        } else if (f.kind == co::FaultKind::kFollowingError && f.node == 2) {
+        } else if (after && f.kind == co::FaultKind::kFollowingError && f.node == 2) {
           following_ok = true;
-        } else if (k < trigger_cycle || trigger_cycle < 0) {
+        } else if (!after) {
           ++other_faults;
           std::fprintf(stderr, "hil: cycle %d: %s\n", k, system.describe(f).c_str());
         }
@@ -427,6 +429,7 @@ int main(int argc, char** argv) {
         check(count > 0 && std::abs(measured_bps - computed_bps) <= 0.10 * computed_bps, line);
       }
     } else if (scenario == "heartbeat") {
+      check(other_faults == 0, "no fault before the kill");
       const TimeNs timeout = static_cast<TimeNs>(cfg.heartbeat_timeout_ms) * 1'000'000;
       for (int j = 0; j < joints; ++j) {
         const auto jj = static_cast<std::size_t>(j);
@@ -443,9 +446,11 @@ int main(int argc, char** argv) {
               line);
       }
     } else if (scenario == "emcy") {
+      check(other_faults == 0, "no fault before SIGUSR1");
       check(emcy_ok, "EMCY 0x2310 from node 5 reached the master as kEmcy");
       check(drive_fault_ok, "node 5's fault state reached the master as kDriveFault");
     } else if (scenario == "following") {
+      check(other_faults == 0, "no fault before SIGUSR1");
       check(following_ok, "node 2's stalled motor reached the master as kFollowingError");
     } else {
       check(false, "unknown scenario " + scenario);
