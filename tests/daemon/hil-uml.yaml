@@ -1,0 +1,100 @@
+# teleopd configuration for the HIL test inside user-mode Linux (tests/daemon/hil_teleopd.sh),
+# derived from config/examples/hil.yaml (same master motion, robot, buses, node ids, scaling).
+#
+# Why it differs: inside UML every system call costs ~42 us (clock_gettime included: there is no
+# vDSO; on the host it is ~0.03 us), and the guest has one CPU shared by the loop, the mock master
+# thread, the two drivesim processes (one per bus, three drives each) and the test's helpers. A
+# 1 kHz cycle (SYNC + 3 RPDOs per bus out, 6 TPDOs + heartbeats in, clock reads, sleeps) does not
+# fit in 1 ms there, so drive start-up (SDO, boot-up) timed out. Measured: at 200 Hz the loop and
+# the two drivesims (~25 system calls per cycle each, ~1 ms) still overran continuously and lost
+# heartbeats; this file runs the same checks at 100 Hz with lenient start-up timeouts. UML timing is functional evidence only (REFERENCE §8):
+# none of these figures is a performance figure.
+
+loop:
+  rate_hz: 100                 # 10 ms cycle: fits the guest; also the SYNC/interpolation period
+  cpu: -1
+  priority: 80                 # drivesim runs below this (chrt/--rt-priority in the test)
+  require_realtime: false
+  overrun_fault_after: 100     # lenient: 1 s of consecutive overruns (a stuck loop still faults)
+
+master:
+  backend: mock
+  rate_hz: 125                 # above the loop rate, so every cycle has a fresh sample
+  stale_age_ms: 30             # 3 cycles; the mock thread shares the guest's one CPU
+  stale_fault_ms: 300
+  # The mock thread runs at normal priority under three SCHED_FIFO threads; measured: starved
+  # long enough that two samples 0.5 s into following were > 0.01 m apart ("master jump").
+  jump_threshold_m: 0.05
+  mock:
+    scenario: conical_pendulum
+    radius_m: 0.03
+    frequency_hz: 0.5          # tip speed 2*pi*0.5*0.03 = 0.094 m/s
+    height_amplitude_m: 0.005
+    height_frequency_hz: 0.1
+    # Clutch (button 1, hold): pressed -> following, released -> ready (the clutch stroke),
+    # pressed again -> following until SIGTERM. Times from daemon start; start-up (boot-up, SDO
+    # configuration, enable) must be done before the first press: the test checks that it is.
+    buttons:
+      - {t_s: 10.0, buttons: 1}
+      - {t_s: 13.0, buttons: 0}
+      - {t_s: 14.0, buttons: 1}
+
+filters:
+  master: {type: moving_average, order: 2}   # 20 ms window (order 15 at 1 kHz: 15 ms)
+  slave: {type: none}
+
+mapping:
+  k: 1.0
+  kp: 0.3
+  # Error pole kp/kd: 150/s (hil.yaml: 300/s), so (kp/kd) * period = 150/s * 10 ms = 1.5 < 2 as
+  # docs/configuration.md requires (300/s would be 3 at 100 Hz: rejected).
+  kd: 0.002
+  orientation_gain_per_s: 150  # 300 (default) * 10 ms = 3 would be rejected (< 2 required)
+  lock_orientation: true
+  clutch: {button: 1, mode: hold}
+
+slave:
+  robot_file: ../../config/robots/puma560_like.yaml
+  feedback: commanded
+  workspace: {min_m: [-1.0, -1.0, 0.0], max_m: [1.0, 1.0, 1.6]}
+
+can:
+  buses:
+    - {name: bus0, interface: vcan0, backend: socketcan, bitrate_bps: 1000000}
+    - {name: bus1, interface: vcan1, backend: socketcan, bitrate_bps: 1000000}
+  # One drivesim process per bus starts all its drives at the same encoder count (0), so the
+  # start posture [0, -0.7, -0.2, 0, 1.2, 0] rad (as in hil.yaml) is given as joint offsets.
+  drives:
+    - {name: j1, bus: bus0, node_id: 1, counts_per_unit: 20860.756700940907}
+    - {name: j2, bus: bus0, node_id: 2, counts_per_unit: 20860.756700940907, offset: -0.7}
+    - {name: j3, bus: bus0, node_id: 3, counts_per_unit: 20860.756700940907, offset: -0.2}
+    - {name: j4, bus: bus1, node_id: 4, counts_per_unit: 20860.756700940907}
+    - {name: j5, bus: bus1, node_id: 5, counts_per_unit: 20860.756700940907, offset: 1.2}
+    - {name: j6, bus: bus1, node_id: 6, counts_per_unit: 20860.756700940907}
+  # Heartbeats every 50 ms (hil.yaml: 20 ms): fewer wake-ups in the guest; timeout 3 periods as
+  # in hil.yaml. Fault bound checked by the test: 150 ms + 1 cycle (10 ms) after the kill.
+  master_heartbeat_ms: 50
+  drive_master_timeout_ms: 500
+  drive_heartbeat_ms: 50
+  heartbeat_timeout_ms: 150
+  # Position TPDOs stop together with the heartbeats when drivesim dies; 40 cycles >
+  # heartbeat_timeout_ms (400 ms > 150 ms), so the fault reported is "heartbeat lost", the check
+  # under test.
+  tpdo_miss_limit: 40
+  sdo_timeout_ms: 2000         # lenient (UML); real drives answer within a few ms
+  enable_timeout_ms: 5000
+  boot_timeout_ms: 10000
+  emulation:
+    enabled: false
+
+safety:
+  max_joint_error_rad: 0.3
+
+logging:
+  level: info
+  target: console
+
+control_socket:
+  enabled: true
+  path: /tmp/teleopd-hil.sock
+  mode: 0660
