@@ -15,12 +15,15 @@
 #include <cerrno>
 #include <cstring>
 #include <ctime>
+#include <limits>
 
 #include "teleop/hal/can_codec.hpp"
 #include "teleop/hal/can_error_frame.hpp"
 
 namespace teleop::hal {
 namespace {
+/// How often the realtime-monotonic offset for receive stamps is re-measured [ns].
+constexpr TimeNs kStampOffsetRefreshNs = 100 * 1000 * 1000;
 
 constexpr TimeNs kNsPerSecond = 1'000'000'000;
 constexpr std::size_t kMaxFilters = 512;  // CAN_RAW_FILTER_MAX
@@ -268,11 +271,11 @@ bool SocketCanChannel::receive(CanFrame& frame) noexcept {
       }
       return false;
     }
-    // Receive time: measure the realtime-monotonic offset now, convert the kernel's stamp.
-    const TimeNs mono_before = clock_ns(CLOCK_MONOTONIC);
-    const TimeNs real_now = clock_ns(CLOCK_REALTIME);
-    const TimeNs mono_after = clock_ns(CLOCK_MONOTONIC);
-    TimeNs stamp = mono_after;
+    // Receive time: the kernel's stamp (CLOCK_REALTIME) converted with the realtime-monotonic
+    // offset, which is re-measured every kStampOffsetRefreshNs of stamp time (or when a frame has
+    // no stamp), not per frame.
+    TimeNs real_stamp = 0;
+    bool have_stamp = false;
     for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
       if (c->cmsg_level != SOL_SOCKET) {
         continue;
@@ -280,8 +283,8 @@ bool SocketCanChannel::receive(CanFrame& frame) noexcept {
       if (c->cmsg_type == SCM_TIMESTAMPNS) {
         timespec ts{};
         std::memcpy(&ts, CMSG_DATA(c), sizeof(ts));
-        const TimeNs offset = real_now - (mono_before + (mono_after - mono_before) / 2);
-        stamp = to_ns(ts) - offset;
+        real_stamp = to_ns(ts);
+        have_stamp = true;
       } else if (c->cmsg_type == SO_RXQ_OVFL) {
         std::uint32_t total = 0;
         std::memcpy(&total, CMSG_DATA(c), sizeof(total));
@@ -293,7 +296,24 @@ bool SocketCanChannel::receive(CanFrame& frame) noexcept {
         }
       }
     }
-    stamp = std::clamp(stamp, last_stamp_ns_, std::max(mono_after, last_stamp_ns_));
+    const bool refresh = !have_stamp || !stamp_offset_valid_ ||
+                         real_stamp - stamp_offset_taken_real_ns_ > kStampOffsetRefreshNs ||
+                         real_stamp < stamp_offset_taken_real_ns_;  // wall clock stepped back
+    TimeNs upper = std::numeric_limits<TimeNs>::max();
+    if (refresh) {
+      const TimeNs mono_before = clock_ns(CLOCK_MONOTONIC);
+      const TimeNs real_now = clock_ns(CLOCK_REALTIME);
+      const TimeNs mono_after = clock_ns(CLOCK_MONOTONIC);
+      stamp_offset_ns_ = real_now - (mono_before + (mono_after - mono_before) / 2);
+      stamp_offset_taken_real_ns_ = real_now;
+      stamp_offset_valid_ = true;
+      upper = mono_after;  // a stamp is never in the future
+      if (!have_stamp) {
+        real_stamp = mono_after + stamp_offset_ns_;
+      }
+    }
+    TimeNs stamp = real_stamp - stamp_offset_ns_;
+    stamp = std::clamp(stamp, last_stamp_ns_, std::max(upper, last_stamp_ns_));
     last_stamp_ns_ = stamp;
 
     if (n != static_cast<ssize_t>(CAN_MTU) && n != static_cast<ssize_t>(CANFD_MTU)) {

@@ -77,6 +77,12 @@ class SocketCanChannel final : public CanChannel {
   int mtu_{0};
   bool fd_{false};
   TimeNs last_stamp_ns_{0};
+  // Realtime - monotonic offset used to convert kernel stamps, re-measured every
+  // kStampOffsetRefreshNs of stamp time (three clock reads), not per frame: inside user-mode Linux
+  // each clock read is a ~42 us syscall.
+  TimeNs stamp_offset_ns_{0};
+  TimeNs stamp_offset_taken_real_ns_{0};
+  bool stamp_offset_valid_{false};
   std::uint32_t last_overflow_{0};
   std::atomic<BusState> state_{BusState::kErrorActive};
   std::atomic<std::uint32_t> errors_{0};
