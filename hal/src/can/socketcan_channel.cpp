@@ -23,7 +23,7 @@
 namespace teleop::hal {
 namespace {
 /// How often the realtime-monotonic offset for receive stamps is re-measured [ns].
-constexpr TimeNs kStampOffsetRefreshNs = 100 * 1000 * 1000;
+constexpr TimeNs kStampOffsetRefreshNs = 100'000'000;
 
 constexpr TimeNs kNsPerSecond = 1'000'000'000;
 constexpr std::size_t kMaxFilters = 512;  // CAN_RAW_FILTER_MAX
