@@ -22,9 +22,20 @@ endif()
 # clock_gettime included; see the comment in teleopd-uml.yaml).
 if(TARGET teleopd)
   set(hil_unit ${CMAKE_CURRENT_BINARY_DIR}/hil/teleopd.service)
+  # A build tree under /tmp is invisible behind the unit's PrivateTmp=yes: only then the test's copy
+  # of the unit runs without it (every other hardening setting stays as shipped).
+  # The binary goes into the guest at its install path (--root-file), so the unit's ExecStart stays.
+  string(REGEX REPLACE "^/" "" hil_sbin "${CMAKE_INSTALL_FULL_SBINDIR}")
+  set(hil_private_tmp "")
+  if(CMAKE_BINARY_DIR MATCHES "^/tmp/")
+    set(hil_private_tmp "s|^PrivateTmp=yes|PrivateTmp=no|\n")
+  endif()
   file(GENERATE OUTPUT ${hil_unit}.sed CONTENT
-       "s|${CMAKE_INSTALL_FULL_SBINDIR}/teleopd|$<TARGET_FILE:teleopd>|g\ns|${CMAKE_INSTALL_FULL_SYSCONFDIR}/teleopd/teleopd.yaml|/etc/teleopd/teleopd.yaml|g\n")
+       "s|${CMAKE_INSTALL_FULL_SYSCONFDIR}/teleopd/teleopd.yaml|/etc/teleopd/teleopd.yaml|g\n${hil_private_tmp}")
+  # The guest sees the build tree (bound read-write) but, when the source tree sits under /tmp, not
+  # the source tree (the systemd guest's /tmp is its own), so the test script runs from a copy.
+  configure_file(systemd_hil_test.sh ${CMAKE_CURRENT_BINARY_DIR}/systemd_hil_test.sh COPYONLY)
   add_test(NAME systemd_uml_hil_test
-           COMMAND sh -c "mkdir -p ${CMAKE_CURRENT_BINARY_DIR}/hil && sed -f ${hil_unit}.sed ${CMAKE_BINARY_DIR}/systemd/teleopd.service > ${hil_unit} && exec ${CMAKE_CURRENT_SOURCE_DIR}/uml-systemd-run --unit ${hil_unit} --etc-file ${CMAKE_CURRENT_SOURCE_DIR}/teleopd-uml.yaml teleopd/teleopd.yaml --timeout 400 -- ${CMAKE_CURRENT_SOURCE_DIR}/systemd_hil_test.sh")
+           COMMAND sh -c "mkdir -p ${CMAKE_CURRENT_BINARY_DIR}/hil && sed -f ${hil_unit}.sed ${CMAKE_BINARY_DIR}/systemd/teleopd.service > ${hil_unit} && exec ${CMAKE_CURRENT_SOURCE_DIR}/uml-systemd-run --unit ${hil_unit} --etc-file ${CMAKE_CURRENT_SOURCE_DIR}/teleopd-uml.yaml teleopd/teleopd.yaml --etc-file ${CMAKE_SOURCE_DIR}/config/robots/puma560_like.yaml teleopd/robots/puma560_like.yaml --etc-file ${CMAKE_SOURCE_DIR}/config/robots/puncture_arm.yaml teleopd/robots/puncture_arm.yaml --root-file $<TARGET_FILE:teleopd> ${hil_sbin}/teleopd --timeout 400 -- ${CMAKE_CURRENT_BINARY_DIR}/systemd_hil_test.sh")
   set_tests_properties(systemd_uml_hil_test PROPERTIES LABELS hil TIMEOUT 460)
 endif()
