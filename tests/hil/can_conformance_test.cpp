@@ -6,7 +6,9 @@
 #include <chrono>
 #include <cstdlib>
 #include <memory>
+#include <span>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "teleop/hal/can_codec.hpp"
@@ -149,6 +151,88 @@ TEST(CanConformance, InMemoryBusBehavesLikeSocketCan) {
     EXPECT_TRUE(memory.classic_listener[i] == kernel.classic_listener[i])
         << "classical listener frame " << i << ": id " << std::hex << memory.classic_listener[i].id
         << " vs " << kernel.classic_listener[i].id;
+  }
+}
+
+/// What a batch scenario observed: send counts and statuses, receive batch sizes, received ids.
+struct BatchObservations {
+  std::size_t first_sent{0};
+  SendStatus first_status{SendStatus::kOk};
+  std::size_t rest_sent{0};
+  SendStatus rest_status{SendStatus::kOk};
+  std::vector<std::size_t> batch_sizes;
+  std::vector<std::uint32_t> ids;
+  std::uint64_t sent_counter{0};
+  std::uint64_t received_counter{0};
+};
+
+/// 70 classical frames in one send_batch (more than SocketCanChannel::kBatchFrames, so it takes
+/// several sendmmsg calls) with an FD frame at index 50 that the classical sender must refuse;
+/// then the rest; the listener takes them in batches of 16.
+BatchObservations run_batches(CanChannel& sender, CanChannel& listener) {
+  std::vector<CanFrame> frames;
+  for (std::uint32_t i = 0; i < 70; ++i) {
+    CanFrame f = make_can_frame(0x200 + i, {});
+    f.len = static_cast<std::uint8_t>(i % 9);
+    for (std::uint8_t b = 0; b < f.len; ++b) {
+      f.data[b] = static_cast<std::uint8_t>(i);
+    }
+    frames.push_back(f);
+  }
+  frames[50].fd = true;
+  BatchObservations o;
+  o.first_sent = sender.send_batch(frames, o.first_status);
+  o.rest_sent = sender.send_batch(std::span<const CanFrame>(frames).subspan(51), o.rest_status);
+  std::this_thread::sleep_for(100ms);  // every frame has arrived (69 x ~0.1 ms at 1 Mbit/s)
+  std::vector<CanFrame> batch(16);
+  for (;;) {
+    const std::size_t n = listener.receive_batch(batch);
+    o.batch_sizes.push_back(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      o.ids.push_back(batch[i].id);
+      EXPECT_EQ(batch[i].len, (batch[i].id - 0x200) % 9) << "frame " << std::hex << batch[i].id;
+      EXPECT_NE(batch[i].timestamp_ns, 0) << "every received frame is stamped";
+    }
+    if (n < batch.size()) {
+      break;
+    }
+  }
+  o.sent_counter = sender.counters().sent;
+  o.received_counter = listener.counters().received;
+  return o;
+}
+
+TEST(CanConformance, BatchesBehaveLikeSingleFramesOnBothBuses) {
+  const char* in_uml = std::getenv("TELEOP_IN_UML");
+  ASSERT_TRUE(in_uml != nullptr && std::string(in_uml) == "1")
+      << "needs kernel CAN: run through tests/hil/uml-run (ctest -L hil)";
+  SocketCanConfig sc;
+  sc.interface = "vcan1";
+  SocketCanChannel s_sender(sc);
+  SocketCanChannel s_listener(sc);
+  const BatchObservations kernel = run_batches(s_sender, s_listener);
+
+  MonotonicClock clock;
+  InMemoryBusConfig bc;
+  bc.wait_mode = InMemoryWaitMode::kRealTimePoll;
+  InMemoryBus bus(clock, bc);
+  InMemoryEndpoint& m_sender = bus.add_endpoint(InMemoryEndpointConfig{});
+  InMemoryEndpoint& m_listener = bus.add_endpoint(InMemoryEndpointConfig{});
+  const BatchObservations memory = run_batches(m_sender, m_listener);
+
+  for (const BatchObservations* o : {&kernel, &memory}) {
+    const char* which = o == &kernel ? "SocketCAN" : "in-memory";
+    EXPECT_EQ(o->first_sent, 50U) << which << ": the batch stops before the invalid frame";
+    EXPECT_EQ(o->first_status, SendStatus::kInvalid) << which;
+    EXPECT_EQ(o->rest_sent, 19U) << which;
+    EXPECT_EQ(o->rest_status, SendStatus::kOk) << which;
+    EXPECT_EQ(o->batch_sizes, (std::vector<std::size_t>{16, 16, 16, 16, 5})) << which;
+    ASSERT_EQ(o->ids.size(), 69U) << which;
+    for (std::size_t i = 0; i < o->ids.size(); ++i) {
+      EXPECT_EQ(o->ids[i], 0x200U + (i < 50 ? i : i + 1)) << which << ": order kept at " << i;
+    }
+    EXPECT_EQ(o->sent_counter, 69U) << which;
+    EXPECT_EQ(o->received_counter, 69U) << which;
   }
 }
 

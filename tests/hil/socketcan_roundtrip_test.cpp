@@ -9,6 +9,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -238,6 +239,30 @@ TEST_F(SocketCanHil, SendAndReceiveDoNotAllocate) {
   EXPECT_EQ(scope.allocations(), 0U) << "send/receive/wait_readable are real-time paths";
   EXPECT_EQ(received, 500);
   EXPECT_EQ(tx.counters().sent, 500U);
+}
+
+TEST_F(SocketCanHil, BatchesRoundTripWithoutAllocating) {
+  SocketCanChannel tx(config("vcan0", CanFdMode::kOff));
+  SocketCanChannel rx(config("vcan0", CanFdMode::kOff));
+  std::array<CanFrame, 7> frames{};
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    frames[i] = make_can_frame(static_cast<std::uint32_t>(0x180 + i), {1, 2, 3, 4});
+  }
+  std::array<CanFrame, 32> in{};
+  std::size_t received = 0;
+  {
+    const teleop::test::AllocationScope scope;
+    for (int cycle = 0; cycle < 200; ++cycle) {
+      SendStatus status = SendStatus::kError;
+      ASSERT_EQ(tx.send_batch(frames, status), frames.size());
+      ASSERT_EQ(status, SendStatus::kOk);
+      (void)rx.wait_readable(100ms);
+      received += rx.receive_batch(in);
+    }
+    EXPECT_EQ(scope.allocations(), 0U) << "send_batch/receive_batch are real-time paths";
+  }
+  EXPECT_EQ(received, 200U * frames.size());
+  EXPECT_EQ(rx.receive_batch(in), 0U) << "nothing left";
 }
 
 TEST_F(SocketCanHil, OpenErrorsNameTheInterfaceAndTheFix) {

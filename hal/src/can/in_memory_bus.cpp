@@ -70,19 +70,19 @@ SendStatus InMemoryEndpoint::send(const CanFrame& frame) noexcept {
   if (!can_frame_valid(frame) || (frame.fd && !fd_)) {
     return SendStatus::kInvalid;
   }
-  if (state_.load(std::memory_order_acquire) == BusState::kBusOff) {
+  if (status_.bus_off()) {
     return SendStatus::kBusOff;
   }
   if (!connected_.load(std::memory_order_acquire)) {
     inject_errors(kCanErrAck);
-    sent_.fetch_add(1, std::memory_order_relaxed);
+    status_.count_sent();
     return SendStatus::kOk;
   }
   const SendStatus status = bus_.transmit(*this, frame);
   if (status == SendStatus::kOk) {
-    sent_.fetch_add(1, std::memory_order_relaxed);
+    status_.count_sent();
   } else if (status == SendStatus::kTxQueueFull) {
-    tx_queue_full_.fetch_add(1, std::memory_order_relaxed);
+    status_.count_tx_queue_full();
   }
   return status;
 }
@@ -91,8 +91,7 @@ bool InMemoryEndpoint::accepts(const CanFrame& frame) const noexcept {
   if (frame.fd && !fd_) {
     return false;
   }
-  if (state_.load(std::memory_order_acquire) == BusState::kBusOff ||
-      !connected_.load(std::memory_order_acquire)) {
+  if (status_.bus_off() || !connected_.load(std::memory_order_acquire)) {
     return false;
   }
   if (filters_.empty()) {
@@ -116,7 +115,7 @@ void InMemoryEndpoint::deliver(const CanFrame& frame) noexcept {
         return;
       }
     } else if (diff < 0) {
-      dropped_.fetch_add(1, std::memory_order_relaxed);
+      status_.count_dropped();
       return;
     } else {
       pos = tail_.load(std::memory_order_relaxed);
@@ -145,7 +144,7 @@ bool InMemoryEndpoint::receive(CanFrame& frame) noexcept {
   frame = slot.frame;
   slot.seq.store(head_ + mask_ + 1, std::memory_order_release);
   ++head_;
-  received_.fetch_add(1, std::memory_order_relaxed);
+  status_.count_received();
   return true;
 }
 
@@ -185,31 +184,25 @@ bool InMemoryEndpoint::wait_readable(std::chrono::nanoseconds timeout) noexcept 
 }
 
 BusState InMemoryEndpoint::bus_state() const noexcept {
-  return state_.load(std::memory_order_acquire);
+  return status_.state();
 }
 
 std::uint32_t InMemoryEndpoint::take_errors() noexcept {
-  return errors_.exchange(0, std::memory_order_acq_rel);
+  return status_.take_errors();
 }
 
 CanCounters InMemoryEndpoint::counters() const noexcept {
-  CanCounters c;
-  c.sent = sent_.load(std::memory_order_relaxed);
-  c.received = received_.load(std::memory_order_relaxed);
-  c.dropped = dropped_.load(std::memory_order_relaxed);
-  c.tx_queue_full = tx_queue_full_.load(std::memory_order_relaxed);
-  c.error_frames = error_frames_.load(std::memory_order_relaxed);
-  return c;
+  return status_.counters();
 }
 
 void InMemoryEndpoint::force_bus_state(BusState state) noexcept {
-  const BusState from = state_.exchange(state, std::memory_order_acq_rel);
+  const BusState from = status_.exchange_state(state);
   inject_errors(flags_for_state(from, state));
 }
 
 void InMemoryEndpoint::inject_errors(std::uint32_t flags) noexcept {
-  errors_.fetch_or(flags, std::memory_order_acq_rel);
-  error_frames_.fetch_add(1, std::memory_order_relaxed);
+  status_.raise(flags);
+  status_.count_error_frame();
 }
 
 void InMemoryEndpoint::set_connected(bool connected) noexcept {

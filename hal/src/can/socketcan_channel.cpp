@@ -83,7 +83,28 @@ ifreq make_ifreq(const std::string& ifname) noexcept {
 
 }  // namespace
 
-SocketCanChannel::SocketCanChannel(SocketCanConfig config) : config_(std::move(config)) {
+struct SocketCanChannel::TxBuffers {
+  std::array<mmsghdr, kBatchFrames> headers{};
+  std::array<iovec, kBatchFrames> iov{};
+  std::array<canfd_frame, kBatchFrames> frames{};
+};
+
+struct SocketCanChannel::RxBuffers {
+  /// Room for the SCM_TIMESTAMPNS and SO_RXQ_OVFL control messages of one frame.
+  using Control =
+      std::array<char, CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t))>;
+  std::array<mmsghdr, kBatchFrames> headers{};
+  std::array<iovec, kBatchFrames> iov{};
+  std::array<canfd_frame, kBatchFrames> frames{};
+  static_assert(sizeof(Control) % alignof(cmsghdr) == 0,
+                "every control buffer of the batch must stay aligned for cmsghdr");
+  alignas(cmsghdr) std::array<Control, kBatchFrames> control{};
+};
+
+SocketCanChannel::SocketCanChannel(SocketCanConfig config)
+    : config_(std::move(config)),
+      tx_(std::make_unique<TxBuffers>()),
+      rx_(std::make_unique<RxBuffers>()) {
   const std::string& ifname = config_.interface;
   if (ifname.empty() || ifname.size() >= IFNAMSIZ) {
     fail(CanErrorCode::kInvalidArgument, ifname, 0, "interface names are 1 to 15 characters long");
@@ -213,130 +234,191 @@ SocketCanChannel::~SocketCanChannel() {
 }
 
 SendStatus SocketCanChannel::send(const CanFrame& frame) noexcept {
-  if (!can_frame_valid(frame) || (frame.fd && !fd_)) {
-    return SendStatus::kInvalid;
-  }
-  if (state_.load(std::memory_order_acquire) == BusState::kBusOff) {
-    return SendStatus::kBusOff;
-  }
-  canfd_frame kf{};
-  kf.can_id = frame.id | (frame.extended ? CAN_EFF_FLAG : 0U) | (frame.rtr ? CAN_RTR_FLAG : 0U);
-  kf.len = frame.len;
-  if (frame.fd) {
-    kf.flags = frame.brs ? CANFD_BRS : 0;
-  }
-  std::memcpy(kf.data, frame.data.data(), frame.len);
-  const std::size_t size = frame.fd ? CANFD_MTU : CAN_MTU;
-  const ssize_t n = write(fd_socket_, &kf, size);
-  if (n == static_cast<ssize_t>(size)) {
-    sent_.fetch_add(1, std::memory_order_relaxed);
-    return SendStatus::kOk;
-  }
-  const int err = n < 0 ? errno : EIO;
-  last_errno_.store(err, std::memory_order_relaxed);
-  const SendStatus status = send_status_from_errno(err);
-  if (status == SendStatus::kTxQueueFull) {
-    tx_queue_full_.fetch_add(1, std::memory_order_relaxed);
-  }
+  SendStatus status = SendStatus::kOk;
+  (void)send_batch(std::span<const CanFrame>(&frame, 1), status);
   return status;
+}
+
+bool SocketCanChannel::receive(CanFrame& frame) noexcept {
+  return receive_batch(std::span<CanFrame>(&frame, 1)) == 1;
+}
+
+std::size_t SocketCanChannel::send_batch(std::span<const CanFrame> frames,
+                                         SendStatus& status) noexcept {
+  status = SendStatus::kOk;
+  if (status_.bus_off()) {
+    status = frames.empty() ? SendStatus::kOk : SendStatus::kBusOff;
+    return 0;
+  }
+  TxBuffers& tx = *tx_;
+  std::size_t done = 0;
+  while (done < frames.size()) {
+    // Encode up to kBatchFrames frames, stopping before the first invalid one.
+    std::size_t chunk = 0;
+    for (; chunk < kBatchFrames && done + chunk < frames.size(); ++chunk) {
+      const CanFrame& frame = frames[done + chunk];
+      if (!can_frame_valid(frame) || (frame.fd && !fd_)) {
+        break;
+      }
+      canfd_frame& kf = tx.frames[chunk];
+      kf = canfd_frame{};
+      kf.can_id = frame.id | (frame.extended ? CAN_EFF_FLAG : 0U) | (frame.rtr ? CAN_RTR_FLAG : 0U);
+      kf.len = frame.len;
+      if (frame.fd) {
+        kf.flags = frame.brs ? CANFD_BRS : 0;
+      }
+      std::memcpy(kf.data, frame.data.data(), frame.len);
+      tx.iov[chunk] = iovec{&kf, frame.fd ? CANFD_MTU : CAN_MTU};
+      tx.headers[chunk] = mmsghdr{};
+      tx.headers[chunk].msg_hdr.msg_iov = &tx.iov[chunk];
+      tx.headers[chunk].msg_hdr.msg_iovlen = 1;
+    }
+    std::size_t sent = 0;
+    while (sent < chunk) {
+      // After a partial batch the kernel drops the error: the next call reports it.
+      const int r = sendmmsg(fd_socket_, &tx.headers[sent], static_cast<unsigned>(chunk - sent),
+                             MSG_DONTWAIT);
+      if (r < 0) {
+        const int err = errno;
+        if (err == EINTR) {
+          continue;
+        }
+        last_errno_.store(err, std::memory_order_relaxed);
+        status = send_status_from_errno(err);
+        if (status == SendStatus::kTxQueueFull) {
+          status_.count_tx_queue_full();
+        }
+        break;
+      }
+      sent += static_cast<std::size_t>(r);
+    }
+    done += sent;
+    status_.count_sent(sent);
+    if (status != SendStatus::kOk) {
+      return done;
+    }
+    if (chunk < kBatchFrames && done < frames.size()) {
+      status = SendStatus::kInvalid;  // frames[done] is not valid for this channel
+      return done;
+    }
+  }
+  return done;
 }
 
 void SocketCanChannel::apply_error_frame(std::uint32_t can_id, const std::uint8_t* data) noexcept {
   std::array<std::uint8_t, 8> bytes{};
   std::memcpy(bytes.data(), data, bytes.size());
-  const CanErrorFrameInfo info =
-      decode_can_error_frame(can_id, bytes, state_.load(std::memory_order_acquire));
-  state_.store(info.state, std::memory_order_release);
-  errors_.fetch_or(info.flags, std::memory_order_acq_rel);
-  error_frames_.fetch_add(1, std::memory_order_relaxed);
+  const CanErrorFrameInfo info = decode_can_error_frame(can_id, bytes, status_.state());
+  (void)status_.exchange_state(info.state);
+  status_.raise(info.flags);
+  status_.count_error_frame();
 }
 
-bool SocketCanChannel::receive(CanFrame& frame) noexcept {
-  for (;;) {
-    canfd_frame kf{};
-    iovec iov{&kf, sizeof(kf)};
-    alignas(cmsghdr)
-        std::array<char, CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t))>
-            control{};
-    msghdr msg{};
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = control.data();
-    msg.msg_controllen = control.size();
-    const ssize_t n = recvmsg(fd_socket_, &msg, MSG_DONTWAIT);
-    if (n < 0) {
+void SocketCanChannel::account_overflow(std::uint32_t total) noexcept {
+  if (total != last_overflow_) {
+    status_.count_dropped(static_cast<std::uint32_t>(total - last_overflow_));
+    status_.raise(kCanErrRxOverflow);
+    last_overflow_ = total;
+  }
+}
+
+TimeNs SocketCanChannel::receive_stamp(bool have_stamp, TimeNs real_stamp_ns) noexcept {
+  // The kernel's stamp (CLOCK_REALTIME) converted with the realtime-monotonic offset, which is
+  // re-measured every kStampOffsetRefreshNs of stamp time (or when a frame has no stamp), not per
+  // frame.
+  const bool refresh = !have_stamp || !stamp_offset_valid_ ||
+                       real_stamp_ns - stamp_offset_taken_real_ns_ > kStampOffsetRefreshNs ||
+                       real_stamp_ns < stamp_offset_taken_real_ns_;  // wall clock stepped back
+  TimeNs upper = std::numeric_limits<TimeNs>::max();
+  if (refresh) {
+    const TimeNs mono_before = clock_ns(CLOCK_MONOTONIC);
+    const TimeNs real_now = clock_ns(CLOCK_REALTIME);
+    const TimeNs mono_after = clock_ns(CLOCK_MONOTONIC);
+    stamp_offset_ns_ = real_now - (mono_before + (mono_after - mono_before) / 2);
+    stamp_offset_taken_real_ns_ = real_now;
+    stamp_offset_valid_ = true;
+    upper = mono_after;  // a stamp is never in the future
+    if (!have_stamp) {
+      real_stamp_ns = mono_after + stamp_offset_ns_;
+    }
+  }
+  TimeNs stamp = real_stamp_ns - stamp_offset_ns_;
+  stamp = std::clamp(stamp, last_stamp_ns_, std::max(upper, last_stamp_ns_));
+  last_stamp_ns_ = stamp;
+  return stamp;
+}
+
+std::size_t SocketCanChannel::receive_batch(std::span<CanFrame> frames) noexcept {
+  RxBuffers& rx = *rx_;
+  std::size_t out = 0;
+  while (out < frames.size()) {
+    const std::size_t want = std::min(frames.size() - out, kBatchFrames);
+    for (std::size_t i = 0; i < want; ++i) {
+      rx.iov[i] = iovec{&rx.frames[i], sizeof(canfd_frame)};
+      msghdr& h = rx.headers[i].msg_hdr;
+      h = msghdr{};
+      h.msg_iov = &rx.iov[i];
+      h.msg_iovlen = 1;
+      h.msg_control = rx.control[i].data();
+      h.msg_controllen = rx.control[i].size();
+    }
+    const int r =
+        recvmmsg(fd_socket_, rx.headers.data(), static_cast<unsigned>(want), MSG_DONTWAIT, nullptr);
+    if (r < 0) {
       const int err = errno;
       if (err != EAGAIN && err != EINTR) {
         last_errno_.store(err, std::memory_order_relaxed);
       }
-      return false;
+      break;
     }
-    // Receive time: the kernel's stamp (CLOCK_REALTIME) converted with the realtime-monotonic
-    // offset, which is re-measured every kStampOffsetRefreshNs of stamp time (or when a frame has
-    // no stamp), not per frame.
-    TimeNs real_stamp = 0;
-    bool have_stamp = false;
-    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-      if (c->cmsg_level != SOL_SOCKET) {
-        continue;
-      }
-      if (c->cmsg_type == SCM_TIMESTAMPNS) {
-        timespec ts{};
-        std::memcpy(&ts, CMSG_DATA(c), sizeof(ts));
-        real_stamp = to_ns(ts);
-        have_stamp = true;
-      } else if (c->cmsg_type == SO_RXQ_OVFL) {
-        std::uint32_t total = 0;
-        std::memcpy(&total, CMSG_DATA(c), sizeof(total));
-        if (total != last_overflow_) {
-          dropped_.fetch_add(static_cast<std::uint32_t>(total - last_overflow_),
-                             std::memory_order_relaxed);
-          errors_.fetch_or(kCanErrRxOverflow, std::memory_order_acq_rel);
-          last_overflow_ = total;
+    for (std::size_t i = 0; i < static_cast<std::size_t>(r); ++i) {
+      msghdr& msg = rx.headers[i].msg_hdr;
+      const std::size_t n = rx.headers[i].msg_len;
+      TimeNs real_stamp = 0;
+      bool have_stamp = false;
+      for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+        if (c->cmsg_level != SOL_SOCKET) {
+          continue;
+        }
+        if (c->cmsg_type == SCM_TIMESTAMPNS) {
+          timespec ts{};
+          std::memcpy(&ts, CMSG_DATA(c), sizeof(ts));
+          real_stamp = to_ns(ts);
+          have_stamp = true;
+        } else if (c->cmsg_type == SO_RXQ_OVFL) {
+          std::uint32_t total = 0;
+          std::memcpy(&total, CMSG_DATA(c), sizeof(total));
+          account_overflow(total);
         }
       }
-    }
-    const bool refresh = !have_stamp || !stamp_offset_valid_ ||
-                         real_stamp - stamp_offset_taken_real_ns_ > kStampOffsetRefreshNs ||
-                         real_stamp < stamp_offset_taken_real_ns_;  // wall clock stepped back
-    TimeNs upper = std::numeric_limits<TimeNs>::max();
-    if (refresh) {
-      const TimeNs mono_before = clock_ns(CLOCK_MONOTONIC);
-      const TimeNs real_now = clock_ns(CLOCK_REALTIME);
-      const TimeNs mono_after = clock_ns(CLOCK_MONOTONIC);
-      stamp_offset_ns_ = real_now - (mono_before + (mono_after - mono_before) / 2);
-      stamp_offset_taken_real_ns_ = real_now;
-      stamp_offset_valid_ = true;
-      upper = mono_after;  // a stamp is never in the future
-      if (!have_stamp) {
-        real_stamp = mono_after + stamp_offset_ns_;
+      const TimeNs stamp = receive_stamp(have_stamp, real_stamp);
+      if (n != CAN_MTU && n != CANFD_MTU) {
+        continue;  // not a frame (CAN XL is not enabled); ignore
       }
+      const canfd_frame& kf = rx.frames[i];
+      if ((kf.can_id & CAN_ERR_FLAG) != 0) {
+        apply_error_frame(kf.can_id, kf.data);
+        continue;
+      }
+      CanFrame& frame = frames[out++];
+      frame = CanFrame{};
+      frame.extended = (kf.can_id & CAN_EFF_FLAG) != 0;
+      frame.rtr = (kf.can_id & CAN_RTR_FLAG) != 0;
+      frame.id = kf.can_id & (frame.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
+      frame.fd = n == CANFD_MTU;
+      frame.brs = frame.fd && (kf.flags & CANFD_BRS) != 0;
+      frame.len = std::min<std::uint8_t>(kf.len, frame.fd ? kCanFdMaxLen : kCanMaxLen);
+      if (!frame.rtr) {
+        std::memcpy(frame.data.data(), kf.data, frame.len);
+      }
+      frame.timestamp_ns = stamp;
     }
-    TimeNs stamp = real_stamp - stamp_offset_ns_;
-    stamp = std::clamp(stamp, last_stamp_ns_, std::max(upper, last_stamp_ns_));
-    last_stamp_ns_ = stamp;
-
-    if (n != static_cast<ssize_t>(CAN_MTU) && n != static_cast<ssize_t>(CANFD_MTU)) {
-      continue;  // not a frame (CAN XL is not enabled); ignore
+    if (static_cast<std::size_t>(r) < want) {
+      break;  // the queue is empty
     }
-    if ((kf.can_id & CAN_ERR_FLAG) != 0) {
-      apply_error_frame(kf.can_id, kf.data);
-      continue;
-    }
-    frame = CanFrame{};
-    frame.extended = (kf.can_id & CAN_EFF_FLAG) != 0;
-    frame.rtr = (kf.can_id & CAN_RTR_FLAG) != 0;
-    frame.id = kf.can_id & (frame.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
-    frame.fd = n == static_cast<ssize_t>(CANFD_MTU);
-    frame.brs = frame.fd && (kf.flags & CANFD_BRS) != 0;
-    frame.len = std::min<std::uint8_t>(kf.len, frame.fd ? kCanFdMaxLen : kCanMaxLen);
-    if (!frame.rtr) {
-      std::memcpy(frame.data.data(), kf.data, frame.len);
-    }
-    frame.timestamp_ns = stamp;
-    received_.fetch_add(1, std::memory_order_relaxed);
-    return true;
   }
+  status_.count_received(out);
+  return out;
 }
 
 bool SocketCanChannel::wait_readable(std::chrono::nanoseconds timeout) noexcept {
@@ -355,21 +437,15 @@ bool SocketCanChannel::wait_readable(std::chrono::nanoseconds timeout) noexcept 
 }
 
 BusState SocketCanChannel::bus_state() const noexcept {
-  return state_.load(std::memory_order_acquire);
+  return status_.state();
 }
 
 std::uint32_t SocketCanChannel::take_errors() noexcept {
-  return errors_.exchange(0, std::memory_order_acq_rel);
+  return status_.take_errors();
 }
 
 CanCounters SocketCanChannel::counters() const noexcept {
-  CanCounters c;
-  c.sent = sent_.load(std::memory_order_relaxed);
-  c.received = received_.load(std::memory_order_relaxed);
-  c.dropped = dropped_.load(std::memory_order_relaxed);
-  c.tx_queue_full = tx_queue_full_.load(std::memory_order_relaxed);
-  c.error_frames = error_frames_.load(std::memory_order_relaxed);
-  return c;
+  return status_.counters();
 }
 
 }  // namespace teleop::hal

@@ -49,14 +49,32 @@ SendStatus DriveSystem::Impl::send(int bus, const CanFrame& frame, int drive,
                                    TimeNs now_ns) noexcept {
   const SendStatus st = buses_[static_cast<std::size_t>(bus)].channel->send(frame);
   if (st != SendStatus::kOk) {
-    const FaultKind kind = st == SendStatus::kTxQueueFull ? FaultKind::kTxQueueFull
-                           : st == SendStatus::kBusOff    ? FaultKind::kBusOff
-                                                          : FaultKind::kSendFailed;
-    push_fault(kind, bus, drive, static_cast<std::uint16_t>(frame.id), now_ns);
-    write_faults_.push(
-        pending_.items[static_cast<std::size_t>(pending_.count > 0 ? pending_.count - 1 : 0)]);
+    send_failed(bus, frame, drive, st, now_ns);
   }
   return st;
+}
+
+void DriveSystem::Impl::send_failed(int bus, const CanFrame& frame, int drive, SendStatus status,
+                                    TimeNs now_ns) noexcept {
+  const FaultKind kind = status == SendStatus::kTxQueueFull ? FaultKind::kTxQueueFull
+                         : status == SendStatus::kBusOff    ? FaultKind::kBusOff
+                                                            : FaultKind::kSendFailed;
+  push_fault(kind, bus, drive, static_cast<std::uint16_t>(frame.id), now_ns);
+  write_faults_.push(
+      pending_.items[static_cast<std::size_t>(pending_.count > 0 ? pending_.count - 1 : 0)]);
+}
+
+void DriveSystem::Impl::send_tx_frames(int bus, std::size_t count, TimeNs now_ns) noexcept {
+  CanChannel& channel = *buses_[static_cast<std::size_t>(bus)].channel;
+  std::size_t at = 0;
+  while (at < count) {
+    SendStatus status = SendStatus::kOk;
+    at += channel.send_batch(std::span<const CanFrame>(tx_frames_.data() + at, count - at), status);
+    if (at < count) {
+      send_failed(bus, tx_frames_[at], tx_drive_[at], status, now_ns);
+      ++at;  // the refused frame is reported; the others still get their chance
+    }
+  }
 }
 
 void DriveSystem::Impl::update_status(DriveRuntime& d, std::uint16_t statusword,
@@ -151,11 +169,17 @@ void DriveSystem::Impl::dispatch(int bus, const CanFrame& frame, TimeNs now_ns) 
 }
 
 void DriveSystem::Impl::drain(TimeNs now_ns) noexcept {
-  CanFrame frame{};
   for (std::size_t b = 0; b < buses_.size(); ++b) {
     // Bound the work per call: a babbling bus must not stall the cycle.
-    for (int n = 0; n < 512 && buses_[b].channel->receive(frame); ++n) {
-      dispatch(static_cast<int>(b), frame, now_ns);
+    for (std::size_t total = 0; total < 512;) {
+      const std::size_t n = buses_[b].channel->receive_batch(rx_frames_);
+      for (std::size_t i = 0; i < n; ++i) {
+        dispatch(static_cast<int>(b), rx_frames_[i], now_ns);
+      }
+      total += n;
+      if (n < rx_frames_.size()) {
+        break;  // nothing more pending
+      }
     }
   }
 }
@@ -299,11 +323,13 @@ int DriveSystem::write_commands(std::span<const double> joint_targets) noexcept 
   }
   if (m.configured_) {
     for (std::size_t b = 0; b < m.buses_.size(); ++b) {
+      std::size_t count = 0;
       for (DriveRuntime& d : m.drives_) {
         if (d.bus != static_cast<int>(b)) {
           continue;
         }
-        CanFrame f{};
+        CanFrame& f = m.tx_frames_[count];
+        f = CanFrame{};
         f.id = d.layout.rpdo_cyclic.cob_id;
         f.len = static_cast<std::uint8_t>(d.layout.rpdo_cyclic.mapping.size_bytes());
         write_u32(f, 0, static_cast<std::uint32_t>(d.target));
@@ -311,13 +337,16 @@ int DriveSystem::write_commands(std::span<const double> joint_targets) noexcept 
           f.data[4] = static_cast<std::uint8_t>(d.controlword & 0xFFU);
           f.data[5] = static_cast<std::uint8_t>(d.controlword >> 8U);
         }
-        (void)m.send(static_cast<int>(b), f, d.config->joint, now);
+        m.tx_drive_[count++] = d.config->joint;
       }
       if (m.buses_[b].config->sync) {
-        CanFrame sync{};
+        CanFrame& sync = m.tx_frames_[count];
+        sync = CanFrame{};
         sync.id = cob::kSync;
-        (void)m.send(static_cast<int>(b), sync, -1, now);
+        m.tx_drive_[count++] = -1;
       }
+      // The cycle's RPDOs and SYNC in one batch: one system call per bus on SocketCAN.
+      m.send_tx_frames(static_cast<int>(b), count, now);
     }
     ++m.sync_count_;
   }

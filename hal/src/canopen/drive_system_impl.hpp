@@ -62,6 +62,12 @@ class DriveSystem::Impl final : public FramePump {
   void produce_heartbeat(TimeNs now_ns) noexcept;
   void push_fault(FaultKind kind, int bus, int drive, std::uint16_t code, TimeNs now_ns) noexcept;
   SendStatus send(int bus, const CanFrame& frame, int drive, TimeNs now_ns) noexcept;
+  /// Records the fault of a frame the channel refused with `status`.
+  void send_failed(int bus, const CanFrame& frame, int drive, SendStatus status,
+                   TimeNs now_ns) noexcept;
+  /// Sends tx_frames_[0, count) on `bus` as one batch (tx_drive_ names each frame's drive, -1 for
+  /// none); a refused frame becomes a fault and the rest are still tried.
+  void send_tx_frames(int bus, std::size_t count, TimeNs now_ns) noexcept;
   bool send_controlword_pdo(DriveRuntime& d, std::uint16_t cw, TimeNs now_ns) noexcept;
 
   // Non-RT services.
@@ -89,6 +95,11 @@ class DriveSystem::Impl final : public FramePump {
   FaultList write_faults_{};
   std::uint64_t sync_count_{0};
   TimeNs next_master_heartbeat_ns_{0};
+  /// One bus's frames of a cycle: a cyclic RPDO per drive, then the SYNC (sent as one batch).
+  std::array<CanFrame, kMaxDrives + 1> tx_frames_{};
+  std::array<int, kMaxDrives + 1> tx_drive_{};
+  /// Receive batch of drain().
+  std::array<CanFrame, 32> rx_frames_{};
   bool configured_{false};
 };
 

@@ -4,19 +4,47 @@
 #include <string>
 
 namespace teleop::tools::drivesim {
+namespace {
+constexpr std::size_t kBatchFrames = 64;
+}  // namespace
 
 DriveSimulator::DriveSimulator(hal::CanChannel& channel, const std::vector<DriveParams>& drives)
-    : channel_(channel) {
+    : channel_(channel), rx_(kBatchFrames) {
+  tx_.reserve(kBatchFrames);
   for (const DriveParams& p : drives) {
-    drives_.push_back(std::make_unique<EmulatedDrive>(p, [this](const hal::CanFrame& frame) {
-      if (channel_.send(frame) != hal::SendStatus::kOk) {
-        ++send_failures_;
-      }
-      if (log_) {
-        log_(frame, true, now_ns_);
-      }
-    }));
+    drives_.push_back(
+        std::make_unique<EmulatedDrive>(p, [this](const hal::CanFrame& frame) { emit(frame); }));
   }
+}
+
+void DriveSimulator::emit(const hal::CanFrame& frame) {
+  if (log_) {
+    log_(frame, true, now_ns_);
+  }
+  if (!batching_) {
+    if (channel_.send(frame) != hal::SendStatus::kOk) {
+      ++send_failures_;
+    }
+    return;
+  }
+  tx_.push_back(frame);
+  if (tx_.size() >= kBatchFrames) {
+    flush();
+  }
+}
+
+void DriveSimulator::flush() {
+  std::size_t at = 0;
+  while (at < tx_.size()) {
+    hal::SendStatus status = hal::SendStatus::kOk;
+    at += channel_.send_batch(std::span<const hal::CanFrame>(tx_.data() + at, tx_.size() - at),
+                              status);
+    if (at < tx_.size()) {
+      ++send_failures_;  // this frame was refused; try the rest
+      ++at;
+    }
+  }
+  tx_.clear();
 }
 
 void DriveSimulator::start(hal::TimeNs now_ns) {
@@ -28,19 +56,28 @@ void DriveSimulator::start(hal::TimeNs now_ns) {
 
 void DriveSimulator::poll(hal::TimeNs now_ns) {
   now_ns_ = now_ns;
-  hal::CanFrame frame{};
+  batching_ = true;
   // Bounded per call so a flood cannot starve the timed events.
-  for (int n = 0; n < 4096 && channel_.receive(frame); ++n) {
-    if (log_) {
-      log_(frame, false, now_ns);
+  for (std::size_t total = 0; total < 4096;) {
+    const std::size_t n = channel_.receive_batch(rx_);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (log_) {
+        log_(rx_[i], false, now_ns);
+      }
+      for (auto& d : drives_) {
+        d->handle(rx_[i], now_ns);
+      }
     }
-    for (auto& d : drives_) {
-      d->handle(frame, now_ns);
+    total += n;
+    if (n < rx_.size()) {
+      break;
     }
   }
   for (auto& d : drives_) {
     d->tick(now_ns);
   }
+  batching_ = false;
+  flush();
 }
 
 EmulatedDrive* DriveSimulator::drive(hal::canopen::NodeId node) noexcept {

@@ -4,7 +4,9 @@
 //
 // send() and receive() never block and never allocate: they are called from the 1 kHz loop.
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string_view>
 
 #include "teleop/hal/can_frame.hpp"
@@ -69,6 +71,33 @@ class CanChannel {
   /// Takes the next received data frame that passes the filters; false when none is pending.
   /// Error frames are not returned here: they update bus_state() and take_errors().
   virtual bool receive(CanFrame& frame) noexcept = 0;
+
+  /// Queues `frames` in order and stops at the first one refused: returns how many were queued
+  /// and sets `status` to why the next one was refused (kOk when all were queued). Never blocks,
+  /// never allocates. SocketCanChannel hands the whole batch to the kernel in one sendmmsg(2), so a
+  /// cycle's PDOs and SYNC cost one system call per bus instead of one per frame.
+  virtual std::size_t send_batch(std::span<const CanFrame> frames, SendStatus& status) noexcept {
+    status = SendStatus::kOk;
+    std::size_t n = 0;
+    for (; n < frames.size(); ++n) {
+      status = send(frames[n]);
+      if (status != SendStatus::kOk) {
+        break;
+      }
+    }
+    return n;
+  }
+
+  /// Takes up to frames.size() received data frames (as receive() does); returns how many. When
+  /// it returns fewer than frames.size(), nothing more was pending at that moment. SocketCanChannel
+  /// takes them with one recvmmsg(2) per batch.
+  virtual std::size_t receive_batch(std::span<CanFrame> frames) noexcept {
+    std::size_t n = 0;
+    while (n < frames.size() && receive(frames[n])) {
+      ++n;
+    }
+    return n;
+  }
 
   /// Blocks up to `timeout` until a frame may be available (for non-real-time threads such as the
   /// drive emulator and the SDO client); true when receive() is worth calling.

@@ -34,6 +34,7 @@
 
 #include "teleop/hal/can_bit_timing.hpp"
 #include "teleop/hal/can_channel.hpp"
+#include "teleop/hal/can_channel_status.hpp"
 #include "teleop/hal/clock.hpp"
 
 namespace teleop::hal {
@@ -134,14 +135,8 @@ class InMemoryEndpoint final : public CanChannel {
   std::unique_ptr<Slot[]> slots_;
   alignas(64) std::atomic<std::uint64_t> tail_{0};  // producers
   alignas(64) std::uint64_t head_{0};               // the consumer
-  alignas(64) std::atomic<BusState> state_{BusState::kErrorActive};
-  std::atomic<std::uint32_t> errors_{0};
+  alignas(64) CanChannelStatus status_;
   std::atomic<bool> connected_{true};
-  std::atomic<std::uint64_t> sent_{0};
-  std::atomic<std::uint64_t> received_{0};
-  std::atomic<std::uint64_t> dropped_{0};
-  std::atomic<std::uint64_t> tx_queue_full_{0};
-  std::atomic<std::uint64_t> error_frames_{0};
 };
 
 /// The simulated bus. Endpoints are created with add_endpoint (not real-time; safe while traffic

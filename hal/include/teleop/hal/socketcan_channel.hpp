@@ -11,15 +11,20 @@
 //   offset measured at that moment (monotonic read on both sides of a realtime read), then clamps
 //   it to [previous stamp, now]: stamps are monotonic even when the wall clock is stepped, and
 //   never in the future. Frames without a kernel stamp are stamped with CLOCK_MONOTONIC at receive.
+// - Batches: send_batch() is one sendmmsg(2) and receive_batch() one recvmmsg(2) per
+//   kBatchFrames frames (send() and receive() are batches of one). Inside user-mode Linux a system
+//   call costs ~42 us, so a cycle's frames go out and come in with one call per bus.
 //
 // Threads: send() from one thread and receive()/wait_readable()/take_errors() from one (possibly
 // other) thread; bus_state() and counters() from anywhere.
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "teleop/hal/can_channel.hpp"
+#include "teleop/hal/can_channel_status.hpp"
 #include "teleop/hal/can_error.hpp"
 
 namespace teleop::hal {
@@ -52,8 +57,13 @@ class SocketCanChannel final : public CanChannel {
   SocketCanChannel(SocketCanChannel&&) = delete;
   SocketCanChannel& operator=(SocketCanChannel&&) = delete;
 
+  /// Frames per sendmmsg/recvmmsg call.
+  static constexpr std::size_t kBatchFrames = 32;
+
   SendStatus send(const CanFrame& frame) noexcept override;
   bool receive(CanFrame& frame) noexcept override;
+  std::size_t send_batch(std::span<const CanFrame> frames, SendStatus& status) noexcept override;
+  std::size_t receive_batch(std::span<CanFrame> frames) noexcept override;
   bool wait_readable(std::chrono::nanoseconds timeout) noexcept override;
   [[nodiscard]] BusState bus_state() const noexcept override;
   std::uint32_t take_errors() noexcept override;
@@ -70,7 +80,15 @@ class SocketCanChannel final : public CanChannel {
   [[nodiscard]] int fd() const noexcept { return fd_socket_; }
 
  private:
+  struct TxBuffers;  // sendmmsg headers and kernel frames, allocated at open
+  struct RxBuffers;  // recvmmsg headers, kernel frames and control buffers, allocated at open
+
   void apply_error_frame(std::uint32_t can_id, const std::uint8_t* data) noexcept;
+  /// Receive time [ns, CLOCK_MONOTONIC] of a frame with kernel stamp `real_stamp_ns`
+  /// (CLOCK_REALTIME; ignored when !have_stamp), monotonic and never in the future.
+  TimeNs receive_stamp(bool have_stamp, TimeNs real_stamp_ns) noexcept;
+  /// Accounts the SO_RXQ_OVFL total drop count reported with a frame.
+  void account_overflow(std::uint32_t total) noexcept;
 
   SocketCanConfig config_;
   int fd_socket_{-1};
@@ -84,14 +102,10 @@ class SocketCanChannel final : public CanChannel {
   TimeNs stamp_offset_taken_real_ns_{0};
   bool stamp_offset_valid_{false};
   std::uint32_t last_overflow_{0};
-  std::atomic<BusState> state_{BusState::kErrorActive};
-  std::atomic<std::uint32_t> errors_{0};
+  std::unique_ptr<TxBuffers> tx_;
+  std::unique_ptr<RxBuffers> rx_;
+  CanChannelStatus status_;
   std::atomic<int> last_errno_{0};
-  std::atomic<std::uint64_t> sent_{0};
-  std::atomic<std::uint64_t> received_{0};
-  std::atomic<std::uint64_t> dropped_{0};
-  std::atomic<std::uint64_t> tx_queue_full_{0};
-  std::atomic<std::uint64_t> error_frames_{0};
 };
 
 }  // namespace teleop::hal

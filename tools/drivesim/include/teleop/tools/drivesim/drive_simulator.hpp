@@ -23,7 +23,8 @@ class DriveSimulator {
 
   /// Powers every drive on (boot-up messages follow after their boot delay).
   void start(hal::TimeNs now_ns);
-  /// Drains received frames and runs timed events up to `now_ns`. Single-threaded.
+  /// Drains received frames and runs timed events up to `now_ns`. Single-threaded. Frames are
+  /// taken and the drives' answers sent in batches (one recvmmsg/sendmmsg each on SocketCAN).
   void poll(hal::TimeNs now_ns);
   /// The drive with `node`, or nullptr.
   [[nodiscard]] EmulatedDrive* drive(hal::canopen::NodeId node) noexcept;
@@ -37,7 +38,15 @@ class DriveSimulator {
   [[nodiscard]] hal::CanChannel& channel() noexcept { return channel_; }
 
  private:
+  /// Hands a drive's frame to the channel, or to the batch while poll() runs.
+  void emit(const hal::CanFrame& frame);
+  /// Sends the batched frames.
+  void flush();
+
   hal::CanChannel& channel_;
+  std::vector<hal::CanFrame> rx_;  ///< receive batch (sized at construction)
+  std::vector<hal::CanFrame> tx_;  ///< frames queued while poll() runs
+  bool batching_{false};
   std::vector<std::unique_ptr<EmulatedDrive>> drives_;
   FrameLog log_;
   hal::TimeNs now_ns_{0};
