@@ -27,7 +27,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <numbers>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -73,6 +75,38 @@ void stop_child(pid_t pid, int sig) {
     int status = 0;
     (void)waitpid(pid, &status, 0);
   }
+}
+
+/// CPU time [s] (user + system) and context switches (voluntary + involuntary) of a process so far,
+/// from /proc (diagnostics: how much of the guest's one CPU each side of the bus uses per cycle).
+struct ProcessUsage {
+  double cpu_s{0.0};
+  long switches{0};
+};
+ProcessUsage process_usage(pid_t pid) {
+  ProcessUsage u;
+  const std::string dir = "/proc/" + std::to_string(pid);
+  std::ifstream stat(dir + "/stat");
+  std::string line;
+  if (std::getline(stat, line)) {
+    const auto close = line.rfind(')');  // the command name may contain spaces
+    std::istringstream rest(close == std::string::npos ? "" : line.substr(close + 2));
+    std::string field;
+    double ticks = 0.0;
+    for (int i = 3; i <= 15 && rest >> field; ++i) {
+      if (i == 14 || i == 15) {  // utime, stime [clock ticks]
+        ticks += std::stod(field);
+      }
+    }
+    u.cpu_s = ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
+  }
+  std::ifstream status(dir + "/status");
+  while (std::getline(status, line)) {
+    if (line.find("ctxt_switches:") != std::string::npos) {
+      u.switches += std::stol(line.substr(line.find(':') + 1));
+    }
+  }
+  return u;
 }
 
 /// The drives' first-order lag (drivesim --lag-ms, passed explicitly) [s].
@@ -256,6 +290,8 @@ int main(int argc, char** argv) {
     const int settle_cycles = cycles_for(0.5);  // tracking checked after the first 0.5 s
     const int lag_from_cycle = cycles_for(0.6);
     const int load_read_every = std::max(1, cycles_for(0.1));  // drain canbusload's pipe at 10 Hz
+    const ProcessUsage master_before = process_usage(getpid());
+    const ProcessUsage sim_before = process_usage(sim);
     const TimeNs loop_start = clock.now_ns();
     TimeNs next = loop_start + period;
     TimeNs max_late = 0;
@@ -346,6 +382,20 @@ int main(int argc, char** argv) {
         static_cast<double>(clock.now_ns() - loop_start) * 1e-9 / static_cast<double>(cycles);
     std::fprintf(stderr, "hil: %d cycles, worst wake-up lateness %.3f ms, %d overruns\n", cycles,
                  static_cast<double>(max_late) * 1e-6, overruns);
+    if (sim > 0) {
+      const ProcessUsage master_after = process_usage(getpid());
+      const ProcessUsage sim_after = process_usage(sim);
+      const double per_cycle_us = 1e6 / static_cast<double>(cycles);
+      std::fprintf(stderr,
+                   "hil: guest CPU per cycle: master %.0f us, drivesim %.0f us; context switches "
+                   "per cycle: master %.2f, drivesim %.2f\n",
+                   (master_after.cpu_s - master_before.cpu_s) * per_cycle_us,
+                   (sim_after.cpu_s - sim_before.cpu_s) * per_cycle_us,
+                   static_cast<double>(master_after.switches - master_before.switches) /
+                       static_cast<double>(cycles),
+                   static_cast<double>(sim_after.switches - sim_before.switches) /
+                       static_cast<double>(cycles));
+    }
     // REFERENCE §8: one CPU in UML; a guest starved by its host cannot hold the period, and then no
     // protocol check below means anything. Say so instead of reporting protocol failures.
     check(overruns <= cycles / 20, "the master loop held its " + std::to_string(period_us) +

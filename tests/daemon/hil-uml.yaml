@@ -26,6 +26,10 @@ master:
   # long enough that two samples 0.5 s into following were > 0.01 m apart ("master jump").
   jump_threshold_m: 0.05
   mock:
+    # Stepped: the loop produces the mock's samples each cycle (MasterDevice::poll), no producer
+    # thread. On the guest's one CPU a normal-priority producer thread under three SCHED_FIFO
+    # processes was starved: "master stale" / "master jump" faults while following.
+    drive: stepped
     scenario: conical_pendulum
     radius_m: 0.03
     frequency_hz: 0.5          # tip speed 2*pi*0.5*0.03 = 0.094 m/s

@@ -51,6 +51,40 @@ TEST(MockMaster, NotStartedBeforeStartAndSequenceCountsSamples) {
   mock.close();
 }
 
+TEST(MockMaster, SteppedDriveProducesOnlyWhenPolled) {
+  // Stepped (the HIL configuration: no producer thread on a one-CPU guest): the loop's poll()
+  // produces every sample due; a thread-driven or SimClock-driven device ignores poll().
+  SimClock clock;
+  MasterConfig c;
+  c.rate_hz = 500.0;
+  c.mock.drive = ProducerDrive::kStepped;
+  MockMaster mock(c, clock);
+  mock.open();
+  mock.start();
+  ASSERT_EQ(mock.latest(0).sequence, 1U);
+  clock.set_ns(7 * kMs);
+  EXPECT_EQ(mock.latest(clock.now_ns()).sequence, 1U) << "nothing produces without poll()";
+  teleop::hal::MasterDevice& device = mock;
+  device.poll(clock.now_ns());
+  const MasterSample s = mock.latest(clock.now_ns());
+  EXPECT_EQ(s.sequence, 4U);  // t = 0, 2, 4, 6 ms at 500 Hz
+  EXPECT_EQ(s.timestamp_ns, 6 * kMs);
+  device.poll(clock.now_ns());
+  EXPECT_EQ(mock.latest(clock.now_ns()).sequence, 4U) << "polling again produces nothing new";
+
+  MasterConfig sim_cfg;
+  sim_cfg.mock.drive = ProducerDrive::kSimClock;
+  SimClock sim_clock;
+  MockMaster hooked(sim_cfg, sim_clock);
+  hooked.open();
+  hooked.start();
+  sim_clock.set_ns(3 * kMs);  // set_ns does not run the advance hooks
+  hooked.poll(sim_clock.now_ns());
+  EXPECT_EQ(hooked.latest(sim_clock.now_ns()).sequence, 1U) << "poll() is for stepped devices only";
+  hooked.stop();
+  mock.stop();
+}
+
 TEST(MockMaster, SimClockDriveStepsFromTheClock) {
   SimClock clock(5 * kMs);
   MasterConfig c;

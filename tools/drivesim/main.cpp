@@ -207,7 +207,10 @@ int main(int argc, char** argv) {
       s->start(start);
     }
     std::fprintf(stderr, "drivesim: %zu bus(es) up, emulating drives\n", sims.size());
+    std::uint64_t loops = 0;
+    std::uint64_t woken = 0;
     while (!g_stop.load()) {
+      ++loops;
       const teleop::hal::TimeNs now = clock.now_ns();
       const double t = static_cast<double>(now - start) * 1e-9;
       if (duration_s > 0.0 && t >= duration_s) {
@@ -233,12 +236,24 @@ int main(int argc, char** argv) {
         (void)std::fflush(stdout);
       }
       timespec ts{0, static_cast<long>(period_us) * 1000};
-      if (ppoll(fds.data(), fds.size(), &ts, nullptr) < 0 && errno != EINTR) {
+      const int ready = ppoll(fds.data(), fds.size(), &ts, nullptr);
+      if (ready < 0 && errno != EINTR) {
         std::fprintf(stderr, "drivesim: ppoll failed: %s\n", std::strerror(errno));
         return 1;
       }
+      woken += ready > 0 ? 1U : 0U;
     }
-    std::fprintf(stderr, "drivesim: stopped\n");
+    std::fprintf(stderr, "drivesim: stopped after %llu polls (%llu woken by frames)",
+                 static_cast<unsigned long long>(loops), static_cast<unsigned long long>(woken));
+    for (std::size_t i = 0; i < sims.size(); ++i) {
+      const teleop::hal::CanCounters c = channels[i]->counters();
+      std::fprintf(stderr, "; %s: %llu frames in, %llu out, %llu refused",
+                   std::string(channels[i]->name()).c_str(),
+                   static_cast<unsigned long long>(c.received),
+                   static_cast<unsigned long long>(c.sent),
+                   static_cast<unsigned long long>(sims[i]->send_failures()));
+    }
+    std::fprintf(stderr, "\n");
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "drivesim: %s\n", e.what());

@@ -208,6 +208,7 @@ void TeleopApp::handle_commands(hal::TimeNs now_ns) noexcept {
 bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
   cycle_ = info.cycle;
   const hal::TimeNs now = info.wake_ns;
+  master_->poll(now);  // a stepped mock/replay produces here; other backends ignore it
   const hal::MasterSample sample = master_->latest(now);
   const hal::canopen::CycleFeedback& fb = drives_->read_feedback();
   measured_ = fb.joint_vector();

@@ -85,6 +85,12 @@ void GeneratedMaster::stop() noexcept {
   }
 }
 
+void GeneratedMaster::poll(TimeNs now_ns) noexcept {
+  if (drive_ == ProducerDrive::kStepped) {
+    step_to(now_ns);
+  }
+}
+
 MasterSample GeneratedMaster::latest(TimeNs now_ns) const noexcept {
   return channel_.read(now_ns);
 }

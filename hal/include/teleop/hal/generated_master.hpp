@@ -29,6 +29,9 @@ class GeneratedMaster : public MasterDevice {
   /// sample at once. Throws MasterError when not opened, already running, or the thread fails.
   void start() override;
   void stop() noexcept override;
+  /// With drive kStepped: step_to(now_ns); otherwise nothing (the thread or SimClock hook
+  /// produces).
+  void poll(TimeNs now_ns) noexcept override;
   [[nodiscard]] MasterSample latest(TimeNs now_ns) const noexcept override;
   void set_force(const control::Vector3& force_n) noexcept override;
 

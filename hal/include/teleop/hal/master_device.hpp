@@ -29,6 +29,11 @@ class MasterDevice {
   virtual void stop() noexcept = 0;
   /// Releases the device; safe to call twice.
   virtual void close() noexcept = 0;
+  /// Called by the control loop once per cycle, before latest(), with the cycle's time [ns].
+  /// Backends that produce on their own (a thread, the HD scheduler) ignore it; the generated
+  /// backends with drive "stepped" produce the samples due up to `now_ns` here, so a single-CPU
+  /// guest needs no producer thread. Real-time safe: no allocation, no lock, no blocking.
+  virtual void poll(TimeNs now_ns) noexcept { (void)now_ns; }
   /// Latest sample, never torn, never blocking, never allocating. `now_ns` is the caller's clock,
   /// used for the stale check (sample older than the configured age -> MasterStatus::kStale).
   [[nodiscard]] virtual MasterSample latest(TimeNs now_ns) const noexcept = 0;
