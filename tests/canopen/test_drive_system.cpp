@@ -2,6 +2,7 @@
 // over SDO, enabling, CSP tracking, the services, and the allocation-free cycle.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -194,6 +195,77 @@ TEST(DriveSystem, BootTimeoutNamesTheMissingDrive) {
     EXPECT_EQ(e.node(), 6);
     EXPECT_NE(std::string(e.what()).find("no boot-up message from drive 'j6'"), std::string::npos)
         << e.what();
+  }
+}
+
+// The drives' power-on boot-ups are still queued at the master when configure() resets them;
+// drive 6 then stays silent. Those stale boot-ups must not pass for answers to the reset:
+// configure() has to time out on drive 6, not go on to configure a drive that never rebooted.
+// `junk` frames of a node that is not configured are queued ahead of the boot-ups, so that some
+// stale boot-ups are still queued after configure() drained the bus once before the reset (a
+// drain takes at most 512 frames per bus) and only their receive stamps give them away.
+void expect_boot_timeout_despite_stale_boot_ups(int junk) {
+  auto cfg = teleop::test::six_drive_config();
+  cfg.boot_timeout_ms = 100;
+  SimRig rig(cfg);
+  std::size_t bus = 0;  // the bus drive 6 is on
+  for (std::size_t b = 0; b < cfg.buses.size(); ++b) {
+    if (cfg.buses[b].name == cfg.drives[5].bus) {
+      bus = b;
+    }
+  }
+  ASSERT_EQ(cfg.drives[5].node_id, 6);
+  teleop::hal::CanFrame other{};
+  other.id = co::cob::kHeartbeat + 99;  // node 99: on the bus, not one of ours
+  other.len = 1;
+  other.data[0] = 0x05;
+  for (int n = 0; n < junk; ++n) {
+    ASSERT_EQ(rig.tap_endpoints[bus]->send(other), teleop::hal::SendStatus::kOk);
+  }
+  // One 10 ms step: the emulator runs once, at its end, so the boot-ups are stamped with the very
+  // instant configure() then sends the reset: the closest a stale boot-up can come to an answer.
+  rig.clock.advance_ns(10'000'000);
+  const auto before = rig.tap(bus);
+  EXPECT_EQ(std::count_if(before.begin(), before.end(),
+                          [](const teleop::hal::CanFrame& f) {
+                            return f.id == co::cob::kHeartbeat + 6 && f.len == 1 && f.data[0] == 0;
+                          }),
+            1);
+  rig.drives.drive(6)->set_mute(true);  // drive 6 does not answer the reset
+  const teleop::hal::TimeNs reset_at = rig.clock.now_ns();
+  try {
+    rig.system->configure();
+    FAIL() << "configure() took a stale boot-up for the answer to the reset";
+  } catch (const co::DriveStateError& e) {
+    EXPECT_EQ(e.node(), 6);
+    EXPECT_NE(std::string(e.what()).find("no boot-up message from drive 'j6'"), std::string::npos)
+        << e.what();
+  } catch (const std::exception& e) {
+    FAIL() << "expected the boot timeout, got: " << e.what();
+  }
+  // It waited the whole boot timeout for drive 6.
+  EXPECT_GE(rig.clock.now_ns() - reset_at, 100'000'000);
+}
+
+TEST(DriveSystem, StaleBootUpIsNotTakenForTheAnswerToTheReset) {
+  expect_boot_timeout_despite_stale_boot_ups(0);
+}
+
+TEST(DriveSystem, StaleBootUpBehindABacklogIsRecognisedByItsStamp) {
+  expect_boot_timeout_despite_stale_boot_ups(900);
+}
+
+TEST(DriveSystem, ConfigureAfterStaleBootUpsWaitsForTheRealOnes) {
+  SimRig rig(teleop::test::six_drive_config());
+  rig.clock.advance_ns(10'000'000);  // power-on boot-ups queued, unread
+  const teleop::hal::TimeNs reset_at = rig.clock.now_ns();
+  rig.system->configure();
+  // The answers come one boot delay (2 ms) after the reset, so configure() took at least that.
+  EXPECT_GE(rig.clock.now_ns() - reset_at, 2'000'000);
+  for (int node = 1; node <= 6; ++node) {
+    EXPECT_EQ(rig.drives.drive(static_cast<co::NodeId>(node))->nmt_state(),
+              co::NmtState::kOperational)
+        << "node " << node;
   }
 }
 

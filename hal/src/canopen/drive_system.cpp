@@ -229,13 +229,21 @@ void DriveSystem::Impl::configure_drive(DriveRuntime& d) {
 void DriveSystem::configure() {
   Impl& m = *impl_;
   m.configured_ = false;
+  if (m.config_.reset_nodes) {
+    // Take in what the drives sent before the reset (their power-on boot-ups, say), so none of
+    // it passes for an answer; a boot-up that is still queued after this is recognised as stale
+    // by its receive stamp (dispatch()).
+    m.pump(m.clock_.now_ns());
+  }
   for (DriveRuntime& d : m.drives_) {
     d.expect_enabled = false;
     d.boot_seen = false;
+    d.reset_sent_ns = 0;
     d.nmt = NmtState::kUnknown;
   }
   if (m.config_.reset_nodes) {
-    for (const DriveRuntime& d : m.drives_) {
+    for (DriveRuntime& d : m.drives_) {
+      d.reset_sent_ns = m.clock_.now_ns();
       m.send_nmt(d.bus, NmtCommand::kResetCommunication, d.node);
     }
     const TimeNs deadline = m.clock_.now_ns() + m.config_.boot_timeout_ms * kMsNs;

@@ -103,7 +103,11 @@ void DriveSystem::Impl::dispatch(int bus, const CanFrame& frame, TimeNs now_ns) 
   DriveRuntime& d = drives_[static_cast<std::size_t>(idx)];
   if (function == cob::kHeartbeat) {
     const auto state = static_cast<NmtState>(frame.len > 0 ? frame.data[0] & 0x7FU : 0xFFU);
-    if (state == NmtState::kBootUp) {
+    // A boot-up only answers the reset when it was received after the reset was sent (one
+    // stamped at that very instant was sent with it, not in answer to it); an unknown stamp (0)
+    // or one on another time base (later than now) cannot tell, so it counts.
+    const TimeNs stamp = frame.timestamp_ns;
+    if (state == NmtState::kBootUp && (stamp == 0 || stamp > now_ns || stamp > d.reset_sent_ns)) {
       d.boot_seen = true;
     }
     if (configured_ && state != NmtState::kOperational && d.nmt == NmtState::kOperational) {

@@ -29,7 +29,10 @@ struct DriveRuntime {
   std::uint16_t statusword{0};
   Cia402State state{Cia402State::kUnknown};
   NmtState nmt{NmtState::kUnknown};
-  bool boot_seen{false};
+  bool boot_seen{false};  ///< a boot-up received after reset_sent_ns (see dispatch())
+  /// Clock time just before configure() sent NMT reset communication [ns]; a boot-up stamped
+  /// at or before it is stale (sent before the reset) and does not count. 0 = no reset sent.
+  TimeNs reset_sent_ns{0};
   TimeNs last_heartbeat_ns{0};
   bool heartbeat_timed_out{false};
   std::int32_t position{0};
