@@ -90,16 +90,13 @@ void BusSet::settle_emulation() {
   if (!emulation_) {
     return;
   }
-  constexpr hal::TimeNs kSettleNs = 20'000'000;  // > the emulated boot delay (2 ms)
-  constexpr hal::TimeNs kTransitNs = 5'000'000;  // the in-memory bus delivers after bit time
+  // Past the emulated boot delay (2 ms) and the in-memory bus transit, so the power-on boot-ups
+  // are on the master's side before configure() resets the drives. What they sent stays queued:
+  // configure() takes it in and does not count it as an answer to its reset.
+  constexpr hal::TimeNs kSettleNs = 20'000'000;
+  constexpr hal::TimeNs kTransitNs = 5'000'000;
   clock_.sleep_until_ns(clock_.now_ns() + kSettleNs);
   clock_.sleep_until_ns(clock_.now_ns() + kTransitNs);
-  hal::CanFrame frame;
-  for (const auto& [name, channel] : channels_) {
-    (void)name;
-    while (channel->receive(frame)) {
-    }
-  }
 }
 
 void BusSet::start_poller() {
