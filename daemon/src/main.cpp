@@ -204,7 +204,9 @@ int run_daemon(const DaemonConfig& cfg, const Options& opt) {
         break;
     }
   });
-  Recorder recorder;
+  RecorderConfig recorder_config;
+  recorder_config.decimation = cfg.recording.decimation;
+  Recorder recorder(recorder_config);
   RecorderSink sink(recorder);
   app->set_telemetry_sink(&sink);
   const std::string record_file = !opt.record.empty()     ? opt.record

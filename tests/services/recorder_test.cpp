@@ -175,6 +175,106 @@ TEST(Recorder, LoopSidePushDoesNotAllocate) {
   fs::remove_all(dir);
 }
 
+/// Pushes cycles [0, n) through a recorder with `decimation` and returns the CSV rows (header
+/// first); `shape` may change a record before it is pushed.
+template <typename Shape>
+std::vector<std::vector<std::string>> record_decimated(const fs::path& dir, int decimation,
+                                                       std::uint64_t n, Shape shape) {
+  RecorderConfig cfg{dir.string(), std::chrono::milliseconds(5)};
+  cfg.decimation = decimation;
+  Recorder rec(cfg);
+  const std::string path = rec.start("decimated.csv");
+  for (std::uint64_t i = 0; i < n; ++i) {
+    TelemetryRecord r = sample(i);
+    shape(r);
+    EXPECT_TRUE(rec.push(r));
+    if (i % 1000 == 999) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));  // let the writer keep up
+    }
+  }
+  const RecorderStatus st = rec.stop();
+  EXPECT_EQ(st.dropped, 0U);
+  const auto rows = read_csv(path);
+  EXPECT_EQ(st.rows_written + 1, rows.size());
+  return rows;
+}
+
+std::vector<std::uint64_t> cycles_of(const std::vector<std::vector<std::string>>& rows) {
+  std::vector<std::uint64_t> out;
+  const std::size_t c = column(rows.at(0), "cycle");
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    out.push_back(std::stoull(rows[i].at(c)));
+  }
+  return out;
+}
+
+TEST(Recorder, DecimationWritesEveryNthCycle) {
+  const fs::path dir = temp_dir();
+  constexpr std::uint64_t kCycles = 5000;
+  const auto rows = record_decimated(dir, 10, kCycles, [](TelemetryRecord&) {});
+  const auto cycles = cycles_of(rows);
+  ASSERT_EQ(cycles.size(), kCycles / 10);
+  for (std::size_t i = 0; i < cycles.size(); ++i) {
+    ASSERT_EQ(cycles[i], 10 * i) << "row " << i;
+  }
+  // t_s still counts from the first row, on the loop clock: row i is cycle 10 i, 10 i ms.
+  const std::size_t t = column(rows[0], "t_s");
+  EXPECT_DOUBLE_EQ(std::stod(rows.back()[t]), 4.99);
+  EXPECT_DOUBLE_EQ(std::stod(rows[3][t]), 0.02);  // rows[0] is the header
+  fs::remove_all(dir);
+}
+
+TEST(Recorder, DecimationKeepsStateAndClutchChanges) {
+  const fs::path dir = temp_dir();
+  // following until cycle 503, clutch out (ready) 503..706, following again from 707, a fault at
+  // 901: each change is written although it is off the 10-cycle grid; the grid stays put.
+  const auto rows = record_decimated(dir, 10, 1000, [](TelemetryRecord& r) {
+    if (r.cycle >= 503 && r.cycle < 707) {
+      r.state = DaemonState::kReady;
+      r.clutch = false;
+    }
+    if (r.cycle >= 901) {
+      r.state = DaemonState::kFault;
+      r.clutch = false;
+    }
+  });
+  const auto cycles = cycles_of(rows);
+  ASSERT_EQ(cycles.size(), 100U + 3U);
+  std::vector<std::uint64_t> extra;
+  for (const std::uint64_t c : cycles) {
+    if (c % 10 != 0) {
+      extra.push_back(c);
+    }
+  }
+  EXPECT_EQ(extra, (std::vector<std::uint64_t>{503, 707, 901}));
+  const std::size_t st = column(rows[0], "state");
+  const std::size_t cl = column(rows[0], "clutch");
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::uint64_t c = cycles[i - 1];
+    const char* expect = c >= 901 ? "fault" : (c >= 503 && c < 707) ? "ready" : "following";
+    EXPECT_EQ(rows[i][st], expect) << "cycle " << c;
+    EXPECT_EQ(rows[i][cl], std::string(expect) == "following" ? "1" : "0") << "cycle " << c;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Recorder, DecimationOneWritesEveryCycleAndZeroIsRefused) {
+  const fs::path dir = temp_dir();
+  const auto cycles = cycles_of(record_decimated(dir, 1, 250, [](TelemetryRecord&) {}));
+  ASSERT_EQ(cycles.size(), 250U);
+  EXPECT_EQ(cycles.back(), 249U);
+  RecorderConfig bad{dir.string()};
+  bad.decimation = 0;
+  try {
+    Recorder rec(bad);
+    FAIL() << "decimation 0 accepted";
+  } catch (const RecorderError& e) {
+    EXPECT_NE(std::string(e.what()).find("decimation must be at least 1"), std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Recorder, StartErrorsNameTheProblem) {
   const fs::path dir = temp_dir();
   Recorder rec({dir.string()});

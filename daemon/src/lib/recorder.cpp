@@ -12,6 +12,10 @@ namespace teleop::daemon {
 Recorder::Recorder(RecorderConfig config)
     : config_(std::move(config)),
       ring_(std::make_unique<hal::SpscRing<TelemetryRecord, kRingCapacity>>()) {
+  if (config_.decimation < 1) {
+    throw RecorderError("recording decimation must be at least 1 (every cycle), not " +
+                        std::to_string(config_.decimation));
+  }
   buffer_.reserve(1U << 17U);
   thread_ = std::thread([this] { run(); });
 }
@@ -71,6 +75,7 @@ std::string Recorder::start(const std::string& file) {
   path_ = path;
   rows_ = 0;
   have_t0_ = false;
+  have_previous_ = false;
   error_.clear();
   dropped_.store(0, std::memory_order_relaxed);
   active_.store(true, std::memory_order_release);
@@ -121,6 +126,9 @@ void Recorder::drain_locked() {
   buffer_.clear();
   std::uint64_t rows = 0;
   while (ring_->try_pop(record)) {
+    if (!keep_locked(record)) {
+      continue;
+    }
     if (!have_t0_) {
       t0_ns_ = record.t_ns;
       have_t0_ = true;
@@ -142,6 +150,20 @@ void Recorder::drain_locked() {
     return;
   }
   rows_ += rows;
+}
+
+bool Recorder::keep_locked(const TelemetryRecord& record) noexcept {
+  const bool first = !have_previous_;
+  const bool changed =
+      !first && (record.state != previous_state_ || record.clutch != previous_clutch_);
+  if (first) {
+    first_cycle_ = record.cycle;
+  }
+  have_previous_ = true;
+  previous_state_ = record.state;
+  previous_clutch_ = record.clutch;
+  const auto n = static_cast<std::uint64_t>(config_.decimation);
+  return first || changed || n == 1 || (record.cycle - first_cycle_) % n == 0;
 }
 
 void Recorder::close_locked() {

@@ -28,6 +28,9 @@ class RecorderError : public std::runtime_error {
 struct RecorderConfig {
   std::string directory{"."};                   ///< where relative FILE names are created
   std::chrono::milliseconds writer_period{10};  ///< writer thread wake-up period [ms]
+  /// Write every n-th cycle (1 = every cycle), counted from the first row of the file; a cycle
+  /// whose state or clutch differs from the cycle before is written too (docs/recording.md).
+  int decimation{1};
 };
 
 /// What `teleopctl status` shows about recording.
@@ -39,13 +42,14 @@ struct RecorderStatus {
   std::string error;              ///< last write/open error, "" when none
 };
 
-/// Telemetry ring + CSV writer thread.
+/// Telemetry ring + CSV writer thread. Decimation is done by the writer: the loop pushes every
+/// cycle, so a transition between two kept cycles is never missed and the loop side is unchanged.
 class Recorder {
  public:
   /// Ring capacity [records] (8192 ≈ 8 s at 1 kHz of writer stall before a drop).
   static constexpr std::size_t kRingCapacity = 8192;
 
-  /// Starts the writer thread (idle until start()).
+  /// Starts the writer thread (idle until start()). Throws RecorderError on a decimation < 1.
   explicit Recorder(RecorderConfig config = {});
   /// Stops any recording (flushing it) and joins the writer thread.
   ~Recorder();
@@ -71,6 +75,8 @@ class Recorder {
   void run();
   void drain_locked();  // mutex_ held
   void close_locked();  // mutex_ held
+  /// Whether `record` becomes a row under the decimation (mutex_ held; sees every record).
+  bool keep_locked(const TelemetryRecord& record) noexcept;
 
   RecorderConfig config_;
   std::unique_ptr<hal::SpscRing<TelemetryRecord, kRingCapacity>> ring_;
@@ -83,6 +89,10 @@ class Recorder {
   std::uint64_t rows_{0};
   std::int64_t t0_ns_{0};
   bool have_t0_{false};
+  std::uint64_t first_cycle_{0};  // cycle of the file's first row (decimation grid)
+  bool have_previous_{false};     // previous_* hold the record before this one
+  DaemonState previous_state_{DaemonState::kInit};
+  bool previous_clutch_{false};
   std::string error_;
   std::atomic<bool> quit_{false};
   std::thread thread_;
