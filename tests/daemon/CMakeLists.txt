@@ -23,17 +23,16 @@ teleop_add_test(NAME daemon_alloc_test SOURCES daemon_alloc_test.cpp
 target_compile_definitions(daemon_alloc_test PRIVATE ${daemon_test_defs})
 
 # HIL (1): teleopd + one drivesim process per bus on vcan0/vcan1 inside user-mode Linux, with its
-# own config tests/daemon/hil-uml.yaml (100 Hz; why: comments there and in hil_teleopd.sh). Still
-# not passing on the shared build machine, so opt-in until it does: -DTELEOP_HIL_TELEOPD=ON.
-# State (2026-12-13): start-up now completes in < 1 s (drivesim SCHED_FIFO above the loop); the
-# loop then overruns continuously even at 100 Hz (every system call ~42 us in the guest, host
-# loaded) -> "loop overruns" fault in ready, or a "master jump" from the starved mock thread.
-option(TELEOP_HIL_TELEOPD "Register the teleopd + drivesim HIL test (tests/daemon/hil_teleopd.sh)" OFF)
-if(TELEOP_HIL_TELEOPD AND COMMAND teleop_add_hil_test AND TARGET drivesim AND TARGET teleopctl
-   AND TARGET teleopd)
+# own config tests/daemon/hil-uml.yaml (100 Hz, stepped mock master; why: comments there and in
+# hil_teleopd.sh). Never skipped: without the harness or a target it is a failing test.
+if(COMMAND teleop_add_hil_test AND TARGET drivesim AND TARGET teleopctl AND TARGET teleopd)
   teleop_add_hil_test(NAME hil_teleopd
                       COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hil_teleopd.sh $<TARGET_FILE:teleopd>
                               $<TARGET_FILE:drivesim> $<TARGET_FILE:teleopctl>
                               ${CMAKE_CURRENT_SOURCE_DIR}/hil-uml.yaml
                       TIMEOUT 300)
+else()
+  add_test(NAME hil_teleopd_harness_missing
+           COMMAND sh -c "echo 'hil_teleopd cannot run: the UML harness (cmake/TeleopHil.cmake) or one of the targets teleopd, drivesim, teleopctl is missing' >&2; exit 1")
+  set_tests_properties(hil_teleopd_harness_missing PROPERTIES LABELS hil)
 endif()

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "sim_rig.hpp"
+#include "teleop/daemon/log_service.hpp"
 #include "teleop/hal/in_memory_bus.hpp"
 
 namespace teleop::daemon {
@@ -144,6 +145,23 @@ TEST(Faults, HeartbeatLossWithinTimeoutPlusOneCycle) {
   const double period = cfg.can.system.drive_heartbeat_ms * 1e-3;
   expect_fault(rig, FaultReason::kHeartbeatLost, 1.0 + timeout - period,
                1.0 + timeout + 2 * kCycle);
+  // The log line names the drive, the fault, the time since its last heartbeat and the limit.
+  EventRecord e{};
+  bool found = false;
+  while (!found && rig.events().pop(e)) {
+    found = e.code == EventCode::kHeartbeatLost;
+  }
+  ASSERT_TRUE(found) << "no heartbeat-lost event";
+  EXPECT_EQ(e.args[0], 5.0) << "node";
+  EXPECT_GT(e.args[1], timeout * 1e3) << "ms since the last heartbeat";
+  EXPECT_LE(e.args[1], (timeout + kCycle) * 1e3 + 1e-6);
+  EXPECT_EQ(e.args[2], cfg.can.system.heartbeat_timeout_ms);
+  const std::string line = format_event(e);
+  EXPECT_NE(line.find("drive 5: heartbeat timeout ("), std::string::npos) << line;
+  EXPECT_NE(line.find("since its last heartbeat, limit " +
+                      std::to_string(cfg.can.system.heartbeat_timeout_ms) + " ms)"),
+            std::string::npos)
+      << line;
 }
 
 TEST(Faults, MissingFeedbackWithinMissLimit) {

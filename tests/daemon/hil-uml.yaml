@@ -1,14 +1,14 @@
 # teleopd configuration for the HIL test inside user-mode Linux (tests/daemon/hil_teleopd.sh),
 # derived from config/examples/hil.yaml (same master motion, robot, buses, node ids, scaling).
 #
-# Why it differs: inside UML every system call costs ~42 us (clock_gettime included: there is no
-# vDSO; on the host it is ~0.03 us), and the guest has one CPU shared by the loop, the mock master
-# thread, the two drivesim processes (one per bus, three drives each) and the test's helpers. A
-# 1 kHz cycle (SYNC + 3 RPDOs per bus out, 6 TPDOs + heartbeats in, clock reads, sleeps) does not
-# fit in 1 ms there, so drive start-up (SDO, boot-up) timed out. Measured: at 200 Hz the loop and
-# the two drivesims (~25 system calls per cycle each, ~1 ms) still overran continuously and lost
-# heartbeats; this file runs the same checks at 100 Hz with lenient start-up timeouts. UML timing is functional evidence only (REFERENCE §8):
-# none of these figures is a performance figure.
+# Why it differs: inside UML every system call costs ~42-60 us (clock_gettime included: there is
+# no vDSO; on the host it is ~0.03 us) and a wake-up from a sleep ~200 us of the guest's one CPU
+# (measured with a spinning process beside cyclictest: -21 % of its throughput at 1 kHz), which
+# the loop, the two drivesim processes (one per bus, three drives each) and the test's helpers
+# share. Measured with this file: teleopd's cycle computes in p50 ~2 ms there (18 us on the host),
+# most of it drivesim (FIFO 90, above the loop, see hil_teleopd.sh) pre-empting the loop as each
+# frame arrives; so the loop runs at 100 Hz with lenient start-up timeouts. UML timing is
+# functional evidence only (REFERENCE §8): none of these figures is a performance figure.
 
 loop:
   rate_hz: 100                 # 10 ms cycle: fits the guest; also the SYNC/interpolation period

@@ -90,9 +90,20 @@ void TeleopApp::check_drive_faults(const hal::canopen::CycleFeedback& fb) noexce
     const hal::canopen::DriveFault& f = fb.faults.items[static_cast<std::size_t>(i)];
     const FaultReason reason = reason_of(f);
     const Severity sev = reason == FaultReason::kNone ? Severity::kWarning : Severity::kError;
-    events_.emit(event_of(f), sev, fb.time_ns, f.name, static_cast<double>(f.node),
-                 static_cast<double>(f.code), static_cast<double>(f.error_register),
-                 static_cast<double>(f.drive));
+    const EventCode code = event_of(f);
+    if (code == EventCode::kHeartbeatLost && f.drive >= 0) {
+      // {1} ms since the drive's last heartbeat, {2} the consumer timeout, {3} the NMT state
+      // code a state change reported.
+      const auto& st = fb.drives[static_cast<std::size_t>(f.drive)];
+      events_.emit(code, sev, fb.time_ns, f.name, static_cast<double>(f.node),
+                   static_cast<double>(fb.time_ns - st.last_heartbeat_ns) * 1e-6,
+                   static_cast<double>(cfg_.can.system.heartbeat_timeout_ms),
+                   static_cast<double>(f.code));
+    } else {
+      events_.emit(code, sev, fb.time_ns, f.name, static_cast<double>(f.node),
+                   static_cast<double>(f.code), static_cast<double>(f.error_register),
+                   static_cast<double>(f.drive));
+    }
     if (reason != FaultReason::kNone) {
       enter_fault(reason, fb.time_ns, f.name);
     }

@@ -20,7 +20,7 @@ constexpr std::array<CodeInfo, static_cast<std::size_t>(EventCode::kCount)> kCod
     {"master-jump", "master jumped {0} mm in one cycle (limit {1} mm)"},
     {"drive-fault", "drive {0}: fault, statusword 0x{6} {4}"},
     {"drive-emcy", "drive {0}: EMCY 0x{6} error register 0x{7} {4}"},
-    {"heartbeat-lost", "drive {0}: heartbeat lost ({1} ms without, limit {2} ms)"},
+    {"heartbeat-lost", "drive {0}: {4} ({1} ms since its last heartbeat, limit {2} ms)"},
     {"bus-off", "bus {4}: bus-off"},
     {"can-tx-error", "bus {4}: send failed (errno {0}), {1} frames dropped"},
     {"limit-clamped", "joint {0}: command {1} clamped to {2} ({4})"},

@@ -277,7 +277,10 @@ void DriveSystem::configure() {
     m.send_nmt(d.bus, NmtCommand::kStart, d.node);
   }
   const TimeNs now = m.clock_.now_ns();
+  const TimeNs start_grace_ns = static_cast<TimeNs>(m.config_.heartbeat_timeout_ms) * kMsNs;
   for (DriveRuntime& d : m.drives_) {
+    d.nmt_start_deadline_ns = start_grace_ns > 0 ? now + start_grace_ns : 0;
+    d.pending_state = d.nmt;
     d.last_heartbeat_ns = now;
     d.heartbeat_timed_out = false;
     d.last_tpdo_sync = m.sync_count_;

@@ -128,7 +128,20 @@ void DriveSystem::Impl::dispatch(int bus, const CanFrame& frame, TimeNs now_ns) 
     if (state == NmtState::kBootUp && (stamp == 0 || stamp > now_ns || stamp > d.reset_sent_ns)) {
       d.boot_seen = true;
     }
+    const bool start_pending = d.nmt_start_deadline_ns != 0;
+    if (state == NmtState::kOperational) {
+      d.nmt_start_deadline_ns = 0;  // the NMT start took effect
+    } else if (start_pending && state == NmtState::kPreOperational) {
+      // Sent before the drive took the NMT start (they crossed on the bus): no state change yet;
+      // check_timeouts() faults if no operational heartbeat follows by the deadline.
+      d.pending_state = state;
+      d.last_heartbeat_ns =
+          frame.timestamp_ns != 0 && frame.timestamp_ns <= now_ns ? frame.timestamp_ns : now_ns;
+      d.heartbeat_timed_out = false;
+      return;
+    }
     if (configured_ && state != NmtState::kOperational && d.nmt == NmtState::kOperational) {
+      d.nmt_start_deadline_ns = 0;
       push_fault(FaultKind::kNodeStateChanged, bus, idx, static_cast<std::uint16_t>(state), now_ns);
     }
     d.nmt = state;
@@ -219,6 +232,13 @@ void DriveSystem::Impl::check_timeouts(TimeNs now_ns) noexcept {
         now_ns - d.last_heartbeat_ns > hb_timeout_ns) {
       d.heartbeat_timed_out = true;
       push_fault(FaultKind::kHeartbeatTimeout, d.bus, idx, 0, now_ns);
+    }
+    if (d.nmt_start_deadline_ns != 0 && now_ns >= d.nmt_start_deadline_ns) {
+      // No operational heartbeat since the NMT start: the drive did not start.
+      d.nmt_start_deadline_ns = 0;
+      d.nmt = d.pending_state;
+      push_fault(FaultKind::kNodeStateChanged, d.bus, idx,
+                 static_cast<std::uint16_t>(d.pending_state), now_ns);
     }
     const auto every = static_cast<std::uint64_t>(
         buses_[static_cast<std::size_t>(d.bus)].config->feedback_every_n_sync);

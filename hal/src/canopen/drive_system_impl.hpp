@@ -34,6 +34,11 @@ struct DriveRuntime {
   /// at or before it is stale (sent before the reset) and does not count. 0 = no reset sent.
   TimeNs reset_sent_ns{0};
   TimeNs last_heartbeat_ns{0};
+  /// After the NMT start: until this time a pre-operational heartbeat may have been sent before
+  /// the drive took the start (they cross on the bus) and is not a state change; 0 once an
+  /// operational heartbeat confirmed the start.
+  TimeNs nmt_start_deadline_ns{0};
+  NmtState pending_state{NmtState::kUnknown};  ///< last state heard while the start is pending
   bool heartbeat_timed_out{false};
   std::int32_t position{0};
   std::int32_t target{0};

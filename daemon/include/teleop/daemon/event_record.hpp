@@ -28,7 +28,7 @@ enum class EventCode : std::uint16_t {
   kMasterJump = 5,       ///< "master jumped {0} mm in one cycle (limit {1} mm)"
   kDriveFault = 6,       ///< "drive {0}: fault, statusword 0x{1:04x} {4}"
   kDriveEmcy = 7,        ///< "drive {0}: EMCY 0x{1:04x} register 0x{2:02x}"
-  kHeartbeatLost = 8,    ///< "drive {0}: heartbeat lost ({1} ms without, limit {2} ms)"
+  kHeartbeatLost = 8,    ///< "drive {0}: {4} ({1} ms since its last heartbeat, limit {2} ms)"
   kBusOff = 9,           ///< "bus {4}: bus-off"
   kCanTxError = 10,      ///< "bus {4}: send failed (errno {0}), {1} frames dropped"
   kLimitClamped = 11,    ///< "joint {0}: command {1} clamped to {2} ({4})"
