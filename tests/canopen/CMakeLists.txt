@@ -25,13 +25,15 @@ add_executable(canopen_hil_master hil_master.cpp)
 target_link_libraries(canopen_hil_master PRIVATE ${canopen_deps} CLI11::CLI11 teleop_warnings)
 set_source_files_properties(hil_master.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
 
-# Period of the HIL runs: inside UML every syscall costs ~42 us (no vDSO: clock_gettime included;
-# getppid 41.9 us vs 0.03 us on the host) and cyclictest at 1 kHz shows avg 142 us / max 2.2 ms
-# latency on its single CPU. A 1 ms cycle with ~14 frames sent + received per side plus clock reads
-# on the master and in drivesim does not fit, so the HIL tests run the same protocol at a longer
-# period (every period-dependent figure of canopen_hil_master follows --period-us). UML timing is
-# functional evidence only (REFERENCE §8); 1 kHz timing is the benchmark's and the target's job.
-set(TELEOP_HIL_CANOPEN_PERIOD_US 5000 CACHE STRING "control period of the CANopen HIL tests [us]")
+# Period of the HIL runs: inside UML every system call costs ~42-60 us (no vDSO: clock_gettime
+# included) and a wake-up ~200 us of the guest's one CPU. With the cycle's frames batched (one
+# recvmmsg + one sendmmsg per bus and side) a cycle costs the master and drivesim together about
+# 1.1 ms of guest CPU (canopen_hil_master prints it): 2 ms cycles pass; at 1 ms the master overruns
+# and drivesim, below it, starves (no TPDO, heartbeat timeouts). So the HIL tests run the same
+# protocol at 2 ms (every period-dependent figure of canopen_hil_master follows --period-us). UML
+# timing is functional evidence only (REFERENCE §8); 1 kHz timing is the benchmark's and the
+# target's job.
+set(TELEOP_HIL_CANOPEN_PERIOD_US 2000 CACHE STRING "control period of the CANopen HIL tests [us]")
 set(hil_args --drivesim $<TARGET_FILE:drivesim> --period-us ${TELEOP_HIL_CANOPEN_PERIOD_US})
 if(COMMAND teleop_add_hil_test)
   teleop_add_hil_test(NAME canopen_hil_track COMMAND canopen_hil_master --scenario track ${hil_args}
