@@ -23,7 +23,7 @@ teleop_add_test(NAME daemon_alloc_test SOURCES daemon_alloc_test.cpp
 target_compile_definitions(daemon_alloc_test PRIVATE ${daemon_test_defs})
 
 # HIL (1): teleopd + one drivesim process per bus on vcan0/vcan1 inside user-mode Linux, with its
-# own config tests/daemon/hil-uml.yaml (100 Hz, stepped mock master; why: comments there and in
+# own config tests/daemon/hil-uml.yaml (250 Hz, stepped mock master; why: comments there and in
 # hil_teleopd.sh). Never skipped: without the harness or a target it is a failing test.
 if(COMMAND teleop_add_hil_test AND TARGET drivesim AND TARGET teleopctl AND TARGET teleopd)
   teleop_add_hil_test(NAME hil_teleopd

@@ -5,21 +5,21 @@
 # no vDSO; on the host it is ~0.03 us) and a wake-up from a sleep ~200 us of the guest's one CPU
 # (measured with a spinning process beside cyclictest: -21 % of its throughput at 1 kHz), which
 # the loop, the two drivesim processes (one per bus, three drives each) and the test's helpers
-# share. Measured with this file: teleopd's cycle computes in p50 ~2 ms there (18 us on the host),
-# most of it drivesim (FIFO 90, above the loop, see hil_teleopd.sh) pre-empting the loop as each
-# frame arrives; so the loop runs at 100 Hz with lenient start-up timeouts. UML timing is
+# share. Measured with this file: teleopd's cycle computes in p50 ~0.43 ms there (18 us on the
+# host) with drivesim below the loop (FIFO 70); 1 kHz does not fit beside the two drivesims, so
+# the loop runs at 250 Hz with lenient start-up timeouts. UML timing is
 # functional evidence only (REFERENCE §8): none of these figures is a performance figure.
 
 loop:
-  rate_hz: 100                 # 10 ms cycle: fits the guest; also the SYNC/interpolation period
+  rate_hz: 250                 # 4 ms cycle: fits the guest; also the SYNC/interpolation period
   cpu: -1
   priority: 80                 # drivesim runs below this (chrt/--rt-priority in the test)
   require_realtime: false
-  overrun_fault_after: 100     # lenient: 1 s of consecutive overruns (a stuck loop still faults)
+  overrun_fault_after: 250     # lenient: 1 s of consecutive overruns (a stuck loop still faults)
 
 master:
   backend: mock
-  rate_hz: 125                 # above the loop rate, so every cycle has a fresh sample
+  rate_hz: 500                 # above the loop rate, so every cycle has a fresh sample
   stale_age_ms: 30             # 3 cycles; the mock thread shares the guest's one CPU
   stale_fault_ms: 300
   # The mock thread runs at normal priority under three SCHED_FIFO threads; measured: starved
@@ -44,16 +44,16 @@ master:
       - {t_s: 14.0, buttons: 1}
 
 filters:
-  master: {type: moving_average, order: 2}   # 20 ms window (order 15 at 1 kHz: 15 ms)
+  master: {type: moving_average, order: 4}   # 16 ms window (order 15 at 1 kHz: 15 ms)
   slave: {type: none}
 
 mapping:
   k: 1.0
   kp: 0.3
-  # Error pole kp/kd: 150/s (hil.yaml: 300/s), so (kp/kd) * period = 150/s * 10 ms = 1.5 < 2 as
-  # docs/configuration.md requires (300/s would be 3 at 100 Hz: rejected).
-  kd: 0.002
-  orientation_gain_per_s: 150  # 300 (default) * 10 ms = 3 would be rejected (< 2 required)
+  # Error pole kp/kd: 300/s as in hil.yaml, (kp/kd) * period = 300/s * 4 ms = 1.2 < 2 as
+  # docs/configuration.md requires; the orientation gain keeps its default (300/s) for the same
+  # reason.
+  kd: 0.001
   lock_orientation: true
   clutch: {button: 1, mode: hold}
 
@@ -76,15 +76,15 @@ can:
     - {name: j5, bus: bus1, node_id: 5, counts_per_unit: 20860.756700940907, offset: 1.2}
     - {name: j6, bus: bus1, node_id: 6, counts_per_unit: 20860.756700940907}
   # Heartbeats every 50 ms (hil.yaml: 20 ms): fewer wake-ups in the guest; timeout 3 periods as
-  # in hil.yaml. Fault bound checked by the test: 150 ms + 1 cycle (10 ms) after the kill.
+  # in hil.yaml. Fault bound checked by the test: 150 ms + 1 cycle (4 ms) after the kill.
   master_heartbeat_ms: 50
   drive_master_timeout_ms: 500
   drive_heartbeat_ms: 50
   heartbeat_timeout_ms: 150
-  # Position TPDOs stop together with the heartbeats when drivesim dies; 40 cycles >
+  # Position TPDOs stop together with the heartbeats when drivesim dies; 100 cycles >
   # heartbeat_timeout_ms (400 ms > 150 ms), so the fault reported is "heartbeat lost", the check
   # under test.
-  tpdo_miss_limit: 40
+  tpdo_miss_limit: 100
   sdo_timeout_ms: 2000         # lenient (UML); real drives answer within a few ms
   enable_timeout_ms: 5000
   boot_timeout_ms: 10000

@@ -40,17 +40,15 @@ hb_timeout_ms=$(cfgval heartbeat_timeout_ms)
 "$teleopd" --check-config --config "$config" > "$out/check-config.txt" 2>&1 ||
   fail "--check-config: $(cat "$out/check-config.txt")"
 
-# One drivesim per bus (three drives each). Priority: SCHED_FIFO 90, ABOVE the loop's 80 (the
-# brief was "below the loop"; measured in the guest, that starves the drives): teleopd's start-up
-# (boot-up wait, SDO configuration, enable) runs in the loop thread at SCHED_FIFO and polls every
-# 250 us, ~8 system calls a poll at ~42 us each, i.e. it keeps the single CPU busy; drivesim below
-# it (FIFO 60) or at normal priority (the 5 % left by RT throttling) did not answer the NMT reset
-# for seconds (drivesim --log: frames queued 5 s) -> "no boot-up" / SDO timeouts. Real drives
-# have their own processors, so the emulator pre-empting the daemon is the faithful model; it
-# blocks in ppoll between frames and needs ~1 ms of each 10 ms cycle.
+# One drivesim per bus (three drives each). Priority: SCHED_FIFO 70, below the loop's 80
+# (REFERENCE §8), so a cycle's frames reach drivesim after the loop has sent them all, and drivesim
+# answers while the loop sleeps. (Before the CAN layer batched a cycle's frames into one system
+# call per bus, teleopd's start-up polling kept the one CPU busy and drivesim had to run above the
+# loop, FIFO 90; then it pre-empted the loop at every frame and the cycle took ~2 ms in the guest.
+# Now: p50 ~0.43 ms.) Override with TELEOP_HIL_DRIVESIM_RT.
 # All drives power on at count 0; the config's joint offsets make that the start posture.
 # --period-us 5000: SYNC wakes it every cycle anyway; a shorter idle poll only costs system calls.
-drivesim_rt=${TELEOP_HIL_DRIVESIM_RT:-90}
+drivesim_rt=${TELEOP_HIL_DRIVESIM_RT:-70}
 declare -A dpid=()
 start_bus() {  # start_bus IFACE NODES
   "$drivesim" --bus "$1:$2" --initial-position 0 --rt-priority "$drivesim_rt" --lag-ms 1 --delay-cycles 1 \
@@ -109,9 +107,8 @@ grep -q "disabling the drives on shutdown" "$out/teleopd1.log" && fail "run 1: d
 for b in vcan0 vcan1; do kill -0 "${dpid[$b]}" 2>/dev/null || fail "drivesim on $b died in run 1"; done
 # Tracking bound (measured tip vs reference, teleopd's summary). The error is the tip speed times
 # the feedback latency: 0.094 m/s (mock: 0.03 m at 0.5 Hz) x (1 cycle transport delay + 1 cycle
-# SYNC-sampled feedback + 1 ms lag) = 0.094 m/s x 11 ms = 1.0 mm at 200 Hz (0.3 mm at 1 kHz,
-# where this test's bound was 2 mm). Bound: 2 mm x 1000/rate_hz (5x slower loop -> 10 mm at
-# 200 Hz) would be the honest scaling of the old bound; we keep a tighter 3 x expected.
+# SYNC-sampled feedback + 1 ms lag) = 0.094 m/s x 9 ms = 0.85 mm at 250 Hz (0.3 mm at 1 kHz).
+# Bound: 3 x that for the RMS (measured at 250 Hz: rms 0.76 mm, max 1.24 mm).
 max_mm=$(sed -n 's/.*(measured) rms [0-9.]* mm max \([0-9.]*\) mm.*/\1/p' "$out/teleopd1.out")
 rms_mm=$(sed -n 's/.*(measured) rms \([0-9.]*\) mm.*/\1/p' "$out/teleopd1.out")
 bound_mm=$(awk -v r="$rate_hz" 'BEGIN { printf "%.2f", 3 * 0.0942 * (2000 / r + 1) }')

@@ -187,7 +187,7 @@ TEST(LogService, ThreadDrainsConcurrentProducerAndFiltersLevel) {
   EXPECT_EQ(pushed, 2000U);
   EXPECT_EQ(log.stats().events_dropped, 0U);
   EXPECT_EQ(sink->lines().size(), 1000U);  // debug events filtered by level
-  EXPECT_EQ(sink->lines().back(), "[t=1.998 s] master sample stale for 1998 ms (limit 20 ms)");
+  EXPECT_EQ(sink->lines().back(), "[t=1.998 s] master sample stale for 1998.0 ms (limit 20 ms)");
 }
 
 TEST(LogService, ParsesSeverityNamesAndRejectsOthers) {
