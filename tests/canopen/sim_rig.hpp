@@ -14,9 +14,10 @@
 namespace teleop::test {
 
 /// An in-memory endpoint configuration with just a name.
-inline hal::InMemoryEndpointConfig endpoint_config(std::string name) {
+inline hal::InMemoryEndpointConfig endpoint_config(std::string name, bool fd = false) {
   hal::InMemoryEndpointConfig c{};
   c.name = std::move(name);
+  c.fd = fd;
   return c;
 }
 
@@ -39,12 +40,13 @@ struct SimRig {
     for (std::size_t b = 0; b < config.buses.size(); ++b) {
       config.buses[b].interface = "mem" + std::to_string(b);
       buses.push_back(std::make_unique<hal::InMemoryBus>(clock));
+      const bool fd = config.buses[b].fd;
       auto& master = buses.back()->add_endpoint(
-          teleop::test::endpoint_config(config.buses[b].interface + "-master"));
+          teleop::test::endpoint_config(config.buses[b].interface + "-master", fd));
       auto& sim = buses.back()->add_endpoint(
-          teleop::test::endpoint_config(config.buses[b].interface + "-drives"));
+          teleop::test::endpoint_config(config.buses[b].interface + "-drives", fd));
       auto& tap = buses.back()->add_endpoint(
-          teleop::test::endpoint_config(config.buses[b].interface + "-tap"));
+          teleop::test::endpoint_config(config.buses[b].interface + "-tap", fd));
       master_endpoints.push_back(&master);
       tap_endpoints.push_back(&tap);
       map[config.buses[b].name] = &master;

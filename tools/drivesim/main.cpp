@@ -176,6 +176,7 @@ int main(int argc, char** argv) {
     for (const BusSpec& b : buses) {
       teleop::hal::SocketCanConfig cfg{};
       cfg.interface = b.interface;
+      cfg.fd = teleop::hal::CanFdMode::kIfAvailable;  // FD RPDOs when the interface is FD
       channels.push_back(std::make_unique<teleop::hal::SocketCanChannel>(cfg));
       std::vector<DriveParams> drives;
       for (int node : b.nodes) {

@@ -19,17 +19,21 @@ BusSet::BusSet(const DaemonConfig& cfg, hal::Clock& clock) : cfg_(cfg), clock_(c
     if (cfg.can.bus_backends.at(i) == BusBackend::kMemory) {
       hal::InMemoryBusConfig bc;
       bc.bitrates.nominal_bps = b.bitrate_bps;
+      bc.bitrates.data_bps = b.fd_data_bitrate_bps;
       auto bus = std::make_unique<hal::InMemoryBus>(clock, bc);
       hal::InMemoryEndpointConfig master_end;
       master_end.name = b.interface;
+      master_end.fd = b.fd;
       hal::InMemoryEndpointConfig emulator_end;
       emulator_end.name = b.interface + "-drives";
+      emulator_end.fd = b.fd;
       channels_[b.name] = &bus->add_endpoint(master_end);
       emulator_endpoints_[i] = &bus->add_endpoint(emulator_end);
       memory_buses_[i] = std::move(bus);
     } else {
       hal::SocketCanConfig sc;
       sc.interface = b.interface;
+      sc.fd = b.fd ? hal::CanFdMode::kRequired : hal::CanFdMode::kOff;  // fails naming the fix
       auto ch = std::make_unique<hal::SocketCanChannel>(sc);
       channels_[b.name] = ch.get();
       owned_channels_.push_back(std::move(ch));

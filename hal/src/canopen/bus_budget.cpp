@@ -3,18 +3,10 @@
 #include <cstdio>
 #include <string>
 
+#include "teleop/hal/canopen/pdo.hpp"
+
 namespace teleop::hal::canopen {
 namespace {
-
-std::uint32_t fd_length(int bytes) noexcept {
-  constexpr std::uint32_t kLengths[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64};
-  for (std::uint32_t len : kLengths) {
-    if (static_cast<int>(len) >= bytes) {
-      return len;
-    }
-  }
-  return 64;
-}
 
 /// Bit times (at the nominal rate) of one frame.
 double frame_bits(const BusConfig& bus, int bytes, bool fd_frame, CanStuffing stuffing) noexcept {
@@ -22,8 +14,8 @@ double frame_bits(const BusConfig& bus, int bytes, bool fd_frame, CanStuffing st
     return static_cast<double>(can_frame_bits(static_cast<std::uint32_t>(bytes), stuffing));
   }
   const CanBitrates rates{bus.bitrate_bps, bus.fd_data_bitrate_bps};
-  const auto ns =
-      static_cast<double>(can_frame_time_ns(fd_length(bytes), true, true, false, stuffing, rates));
+  const auto ns = static_cast<double>(
+      can_frame_time_ns(can_fd_length(bytes), true, true, false, stuffing, rates));
   return ns * 1e-9 * static_cast<double>(bus.bitrate_bps);
 }
 
@@ -98,12 +90,14 @@ BudgetReport compute_bus_budget(const DriveSystemConfig& config) {
         " kbit/s" + (bus.fd ? " FD" : "") + ", " + std::to_string(n) + " drives, " +
         number(config.cycle_period_s * 1e3) + " ms cycle = " + number(b.bit_time_budget) +
         " bit times): cyclic " + number(b.cyclic_bits_nominal) + " bits nominal / " +
-        number(b.cyclic_bits_worst) + " worst (SYNC + " + std::to_string(n) + " RPDO " +
-        std::to_string(b.rpdo_bytes) + " B + " + std::to_string(n) + " TPDO " +
-        std::to_string(b.tpdo_bytes) + " B every " + std::to_string(bus.feedback_every_n_sync) +
-        " SYNC), background " + number(b.background_bits_nominal) + "; load " +
-        percent(b.nominal_load) + " nominal, " + percent(b.worst_load) + " worst case, ceiling " +
-        percent(b.ceiling) + (b.ok ? ": OK" : ": OVER BUDGET");
+        number(b.cyclic_bits_worst) + " worst (SYNC + " +
+        (bus.fd ? "1 FD RPDO " + std::to_string(can_fd_length(n * b.rpdo_bytes)) + " B"
+                : std::to_string(n) + " RPDO " + std::to_string(b.rpdo_bytes) + " B") +
+        " + " + std::to_string(n) + " TPDO " + std::to_string(b.tpdo_bytes) + " B every " +
+        std::to_string(bus.feedback_every_n_sync) + " SYNC), background " +
+        number(b.background_bits_nominal) + "; load " + percent(b.nominal_load) + " nominal, " +
+        percent(b.worst_load) + " worst case, ceiling " + percent(b.ceiling) +
+        (b.ok ? ": OK" : ": OVER BUDGET");
     report.message += line + "\n";
     report.buses.push_back(b);
   }

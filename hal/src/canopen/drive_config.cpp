@@ -57,6 +57,17 @@ void validate(const DriveSystemConfig& config) {
     if (!(bus.budget_ceiling > 0.0 && bus.budget_ceiling <= 1.0)) {
       fail("bus '" + bus.name + "': budget_ceiling must be in (0, 1]");
     }
+    if (bus.fd && config.control_status_cyclic) {
+      fail("bus '" + bus.name +
+           "': fd: true packs the 4-byte target positions of the bus into one frame; it needs "
+           "control_status_cyclic: false (controlword/statusword event-driven)");
+    }
+    if (bus.fd &&
+        (bus.fd_data_bitrate_bps < bus.bitrate_bps || bus.fd_data_bitrate_bps > 8'000'000)) {
+      fail("bus '" + bus.name + "': fd_data_bitrate_bps " +
+           std::to_string(bus.fd_data_bitrate_bps) + " is outside " +
+           std::to_string(bus.bitrate_bps) + "..8000000 (at least the nominal bitrate)");
+    }
   }
   std::set<int> joints;
   std::set<std::pair<std::string, int>> nodes;

@@ -25,13 +25,6 @@ std::string hex(unsigned v, int width) {
 DriveSystem::Impl::Impl(DriveSystemConfig config, const ChannelMap& channels, Clock& clock)
     : config_(std::move(config)), clock_(clock) {
   validate(config_);
-  for (const BusConfig& b : config_.buses) {
-    if (b.fd) {
-      throw ConfigError("bus '" + b.name +
-                        "': CAN FD packing is not implemented in this master yet (the budget "
-                        "accounts for it); set fd: false");
-    }
-  }
   const BudgetReport budget = compute_bus_budget(config_);
   if (!budget.ok) {
     throw ConfigError("CAN bus budget exceeded:\n" + budget.message);
@@ -46,6 +39,14 @@ DriveSystem::Impl::Impl(DriveSystemConfig config, const ChannelMap& channels, Cl
                         ") has no open CAN channel");
     }
     bus.channel = it->second;
+    if (bus.config->fd && !bus.channel->fd_enabled()) {
+      throw ConfigError("bus '" + bus.config->name + "' has fd: true but its channel " +
+                        std::string(bus.channel->name()) +
+                        " is classical CAN: bring the interface up with CAN FD (`ip link set " +
+                        bus.config->interface +
+                        " type can bitrate <b> dbitrate <b> fd on`; vcan: `ip link set " +
+                        bus.config->interface + " mtu 72`) or set fd: false");
+    }
     bus.sdo =
         std::make_unique<SdoClient>(*bus.channel, clock_, *this,
                                     std::chrono::milliseconds(config_.sdo_timeout_ms), kPollStepNs);
@@ -69,6 +70,29 @@ DriveSystem::Impl::Impl(DriveSystemConfig config, const ChannelMap& channels, Cl
     buses_[static_cast<std::size_t>(d.bus)].drive_of_node[c.node_id] = c.joint;
     commanded_[static_cast<std::size_t>(c.joint)] =
         std::clamp(c.offset, c.min_position, c.max_position);
+  }
+  // CAN FD buses: one RPDO shared by the bus's drives, a 4-byte slot each in joint order.
+  for (std::size_t b = 0; b < buses_.size(); ++b) {
+    BusRuntime& bus = buses_[b];
+    if (!bus.config->fd) {
+      continue;
+    }
+    int n = 0;
+    for (const DriveRuntime& d : drives_) {
+      n += d.bus == static_cast<int>(b) ? 1 : 0;
+    }
+    int slot = 0;
+    for (DriveRuntime& d : drives_) {
+      if (d.bus != static_cast<int>(b)) {
+        continue;
+      }
+      if (slot == 0) {
+        bus.fd_cob_id = cob::rpdo(1, d.node);
+      }
+      make_shared_fd_rpdo(d.layout, bus.fd_cob_id, slot, n);
+      d.fd_slot = slot++;
+    }
+    bus.fd_len = can_fd_length(4 * n);
   }
   feedback_.joints = static_cast<int>(drives_.size());
   next_master_heartbeat_ns_ = clock_.now_ns();

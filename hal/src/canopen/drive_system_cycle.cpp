@@ -348,8 +348,25 @@ int DriveSystem::write_commands(std::span<const double> joint_targets) noexcept 
   if (m.configured_) {
     for (std::size_t b = 0; b < m.buses_.size(); ++b) {
       std::size_t count = 0;
+      const BusRuntime& bus = m.buses_[b];
+      if (bus.fd_len > 0) {
+        // CAN FD: every target of the bus in one frame, each drive reads its own slot.
+        CanFrame& f = m.tx_frames_[count];
+        f = CanFrame{};
+        f.id = bus.fd_cob_id;
+        f.fd = true;
+        f.brs = true;
+        f.len = bus.fd_len;
+        for (const DriveRuntime& d : m.drives_) {
+          if (d.bus == static_cast<int>(b)) {
+            write_u32(f, 4 * static_cast<std::size_t>(d.fd_slot),
+                      static_cast<std::uint32_t>(d.target));
+          }
+        }
+        m.tx_drive_[count++] = -1;
+      }
       for (DriveRuntime& d : m.drives_) {
-        if (d.bus != static_cast<int>(b)) {
+        if (d.bus != static_cast<int>(b) || bus.fd_len > 0) {
           continue;
         }
         CanFrame& f = m.tx_frames_[count];

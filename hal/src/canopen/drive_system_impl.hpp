@@ -17,6 +17,8 @@ struct BusRuntime {
   std::unique_ptr<SdoClient> sdo;
   BusState last_state{BusState::kErrorActive};
   std::array<int, kMaxNodeId + 1> drive_of_node{};  ///< node id → drive (joint) index, -1 = none
+  std::uint32_t fd_cob_id{0};  ///< CAN FD mode: COB-ID of the RPDO shared by the bus's drives
+  std::uint8_t fd_len{0};      ///< CAN FD mode: its length [bytes] (0 = classical RPDOs)
 };
 
 /// One drive at run time (index = joint index).
@@ -25,6 +27,7 @@ struct DriveRuntime {
   int bus{0};
   NodeId node{0};
   DrivePdoLayout layout{};
+  int fd_slot{-1};  ///< CAN FD mode: 4-byte slot of this drive's target in the shared RPDO
   std::uint16_t controlword{0};
   std::uint16_t statusword{0};
   Cia402State state{Cia402State::kUnknown};

@@ -1,5 +1,7 @@
 #include "teleop/hal/canopen/pdo.hpp"
 
+#include <array>
+
 #include "teleop/hal/canopen/protocol.hpp"
 
 namespace teleop::hal::canopen {
@@ -93,6 +95,32 @@ DrivePdoLayout make_drive_pdo_layout(std::uint8_t node, bool control_status_cycl
     layout.tpdo_event.mapping.add(status);
   }
   return layout;
+}
+
+std::uint8_t can_fd_length(int bytes) noexcept {
+  constexpr std::array<std::uint8_t, 8> kFdLengths{8, 12, 16, 20, 24, 32, 48, 64};
+  if (bytes <= 8) {
+    return static_cast<std::uint8_t>(bytes < 0 ? 0 : bytes);
+  }
+  for (const std::uint8_t len : kFdLengths) {
+    if (bytes <= len) {
+      return len;
+    }
+  }
+  return 64;
+}
+
+void make_shared_fd_rpdo(DrivePdoLayout& layout, std::uint32_t shared_cob_id, int slot,
+                         int drives) noexcept {
+  const PdoEntry target{od::kTargetPosition, 0, 32};
+  const PdoEntry dummy{od::kDummyUnsigned32, 0, 32};
+  PdoMapping mapping{};
+  const int slots = can_fd_length(4 * drives) / 4;
+  for (int i = 0; i < slots; ++i) {
+    (void)mapping.add(i == slot ? target : dummy);
+  }
+  layout.rpdo_cyclic.cob_id = shared_cob_id;
+  layout.rpdo_cyclic.mapping = mapping;
 }
 
 }  // namespace teleop::hal::canopen

@@ -11,7 +11,8 @@ constexpr std::size_t kBatchFrames = 64;
 DriveSimulator::DriveSimulator(hal::CanChannel& channel, const std::vector<DriveParams>& drives)
     : channel_(channel), rx_(kBatchFrames) {
   tx_.reserve(kBatchFrames);
-  for (const DriveParams& p : drives) {
+  for (DriveParams p : drives) {
+    p.fd = p.fd || channel_.fd_enabled();  // an FD channel carries FD RPDOs
     drives_.push_back(
         std::make_unique<EmulatedDrive>(p, [this](const hal::CanFrame& frame) { emit(frame); }));
   }

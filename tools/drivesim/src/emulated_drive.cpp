@@ -1,5 +1,6 @@
 #include "teleop/tools/drivesim/emulated_drive.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 
@@ -160,6 +161,16 @@ std::uint32_t EmulatedDrive::check_mapping_write(std::uint16_t index, std::uint8
   }
   const auto check_entry = [this, tpdo](std::uint32_t encoded, int& bits) -> std::uint32_t {
     const co::PdoEntry pe = co::PdoEntry::decode(encoded);
+    if (pe.index >= 0x0002 && pe.index <= 0x0007) {
+      // Dummy mapping (CiA 301): RPDO bytes to skip; the index is the data type, whose size the
+      // length must match (INTEGER8/16/32 = 0x0002..4, UNSIGNED8/16/32 = 0x0005..7).
+      constexpr std::array<std::uint8_t, 8> kDummyBits{0, 0, 8, 16, 32, 8, 16, 32};
+      if (tpdo || pe.sub != 0 || pe.bits != kDummyBits[pe.index]) {
+        return abort_code::kNotMappable;
+      }
+      bits += pe.bits;
+      return 0;
+    }
     const OdEntry* e = od_.find(pe.index, pe.sub);
     if (e == nullptr || !e->mappable || pe.bits != 8U * e->size) {
       return abort_code::kNotMappable;
@@ -171,7 +182,8 @@ std::uint32_t EmulatedDrive::check_mapping_write(std::uint16_t index, std::uint8
     return 0;
   };
   if (sub == 0) {
-    if (value > co::kMaxPdoEntries) {
+    // Entries: 8 in a classical frame, up to kMaxPdoEntries in an FD RPDO.
+    if (value > (!tpdo && params_.fd ? static_cast<std::uint32_t>(co::kMaxPdoEntries) : 8U)) {
       return abort_code::kMappingTooLong;
     }
     int bits = 0;
@@ -181,7 +193,9 @@ std::uint32_t EmulatedDrive::check_mapping_write(std::uint16_t index, std::uint8
         return code;
       }
     }
-    return bits > 64 ? abort_code::kMappingTooLong : 0U;
+    // A classical frame carries 8 bytes; on CAN FD an RPDO may use all 64.
+    const int max_bits = !tpdo && params_.fd ? 8 * hal::kCanFdMaxLen : 8 * hal::kCanMaxLen;
+    return bits > max_bits ? abort_code::kMappingTooLong : 0U;
   }
   if (od_.get(index, 0) != 0) {
     return abort_code::kDeviceState;  // entries change only while sub 0 is 0
@@ -402,7 +416,9 @@ void EmulatedDrive::apply_rpdo(int n, const hal::CanFrame& frame) {
   const std::span<const std::uint8_t> data(frame.data.data(), frame.len);
   for (std::uint32_t s = 1; s <= od_.get(map, 0); ++s) {
     const co::PdoEntry e = co::PdoEntry::decode(od_.get(map, static_cast<std::uint8_t>(s)));
-    od_.set(e.index, e.sub, co::unpack_bits(data, offset, e.bits), true);
+    if (e.index > 0x0007) {  // dummy entries (data type indices) are skipped
+      od_.set(e.index, e.sub, co::unpack_bits(data, offset, e.bits), true);
+    }
     offset += e.bits;
   }
 }

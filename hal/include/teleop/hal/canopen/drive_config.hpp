@@ -15,7 +15,7 @@ struct BusConfig {
   bool sync{true};                       ///< this master produces SYNC on the bus
   int feedback_every_n_sync{
       1};          ///< TPDO transmission type: position feedback every n-th SYNC (1..240)
-  bool fd{false};  ///< CAN FD mode (budget only in this version; see docs/can.md)
+  bool fd{false};  ///< CAN FD: one shared RPDO frame carries every target of the bus (docs/can.md)
   std::uint32_t fd_data_bitrate_bps{5'000'000};  ///< FD data-phase bitrate [bit/s]
   double budget_ceiling{0.8};  ///< refuse when worst-case load exceeds this fraction
 };

@@ -29,8 +29,9 @@ struct PdoEntry {
   friend constexpr bool operator==(const PdoEntry&, const PdoEntry&) = default;
 };
 
-/// Largest number of entries in one mapping (CiA 301 allows 64; classical CAN needs at most 8).
-inline constexpr int kMaxPdoEntries = 8;
+/// Largest number of entries in one mapping (CiA 301 allows 64; classical CAN needs at most 8,
+/// a 64-byte CAN FD PDO of 32-bit values 16).
+inline constexpr int kMaxPdoEntries = 16;
 
 /// A PDO mapping: up to kMaxPdoEntries entries.
 struct PdoMapping {
@@ -80,5 +81,16 @@ struct DrivePdoLayout {
 DrivePdoLayout make_drive_pdo_layout(std::uint8_t node, bool control_status_cyclic,
                                      int feedback_every_n_sync,
                                      std::uint16_t status_event_timer_ms) noexcept;
+
+/// Smallest CAN FD payload length (0..8, 12, 16, 20, 24, 32, 48, 64) that holds `bytes` [bytes].
+std::uint8_t can_fd_length(int bytes) noexcept;
+
+/// Turns `layout`'s cyclic RPDO into this drive's view of a CAN FD RPDO shared by the `drives`
+/// drives of one bus (CAN FD mode): COB-ID `shared_cob_id`, one 32-bit slot per drive in bus
+/// order, the drive's own target position at `slot` and dummy UNSIGNED32 entries elsewhere, padded
+/// with dummies to the FD frame length. Every drive then consumes the same frame and reads its
+/// own 4 bytes (CiA 301 dummy mapping). Needs controlword/statusword event-driven.
+void make_shared_fd_rpdo(DrivePdoLayout& layout, std::uint32_t shared_cob_id, int slot,
+                         int drives) noexcept;
 
 }  // namespace teleop::hal::canopen

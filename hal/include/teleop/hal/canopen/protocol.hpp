@@ -90,6 +90,9 @@ inline constexpr std::uint16_t kInterpolationPeriod =
     0x60C2;  ///< record: sub1 U8, sub2 I8 exponent
 inline constexpr std::uint16_t kFollowingErrorActual = 0x60F4;  ///< I32 [counts]
 inline constexpr std::uint16_t kSupportedModes = 0x6502;        ///< U32, bit (mode-1)
+/// Dummy mapping of an UNSIGNED32 (CiA 301 §7.4.7.1: data type index as mapped object): RPDO
+/// bytes a drive skips, e.g. the other drives' targets in a shared CAN FD RPDO.
+inline constexpr std::uint16_t kDummyUnsigned32 = 0x0007;
 }  // namespace od
 
 /// PDO communication parameter constants.

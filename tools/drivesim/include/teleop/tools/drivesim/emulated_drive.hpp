@@ -35,6 +35,7 @@ struct DriveParams {
   std::int64_t boot_delay_ns{
       2'000'000};  ///< time from power-on / reset to the boot-up message [ns]
   std::int64_t mode_switch_delay_ns{2'000'000};  ///< 0x6060 → 0x6061 delay [ns]
+  bool fd{false};  ///< on a CAN FD channel: RPDO mappings up to 64 bytes (classical: 8)
 };
 
 /// What a drive sends (the simulator hands frames to the channel and to the log).
