@@ -38,6 +38,9 @@ set(hil_args --drivesim $<TARGET_FILE:drivesim> --period-us ${TELEOP_HIL_CANOPEN
 if(COMMAND teleop_add_hil_test)
   teleop_add_hil_test(NAME canopen_hil_track COMMAND canopen_hil_master --scenario track ${hil_args}
                       TIMEOUT 240)
+  # The same with CAN FD on vcan0: one shared FD RPDO per cycle, drivesim on an FD socket.
+  teleop_add_hil_test(NAME canopen_hil_track_fd
+                      COMMAND canopen_hil_master --scenario track --fd ${hil_args} TIMEOUT 240)
   teleop_add_hil_test(NAME canopen_hil_heartbeat_loss
                       COMMAND canopen_hil_master --scenario heartbeat ${hil_args} TIMEOUT 240)
   teleop_add_hil_test(NAME canopen_hil_emcy COMMAND canopen_hil_master --scenario emcy ${hil_args}

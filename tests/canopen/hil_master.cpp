@@ -33,8 +33,10 @@
 #include <string>
 #include <vector>
 
+#include "teleop/hal/can_bit_timing.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
 #include "teleop/hal/canopen/drive_system.hpp"
+#include "teleop/hal/canopen/pdo.hpp"
 #include "teleop/hal/clock.hpp"
 #include "teleop/hal/socketcan_channel.hpp"
 
@@ -185,12 +187,17 @@ int main(int argc, char** argv) {
                  "control period [µs]: loop, SYNC and interpolation period of the drives")
       ->check(CLI::Range(100, 100000));
   app.add_option("--sim-log", sim_log, "write drivesim's frame log (--log) to this file");
+  bool fd = false;
+  app.add_flag("--fd", fd,
+               "CAN FD mode on the first bus: one shared FD RPDO with every target (the second "
+               "bus stays classical)");
   CLI11_PARSE(app, argc, argv);
 
   co::DriveSystemConfig cfg = co::default_drive_system_config();
   cfg.buses[0].interface = if0;
   cfg.buses[1].interface = if1;
   cfg.cycle_period_s = static_cast<double>(period_us) * 1e-6;  // SYNC, 0x1006, 0x60C2
+  cfg.buses[0].fd = fd;
   // One CPU shared with the emulator inside UML, where every syscall costs ~42 us: drivesim is
   // descheduled for up to a few tens of ms at times (seen: 43 ms). Tolerate 50 ms of late TPDOs
   // (at least 3 cycles) before "missed feedback" becomes a fault.
@@ -206,6 +213,7 @@ int main(int argc, char** argv) {
   try {
     teleop::hal::SocketCanConfig c0{};
     c0.interface = if0;
+    c0.fd = fd ? teleop::hal::CanFdMode::kRequired : teleop::hal::CanFdMode::kOff;
     teleop::hal::SocketCanConfig c1{};
     c1.interface = if1;
     teleop::hal::SocketCanChannel ch0(c0);
@@ -478,14 +486,28 @@ int main(int argc, char** argv) {
         const double measured_bps = count > 0 ? sum / count : 0.0;
         const co::BusBudget& bb = budget.buses[static_cast<std::size_t>(b)];
         // The budget's bits per cycle at the cycle rate actually run (overruns skip cycles).
-        const double computed_bps =
+        double computed_bps =
             (bb.cyclic_bits_nominal + bb.background_bits_nominal) / effective_period_s;
-        char line[240];
+        const co::BusConfig& bus_cfg = cfg.buses[static_cast<std::size_t>(b)];
+        double fd_rpdo_bps = 0.0;
+        if (bus_cfg.fd) {
+          // canbusload (can-utils 2023.03) opens a classical socket: it never sees the shared
+          // CAN FD RPDO, so that frame's bit times (nominal-rate equivalent) are left out here.
+          const teleop::hal::CanBitrates rates{bus_cfg.bitrate_bps, bus_cfg.fd_data_bitrate_bps};
+          const double fd_bits = static_cast<double>(teleop::hal::can_frame_time_ns(
+                                     co::can_fd_length(4 * 3), true, true, false,
+                                     teleop::hal::CanStuffing::kNominal, rates)) *
+                                 1e-9 * static_cast<double>(bus_cfg.bitrate_bps);
+          fd_rpdo_bps = fd_bits / effective_period_s;
+          computed_bps -= fd_rpdo_bps;
+        }
+        char line[320];
         std::snprintf(line, sizeof line,
                       "bus %d: canbusload -i %.0f bit/s = %.2f %% (mean of %d reports), budget "
-                      "nominal %.0f bit/s = %.2f %% at %d us (%.1f us per cycle run)",
+                      "nominal %.0f bit/s = %.2f %% at %d us (%.1f us per cycle run)%s",
                       b, measured_bps, measured_bps / 1e6 * 100.0, count, computed_bps,
-                      bb.nominal_load * 100.0, period_us, effective_period_s * 1e6);
+                      bb.nominal_load * 100.0, period_us, effective_period_s * 1e6,
+                      bus_cfg.fd ? ", without the FD RPDO canbusload cannot see" : "");
         check(count > 0 && std::abs(measured_bps - computed_bps) <= 0.10 * computed_bps, line);
       }
     } else if (scenario == "heartbeat") {
