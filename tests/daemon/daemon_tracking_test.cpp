@@ -114,6 +114,30 @@ TEST(DefaultConfig, TenSecondsWithOneClutchStroke) {
   }
 }
 
+TEST(DefaultConfig, CanFdOnBothBusesTracksTheSameWithLessBusLoad) {
+  // buses[].fd: one shared FD RPDO per bus instead of three classical ones; the emulated drives
+  // read their slots, so tracking is unchanged and the computed bus load drops.
+  DaemonConfig classic = test::default_config();
+  DaemonConfig fd = classic;
+  for (auto& b : fd.can.system.buses) {
+    b.fd = true;
+  }
+  test::SimRig a(classic);
+  test::SimRig b(fd);
+  a.start();
+  b.start();
+  a.run(4.0);
+  b.run(4.0);
+  EXPECT_EQ(b.app().counters().faults, 0U);
+  EXPECT_EQ(b.app().counters().engagements, a.app().counters().engagements);
+  EXPECT_LE(b.app().tracking().command_max, 0.01e-3);
+  EXPECT_LT(b.app().tracking().measured_max, 0.4e-3);
+  EXPECT_NEAR(b.app().tracking().measured_rms(), a.app().tracking().measured_rms(), 0.02e-3);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_LT(b.app().bus_load_percent(i), 0.75 * a.app().bus_load_percent(i)) << "bus " << i;
+  }
+}
+
 TEST(DefaultConfig, SimulationIsDeterministic) {
   double a = 0.0;
   double b = 0.0;
