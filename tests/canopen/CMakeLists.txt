@@ -25,22 +25,30 @@ add_executable(canopen_hil_master hil_master.cpp)
 target_link_libraries(canopen_hil_master PRIVATE ${canopen_deps} CLI11::CLI11 teleop_warnings)
 set_source_files_properties(hil_master.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
 
-# Period of the HIL runs: inside UML every system call costs ~42-60 us (no vDSO: clock_gettime
-# included) and a wake-up ~200 us of the guest's one CPU. With the cycle's frames batched (one
-# recvmmsg + one sendmmsg per bus and side) a cycle costs the master and drivesim together about
-# 1.1 ms of guest CPU (canopen_hil_master prints it): 2 ms cycles pass; at 1 ms the master overruns
-# and drivesim, below it, starves (no TPDO, heartbeat timeouts). So the HIL tests run the same
-# protocol at 2 ms (every period-dependent figure of canopen_hil_master follows --period-us). UML
-# timing is functional evidence only (REFERENCE §8); 1 kHz timing is the benchmark's and the
-# target's job.
-set(TELEOP_HIL_CANOPEN_PERIOD_US 2000 CACHE STRING "control period of the CANopen HIL tests [us]")
+# Periods of the HIL runs. The CSP scenarios run at 1 kHz, as on the cart. Inside UML every system
+# call costs ~42-60 us (no vDSO: clock_gettime included) and a wake-up ~200 us of the guest's one
+# CPU; with the cycle batched (one recvmmsg + one sendmmsg per bus and side) and the receive stamps
+# converted without re-reading the clocks per queued frame, master and drivesim need ~0.2-0.45 ms
+# each per cycle (canopen_hil_master prints it), which fits. canbusload does not fit beside them at
+# 1 kHz: it reads frame by frame, two system calls a frame, 14 000 frames/s; so the bus-load
+# comparison runs as its own test at 2 ms (7 000 frames/s), with the budget computed for 2 ms.
+# UML timing is functional evidence only (REFERENCE §8).
+set(TELEOP_HIL_CANOPEN_PERIOD_US 1000 CACHE STRING "control period of the CANopen HIL tests [us]")
+set(TELEOP_HIL_BUSLOAD_PERIOD_US 2000 CACHE STRING "control period of the canbusload HIL test [us]")
 set(hil_args --drivesim $<TARGET_FILE:drivesim> --period-us ${TELEOP_HIL_CANOPEN_PERIOD_US})
 if(COMMAND teleop_add_hil_test)
-  teleop_add_hil_test(NAME canopen_hil_track COMMAND canopen_hil_master --scenario track ${hil_args}
+  teleop_add_hil_test(NAME canopen_hil_track
+                      COMMAND canopen_hil_master --scenario track --no-canbusload ${hil_args}
                       TIMEOUT 240)
   # The same with CAN FD on vcan0: one shared FD RPDO per cycle, drivesim on an FD socket.
   teleop_add_hil_test(NAME canopen_hil_track_fd
-                      COMMAND canopen_hil_master --scenario track --fd ${hil_args} TIMEOUT 240)
+                      COMMAND canopen_hil_master --scenario track --fd --no-canbusload ${hil_args}
+                      TIMEOUT 240)
+  # Bus load measured with canbusload against the computed budget (vcan0 FD, vcan1 classical).
+  teleop_add_hil_test(NAME canopen_hil_busload
+                      COMMAND canopen_hil_master --scenario track --fd --drivesim
+                              $<TARGET_FILE:drivesim> --period-us ${TELEOP_HIL_BUSLOAD_PERIOD_US}
+                      TIMEOUT 240)
   teleop_add_hil_test(NAME canopen_hil_heartbeat_loss
                       COMMAND canopen_hil_master --scenario heartbeat ${hil_args} TIMEOUT 240)
   teleop_add_hil_test(NAME canopen_hil_emcy COMMAND canopen_hil_master --scenario emcy ${hil_args}

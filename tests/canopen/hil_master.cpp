@@ -187,6 +187,10 @@ int main(int argc, char** argv) {
                  "control period [µs]: loop, SYNC and interpolation period of the drives")
       ->check(CLI::Range(100, 100000));
   app.add_option("--sim-log", sim_log, "write drivesim's frame log (--log) to this file");
+  bool no_busload = false;
+  app.add_flag("--no-canbusload", no_busload,
+               "track scenario without the canbusload comparison (canbusload reads frame by "
+               "frame: inside UML it cannot keep up with 1 kHz traffic)");
   bool fd = false;
   app.add_flag("--fd", fd,
                "CAN FD mode on the first bus: one shared FD RPDO with every target (the second "
@@ -268,7 +272,8 @@ int main(int argc, char** argv) {
     }
 
     int load_pipe[2] = {-1, -1};
-    if (scenario == "track") {
+    const bool with_busload = scenario == "track" && !no_busload;
+    if (with_busload) {
       if (pipe(load_pipe) != 0) {
         throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
       }
@@ -462,53 +467,57 @@ int main(int argc, char** argv) {
                     residual_bound * 1e3);
       check(worst_lagged < residual_bound, what);
       check(other_faults == 0, "no fault during " + std::to_string(run_s) + " s of CSP");
-      stop_child(load, SIGINT);
-      load = -1;
-      char buf[512];
-      ssize_t n = 0;
-      while ((n = read(load_pipe[0], buf, sizeof buf)) > 0) {
-        load_text.append(buf, static_cast<std::size_t>(n));
-      }
-      (void)close(load_pipe[0]);
-      const co::BudgetReport budget = co::compute_bus_budget(cfg);
-      for (int b = 0; b < 2; ++b) {
-        // canbusload's load column is whole percent (coarse at a long period's ~10 %); compare
-        // the bit count it reports per 1 s interval with the budget's bits per cycle / period.
-        std::vector<double> bits;
-        parse_canbusload(load_text, b == 0 ? if0 : if1, bits);
-        // Skip the first and last report (partial seconds) and average the rest.
-        double sum = 0.0;
-        int count = 0;
-        for (std::size_t i = 1; i + 1 < bits.size(); ++i) {
-          sum += bits[i];
-          ++count;
+      if (!with_busload) {
+        std::fprintf(stderr, "hil: bus load not measured in this run (--no-canbusload)\n");
+      } else {
+        stop_child(load, SIGINT);
+        load = -1;
+        char buf[512];
+        ssize_t n = 0;
+        while ((n = read(load_pipe[0], buf, sizeof buf)) > 0) {
+          load_text.append(buf, static_cast<std::size_t>(n));
         }
-        const double measured_bps = count > 0 ? sum / count : 0.0;
-        const co::BusBudget& bb = budget.buses[static_cast<std::size_t>(b)];
-        // The budget's bits per cycle at the cycle rate actually run (overruns skip cycles).
-        double computed_bps =
-            (bb.cyclic_bits_nominal + bb.background_bits_nominal) / effective_period_s;
-        const co::BusConfig& bus_cfg = cfg.buses[static_cast<std::size_t>(b)];
-        double fd_rpdo_bps = 0.0;
-        if (bus_cfg.fd) {
-          // canbusload (can-utils 2023.03) opens a classical socket: it never sees the shared
-          // CAN FD RPDO, so that frame's bit times (nominal-rate equivalent) are left out here.
-          const teleop::hal::CanBitrates rates{bus_cfg.bitrate_bps, bus_cfg.fd_data_bitrate_bps};
-          const double fd_bits = static_cast<double>(teleop::hal::can_frame_time_ns(
-                                     co::can_fd_length(4 * 3), true, true, false,
-                                     teleop::hal::CanStuffing::kNominal, rates)) *
-                                 1e-9 * static_cast<double>(bus_cfg.bitrate_bps);
-          fd_rpdo_bps = fd_bits / effective_period_s;
-          computed_bps -= fd_rpdo_bps;
+        (void)close(load_pipe[0]);
+        const co::BudgetReport budget = co::compute_bus_budget(cfg);
+        for (int b = 0; b < 2; ++b) {
+          // canbusload's load column is whole percent (coarse at a long period's ~10 %); compare
+          // the bit count it reports per 1 s interval with the budget's bits per cycle / period.
+          std::vector<double> bits;
+          parse_canbusload(load_text, b == 0 ? if0 : if1, bits);
+          // Skip the first and last report (partial seconds) and average the rest.
+          double sum = 0.0;
+          int count = 0;
+          for (std::size_t i = 1; i + 1 < bits.size(); ++i) {
+            sum += bits[i];
+            ++count;
+          }
+          const double measured_bps = count > 0 ? sum / count : 0.0;
+          const co::BusBudget& bb = budget.buses[static_cast<std::size_t>(b)];
+          // The budget's bits per cycle at the cycle rate actually run (overruns skip cycles).
+          double computed_bps =
+              (bb.cyclic_bits_nominal + bb.background_bits_nominal) / effective_period_s;
+          const co::BusConfig& bus_cfg = cfg.buses[static_cast<std::size_t>(b)];
+          double fd_rpdo_bps = 0.0;
+          if (bus_cfg.fd) {
+            // canbusload (can-utils 2023.03) opens a classical socket: it never sees the shared
+            // CAN FD RPDO, so that frame's bit times (nominal-rate equivalent) are left out here.
+            const teleop::hal::CanBitrates rates{bus_cfg.bitrate_bps, bus_cfg.fd_data_bitrate_bps};
+            const double fd_bits = static_cast<double>(teleop::hal::can_frame_time_ns(
+                                       co::can_fd_length(4 * 3), true, true, false,
+                                       teleop::hal::CanStuffing::kNominal, rates)) *
+                                   1e-9 * static_cast<double>(bus_cfg.bitrate_bps);
+            fd_rpdo_bps = fd_bits / effective_period_s;
+            computed_bps -= fd_rpdo_bps;
+          }
+          char line[320];
+          std::snprintf(line, sizeof line,
+                        "bus %d: canbusload -i %.0f bit/s = %.2f %% (mean of %d reports), budget "
+                        "nominal %.0f bit/s = %.2f %% at %d us (%.1f us per cycle run)%s",
+                        b, measured_bps, measured_bps / 1e6 * 100.0, count, computed_bps,
+                        bb.nominal_load * 100.0, period_us, effective_period_s * 1e6,
+                        bus_cfg.fd ? ", without the FD RPDO canbusload cannot see" : "");
+          check(count > 0 && std::abs(measured_bps - computed_bps) <= 0.10 * computed_bps, line);
         }
-        char line[320];
-        std::snprintf(line, sizeof line,
-                      "bus %d: canbusload -i %.0f bit/s = %.2f %% (mean of %d reports), budget "
-                      "nominal %.0f bit/s = %.2f %% at %d us (%.1f us per cycle run)%s",
-                      b, measured_bps, measured_bps / 1e6 * 100.0, count, computed_bps,
-                      bb.nominal_load * 100.0, period_us, effective_period_s * 1e6,
-                      bus_cfg.fd ? ", without the FD RPDO canbusload cannot see" : "");
-        check(count > 0 && std::abs(measured_bps - computed_bps) <= 0.10 * computed_bps, line);
       }
     } else if (scenario == "heartbeat") {
       check(other_faults == 0, "no fault before the kill");

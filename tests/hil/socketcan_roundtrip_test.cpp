@@ -176,6 +176,29 @@ TEST_F(SocketCanHil, TimestampsFollowSendTimes) {
   }
 }
 
+TEST_F(SocketCanHil, QueuedFramesKeepTheirStampsWithoutReMeasuringTheOffset) {
+  // 20 frames 2 ms apart wait in the queue and are taken in one batch: each keeps its own kernel
+  // stamp (converted to CLOCK_MONOTONIC), and the offset is measured once, not once per frame
+  // that waited (inside UML each measurement is three ~50 us clock reads).
+  SocketCanChannel tx(config("vcan1", CanFdMode::kOff));
+  SocketCanChannel rx(config("vcan1", CanFdMode::kOff));
+  std::vector<TimeNs> send_times;
+  for (int i = 0; i < 20; ++i) {
+    send_times.push_back(mono_now());
+    ASSERT_EQ(tx.send(make_can_frame(0x100, {static_cast<std::uint8_t>(i)})), SendStatus::kOk);
+    timespec pause{0, 2'000'000};
+    nanosleep(&pause, nullptr);
+  }
+  std::array<CanFrame, 32> in{};
+  ASSERT_EQ(rx.receive_batch(in), 20U);
+  EXPECT_EQ(rx.stamp_offset_measurements(), 1U);
+  for (std::size_t i = 0; i < 20; ++i) {
+    EXPECT_EQ(in[i].data[0], i);
+    EXPECT_GE(in[i].timestamp_ns, send_times[i] - 1'000'000) << i;
+    EXPECT_LE(in[i].timestamp_ns, send_times[i] + 1'000'000) << i << ": the send time, not now";
+  }
+}
+
 TEST_F(SocketCanHil, ErrorFramesAreDecoded) {
   SocketCanChannel rx(config("vcan0", CanFdMode::kOff, {CanFilter{0x7FF, 0x7FF, false}}));
   // Error frames are not subject to CAN_RAW_FILTER; inject them with a plain raw socket (vcan

@@ -326,9 +326,15 @@ TimeNs SocketCanChannel::receive_stamp(bool have_stamp, TimeNs real_stamp_ns) no
   // The kernel's stamp (CLOCK_REALTIME) converted with the realtime-monotonic offset, which is
   // re-measured every kStampOffsetRefreshNs of stamp time (or when a frame has no stamp), not per
   // frame.
-  const bool refresh = !have_stamp || !stamp_offset_valid_ ||
-                       real_stamp_ns - stamp_offset_taken_real_ns_ > kStampOffsetRefreshNs ||
-                       real_stamp_ns < stamp_offset_taken_real_ns_;  // wall clock stepped back
+  // Kernel stamps of successive frames only go back when the wall clock was stepped back. (A
+  // frame stamped before the last refresh is normal: it waited in the queue. Comparing with the
+  // refresh moment instead made every queued frame re-measure the offset, 3 clock reads each.)
+  const bool stepped_back = have_stamp && real_stamp_ns < last_real_stamp_ns_;
+  if (have_stamp) {
+    last_real_stamp_ns_ = real_stamp_ns;
+  }
+  const bool refresh = !have_stamp || !stamp_offset_valid_ || stepped_back ||
+                       real_stamp_ns - stamp_offset_taken_real_ns_ > kStampOffsetRefreshNs;
   TimeNs upper = std::numeric_limits<TimeNs>::max();
   if (refresh) {
     const TimeNs mono_before = clock_ns(CLOCK_MONOTONIC);
@@ -337,6 +343,7 @@ TimeNs SocketCanChannel::receive_stamp(bool have_stamp, TimeNs real_stamp_ns) no
     stamp_offset_ns_ = real_now - (mono_before + (mono_after - mono_before) / 2);
     stamp_offset_taken_real_ns_ = real_now;
     stamp_offset_valid_ = true;
+    ++stamp_offset_measurements_;
     upper = mono_after;  // a stamp is never in the future
     if (!have_stamp) {
       real_stamp_ns = mono_after + stamp_offset_ns_;

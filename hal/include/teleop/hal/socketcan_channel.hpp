@@ -76,6 +76,12 @@ class SocketCanChannel final : public CanChannel {
 
   /// Interface MTU [bytes] found at open (16 classical, 72 CAN FD).
   [[nodiscard]] int interface_mtu() const noexcept { return mtu_; }
+  /// How often the realtime-monotonic stamp offset was measured (three clock reads each): once at
+  /// the first frame, then every 100 ms of stamp time or after the wall clock went back
+  /// (diagnostics; read from the receiving thread).
+  [[nodiscard]] std::uint64_t stamp_offset_measurements() const noexcept {
+    return stamp_offset_measurements_;
+  }
   /// The socket file descriptor (for poll/epoll in a non-real-time thread).
   [[nodiscard]] int fd() const noexcept { return fd_socket_; }
 
@@ -100,6 +106,9 @@ class SocketCanChannel final : public CanChannel {
   // each clock read is a ~42 us syscall.
   TimeNs stamp_offset_ns_{0};
   TimeNs stamp_offset_taken_real_ns_{0};
+  TimeNs last_real_stamp_ns_{0};
+  std::uint64_t stamp_offset_measurements_{
+      0};  ///< kernel stamp of the previous frame [ns, CLOCK_REALTIME]
   bool stamp_offset_valid_{false};
   std::uint32_t last_overflow_{0};
   std::unique_ptr<TxBuffers> tx_;
