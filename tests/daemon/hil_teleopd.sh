@@ -115,12 +115,16 @@ bound_mm=$(awk -v r="$rate_hz" 'BEGIN { printf "%.2f", 3 * 0.0942 * (2000 / r + 
 awk -v m="$rms_mm" -v b="$bound_mm" 'BEGIN { exit !(m != "" && m + 0 > 0 && m < b) }' ||
   fail "run 1: measured tracking rms '$rms_mm' mm not in (0, $bound_mm) mm"
 # The maximum also sees the guest's worst stall: the whole UML guest is sometimes descheduled by
-# its host for tens of ms (seen: a 56 ms cycle), during which the master moves on (0.094 m/s x
-# 56 ms = 5.3 mm) and the slave waits. So the maximum gets twice the bound, the RMS the bound.
-max_bound_mm=$(awk -v b="$bound_mm" 'BEGIN { printf "%.2f", 2 * b }')
+# its host for tens of ms (seen: 56 ms), while the master moves on at up to 0.094 m/s and the
+# slave waits. So the maximum may exceed the bound by that speed times the longest stall of the
+# run (the larger of teleopd's wake-up and compute maxima, from its summary).
+stall_ms=$(sed -n 's/.*wake-up latency p50 [0-9.]* us p99 [0-9.]* us max \([0-9.]*\) us; compute p50 [0-9.]* us p99 [0-9.]* us max \([0-9.]*\) us.*/\1 \2/p' "$out/teleopd1.out" |
+  awk '{ m = ($1 > $2 ? $1 : $2) / 1000; printf "%.1f", m }')
+[[ -n $stall_ms ]] || fail "run 1: no loop timing in teleopd's summary"
+max_bound_mm=$(awk -v b="$bound_mm" -v s="$stall_ms" 'BEGIN { printf "%.2f", 2 * b + 0.0942 * s }')
 awk -v m="$max_mm" -v b="$max_bound_mm" 'BEGIN { exit !(m != "" && m + 0 > 0 && m < b) }' ||
-  fail "run 1: measured tracking max '$max_mm' mm not in (0, $max_bound_mm) mm"
-echo "hil_teleopd: run 1 tracking (measured) rms $rms_mm mm (bound $bound_mm) max $max_mm mm (bound $max_bound_mm)"
+  fail "run 1: measured tracking max '$max_mm' mm not in (0, $max_bound_mm) mm (longest stall $stall_ms ms)"
+echo "hil_teleopd: run 1 tracking (measured) rms $rms_mm mm (bound $bound_mm) max $max_mm mm (bound $max_bound_mm, longest stall $stall_ms ms)"
 
 # ---- run 2: engaged by teleopctl; the drivesim of vcan1 dies while following ----
 "$teleopd" -c "$config" --duration 60 > "$out/teleopd2.out" 2> "$out/teleopd2.log" &
