@@ -6,8 +6,10 @@
 # (measured with a spinning process beside cyclictest: -21 % of its throughput at 1 kHz), which
 # the loop, the two drivesim processes (one per bus, three drives each) and the test's helpers
 # share. Measured with this file: teleopd's cycle computes in p50 ~0.43 ms there (18 us on the
-# host) with drivesim below the loop (FIFO 70); 1 kHz does not fit beside the two drivesims, so
-# the loop runs at 250 Hz with lenient start-up timeouts. UML timing is
+# host) with drivesim below the loop (FIFO 70). At 1 kHz (tried: rate 1000, master 2000 Hz,
+# moving average 15, tpdo_miss_limit 400) it tracked with rms 0.30 mm but overran 1.4-2 % of the
+# cycles, and 53-56 ms guest stalls gave maxima of 3-8 mm; so the loop runs at 250 Hz, with
+# lenient start-up timeouts. UML timing is
 # functional evidence only (REFERENCE §8): none of these figures is a performance figure.
 
 loop:
