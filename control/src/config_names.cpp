@@ -1,7 +1,21 @@
 // Text names of the configuration enums.
 #include "teleop/control/config_names.hpp"
 
+#include <initializer_list>
+
 namespace teleop::control {
+namespace {
+/// The value among `values` whose to_string() is `name` (each name is written once, in to_string).
+template <typename Enum>
+std::optional<Enum> from_name(std::string_view name, std::initializer_list<Enum> values) noexcept {
+  for (const Enum v : values) {
+    if (name == to_string(v)) {
+      return v;
+    }
+  }
+  return std::nullopt;
+}
+}  // namespace
 
 std::string_view to_string(FilterKind kind) noexcept {
   switch (kind) {
@@ -18,13 +32,8 @@ std::string_view to_string(FilterKind kind) noexcept {
 }
 
 std::optional<FilterKind> filter_kind_from_string(std::string_view name) noexcept {
-  for (const FilterKind k : {FilterKind::kNone, FilterKind::kMovingAverage,
-                             FilterKind::kButterworth, FilterKind::kOneEuro}) {
-    if (name == to_string(k)) {
-      return k;
-    }
-  }
-  return std::nullopt;
+  return from_name(name, {FilterKind::kNone, FilterKind::kMovingAverage, FilterKind::kButterworth,
+                          FilterKind::kOneEuro});
 }
 
 std::string_view to_string(MasterVelocitySource source) noexcept {
@@ -34,13 +43,8 @@ std::string_view to_string(MasterVelocitySource source) noexcept {
 
 std::optional<MasterVelocitySource> master_velocity_source_from_string(
     std::string_view name) noexcept {
-  if (name == "filtered_difference") {
-    return MasterVelocitySource::kFilteredDifference;
-  }
-  if (name == "master_jacobian") {
-    return MasterVelocitySource::kMasterJacobian;
-  }
-  return std::nullopt;
+  return from_name(
+      name, {MasterVelocitySource::kFilteredDifference, MasterVelocitySource::kMasterJacobian});
 }
 
 std::string_view to_string(FeedbackSource source) noexcept {
@@ -48,13 +52,7 @@ std::string_view to_string(FeedbackSource source) noexcept {
 }
 
 std::optional<FeedbackSource> feedback_source_from_string(std::string_view name) noexcept {
-  if (name == "commanded") {
-    return FeedbackSource::kCommanded;
-  }
-  if (name == "measured") {
-    return FeedbackSource::kMeasured;
-  }
-  return std::nullopt;
+  return from_name(name, {FeedbackSource::kCommanded, FeedbackSource::kMeasured});
 }
 
 std::string_view to_string(JointType type) noexcept {
@@ -62,13 +60,7 @@ std::string_view to_string(JointType type) noexcept {
 }
 
 std::optional<JointType> joint_type_from_string(std::string_view name) noexcept {
-  if (name == "revolute") {
-    return JointType::kRevolute;
-  }
-  if (name == "prismatic") {
-    return JointType::kPrismatic;
-  }
-  return std::nullopt;
+  return from_name(name, {JointType::kRevolute, JointType::kPrismatic});
 }
 
 }  // namespace teleop::control

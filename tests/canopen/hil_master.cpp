@@ -503,8 +503,8 @@ int main(int argc, char** argv) {
             // CAN FD RPDO, so that frame's bit times (nominal-rate equivalent) are left out here.
             const teleop::hal::CanBitrates rates{bus_cfg.bitrate_bps, bus_cfg.fd_data_bitrate_bps};
             const double fd_bits = static_cast<double>(teleop::hal::can_frame_time_ns(
-                                       co::can_fd_length(4 * 3), true, true, false,
-                                       teleop::hal::CanStuffing::kNominal, rates)) *
+                                       co::can_fd_length(bb.drives * bb.rpdo_bytes), true, true,
+                                       false, teleop::hal::CanStuffing::kNominal, rates)) *
                                    1e-9 * static_cast<double>(bus_cfg.bitrate_bps);
             fd_rpdo_bps = fd_bits / effective_period_s;
             computed_bps -= fd_rpdo_bps;

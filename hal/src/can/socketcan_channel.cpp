@@ -333,7 +333,7 @@ TimeNs SocketCanChannel::receive_stamp(bool have_stamp, TimeNs real_stamp_ns) no
   if (have_stamp) {
     last_real_stamp_ns_ = real_stamp_ns;
   }
-  const bool refresh = !have_stamp || !stamp_offset_valid_ || stepped_back ||
+  const bool refresh = !have_stamp || stamp_offset_measurements_ == 0 || stepped_back ||
                        real_stamp_ns - stamp_offset_taken_real_ns_ > kStampOffsetRefreshNs;
   TimeNs upper = std::numeric_limits<TimeNs>::max();
   if (refresh) {
@@ -342,7 +342,6 @@ TimeNs SocketCanChannel::receive_stamp(bool have_stamp, TimeNs real_stamp_ns) no
     const TimeNs mono_after = clock_ns(CLOCK_MONOTONIC);
     stamp_offset_ns_ = real_now - (mono_before + (mono_after - mono_before) / 2);
     stamp_offset_taken_real_ns_ = real_now;
-    stamp_offset_valid_ = true;
     ++stamp_offset_measurements_;
     upper = mono_after;  // a stamp is never in the future
     if (!have_stamp) {

@@ -128,16 +128,14 @@ void DriveSystem::Impl::dispatch(int bus, const CanFrame& frame, TimeNs now_ns) 
     if (state == NmtState::kBootUp && (stamp == 0 || stamp > now_ns || stamp > d.reset_sent_ns)) {
       d.boot_seen = true;
     }
-    const bool start_pending = d.nmt_start_deadline_ns != 0;
+    d.last_heartbeat_ns = stamp != 0 && stamp <= now_ns ? stamp : now_ns;
+    d.heartbeat_timed_out = false;
     if (state == NmtState::kOperational) {
       d.nmt_start_deadline_ns = 0;  // the NMT start took effect
-    } else if (start_pending && state == NmtState::kPreOperational) {
+    } else if (d.nmt_start_deadline_ns != 0 && state == NmtState::kPreOperational) {
       // Sent before the drive took the NMT start (they crossed on the bus): no state change yet;
       // check_timeouts() faults if no operational heartbeat follows by the deadline.
       d.pending_state = state;
-      d.last_heartbeat_ns =
-          frame.timestamp_ns != 0 && frame.timestamp_ns <= now_ns ? frame.timestamp_ns : now_ns;
-      d.heartbeat_timed_out = false;
       return;
     }
     if (configured_ && state != NmtState::kOperational && d.nmt == NmtState::kOperational) {
@@ -145,9 +143,6 @@ void DriveSystem::Impl::dispatch(int bus, const CanFrame& frame, TimeNs now_ns) 
       push_fault(FaultKind::kNodeStateChanged, bus, idx, static_cast<std::uint16_t>(state), now_ns);
     }
     d.nmt = state;
-    d.last_heartbeat_ns =
-        frame.timestamp_ns != 0 && frame.timestamp_ns <= now_ns ? frame.timestamp_ns : now_ns;
-    d.heartbeat_timed_out = false;
   } else if (function == cob::kEmcy) {
     const auto msg = decode_emcy(frame);
     if (msg && msg->code != emcy_code::kErrorReset) {

@@ -1,6 +1,5 @@
 #include "teleop/tools/drivesim/emulated_drive.hpp"
 
-#include <array>
 #include <cmath>
 #include <cstdlib>
 
@@ -161,11 +160,10 @@ std::uint32_t EmulatedDrive::check_mapping_write(std::uint16_t index, std::uint8
   }
   const auto check_entry = [this, tpdo](std::uint32_t encoded, int& bits) -> std::uint32_t {
     const co::PdoEntry pe = co::PdoEntry::decode(encoded);
-    if (pe.index >= 0x0002 && pe.index <= 0x0007) {
-      // Dummy mapping (CiA 301): RPDO bytes to skip; the index is the data type, whose size the
-      // length must match (INTEGER8/16/32 = 0x0002..4, UNSIGNED8/16/32 = 0x0005..7).
-      constexpr std::array<std::uint8_t, 8> kDummyBits{0, 0, 8, 16, 32, 8, 16, 32};
-      if (tpdo || pe.sub != 0 || pe.bits != kDummyBits[pe.index]) {
+    if (co::is_data_type_index(pe.index)) {
+      // Dummy mapping (CiA 301): RPDO bytes to skip; the length must be the data type's.
+      const int dummy_bits = co::dummy_mapping_bits(pe.index);
+      if (tpdo || pe.sub != 0 || dummy_bits == 0 || pe.bits != dummy_bits) {
         return abort_code::kNotMappable;
       }
       bits += pe.bits;
@@ -416,7 +414,7 @@ void EmulatedDrive::apply_rpdo(int n, const hal::CanFrame& frame) {
   const std::span<const std::uint8_t> data(frame.data.data(), frame.len);
   for (std::uint32_t s = 1; s <= od_.get(map, 0); ++s) {
     const co::PdoEntry e = co::PdoEntry::decode(od_.get(map, static_cast<std::uint8_t>(s)));
-    if (e.index > 0x0007) {  // dummy entries (data type indices) are skipped
+    if (!co::is_data_type_index(e.index)) {  // dummy entries are skipped
       od_.set(e.index, e.sub, co::unpack_bits(data, offset, e.bits), true);
     }
     offset += e.bits;

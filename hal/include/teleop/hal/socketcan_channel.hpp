@@ -109,7 +109,6 @@ class SocketCanChannel final : public CanChannel {
   TimeNs last_real_stamp_ns_{0};
   std::uint64_t stamp_offset_measurements_{
       0};  ///< kernel stamp of the previous frame [ns, CLOCK_REALTIME]
-  bool stamp_offset_valid_{false};
   std::uint32_t last_overflow_{0};
   std::unique_ptr<TxBuffers> tx_;
   std::unique_ptr<RxBuffers> rx_;

@@ -33,6 +33,18 @@ struct PdoEntry {
 /// a 64-byte CAN FD PDO of 32-bit values 16).
 inline constexpr int kMaxPdoEntries = 16;
 
+/// Length [bits] of a dummy mapping entry (CiA 301: a data type index 0x0002..0x0007 mapped as an
+/// object: INTEGER8/16/32, UNSIGNED8/16/32), 0 for any other index.
+[[nodiscard]] constexpr int dummy_mapping_bits(std::uint16_t index) noexcept {
+  constexpr std::array<int, 8> kBits{0, 0, 8, 16, 32, 8, 16, 32};
+  return index < kBits.size() ? kBits[index] : 0;
+}
+
+/// True for indices below 0x0008: data types, which a mapping can only hold as dummy entries.
+[[nodiscard]] constexpr bool is_data_type_index(std::uint16_t index) noexcept {
+  return index < 0x0008;
+}
+
 /// A PDO mapping: up to kMaxPdoEntries entries.
 struct PdoMapping {
   std::array<PdoEntry, kMaxPdoEntries> entries{};  ///< mapped objects, in frame order
