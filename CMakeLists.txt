@@ -16,6 +16,13 @@ option(TELEOP_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 set(TELEOP_WITH_OPENHAPTICS AUTO CACHE STRING "Build the OpenHaptics master backend (AUTO|ON|OFF)")
 set_property(CACHE TELEOP_WITH_OPENHAPTICS PROPERTY STRINGS AUTO ON OFF)
 
+# ccache, when installed, shortens rebuilds (and builds of a second tree of the same sources).
+find_program(TELEOP_CCACHE ccache)
+if(TELEOP_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${TELEOP_CCACHE})
+  set(CMAKE_C_COMPILER_LAUNCHER ${TELEOP_CCACHE})
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
 include(TeleopModule)
