@@ -1,8 +1,13 @@
-# hal/: hardware abstraction. Three libraries, one per concern:
+# hal/: hardware abstraction. Four libraries, one per concern:
+#   teleop_hal_io      - bounded reading of input files (config, robot, replay)        (src/io)
 #   teleop_hal_can     - CAN channel interface, SocketCAN and in-memory buses, clock   (src/can)
 #   teleop_hal_master  - master (haptic) device interface and backends                  (src/master)
 #   teleop_hal_canopen - CiA 301 services, CiA 402 drive logic, joint mapping, budget   (src/canopen)
 set(hal_include ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+teleop_add_library(NAME teleop_hal_io DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/io
+                   PUBLIC_INCLUDE ${hal_include})
+add_library(teleop::hal_io ALIAS teleop_hal_io)
 
 teleop_add_library(NAME teleop_hal_can DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/can
                    PUBLIC_INCLUDE ${hal_include} DEPS Threads::Threads)
@@ -10,7 +15,7 @@ add_library(teleop::hal_can ALIAS teleop_hal_can)
 
 teleop_add_library(NAME teleop_hal_master DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/master
                    PUBLIC_INCLUDE ${hal_include}
-                   DEPS teleop_control teleop_hal_can Threads::Threads
+                   DEPS teleop_control teleop_hal_can teleop_hal_io Threads::Threads
                    PRIVATE_DEPS yaml-cpp)
 add_library(teleop::hal_master ALIAS teleop_hal_master)
 
@@ -26,5 +31,6 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/openhaptics/CMakeLists.txt)
 endif()
 
 add_library(teleop_hal INTERFACE)
-target_link_libraries(teleop_hal INTERFACE teleop_hal_can teleop_hal_master teleop_hal_canopen)
+target_link_libraries(teleop_hal INTERFACE teleop_hal_io teleop_hal_can teleop_hal_master
+                                            teleop_hal_canopen)
 add_library(teleop::hal ALIAS teleop_hal)

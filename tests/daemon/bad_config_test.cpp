@@ -162,5 +162,136 @@ TEST(BadConfigText, EmptyAndScalarDocumentsAreRefused) {
   EXPECT_THROW((void)parse_config("- a\n- b\n", "e.yaml", "."), ConfigError);
 }
 
+/// The issues of parsing `text` as "file:line:column: path: message" lines ("" when accepted).
+std::string errors_of(const std::string& text) {
+  try {
+    (void)parse_config(text, "in.yaml", ".");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Duplicate keys used to be accepted silently, the first one winning.
+TEST(BadConfigYaml, DuplicateKeysAtAnyLevelNameBothLines) {
+  const std::string base = test::base_config();
+  const int safety = line_of(base, "safety:");
+  const int last = line_of(base, "  level: info") + 1;
+  EXPECT_EQ(errors_of(base + "safety:\n  max_joint_error_rad: 0.5\n"),
+            "in.yaml:" + std::to_string(last) +
+                ":1: safety: duplicate key 'safety': first at "
+                "line " +
+                std::to_string(safety) +
+                " column 1; a key may appear only once in a map: "
+                "merge the two or delete one");
+  EXPECT_EQ(errors_of(test::replaced(base, "  cpu: -1\n", "  cpu: -1\n  rate_hz: 500\n")),
+            "in.yaml:4:3: loop.rate_hz: duplicate key 'rate_hz': first at line 2 column 3; a key "
+            "may appear only once in a map: merge the two or delete one");
+  const int slave_filter = line_of(base, "  slave: {type: none}");
+  EXPECT_EQ(
+      errors_of(test::replaced(base, "slave: {type: none}", "slave: {type: none, type: none}")),
+      "in.yaml:" + std::to_string(slave_filter) +
+          ":23: filters.slave.type: duplicate key 'type': first at line " +
+          std::to_string(slave_filter) +
+          " column 11; a key may appear only once in a map: merge the two or delete one");
+  const int drive = line_of(base, "{bus: bus1, node_id: 6,");
+  EXPECT_NE(
+      errors_of(
+          test::replaced(base, "{bus: bus1, node_id: 6,", "{bus: bus1, node_id: 6, bus: bus0,"))
+          .find("in.yaml:" + std::to_string(drive) + ":31: can.drives[5].bus: duplicate key 'bus'"),
+      std::string::npos);
+}
+
+// A second document used to be ignored.
+TEST(BadConfigYaml, ASecondDocumentIsRefused) {
+  const std::string base = test::base_config();
+  const int dashes = line_of(base, "  level: info") + 1;
+  const std::string msg =
+      "a second YAML document starts here; a teleopd file holds one document: "
+      "delete this '---' and what follows, or merge it into the first";
+  EXPECT_EQ(errors_of(base + "---\nsafety:\n  max_joint_error_rad: 0.5\n"),
+            "in.yaml:" + std::to_string(dashes) + ":1: " + msg);
+  EXPECT_EQ(errors_of(base + "---\n"), "in.yaml:" + std::to_string(dashes) + ":1: " + msg);
+  // A leading '---' and a final '...' are one document.
+  EXPECT_EQ(errors_of("---\n" + base + "...\n"), "");
+}
+
+TEST(BadConfigYaml, TabInIndentationNamesLineColumnAndFix) {
+  EXPECT_EQ(errors_of(test::replaced(test::base_config(), "  priority: 80", " \tpriority: 80")),
+            "in.yaml:4:2: a tab in the indentation; YAML indents with spaces only: replace the tab "
+            "with spaces");
+}
+
+// An unclosed quote used to swallow the following lines into one string.
+TEST(BadConfigYaml, UnclosedQuoteNamesWhereItOpens) {
+  const std::string base = test::base_config();
+  const int name = line_of(base, "    name: test_arm");
+  EXPECT_EQ(errors_of(test::replaced(base, "    name: test_arm", "    name: \"test_arm")),
+            "in.yaml:" + std::to_string(name) +
+                ":11: unclosed quote: the string opened here with \" does not end on this line; "
+                "add the closing \" (a quoted string must end on the line it starts)");
+  EXPECT_NE(errors_of(test::replaced(base, "level: info", "level: 'info")).find("with ' does not"),
+            std::string::npos);
+  // Quotes that close, escaped quotes and apostrophes inside plain text are fine.
+  EXPECT_EQ(
+      errors_of(test::replaced(base, "    name: test_arm", "    name: \"it's \\\"x\\\"\" # '")),
+      "");
+  EXPECT_EQ(errors_of(test::replaced(base, "    name: test_arm", "    name: it's an 'arm")), "");
+  EXPECT_EQ(errors_of(test::replaced(base, "    name: test_arm", "    name: 'it''s'")), "");
+}
+
+TEST(BadConfigYaml, NestingBeyondTheLimitIsRefused) {
+  const std::string msg =
+      "nesting deeper than 20 levels of maps and lists; allowed: at most 20 (a "
+      "teleopd file needs 5): close the brackets or flatten it";
+  const std::string base = test::base_config();
+  const int radius = line_of(base, "    radius_m: 0.03");
+  // Flow brackets: found before the YAML parser (which says only "bad file" past ~1000).
+  for (const int n : {21, 5000}) {
+    const std::string deep = "    radius_m: " + std::string(static_cast<std::size_t>(n), '[') +
+                             std::string(static_cast<std::size_t>(n), ']');
+    EXPECT_EQ(errors_of(test::replaced(base, "    radius_m: 0.03", deep)),
+              "in.yaml:" + std::to_string(radius) + ":" + std::to_string(15 + 20) + ": " + msg)
+        << n;
+  }
+  // Block nesting: found in the tree.
+  std::string block = "logging:\n";
+  for (int i = 1; i <= 25; ++i) {
+    block += std::string(static_cast<std::size_t>(2 * i), ' ') + "k" + std::to_string(i) + ":\n";
+  }
+  const std::string e = errors_of(test::replaced(base, "logging:\n", block));
+  EXPECT_NE(
+      e.find(": logging.k1.k2.k3.k4.k5.k6.k7.k8.k9.k10.k11.k12.k13.k14.k15.k16.k17.k18.k19: " +
+             msg),
+      std::string::npos)
+      << e;
+}
+
+TEST(BadConfigYaml, AliasExpansionIsBounded) {
+  // Each level refers to the one before ten times: 10^6 values once expanded.
+  std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i <= 6; ++i) {
+    const std::string p = "*a" + std::to_string(i - 1);
+    bomb += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [" + p;
+    for (int j = 1; j < 10; ++j) {
+      bomb += ", " + p;
+    }
+    bomb += "]\n";
+  }
+  const std::string e = errors_of(test::base_config() + "extra:\n" + [&] {
+    std::string indented;
+    for (std::size_t pos = 0; pos < bomb.size();) {
+      const std::size_t eol = bomb.find('\n', pos);
+      indented += "  " + bomb.substr(pos, eol - pos + 1);
+      pos = eol + 1;
+    }
+    return indented;
+  }());
+  EXPECT_NE(e.find("more than 100000 values (an alias '*' counts its whole anchor each time); "
+                   "allowed: at most 100000"),
+            std::string::npos)
+      << e;
+}
+
 }  // namespace
 }  // namespace teleop::daemon

@@ -1,9 +1,12 @@
 // Replay backend: round trip (mock -> CSV -> replay), recorded timing, looping, the recorder's
 // column names, and malformed files with line numbers.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -184,17 +187,17 @@ TEST(ReplayMaster, MalformedFilesNameFileLineAndProblem) {
   std::string e = open_error(h + ok + "0.001,0,0,0,1,0,0\n");
   EXPECT_NE(e.find("line 3: expected 9 columns, found 7"), std::string::npos) << e;
   e = open_error(h + ok + "0.001,abc,0,0,1,0,0,0,0\n");
-  EXPECT_NE(e.find("line 3: column 2 (x_m): 'abc' is not a finite number"), std::string::npos) << e;
+  EXPECT_NE(e.find("line 3 column 2 (x_m): 'abc' is not a finite number"), std::string::npos) << e;
   e = open_error(h + ok + "0.001,nan,0,0,1,0,0,0,0\n");
   EXPECT_NE(e.find("line 3"), std::string::npos) << e;
   e = open_error(h + ok + "0,0,0,0,1,0,0,0,0\n");
-  EXPECT_NE(e.find("line 3: time 0.000000 does not increase (previous row: line 2)"),
+  EXPECT_NE(e.find("line 3 column 1 (t_s): time 0 s is not after the previous row's 0 s (line 2)"),
             std::string::npos)
       << e;
   e = open_error(h + ok + "0.001,0,0,0,0,0,0,0,0\n");
-  EXPECT_NE(e.find("line 3: quaternion"), std::string::npos) << e;
+  EXPECT_NE(e.find("line 3 column 5 (qw..qz): the quaternion has norm 0"), std::string::npos) << e;
   e = open_error(h + ok + "0.001,0,0,0,1,0,0,0,1.5\n");
-  EXPECT_NE(e.find("line 3: buttons '1.5'"), std::string::npos) << e;
+  EXPECT_NE(e.find("line 3 column 9 (buttons): '1.5' is out of range"), std::string::npos) << e;
   e = open_error("time,a,b\n0,1,2\n");
   EXPECT_NE(e.find("line 1: header has no column 't_s'"), std::string::npos) << e;
   e = open_error("t_s,x_m,y_m,z_m,qw\n0,0,0,0,1\n");
@@ -206,15 +209,122 @@ TEST(ReplayMaster, MalformedFilesNameFileLineAndProblem) {
   EXPECT_NE(e.find("replay file '"), std::string::npos) << e;
 }
 
-TEST(ReplayMaster, MissingFile) {
+/// The error of open() on `path` ("" when it opened).
+std::string open_path_error(const std::string& path) {
   SimClock clock;
-  ReplayMaster replay(replay_config("/nonexistent/rec.csv"), clock);
+  ReplayMaster replay(replay_config(path), clock);
   try {
     replay.open();
-    FAIL();
   } catch (const MasterError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot open '/nonexistent/rec.csv'"), std::string::npos);
+    return e.what();
   }
+  return "";
+}
+
+TEST(ReplayMaster, MissingFile) {
+  EXPECT_EQ(open_path_error("/nonexistent/rec.csv"),
+            "replay file '/nonexistent/rec.csv': file not found");
+}
+
+// Each bad file is refused with the file, line, column and what is allowed.
+void expect_refused(const std::string& content, const std::string& expected) {
+  const std::string e = open_error(content);
+  EXPECT_NE(e.find(expected), std::string::npos)
+      << "expected '" << expected << "', got '" << e << "'";
+}
+
+// Times out of range used to overflow TimeNs (UBSan in open()) and so let time run backwards.
+TEST(ReplayMaster, TimesMustBeInRangeAndStrictlyIncreasing) {
+  const std::string h = "t_s,x_m,y_m,z_m\n";
+  expect_refused(h + "1e300,0,0,0\n0.001,0,0,0\n",
+                 "line 2 column 1 (t_s): '1e300' is out of range; allowed: 0..100000000 [s]");
+  expect_refused(h + "-1e10,0,0,0\n0.001,0,0,0\n",
+                 "line 2 column 1 (t_s): '-1e10' is out of range; allowed: 0..100000000 [s]");
+  expect_refused(h + "-0.5,0,0,0\n", "line 2 column 1 (t_s): '-0.5' is out of range");
+  expect_refused("t_ns,x_m,y_m,z_m\n1e30,0,0,0\n",
+                 "line 2 column 1 (t_ns): '1e30' is out of range; allowed: 0..1e+17 [ns]");
+  expect_refused(h + "0.002,0,0,0\n0.001,0,0,0\n",
+                 "line 3 column 1 (t_s): time 0.001 s is not after the previous row's 0.002 s "
+                 "(line 2); allowed: strictly increasing times");
+  expect_refused(h + "0.002,0,0,0\n0.002,0,0,0\n", "line 3 column 1 (t_s): time 0.002 s is not");
+  expect_refused(h + "0,0,0,0\n90000,0,0,0\n",
+                 "line 3 column 1 (t_s): the recording spans 90000 s from its first row (line "
+                 "2); allowed: at most 86400 s (24 h)");
+}
+
+TEST(ReplayMaster, ValuesMustBeWithinTheirBounds) {
+  const std::string h = "t_s,x_m,y_m,z_m,qw,qx,qy,qz,buttons\n";
+  const std::string ok = "0,0,0,0,1,0,0,0,0\n";
+  expect_refused(h + ok + "0.001,5,0,0,1,0,0,0,0\n",
+                 "line 3 column 2 (x_m): '5' is out of range; allowed: -2..2 [m]");
+  expect_refused(h + ok + "0.001,0,0,-1e300,1,0,0,0,0\n",
+                 "line 3 column 4 (z_m): '-1e300' is out of range; allowed: -2..2 [m]");
+  expect_refused(h + ok + "0.001,0,0,0,1e200,1e200,0,0,0\n",
+                 "line 3 column 5 (qw): '1e200' is out of range; allowed: -1.5..1.5");
+  expect_refused(h + ok + "0.001,0,0,0,0.1,0,0,0,0\n",
+                 "line 3 column 5 (qw..qz): the quaternion has norm 0.1; allowed: 0.5..1.5 "
+                 "(normalised on reading)");
+  expect_refused(h + ok + "0.001,0,0,0,1,0,0,0,256\n",
+                 "line 3 column 9 (buttons): '256' is out of range; allowed: an integer bitmask "
+                 "0..255");
+  expect_refused(h + ok + "0.001,0,0,0,1,0,0,0,-1\n", "line 3 column 9 (buttons): '-1'");
+  expect_refused(h + ok + "0.001,0,0,0,1,0,0,0,1.5\n", "line 3 column 9 (buttons): '1.5'");
+  expect_refused(h + ok + "0.001,inf,0,0,1,0,0,0,0\n",
+                 "line 3 column 2 (x_m): 'inf' is not a finite number");
+}
+
+TEST(ReplayMaster, LinesAndColumnsAreBounded) {
+  std::string wide = "t_s,x_m,y_m,z_m";
+  for (int i = 0; i < 300; ++i) {
+    wide += ",c" + std::to_string(i);
+  }
+  expect_refused(wide + "\n", "line 1: 304 columns; allowed: at most 256");
+  expect_refused("t_s,x_m,y_m,z_m\n0,0,0,0" + std::string(20000, ' ') + "\n",
+                 "line 2: 20007 characters; allowed: at most 16384 per line");
+  // Rows: a small limit stands in for the default (a million rows).
+  std::string rows = "t_s,x_m,y_m,z_m\n";
+  for (int i = 0; i < 11; ++i) {
+    rows += std::to_string(i) + ",0,0,0\n";
+  }
+  teleop::hal::ReplayLimits limits;
+  limits.max_rows = 10;
+  try {
+    (void)teleop::hal::parse_replay_csv(rows, "many.csv", limits);
+    FAIL() << "accepted 11 rows with a limit of 10";
+  } catch (const MasterError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "replay file 'many.csv' line 12: more than 10 data rows; allowed: at most 10");
+  }
+  EXPECT_EQ(teleop::hal::parse_replay_csv(rows, "many.csv").size(), 11U);
+}
+
+// Non-regular files used to block (a FIFO) or read forever, growing memory (/dev/zero).
+TEST(ReplayMaster, NonRegularFilesAreRefusedAtOnce) {
+  EXPECT_EQ(open_path_error("/dev/zero"),
+            "replay file '/dev/zero': not a regular file (a character device); allowed: a "
+            "regular file of at most 268435456 bytes (256 MiB)");
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  EXPECT_EQ(open_path_error(dir), "replay file '" + dir +
+                                      "': not a regular file (a directory); allowed: a regular "
+                                      "file of at most 268435456 bytes (256 MiB)");
+  const std::string fifo =
+      (std::filesystem::temp_directory_path() / ("teleop_fifo_" + std::to_string(::getpid())))
+          .string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
+  const std::string e = open_path_error(fifo);  // no writer: must not block
+  std::filesystem::remove(fifo);
+  EXPECT_EQ(e, "replay file '" + fifo +
+                   "': not a regular file (a FIFO); allowed: a regular file of at most "
+                   "268435456 bytes (256 MiB)");
+}
+
+TEST(ReplayMaster, OversizeFileIsRefusedWithoutReadingIt) {
+  const TempFile f("t_s,x_m,y_m,z_m\n0,0,0,0\n");
+  std::filesystem::resize_file(f.path(), 256ULL * 1024 * 1024 + 1);  // sparse: no disk used
+  EXPECT_EQ(open_path_error(f.path()),
+            "replay file '" + f.path() +
+                "': 268435457 bytes; allowed: a regular file of at most 268435456 bytes (256 "
+                "MiB)");
 }
 
 }  // namespace

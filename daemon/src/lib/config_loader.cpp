@@ -1,44 +1,24 @@
-// Loading: file -> YAML -> sections -> cross-field validation.
+// Loading: bounded file -> one YAML document (config_yaml.cpp) -> sections -> cross-field
+// validation.
 #include "teleop/daemon/config_loader.hpp"
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <vector>
 
 #include "config_reader.hpp"
 #include "config_sections.hpp"
+#include "config_yaml.hpp"
+#include "teleop/hal/bounded_file.hpp"
 
 namespace teleop::daemon {
 namespace {
 
-/// Reads a file into a string; a ConfigError naming the file when it cannot be read.
-std::string read_file(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) {
-    throw ConfigError({ConfigIssue{path, 0, 0, "", "file not found"}});
-  }
-  if (std::filesystem::is_directory(path, ec)) {
-    throw ConfigError({ConfigIssue{path, 0, 0, "", "is a directory, expected a YAML file"}});
-  }
-  std::ifstream in(path);
-  if (!in) {
-    throw ConfigError({ConfigIssue{path, 0, 0, "", "cannot be opened (check permissions)"}});
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-/// Parses YAML text; a syntax error becomes a ConfigError with the parser's line:column.
-YAML::Node parse_yaml(const std::string& text, const std::string& name) {
+/// Reads a bounded regular file; a ConfigError naming the file, the problem and the limit.
+std::string read_file(const std::string& path, std::size_t max_bytes) {
   try {
-    return YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    ConfigIssue issue{name, e.mark.line >= 0 ? e.mark.line + 1 : 0,
-                      e.mark.column >= 0 ? e.mark.column + 1 : 0, "",
-                      "YAML syntax error: " + e.msg};
-    throw ConfigError({issue});
+    return hal::read_bounded_file(path, max_bytes);
+  } catch (const hal::FileReadError& e) {
+    throw ConfigError({ConfigIssue{path, 0, 0, "", e.reason()}});
   }
 }
 
@@ -46,7 +26,7 @@ YAML::Node parse_yaml(const std::string& text, const std::string& name) {
 
 DaemonConfig parse_config(const std::string& text, const std::string& name,
                           const std::string& base_dir) {
-  const YAML::Node root = parse_yaml(text, name);
+  const YAML::Node root = detail::load_yaml_document(text, name);
   detail::ConfigContext ctx(name);
   DaemonConfig cfg;
   cfg.source_file = name;
@@ -113,15 +93,14 @@ DaemonConfig parse_config(const std::string& text, const std::string& name,
 }
 
 DaemonConfig load_config(const std::string& path) {
-  const std::string text = read_file(path);
+  const std::string text = read_file(path, kMaxConfigFileBytes);
   const std::string base = std::filesystem::path(path).parent_path().string();
   return parse_config(text, path, base.empty() ? "." : base);
 }
 
-control::ChainDescription load_robot_model(const std::string& path) {
-  const std::string text = read_file(path);
-  const YAML::Node root = parse_yaml(text, path);
-  detail::ConfigContext ctx(path);
+control::ChainDescription parse_robot_model(const std::string& text, const std::string& name) {
+  const YAML::Node root = detail::load_yaml_document(text, name);
+  detail::ConfigContext ctx(name);
   control::ChainDescription robot;
   detail::MapReader r(ctx, root, "");
   if (!root.IsMap()) {
@@ -133,6 +112,10 @@ control::ChainDescription load_robot_model(const std::string& path) {
     throw ConfigError(ctx.take_issues());
   }
   return robot;
+}
+
+control::ChainDescription load_robot_model(const std::string& path) {
+  return parse_robot_model(read_file(path, kMaxRobotFileBytes), path);
 }
 
 std::string default_config_path() {

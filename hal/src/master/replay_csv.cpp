@@ -1,15 +1,16 @@
 // CSV reading and writing of master recordings (format: docs/master-hal.md).
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
 #include <iomanip>
-#include <istream>
 #include <limits>
 #include <optional>
 #include <ostream>
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "teleop/hal/master_error.hpp"
@@ -52,6 +53,19 @@ std::optional<double> to_double(std::string_view s) {
 
 [[noreturn]] void fail(const std::string& source, std::size_t line, const std::string& what) {
   throw MasterError("replay file '" + source + "' line " + std::to_string(line) + ": " + what);
+}
+
+/// As fail(), naming the 1-based column and its header name.
+[[noreturn]] void fail_at(const std::string& source, std::size_t line, std::size_t column,
+                          std::string_view name, const std::string& what) {
+  throw MasterError("replay file '" + source + "' line " + std::to_string(line) + " column " +
+                    std::to_string(column + 1) + " (" + std::string(name) + "): " + what);
+}
+
+std::string format_number(double v) {
+  std::ostringstream os;
+  os << std::setprecision(12) << v;
+  return os.str();
 }
 
 /// Column roles and the names accepted for each (native first, then recorder spellings).
@@ -100,36 +114,55 @@ bool is_header(const std::vector<std::string_view>& fields) {
 
 }  // namespace
 
-std::vector<ReplayRow> parse_replay_csv(std::istream& in, const std::string& source) {
+std::vector<ReplayRow> parse_replay_csv(std::string_view text, const std::string& source,
+                                        const ReplayLimits& limits) {
   std::array<int, kRoles> column{};
   column.fill(-1);
+  std::array<std::string, kRoles> name{};
+  for (std::size_t r = 0; r < kRoles; ++r) {
+    name.at(r) = std::string(kNativeNames.at(r));
+  }
   bool time_in_ns = false;
   bool have_columns = false;
   std::size_t n_fields = 0;
   std::vector<ReplayRow> rows;
-  std::string line;
   std::size_t line_no = 0;
-  while (std::getline(in, line)) {
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t eol = std::min(text.find('\n', pos), text.size());
+    const std::string_view raw = text.substr(pos, eol - pos);
+    pos = eol + 1;
     ++line_no;
-    const std::string_view text = trim(line);
-    if (text.empty() || text.front() == '#') {
+    if (raw.size() > limits.max_line_chars) {
+      fail(source, line_no,
+           std::to_string(raw.size()) + " characters; allowed: at most " +
+               std::to_string(limits.max_line_chars) + " per line");
+    }
+    const std::string_view line = trim(raw);
+    if (line.empty() || line.front() == '#') {
       continue;
     }
-    const std::vector<std::string_view> fields = split(text);
+    const std::vector<std::string_view> fields = split(line);
+    if (fields.size() > limits.max_columns) {
+      fail(source, line_no,
+           std::to_string(fields.size()) + " columns; allowed: at most " +
+               std::to_string(limits.max_columns));
+    }
     if (!have_columns) {
       have_columns = true;
       n_fields = fields.size();
       if (is_header(fields)) {
         for (std::size_t i = 0; i < fields.size(); ++i) {
           const int role = role_of(fields[i], time_in_ns);
-          if (role >= 0 && column[static_cast<std::size_t>(role)] < 0) {
-            column[static_cast<std::size_t>(role)] = static_cast<int>(i);
+          if (role >= 0 && column.at(static_cast<std::size_t>(role)) < 0) {
+            column.at(static_cast<std::size_t>(role)) = static_cast<int>(i);
+            name.at(static_cast<std::size_t>(role)) = std::string(fields[i]);
           }
         }
         for (const Role r : {kTime, kX, kY, kZ}) {
-          if (column[r] < 0) {
+          if (column.at(r) < 0) {
             fail(source, line_no,
-                 "header has no column '" + std::string(kNativeNames[r]) +
+                 "header has no column '" + std::string(kNativeNames.at(r)) +
                      "' (required: t_s or t_ns, x_m, y_m, z_m; optional: qw, qx, qy, qz, "
                      "buttons; recorder names master_x_m / master_raw_x_m also accepted)");
           }
@@ -148,7 +181,7 @@ std::vector<ReplayRow> parse_replay_csv(std::istream& in, const std::string& sou
                  "qz,buttons");
       }
       for (int r = 0; r < kRoles; ++r) {
-        column[static_cast<std::size_t>(r)] = r;
+        column.at(static_cast<std::size_t>(r)) = r;
       }
     }
     if (fields.size() != n_fields) {
@@ -156,49 +189,85 @@ std::vector<ReplayRow> parse_replay_csv(std::istream& in, const std::string& sou
            "expected " + std::to_string(n_fields) + " columns, found " +
                std::to_string(fields.size()));
     }
+    if (rows.size() >= limits.max_rows) {
+      fail(source, line_no,
+           "more than " + std::to_string(limits.max_rows) + " data rows; allowed: at most " +
+               std::to_string(limits.max_rows));
+    }
+    // Every used field: a finite number within its role's bounds.
+    const double time_max = time_in_ns ? kReplayMaxTimeS * 1e9 : kReplayMaxTimeS;
+    const std::array<std::pair<double, const char*>, kRoles> bounds{{
+        {time_max, time_in_ns ? " [ns]" : " [s]"},
+        {kReplayMaxPositionM, " [m]"},
+        {kReplayMaxPositionM, " [m]"},
+        {kReplayMaxPositionM, " [m]"},
+        {kReplayMaxQuaternionComponent, ""},
+        {kReplayMaxQuaternionComponent, ""},
+        {kReplayMaxQuaternionComponent, ""},
+        {kReplayMaxQuaternionComponent, ""},
+        {255.0, ""},
+    }};
     std::array<double, kRoles> v{};
-    for (int r = 0; r < kRoles; ++r) {
-      const int c = column[static_cast<std::size_t>(r)];
+    for (std::size_t r = 0; r < kRoles; ++r) {
+      const int c = column.at(r);
       if (c < 0) {
         continue;
       }
-      const std::string_view f = fields[static_cast<std::size_t>(c)];
+      const auto col = static_cast<std::size_t>(c);
+      const std::string_view f = fields[col];
       const std::optional<double> d = to_double(f);
       if (!d || !std::isfinite(*d)) {
-        fail(source, line_no,
-             "column " + std::to_string(c + 1) + " (" +
-                 std::string(kNativeNames[static_cast<std::size_t>(r)]) + "): '" + std::string(f) +
-                 "' is not a finite number");
+        fail_at(source, line_no, col, name.at(r),
+                "'" + std::string(f) + "' is not a finite number");
       }
-      v[static_cast<std::size_t>(r)] = *d;
+      const double hi = bounds.at(r).first;
+      const double lo = (r == kTime || r == kButtons) ? 0.0 : -hi;
+      if (r == kButtons) {
+        if (*d < lo || *d > hi || *d != std::floor(*d)) {
+          fail_at(source, line_no, col, name.at(r),
+                  "'" + std::string(f) + "' is out of range; allowed: an integer bitmask 0..255");
+        }
+      } else if (*d < lo || *d > hi) {
+        fail_at(source, line_no, col, name.at(r),
+                "'" + std::string(f) + "' is out of range; allowed: " + format_number(lo) + ".." +
+                    format_number(hi) + bounds.at(r).second);
+      }
+      v.at(r) = *d;
     }
     ReplayRow row;
     row.line = line_no;
-    const double t = v[kTime];
-    row.t_ns = static_cast<TimeNs>(std::llround(time_in_ns ? t : t * 1e9));
+    // In range (<= 1e17 ns), so the conversion and every later difference fit in TimeNs.
+    row.t_ns = static_cast<TimeNs>(std::llround(time_in_ns ? v[kTime] : v[kTime] * 1e9));
+    const auto time_col = static_cast<std::size_t>(column[kTime]);
     if (!rows.empty() && row.t_ns <= rows.back().t_ns) {
-      fail(source, line_no,
-           "time " + std::to_string(t) + " does not increase (previous row: line " +
-               std::to_string(rows.back().line) + ")");
+      fail_at(source, line_no, time_col, name[kTime],
+              "time " + format_number(static_cast<double>(row.t_ns) * 1e-9) +
+                  " s is not after the previous row's " +
+                  format_number(static_cast<double>(rows.back().t_ns) * 1e-9) + " s (line " +
+                  std::to_string(rows.back().line) + "); allowed: strictly increasing times");
+    }
+    if (!rows.empty() && row.t_ns - rows.front().t_ns > kReplayMaxSpanNs) {
+      fail_at(source, line_no, time_col, name[kTime],
+              "the recording spans " +
+                  format_number(static_cast<double>(row.t_ns - rows.front().t_ns) * 1e-9) +
+                  " s from its first row (line " + std::to_string(rows.front().line) +
+                  "); allowed: at most " +
+                  format_number(static_cast<double>(kReplayMaxSpanNs) * 1e-9) + " s (24 h)");
     }
     row.position_m = control::Vector3(v[kX], v[kY], v[kZ]);
     if (column[kQw] >= 0) {
       const control::Quaternion q(v[kQw], v[kQx], v[kQy], v[kQz]);
-      if (q.norm() < 0.5 || q.norm() > 1.5) {
-        fail(source, line_no,
-             "quaternion (qw, qx, qy, qz) has norm " + std::to_string(q.norm()) +
-                 ", expected a unit quaternion");
+      const double norm = q.norm();
+      if (norm < kReplayMinQuaternionNorm || norm > kReplayMaxQuaternionNorm) {
+        fail_at(source, line_no, static_cast<std::size_t>(column[kQw]), "qw..qz",
+                "the quaternion has norm " + format_number(norm) +
+                    "; allowed: " + format_number(kReplayMinQuaternionNorm) + ".." +
+                    format_number(kReplayMaxQuaternionNorm) + " (normalised on reading)");
       }
       row.orientation = q.normalized();
     }
     if (column[kButtons] >= 0) {
-      const double b = v[kButtons];
-      if (b < 0.0 || b > 255.0 || b != std::floor(b)) {
-        fail(source, line_no,
-             "buttons '" + std::string(fields[static_cast<std::size_t>(column[kButtons])]) +
-                 "' is not a bitmask 0..255");
-      }
-      row.buttons = static_cast<std::uint32_t>(b);
+      row.buttons = static_cast<std::uint32_t>(v[kButtons]);
     }
     rows.push_back(row);
   }

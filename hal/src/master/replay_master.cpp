@@ -1,9 +1,8 @@
 #include "teleop/hal/replay_master.hpp"
 
-#include <cerrno>
-#include <cstring>
-#include <fstream>
+#include <string>
 
+#include "teleop/hal/bounded_file.hpp"
 #include "teleop/hal/master_error.hpp"
 
 namespace teleop::hal {
@@ -24,13 +23,16 @@ void ReplayMaster::open() {
   if (config_.path.empty()) {
     throw MasterError("master.replay.path is empty: name the CSV recording to play");
   }
-  std::ifstream in(config_.path);
-  if (!in) {
-    throw MasterError("replay: cannot open '" + config_.path + "': " + std::strerror(errno));
-  }
-  std::vector<ReplayRow> rows = parse_replay_csv(in, config_.path);
-  if (in.bad()) {
-    throw MasterError("replay: read error on '" + config_.path + "'");
+  const ReplayLimits limits;
+  std::vector<ReplayRow> rows;
+  {
+    std::string text;  // freed before the prepared table is built
+    try {
+      text = read_bounded_file(config_.path, limits.max_bytes);
+    } catch (const FileReadError& e) {
+      throw MasterError("replay file '" + config_.path + "': " + e.reason());
+    }
+    rows = parse_replay_csv(text, config_.path, limits);
   }
   std::vector<Prepared> prepared(rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i) {

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <iosfwd>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "teleop/control/omni_kinematics.hpp"
@@ -20,11 +21,43 @@ struct ReplayRow {
   std::size_t line{0};                                               ///< line in the file (1-based)
 };
 
-/// Parses a recording. Columns are picked by name from the header line (native names `t_s, x_m,
-/// y_m, z_m, qw, qx, qy, qz, buttons`; teleopd recorder names `t_s`/`t_ns`, `master_x_m` or
-/// `master_raw_x_m`, ..., `master_buttons` are accepted too); without a header the native column
-/// order is assumed. `#` starts a comment line. Throws MasterError naming `source` and the line.
-[[nodiscard]] std::vector<ReplayRow> parse_replay_csv(std::istream& in, const std::string& source);
+/// Bounds of a replay file, each refused with the line and what is allowed (docs/master-hal.md).
+/// The defaults fit a long recording: the native format at 1 kHz is about 180 bytes per row, so
+/// a million rows (16.7 min at 1 kHz, 2.8 h at 100 Hz) is about 180 MB of text, and teleopd's
+/// recorder CSV (about 500 bytes per row) fits 256 MiB for about 9 min at 1 kHz. The rows and
+/// their prepared angles take about 170 bytes each in memory (170 MB at the row limit).
+struct ReplayLimits {
+  std::size_t max_bytes{256UL * 1024 * 1024};  ///< file size [bytes]
+  std::size_t max_rows{1'000'000};             ///< data rows
+  std::size_t max_columns{256};                ///< fields per line (the recorder writes 42)
+  std::size_t max_line_chars{16384};           ///< characters per line
+};
+
+/// Largest time value [s] (3.2 years: CLOCK_MONOTONIC stamps of a long-running host fit); times
+/// are >= 0, also with `t_ns` columns (then [ns], up to 1e17).
+inline constexpr double kReplayMaxTimeS = 1e8;
+/// Longest recording: last row time minus first row time [ns] (24 h).
+inline constexpr TimeNs kReplayMaxSpanNs = 86'400LL * 1'000'000'000LL;
+/// Largest absolute position coordinate [m] (the Omni's workspace is about 0.2 m).
+inline constexpr double kReplayMaxPositionM = 2.0;
+/// Largest absolute quaternion component.
+inline constexpr double kReplayMaxQuaternionComponent = 1.5;
+/// Quaternion norm range accepted before normalising.
+inline constexpr double kReplayMinQuaternionNorm = 0.5;
+/// Upper end of the accepted quaternion norm.
+inline constexpr double kReplayMaxQuaternionNorm = 1.5;
+
+/// Parses a recording from its text (the whole file; also the fuzzing entry point). Columns are
+/// picked by name from the header line (native names `t_s, x_m, y_m, z_m, qw, qx, qy, qz,
+/// buttons`; teleopd recorder names `t_s`/`t_ns`, `master_x_m` or `master_raw_x_m`, ...,
+/// `master_buttons` are accepted too); without a header the native column order is assumed. `#`
+/// starts a comment line. Times are in 0..kReplayMaxTimeS and strictly increasing, spanning at
+/// most kReplayMaxSpanNs; positions within +-kReplayMaxPositionM; quaternion components within
+/// +-1.5 and its norm 0.5..1.5; buttons an integer 0..255. Throws MasterError naming `source`,
+/// the line, the column and what is allowed.
+[[nodiscard]] std::vector<ReplayRow> parse_replay_csv(std::string_view text,
+                                                      const std::string& source,
+                                                      const ReplayLimits& limits = {});
 
 /// Writes rows in the native format (header + one line per row, full double precision).
 void write_replay_csv(std::ostream& out, const std::vector<ReplayRow>& rows);
@@ -43,7 +76,8 @@ class ReplayMaster final : public GeneratedMaster {
   ReplayMaster(ReplayMaster&&) = delete;
   ReplayMaster& operator=(ReplayMaster&&) = delete;
 
-  /// Reads and validates the file; throws MasterError (file, line, what is wrong).
+  /// Reads the file (a regular file of at most ReplayLimits::max_bytes) and validates it; throws
+  /// MasterError (file, line, column, what is allowed).
   void open() override;
   void close() noexcept override;
   [[nodiscard]] const MasterDeviceInfo& info() const noexcept override { return info_; }
