@@ -22,6 +22,15 @@ teleop_add_test(NAME daemon_alloc_test SOURCES daemon_alloc_test.cpp
                 DEPS teleop_daemon LABELS integration ALLOC_COUNTER TIMEOUT 600)
 target_compile_definitions(daemon_alloc_test PRIVATE ${daemon_test_defs})
 
+# `teleopd --check-config` refuses each bad input file (device, FIFO, directory, oversize, duplicate
+# key, second document, tab, unclosed quote, deep nesting, bad robot file) with exit 1, never hangs.
+if(TARGET teleopd)
+  add_test(NAME teleopd_check_config_bad_inputs
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_config_bad_inputs.sh $<TARGET_FILE:teleopd>
+                   ${CMAKE_SOURCE_DIR})
+  set_tests_properties(teleopd_check_config_bad_inputs PROPERTIES LABELS unit TIMEOUT 120)
+endif()
+
 # HIL (1): teleopd + one drivesim process per bus on vcan0/vcan1 inside user-mode Linux, with its
 # own config tests/daemon/hil-uml.yaml (250 Hz, stepped mock master; why: comments there and in
 # hil_teleopd.sh). Never skipped: without the harness or a target it is a failing test.

@@ -194,7 +194,11 @@ class TreeCheck {
       std::map<std::string, YAML::Mark> seen;
       for (const auto& kv : node) {
         const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
-        const std::string child = path.empty() ? key : path + "." + key;
+        std::string child = path;
+        if (!child.empty()) {
+          child += '.';
+        }
+        child += key;
         if (kv.first.IsScalar()) {
           const auto [it, fresh] = seen.emplace(key, kv.first.Mark());
           if (!fresh) {

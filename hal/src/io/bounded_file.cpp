@@ -58,7 +58,7 @@ FileReadError::FileReadError(FileReadProblem problem, std::string path, const st
       reason_(reason) {}
 
 std::string describe_byte_limit(std::size_t max_bytes) {
-  constexpr std::size_t kMiB = 1024 * 1024;
+  constexpr std::size_t kMiB = 1024UL * 1024UL;
   std::string out = std::to_string(max_bytes) + " bytes";
   if (max_bytes >= kMiB && max_bytes % kMiB == 0) {
     out += " (" + std::to_string(max_bytes / kMiB) + " MiB)";

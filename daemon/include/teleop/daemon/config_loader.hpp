@@ -11,9 +11,9 @@
 namespace teleop::daemon {
 
 /// Largest configuration file [bytes] (the shipped one is about 5 KiB).
-inline constexpr std::size_t kMaxConfigFileBytes = 1024 * 1024;
+inline constexpr std::size_t kMaxConfigFileBytes = 1024UL * 1024UL;
 /// Largest robot model file [bytes] (the shipped ones are about 2 KiB).
-inline constexpr std::size_t kMaxRobotFileBytes = 1024 * 1024;
+inline constexpr std::size_t kMaxRobotFileBytes = 1024UL * 1024UL;
 /// Deepest nesting of maps and lists in a YAML file (a teleopd file needs 5).
 inline constexpr int kMaxYamlDepth = 20;
 /// Most values (scalars, maps, lists; an alias counts its anchor each time) in a YAML file.

@@ -22,10 +22,10 @@ struct ReplayRow {
 };
 
 /// Bounds of a replay file, each refused with the line and what is allowed (docs/master-hal.md).
-/// The defaults fit a long recording: the native format at 1 kHz is about 180 bytes per row, so
-/// a million rows (16.7 min at 1 kHz, 2.8 h at 100 Hz) is about 180 MB of text, and teleopd's
-/// recorder CSV (about 500 bytes per row) fits 256 MiB for about 9 min at 1 kHz. The rows and
-/// their prepared angles take about 170 bytes each in memory (170 MB at the row limit).
+/// The defaults fit a long recording: the native format is at most about 180 bytes per row, so a
+/// million rows (16.7 min at 1 kHz, 2.8 h at 100 Hz) is at most about 180 MB of text; teleopd's
+/// recorder CSV (379 bytes per row measured) fits 256 MiB for about 11.8 min at 1 kHz. The rows
+/// and their prepared angles take 152 bytes each in memory (152 MB at the row limit).
 struct ReplayLimits {
   std::size_t max_bytes{256UL * 1024 * 1024};  ///< file size [bytes]
   std::size_t max_rows{1'000'000};             ///< data rows
