@@ -144,8 +144,16 @@ TEST(MasterSeqlock, LargePayloadChecksumsHold) {
   });
   std::uint64_t bad = 0;
   std::uint64_t reads = 0;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(700);
-  while (std::chrono::steady_clock::now() < end) {
+  // Run at least 700 ms and until both sides did enough work to mean something (at most 20 s):
+  // on a loaded 2-core machine the writer can get only a few dozen time slices in 700 ms.
+  const auto start = std::chrono::steady_clock::now();
+  for (;;) {
+    const auto elapsed = std::chrono::steady_clock::now() - start;
+    const bool enough = reads > 100U && lock.version() > 100U;
+    if ((enough && elapsed > std::chrono::milliseconds(700)) ||
+        elapsed > std::chrono::seconds(20)) {
+      break;
+    }
     const Big b = lock.load();
     std::uint64_t sum = 0;
     for (std::size_t i = 0; i < b.words.size(); ++i) {
