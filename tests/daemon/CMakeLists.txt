@@ -22,6 +22,14 @@ teleop_add_test(NAME daemon_alloc_test SOURCES daemon_alloc_test.cpp
                 DEPS teleop_daemon LABELS integration ALLOC_COUNTER TIMEOUT 600)
 target_compile_definitions(daemon_alloc_test PRIVATE ${daemon_test_defs})
 
+# The built teleopd on the real clock, sent each signal while it follows (docs/operation.md).
+if(TARGET teleopd)
+  teleop_add_test(NAME daemon_signal_test SOURCES daemon_signal_test.cpp
+                  DEPS teleop_daemon LABELS integration TIMEOUT 300)
+  target_compile_definitions(daemon_signal_test PRIVATE TELEOPD_PATH="$<TARGET_FILE:teleopd>")
+  add_dependencies(daemon_signal_test teleopd)
+endif()
+
 # HIL (1): teleopd + one drivesim process per bus on vcan0/vcan1 inside user-mode Linux, with its
 # own config tests/daemon/hil-uml.yaml (250 Hz, stepped mock master; why: comments there and in
 # hil_teleopd.sh). Never skipped: without the harness or a target it is a failing test.
