@@ -80,6 +80,10 @@ can:
 
 safety:
   max_joint_error_rad: 0.2    # |command - measured| beyond this -> fault
+  max_master_speed_m_s: 1.0   # master speed over the window above this -> fault [m/s]
+  master_speed_window_ms: 15  # window the master speed is judged over [ms]
+  max_tip_speed_m_s: 0.25     # commanded slave tip speed clamped to this [m/s]
+  max_tracking_error_m: 0.02  # |reference - commanded or measured tip| beyond this -> fault [m]
 
 logging:
   level: info                 # trace | debug | info | warn | error | off

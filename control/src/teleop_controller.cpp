@@ -200,6 +200,7 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   const DlsResult ik = ik_.solve(jac, dx);
   JointVector dq = ik.dq;
   const LimitFlags lf = apply_joint_limits(limits_, q_int_, dt, dq);
+  out.flags.tip_speed_limited = tip_limiter_.limit(chain_, x_cmd.translation(), q_int_, dt, dq);
   const JointVector q_next = q_int_ + dq;
   if (!q_next.allFinite()) {
     return hold(true);
@@ -212,6 +213,11 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   if (slave_filter_.kind() != FilterKind::kNone) {
     JointVector dq_out = slave_filter_.filter(q_int_, dt) - q_out_;
     lf2 = apply_joint_limits(limits_, q_out_, dt, dq_out);
+    if (tip_limiter_.max_speed_m_s() > 0.0) {
+      out.flags.tip_speed_limited =
+          tip_limiter_.limit(chain_, chain_.forward(q_out_).translation(), q_out_, dt, dq_out) ||
+          out.flags.tip_speed_limited;
+    }
     q_new = q_out_ + dq_out;
   }
   out.increment = q_new - q_out_;

@@ -108,6 +108,14 @@ DampedLeastSquares make_ik(const TeleopControllerConfig& c) {
   }
 }
 
+TipSpeedLimiter make_tip_limiter(const TeleopControllerConfig& c) {
+  try {
+    return TipSpeedLimiter(c.max_tip_speed_m_s);
+  } catch (const std::invalid_argument& e) {
+    fail(std::string("max_tip_speed_m_s: ") + e.what());
+  }
+}
+
 }  // namespace
 
 TeleopController::TeleopController(const ChainDescription& chain,
@@ -116,6 +124,7 @@ TeleopController::TeleopController(const ChainDescription& chain,
       config_(validated(config)),
       limits_(merge_limits(chain_, config_)),
       ik_(make_ik(config_)),
+      tip_limiter_(make_tip_limiter(config_)),
       master_filter_(make_filter<3>(config_.master_filter, "master_filter")),
       slave_filter_(make_filter<kSlaveJoints>(config_.slave_filter, "slave_filter")) {
   JointVector mid = 0.5 * (limits_.position_min + limits_.position_max);

@@ -225,7 +225,8 @@ void print_run_summary(const TeleopApp& app, const DaemonConfig& cfg, std::ostre
   os << "\n";
   const AppCounters& c = app.counters();
   os << "summary: engagements " << c.engagements << ", faults " << c.faults << ", limited cycles "
-     << c.limited_cycles << ", near-singular cycles " << c.near_singular_cycles << ", final state "
+     << c.limited_cycles << ", near-singular cycles " << c.near_singular_cycles
+     << ", tip-speed-limited cycles " << c.tip_speed_limited_cycles << ", final state "
      << to_string(app.state()) << "\n";
 }
 

@@ -130,6 +130,12 @@ void print_status(const json& reply) {
   std::cout << "tracking:     now " << num(e.value("current_m", 0.0) * 1e3, 3) << " mm, rms "
             << num(e.value("rms_m", 0.0) * 1e3, 3) << " mm, max "
             << num(e.value("max_m", 0.0) * 1e3, 3) << " mm\n";
+  if (s.contains("guard")) {
+    const json& g = s.at("guard");
+    std::cout << "guard:        master " << num(g.value("master_speed_m_s", 0.0), 3)
+              << " m/s, tip speed limited in " << g.value("tip_speed_limited_cycles", 0ULL)
+              << " cycles\n";
+  }
   std::cout << "buses:       ";
   for (const auto& b : s.at("buses")) {
     std::cout << " " << b.value("name", "?") << " " << num(b.value("load_percent", 0.0), 1) << " %"

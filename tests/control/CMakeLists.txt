@@ -30,3 +30,6 @@ teleop_add_test(NAME control_robot_models_test SOURCES robot_models_test.cpp
                 DEPS teleop_control yaml-cpp LABELS unit)
 target_compile_definitions(control_robot_models_test PRIVATE
                            TELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+teleop_add_test(NAME control_guard_test SOURCES guard_test.cpp
+                DEPS teleop_control LABELS unit)

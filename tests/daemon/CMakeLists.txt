@@ -18,6 +18,10 @@ teleop_add_test(NAME daemon_fault_test SOURCES daemon_fault_test.cpp
                 DEPS teleop_daemon LABELS integration TIMEOUT 600)
 target_compile_definitions(daemon_fault_test PRIVATE ${daemon_test_defs})
 
+teleop_add_test(NAME daemon_guard_test SOURCES daemon_guard_test.cpp
+                DEPS teleop_daemon LABELS integration TIMEOUT 600)
+target_compile_definitions(daemon_guard_test PRIVATE ${daemon_test_defs})
+
 teleop_add_test(NAME daemon_alloc_test SOURCES daemon_alloc_test.cpp
                 DEPS teleop_daemon LABELS integration ALLOC_COUNTER TIMEOUT 600)
 target_compile_definitions(daemon_alloc_test PRIVATE ${daemon_test_defs})

@@ -86,6 +86,18 @@ const std::vector<BadCase>& cases() {
        "expected a single value, got a list", true},
       {"section is not a map", "safety:\n  max_joint_error_rad: 0.2", "safety: 3", "safety",
        "expected a map of keys, got '3'", true},
+      {"tip speed limit zero", "max_joint_error_rad: 0.2",
+       "max_joint_error_rad: 0.2\n  max_tip_speed_m_s: 0", "safety.max_tip_speed_m_s",
+       "'0' is out of range; allowed: > 0 and <= 5", false},
+      {"master speed window too long", "max_joint_error_rad: 0.2",
+       "max_joint_error_rad: 0.2\n  master_speed_window_ms: 500", "safety.master_speed_window_ms",
+       "'500' is out of range; allowed: 1..200", false},
+      {"master speed limit not a number", "max_joint_error_rad: 0.2",
+       "max_joint_error_rad: 0.2\n  max_master_speed_m_s: fast", "safety.max_master_speed_m_s",
+       "'fast' is not a number; allowed: a number > 0 and <= 10", false},
+      {"tracking error bound negative", "max_joint_error_rad: 0.2",
+       "max_joint_error_rad: 0.2\n  max_tracking_error_m: -0.01", "safety.max_tracking_error_m",
+       "'-0.01' is out of range; allowed: > 0 and <= 1", false},
   };
   return kCases;
 }

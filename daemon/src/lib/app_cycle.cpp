@@ -85,6 +85,12 @@ void TeleopApp::enter_fault(FaultReason reason, hal::TimeNs now_ns, const char* 
   }
 }
 
+void TeleopApp::tracking_fault(hal::TimeNs now_ns, const char* which, double error_m) noexcept {
+  events_.emit(EventCode::kTrackingError, Severity::kError, now_ns, which, error_m * 1e3,
+               cfg_.safety.max_tracking_error_m * 1e3);
+  enter_fault(FaultReason::kTrackingError, now_ns, "cartesian tracking error beyond safety limit");
+}
+
 void TeleopApp::check_drive_faults(const hal::canopen::CycleFeedback& fb) noexcept {
   for (int i = 0; i < fb.faults.count; ++i) {
     const hal::canopen::DriveFault& f = fb.faults.items[static_cast<std::size_t>(i)];
@@ -133,6 +139,7 @@ bool TeleopApp::evaluate_master(const hal::MasterSample& sample, hal::TimeNs now
   if (!finite_sample) {
     pending_master_reason_ = FaultReason::kMasterInvalid;
     have_last_master_ = false;
+    master_speed_.reset();
     return false;
   }
   master_fresh_ns_ = now_ns;
@@ -146,6 +153,15 @@ bool TeleopApp::evaluate_master(const hal::MasterSample& sample, hal::TimeNs now
     last_master_position_ = p;
     last_master_sequence_ = sample.sequence;
     have_last_master_ = true;
+    if (master_speed_.update(sample.timestamp_ns, p) > cfg_.safety.max_master_speed_m_s) {
+      pending_master_reason_ = FaultReason::kMasterSpeed;
+      if (sm_.following()) {
+        events_.emit(EventCode::kMasterSpeed, Severity::kError, now_ns, {},
+                     master_speed_.speed_m_s(), static_cast<double>(master_speed_.span_ns()) * 1e-6,
+                     cfg_.safety.max_master_speed_m_s);
+      }
+      return false;
+    }
   }
   return true;
 }
@@ -275,6 +291,9 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
       } else if (((candidate - measured_).cwiseAbs().array() > cfg_.safety.max_joint_error_rad)
                      .any()) {
         enter_fault(FaultReason::kJointError, now, "joint tracking error beyond safety limit");
+      } else if (sm_.following() &&
+                 last_output_.error_slave.head<3>().norm() > cfg_.safety.max_tracking_error_m) {
+        tracking_fault(now, "commanded", last_output_.error_slave.head<3>().norm());
       } else {
         command_ = candidate;
       }
@@ -299,6 +318,9 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
       ++tracking_.measured_samples;
       tracking_.measured_sum_sq += em * em;
       tracking_.measured_max = std::max(tracking_.measured_max, em);
+      if (em > cfg_.safety.max_tracking_error_m) {
+        tracking_fault(now, "measured", em);
+      }
     }
     reference_ = reference;
     have_reference_ = true;
@@ -307,6 +329,13 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
   } else {
     have_reference_ = false;
   }
+  const bool tip_clamped = sm_.operational() && last_output_.flags.tip_speed_limited;
+  counters_.tip_speed_limited_cycles += tip_clamped ? 1U : 0U;
+  if (tip_clamped && !tip_clamped_prev_) {
+    events_.emit(EventCode::kTipSpeedClamp, Severity::kWarning, now, {},
+                 cfg_.safety.max_tip_speed_m_s);
+  }
+  tip_clamped_prev_ = tip_clamped;
   publish(info, sample, fb);
   record(info, sample, fb);
   cycle_counter_.fetch_add(1, std::memory_order_release);

@@ -33,11 +33,12 @@ constexpr std::array<EnumChoice<hal::MockScenario>, 5> kScenarios{{
     {"figure_eight", hal::MockScenario::kFigureEight},
 }};
 
-constexpr std::array<EnumChoice<hal::MockFaultKind>, 4> kFaultKinds{{
+constexpr std::array<EnumChoice<hal::MockFaultKind>, 5> kFaultKinds{{
     {"stop", hal::MockFaultKind::kStopProducing},
     {"nan", hal::MockFaultKind::kNan},
     {"jump", hal::MockFaultKind::kJump},
     {"device_error", hal::MockFaultKind::kDeviceError},
+    {"ramp", hal::MockFaultKind::kRamp},
 }};
 
 constexpr std::array<EnumChoice<hal::ProducerDrive>, 4> kDrives{{

@@ -269,6 +269,10 @@ void parse_can(MapReader& r, CanConfig& out) {
 
 void parse_safety(MapReader& r, SafetyConfig& out) {
   r.read("max_joint_error_rad", out.max_joint_error_rad, Range{0.0, 10.0, true});
+  r.read("max_master_speed_m_s", out.max_master_speed_m_s, Range{0.0, 10.0, true});
+  r.read("master_speed_window_ms", out.master_speed_window_ms, between(1.0, 200.0));
+  r.read("max_tip_speed_m_s", out.max_tip_speed_m_s, Range{0.0, 5.0, true});
+  r.read("max_tracking_error_m", out.max_tracking_error_m, Range{0.0, 1.0, true});
   r.finish();
 }
 

@@ -133,6 +133,9 @@ json status_to_json(const StatusSnapshot& s) {
            {{"current_m", s.tracking_error_m},
             {"rms_m", s.tracking_error_rms_m},
             {"max_m", s.tracking_error_max_m}}},
+          {"guard",
+           {{"master_speed_m_s", s.master_speed_m_s},
+            {"tip_speed_limited_cycles", s.tip_speed_limited_cycles}}},
           {"drives", drives},
           {"buses", buses}};
 }

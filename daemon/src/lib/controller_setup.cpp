@@ -59,6 +59,7 @@ control::TeleopControllerConfig make_controller_config(const DaemonConfig& cfg) 
   c.workspace_max = control::Vector3(cfg.slave.workspace_max_m[0], cfg.slave.workspace_max_m[1],
                                      cfg.slave.workspace_max_m[2]);
   c.nominal_period_s = 1.0 / cfg.loop.rate_hz;
+  c.max_tip_speed_m_s = cfg.safety.max_tip_speed_m_s;
   return c;
 }
 

@@ -31,6 +31,9 @@ constexpr std::array<CodeInfo, static_cast<std::size_t>(EventCode::kCount)> kCod
     {"drives-enabled", "{0} drives enabled"},
     {"drives-disabled", "{0} drives disabled"},
     {"workspace-clamp", "slave target clamped to workspace on axis {0} ({1} m)"},
+    {"master-speed", "master moved at {0:.3f} m/s over {1:.1f} ms (limit {2} m/s)"},
+    {"tracking-error", "{4} tracking error {0:.2f} mm (limit {1} mm)"},
+    {"tip-speed-clamp", "slave tip speed clamped to {0} m/s"},
 }};
 
 }  // namespace

@@ -36,6 +36,10 @@ std::string_view to_string(FaultReason reason) noexcept {
       return "drive start-up failed";
     case FaultReason::kOperatorRequest:
       return "operator request";
+    case FaultReason::kMasterSpeed:
+      return "master too fast";
+    case FaultReason::kTrackingError:
+      return "cartesian tracking error";
   }
   return "unknown";
 }

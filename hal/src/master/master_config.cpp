@@ -46,11 +46,12 @@ constexpr std::array<std::pair<std::string_view, ProducerDrive>, 4> kDrives{{
     {"stepped", ProducerDrive::kStepped},
     {"sim_clock", ProducerDrive::kSimClock},
 }};
-constexpr std::array<std::pair<std::string_view, MockFaultKind>, 4> kFaults{{
+constexpr std::array<std::pair<std::string_view, MockFaultKind>, 5> kFaults{{
     {"stop", MockFaultKind::kStopProducing},
     {"nan", MockFaultKind::kNan},
     {"jump", MockFaultKind::kJump},
     {"device_error", MockFaultKind::kDeviceError},
+    {"ramp", MockFaultKind::kRamp},
 }};
 
 }  // namespace

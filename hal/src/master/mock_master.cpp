@@ -195,6 +195,10 @@ bool MockMaster::produce(TimeNs t_ns, TimeNs stamp_ns, MasterSample& out) noexce
       case MockFaultKind::kDeviceError:
         device_error = &f;
         break;
+      case MockFaultKind::kRamp:
+        jump +=
+            f.duration_s > 0.0 ? std::min(1.0, (t - f.t_s) / f.duration_s) * f.jump_m : f.jump_m;
+        break;
     }
   }
   while (next_button_ < config_.buttons.size() && config_.buttons[next_button_].t_s <= t) {

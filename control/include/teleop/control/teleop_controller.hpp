@@ -10,6 +10,7 @@
 #include "teleop/control/dls_ik.hpp"
 #include "teleop/control/joint_limits.hpp"
 #include "teleop/control/serial_chain.hpp"
+#include "teleop/control/tip_speed_limiter.hpp"
 #include "teleop/control/types.hpp"
 #include "teleop/control/vector_filter.hpp"
 
@@ -57,6 +58,9 @@ struct TeleopControllerConfig {
   Vector3 workspace_max{Vector3::Constant(2.0)};            ///< slave tip box, base frame [m]
   double nominal_period_s{0.001};  ///< design control period [s]; (Kp/Kd)·period must be < 2
   double max_dt_s{0.05};           ///< a step with dt above this is rejected (held) [s]
+  /// Commanded tip speed limit [m/s]: a step whose tip moves more than this * dt is scaled down
+  /// uniformly in joint space (TipSpeedLimiter); 0 = no limit.
+  double max_tip_speed_m_s{0.0};
 };
 
 /// Inputs of one cycle.
@@ -78,12 +82,14 @@ struct StepFlags {
   bool increment_limited{false};  ///< step scaled by the maximum increment per cycle
   bool position_limited{false};   ///< a joint was clamped at a position limit
   bool workspace_limited{false};  ///< the tip motion was clipped to the workspace box
+  bool tip_speed_limited{false};  ///< step scaled by the commanded tip speed limit
   bool near_singular{false};      ///< manipulability below the threshold (damping active)
   bool input_invalid{false};      ///< a non-finite/invalid input was rejected
   bool held{false};               ///< the command was held unchanged (disengaged or invalid)
   /// True if any limit acted.
   [[nodiscard]] bool limited() const noexcept {
-    return velocity_limited || increment_limited || position_limited || workspace_limited;
+    return velocity_limited || increment_limited || position_limited || workspace_limited ||
+           tip_speed_limited;
   }
 };
 
@@ -148,6 +154,7 @@ class TeleopController {
   TeleopControllerConfig config_;
   JointLimits limits_;
   DampedLeastSquares ik_;
+  TipSpeedLimiter tip_limiter_;
   VectorFilter<3> master_filter_;
   VectorFilter<kSlaveJoints> slave_filter_;
 

@@ -110,7 +110,11 @@ struct CanConfig {
 
 /// `safety:`.
 struct SafetyConfig {
-  double max_joint_error_rad{0.2};  ///< |commanded - measured| beyond this -> fault [rad]/[m]
+  double max_joint_error_rad{0.2};      ///< |commanded - measured| beyond this -> fault [rad]/[m]
+  double max_master_speed_m_s{1.0};     ///< master tip speed over the window above this -> fault
+  double master_speed_window_ms{15.0};  ///< window the master speed is judged over [ms]
+  double max_tip_speed_m_s{0.25};       ///< commanded slave tip speed clamped to this [m/s]
+  double max_tracking_error_m{0.02};    ///< |reference - commanded/measured tip| above -> fault
 };
 
 /// `logging:`.

@@ -39,7 +39,10 @@ enum class EventCode : std::uint16_t {
   kDrivesEnabled = 16,   ///< "{0} drives enabled"
   kDrivesDisabled = 17,  ///< "{0} drives disabled"
   kWorkspaceClamp = 18,  ///< "slave target clamped to workspace on axis {0} ({1} m)"
-  kCount = 19,           ///< number of codes (not an event)
+  kMasterSpeed = 19,     ///< "master moved at {0} m/s over {1} ms (limit {2} m/s)"
+  kTrackingError = 20,   ///< "{4} tracking error {0} mm (limit {1} mm)"
+  kTipSpeedClamp = 21,   ///< "slave tip speed clamped to {0} m/s"
+  kCount = 22,           ///< number of codes (not an event)
 };
 
 /// Message template of a code ("{4}" for unknown codes).

@@ -23,6 +23,8 @@ enum class FaultReason : std::uint8_t {
   kJointError,       ///< |commanded - measured| beyond safety.max_joint_error_rad
   kStartupFailed,    ///< configuring or enabling the drives failed
   kOperatorRequest,  ///< asked for (control socket) — not a fault
+  kMasterSpeed,      ///< master faster than safety.max_master_speed_m_s over the window
+  kTrackingError,    ///< |reference - commanded or measured tip| beyond max_tracking_error_m
 };
 
 /// Short lower-case name ("master stale", "heartbeat lost", ...).

@@ -102,7 +102,9 @@ struct StatusSnapshot {
   double tracking_error_m{0.0};                 ///< |e| this cycle [m] (master units)
   double tracking_error_rms_m{0.0};             ///< RMS of |e| while following [m]
   double tracking_error_max_m{0.0};             ///< max of |e| while following [m]
-  std::uint8_t drive_count{0};                  ///< valid entries in `drives`
+  double master_speed_m_s{0.0};  ///< master speed over safety.master_speed_window_ms [m/s]
+  std::uint64_t tip_speed_limited_cycles{0};           ///< cycles the tip speed clamp acted in
+  std::uint8_t drive_count{0};                         ///< valid entries in `drives`
   std::array<DriveStatus, kMaxStatusDrives> drives{};  ///< per-drive state
   std::uint8_t bus_count{0};                           ///< valid entries in `buses`
   std::array<BusStatus, kMaxStatusBuses> buses{};      ///< per-bus load

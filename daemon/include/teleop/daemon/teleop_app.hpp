@@ -14,6 +14,7 @@
 #include <memory>
 #include <string>
 
+#include "teleop/control/master_speed_monitor.hpp"
 #include "teleop/control/teleop_controller.hpp"
 #include "teleop/daemon/bus_setup.hpp"
 #include "teleop/daemon/config.hpp"
@@ -59,8 +60,9 @@ struct AppCounters {
   std::uint64_t refused_engagements{0};   ///< engagement edges refused (invalid master)
   std::uint64_t limited_cycles{0};        ///< following cycles in which a controller limit acted
   std::uint64_t near_singular_cycles{0};  ///< following cycles with DLS damping active
-  hal::TimeNs last_fault_ns{0};           ///< loop time of the last fault transition [ns]
-  std::uint64_t last_fault_cycle{0};      ///< cycle of the last fault transition
+  std::uint64_t tip_speed_limited_cycles{0};  ///< cycles the tip speed clamp (safety) acted in
+  hal::TimeNs last_fault_ns{0};               ///< loop time of the last fault transition [ns]
+  std::uint64_t last_fault_cycle{0};          ///< cycle of the last fault transition
   FaultReason last_fault_reason{FaultReason::kNone};  ///< its reason
 };
 
@@ -126,6 +128,7 @@ class TeleopApp final : public CycleHandler {
   bool evaluate_master(const hal::MasterSample& sample, hal::TimeNs now_ns) noexcept;
   void check_drive_faults(const hal::canopen::CycleFeedback& fb) noexcept;
   void enter_fault(FaultReason reason, hal::TimeNs now_ns, const char* detail) noexcept;
+  void tracking_fault(hal::TimeNs now_ns, const char* which, double error_m) noexcept;
   void log_transition(const Transition& t, hal::TimeNs now_ns) noexcept;
   void publish(const CycleInfo& info, const hal::MasterSample& sample,
                const hal::canopen::CycleFeedback& fb) noexcept;
@@ -177,6 +180,11 @@ class TeleopApp final : public CycleHandler {
   hal::TimeNs end_ns_{0};  // 0 = no duration limit
   std::uint64_t cycle_{0};
   FaultReason pending_master_reason_{FaultReason::kNone};
+  // Cartesian guard (safety.*): master speed over a window, tip speed clamp edge.
+  control::MasterSpeedMonitor master_speed_{
+      static_cast<std::int64_t>(cfg_.safety.master_speed_window_ms * 1e6),
+      cfg_.safety.max_master_speed_m_s};
+  bool tip_clamped_prev_{false};
 };
 
 }  // namespace teleop::daemon

@@ -54,20 +54,22 @@ struct ButtonEvent {
   std::uint32_t buttons{0};  ///< new bitmask from t_s on (bit 0 = button 1, bit 1 = button 2)
 };
 
-/// Kind of injected fault (YAML `kind: stop|nan|jump|device_error`).
+/// Kind of injected fault (YAML `kind: stop|nan|jump|device_error|ramp`).
 enum class MockFaultKind : std::uint8_t {
   kStopProducing,  ///< `stop`: no new samples from t_s on (the reader sees stale)
   kNan,            ///< `nan`: position, velocity and joint angles NaN during [t_s, t_s+duration_s)
   kJump,           ///< `jump`: the position jumps by jump_m at t_s and stays offset
   kDeviceError,    ///< `device_error`: status error with `message` from t_s on
+  kRamp,  ///< `ramp`: the position moves by jump_m at a constant speed over [t_s, t_s+duration_s)
+          ///< (0 = at once, like jump) and stays offset
 };
 
 /// One injected fault (YAML `faults: [...]`).
 struct MockFault {
   MockFaultKind kind{MockFaultKind::kStopProducing};  ///< what happens
   double t_s{0.0};                                    ///< when, since start [s]
-  double duration_s{0.0};                        ///< kNan only: how long [s]; 0 = until the end
-  control::Vector3 jump_m{0.0, 0.0, 0.0};        ///< kJump only: position step [m], device frame
+  double duration_s{0.0};  ///< kNan: how long [s], 0 = until the end; kRamp: ramp time [s]
+  control::Vector3 jump_m{0.0, 0.0, 0.0};  ///< kJump, kRamp: position offset [m], device frame
   std::string message{"injected device error"};  ///< kDeviceError only: the error text
 };
 

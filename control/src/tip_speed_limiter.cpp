@@ -1,0 +1,39 @@
+#include "teleop/control/tip_speed_limiter.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace teleop::control {
+
+TipSpeedLimiter::TipSpeedLimiter(double max_speed_m_s) : max_speed_m_s_(max_speed_m_s) {
+  if (!std::isfinite(max_speed_m_s) || max_speed_m_s < 0.0) {
+    throw std::invalid_argument("tip speed limit must be finite and >= 0 m/s (got " +
+                                std::to_string(max_speed_m_s) + ")");
+  }
+}
+
+bool TipSpeedLimiter::limit(const SerialChain& chain, const Vector3& tip_from,
+                            const JointVector& q_from, double dt_s,
+                            JointVector& dq) const noexcept {
+  if (max_speed_m_s_ <= 0.0 || !(dt_s > 0.0)) {
+    return false;
+  }
+  const double bound = max_speed_m_s_ * dt_s;
+  double d = (chain.forward(q_from + dq).translation() - tip_from).norm();
+  if (d <= bound) {
+    return false;
+  }
+  for (int i = 0; i < kMaxIterations; ++i) {
+    // Aim a little inside the bound so that the curvature of the next pass rarely needs a third.
+    dq *= (bound * (1.0 - 1e-9)) / d;
+    d = (chain.forward(q_from + dq).translation() - tip_from).norm();
+    if (d <= bound) {
+      return true;
+    }
+  }
+  dq.setZero();
+  return true;
+}
+
+}  // namespace teleop::control
