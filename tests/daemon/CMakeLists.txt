@@ -18,6 +18,10 @@ teleop_add_test(NAME daemon_fault_test SOURCES daemon_fault_test.cpp
                 DEPS teleop_daemon LABELS integration TIMEOUT 600)
 target_compile_definitions(daemon_fault_test PRIVATE ${daemon_test_defs})
 
+teleop_add_test(NAME daemon_guard_test SOURCES daemon_guard_test.cpp
+                DEPS teleop_daemon LABELS integration TIMEOUT 600)
+target_compile_definitions(daemon_guard_test PRIVATE ${daemon_test_defs})
+
 teleop_add_test(NAME daemon_alloc_test SOURCES daemon_alloc_test.cpp
                 DEPS teleop_daemon LABELS integration ALLOC_COUNTER TIMEOUT 600)
 target_compile_definitions(daemon_alloc_test PRIVATE ${daemon_test_defs})
@@ -29,6 +33,14 @@ if(TARGET teleopd)
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_config_bad_inputs.sh $<TARGET_FILE:teleopd>
                    ${CMAKE_SOURCE_DIR})
   set_tests_properties(teleopd_check_config_bad_inputs PROPERTIES LABELS unit TIMEOUT 120)
+endif()
+
+# The built teleopd on the real clock, sent each signal while it follows (docs/operation.md).
+if(TARGET teleopd)
+  teleop_add_test(NAME daemon_signal_test SOURCES daemon_signal_test.cpp
+                  DEPS teleop_daemon LABELS integration TIMEOUT 300)
+  target_compile_definitions(daemon_signal_test PRIVATE TELEOPD_PATH="$<TARGET_FILE:teleopd>")
+  add_dependencies(daemon_signal_test teleopd)
 endif()
 
 # HIL (1): teleopd + one drivesim process per bus on vcan0/vcan1 inside user-mode Linux, with its
