@@ -2,19 +2,23 @@
 //   teleopctl [--socket PATH] [--json] [--timeout MS]
 //             status | engage | disengage | fault-reset | set-scale K | record start FILE |
 //             record stop
-// Exit status: 0 done, 1 the daemon refused (error reply), 2 cannot talk to the daemon.
+// Exit status: 0 done, 1 the daemon refused (error reply), 2 cannot talk to the daemon (no
+// connection, no or unreadable reply) or cannot write the output (e.g. a closed pipe).
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <array>
 #include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <iomanip>
+#include <ios>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -26,6 +30,7 @@ namespace {
 using nlohmann::json;
 
 constexpr const char* kDefaultSocket = "/run/teleopd/teleopd.sock";
+constexpr std::size_t kMaxReplyBytes = 1U << 20U;  // the daemon's own output bound
 
 /// Failure to reach the daemon (exit status 2).
 struct ConnectionError {
@@ -90,6 +95,11 @@ std::string exchange(const std::string& path, const std::string& request, int ti
       throw ConnectionError{"teleopd closed the connection without a reply"};
     }
     reply.append(buf, static_cast<std::size_t>(n));
+    if (reply.size() > kMaxReplyBytes) {
+      ::close(fd);
+      throw ConnectionError{"reply from teleopd longer than " + std::to_string(kMaxReplyBytes) +
+                            " bytes"};
+    }
   }
   ::close(fd);
   return reply;
@@ -110,54 +120,74 @@ std::string timing(const json& t) {
          num(t.value("max_us", 0.0), 1) + " us";
 }
 
-void print_status(const json& reply) {
+void print_status(const json& reply, std::ostream& out) {
   const json& s = reply.at("status");
-  std::cout << "state:        " << s.value("state", "?");
+  out << "state:        " << s.value("state", "?");
   if (const std::string reason = s.value("reason", ""); !reason.empty()) {
-    std::cout << " (" << reason << ")";
+    out << " (" << reason << ")";
   }
-  std::cout << "\n";
-  std::cout << "scale k:      " << num(s.value("scale_k", 0.0), -1)
-            << "    clutch: " << (s.value("clutch_engaged", false) ? "engaged" : "out")
-            << "    master: " << (s.value("master_valid", false) ? "valid" : "not valid") << "\n";
+  out << "\n";
+  out << "scale k:      " << num(s.value("scale_k", 0.0), -1)
+      << "    clutch: " << (s.value("clutch_engaged", false) ? "engaged" : "out")
+      << "    master: " << (s.value("master_valid", false) ? "valid" : "not valid") << "\n";
   const json& loop = s.at("loop");
-  std::cout << "loop:         " << loop.value("cycles", 0ULL) << " cycles, "
-            << loop.value("overruns", 0ULL) << " overruns, period "
-            << num(loop.value("period_us", 0.0), 0) << " us\n";
-  std::cout << "  wake-up     p50 / p99 / max " << timing(loop.at("wake_latency")) << "\n";
-  std::cout << "  compute     p50 / p99 / max " << timing(loop.at("compute")) << "\n";
+  out << "loop:         " << loop.value("cycles", 0ULL) << " cycles, "
+      << loop.value("overruns", 0ULL) << " overruns, period "
+      << num(loop.value("period_us", 0.0), 0) << " us\n";
+  out << "  wake-up     p50 / p99 / max " << timing(loop.at("wake_latency")) << "\n";
+  out << "  compute     p50 / p99 / max " << timing(loop.at("compute")) << "\n";
   const json& e = s.at("tracking_error");
-  std::cout << "tracking:     now " << num(e.value("current_m", 0.0) * 1e3, 3) << " mm, rms "
-            << num(e.value("rms_m", 0.0) * 1e3, 3) << " mm, max "
-            << num(e.value("max_m", 0.0) * 1e3, 3) << " mm\n";
-  std::cout << "buses:       ";
+  out << "tracking:     now " << num(e.value("current_m", 0.0) * 1e3, 3) << " mm, rms "
+      << num(e.value("rms_m", 0.0) * 1e3, 3) << " mm, max " << num(e.value("max_m", 0.0) * 1e3, 3)
+      << " mm\n";
+  out << "buses:       ";
   for (const auto& b : s.at("buses")) {
-    std::cout << " " << b.value("name", "?") << " " << num(b.value("load_percent", 0.0), 1) << " %"
-              << (b.value("bus_off", false) ? " BUS-OFF" : "");
+    out << " " << b.value("name", "?") << " " << num(b.value("load_percent", 0.0), 1) << " %"
+        << (b.value("bus_off", false) ? " BUS-OFF" : "");
   }
-  std::cout << "\n";
-  std::cout << "drives:\n";
-  std::printf("  %-4s %-3s %-24s %-6s %12s %12s\n", "node", "bus", "state", "fault", "position",
-              "command");
-  std::fflush(stdout);
+  out << "\n";
+  out << "drives:\n";
+  std::array<char, 256> row{};
+  (void)std::snprintf(row.data(), row.size(), "  %-4s %-3s %-24s %-6s %12s %12s\n", "node", "bus",
+                      "state", "fault", "position", "command");
+  out << row.data();
   for (const auto& d : s.at("drives")) {
-    std::printf("  %-4d %-3d %-24s %-6s %12.6f %12.6f\n", d.value("node_id", 0), d.value("bus", 0),
-                d.value("state", "?").c_str(), d.value("fault", false) ? "FAULT" : "-",
-                d.value("position", 0.0), d.value("command", 0.0));
+    // snprintf truncates a long state name to the row buffer; the row stays terminated.
+    (void)std::snprintf(row.data(), row.size(), "  %-4d %-3d %-24s %-6s %12.6f %12.6f\n",
+                        d.value("node_id", 0), d.value("bus", 0), d.value("state", "?").c_str(),
+                        d.value("fault", false) ? "FAULT" : "-", d.value("position", 0.0),
+                        d.value("command", 0.0));
+    out << row.data();
   }
-  std::fflush(stdout);
   if (reply.contains("recording")) {
     const json& r = reply.at("recording");
-    std::cout << "recording:    ";
+    out << "recording:    ";
     if (!r.value("available", false)) {
-      std::cout << "not available\n";
+      out << "not available\n";
     } else if (r.value("active", false)) {
-      std::cout << r.value("path", "") << " (" << r.value("rows_written", 0ULL) << " rows, "
-                << r.value("dropped", 0ULL) << " dropped)\n";
+      out << r.value("path", "") << " (" << r.value("rows_written", 0ULL) << " rows, "
+          << r.value("dropped", 0ULL) << " dropped)\n";
     } else {
-      std::cout << "off\n";
+      out << "off\n";
     }
   }
+}
+
+/// Writes all of `text` to standard output; false (errno set) when it cannot (a closed pipe:
+/// SIGPIPE is ignored, so that is EPIPE here, not death by signal).
+bool write_stdout(const std::string& text) {
+  std::size_t off = 0;
+  while (off < text.size()) {
+    const ssize_t n = ::write(STDOUT_FILENO, text.data() + off, text.size() - off);
+    if (n < 0) {
+      if (errno == EINTR) {
+        continue;
+      }
+      return false;
+    }
+    off += static_cast<std::size_t>(n);
+  }
+  return true;
 }
 
 int run(int argc, char** argv) {
@@ -183,7 +213,9 @@ int run(int argc, char** argv) {
   record->require_subcommand(1);
   std::string file;
   auto* rec_start = record->add_subcommand("start", "start recording to FILE");
-  rec_start->add_option("FILE", file, "CSV file (relative: in the recording directory)")
+  rec_start
+      ->add_option("FILE", file,
+                   "file name in the daemon's recording directory (A-Z a-z 0-9 . _ -)")
       ->required();
   auto* rec_stop = record->add_subcommand("stop", "stop recording");
   CLI11_PARSE(cli, argc, argv);
@@ -207,50 +239,65 @@ int run(int argc, char** argv) {
 
   std::string reply_text;
   try {
-    reply_text = exchange(socket, request.dump(), timeout_ms);
+    // `replace`: a FILE argument that is not UTF-8 must not throw; the daemon refuses the name.
+    reply_text =
+        exchange(socket, request.dump(-1, ' ', false, json::error_handler_t::replace), timeout_ms);
   } catch (const ConnectionError& e) {
     std::cerr << "teleopctl: " << e.message << "\n";
     return 2;
   }
-  json reply;
+  std::ostringstream out;
+  std::ostringstream err;
+  int code = 0;
   try {
-    reply = json::parse(reply_text);
-  } catch (const json::parse_error&) {
-    std::cerr << "teleopctl: unreadable reply from teleopd: " << reply_text << "\n";
+    const json reply = json::parse(reply_text);
+    const bool ok = reply.at("ok").get<bool>();
+    const std::string cmd = request["cmd"].get<std::string>();
+    if (as_json) {
+      out << reply.dump(-1, ' ', false, json::error_handler_t::replace) << "\n";
+      code = ok ? 0 : 1;
+    } else if (!ok) {
+      err << "teleopctl: " << cmd << " failed: " << reply.value("error", "unknown error");
+      if (reply.contains("state")) {
+        err << " (state " << reply.value("state", "?") << ")";
+      }
+      err << "\n";
+      code = 1;
+    } else if (*status) {
+      print_status(reply, out);
+    } else if (*rec_start) {
+      out << "recording to " << reply.value("path", "") << "\n";
+    } else if (*rec_stop) {
+      out << "recording stopped: " << reply.value("path", "") << ", "
+          << reply.value("rows_written", 0ULL) << " rows, " << reply.value("dropped", 0ULL)
+          << " dropped\n";
+    } else {
+      out << cmd << ": " << reply.value("result", "ok") << ", state " << reply.value("state", "?")
+          << "\n";
+    }
+  } catch (const json::exception& e) {
+    std::cerr << "teleopctl: unreadable reply from teleopd (" << e.what() << "): " << reply_text
+              << "\n";
     return 2;
   }
-  const bool ok = reply.value("ok", false);
-  if (as_json) {
-    std::cout << reply.dump() << "\n";
-    return ok ? 0 : 1;
+  if (!write_stdout(out.str())) {
+    const int e = errno;
+    std::cerr << "teleopctl: cannot write the output: " << std::strerror(e) << "\n";
+    return 2;
   }
-  if (!ok) {
-    std::cerr << "teleopctl: " << request["cmd"].get<std::string>()
-              << " failed: " << reply.value("error", "unknown error");
-    if (reply.contains("state")) {
-      std::cerr << " (state " << reply.value("state", "?") << ")";
-    }
-    std::cerr << "\n";
-    return 1;
-  }
-  if (*status) {
-    print_status(reply);
-  } else if (*rec_start) {
-    std::cout << "recording to " << reply.value("path", "") << "\n";
-  } else if (*rec_stop) {
-    std::cout << "recording stopped: " << reply.value("path", "") << ", "
-              << reply.value("rows_written", 0ULL) << " rows, " << reply.value("dropped", 0ULL)
-              << " dropped\n";
-  } else {
-    std::cout << request["cmd"].get<std::string>() << ": " << reply.value("result", "ok")
-              << ", state " << reply.value("state", "?") << "\n";
-  }
-  return 0;
+  std::cerr << err.str();
+  return code;
 }
 
 }  // namespace
 }  // namespace teleop::tools
 
 int main(int argc, char** argv) {
+  // A reader that goes away (`teleopctl status | head -c 10`) must give exit status 2 with a
+  // message, not death by SIGPIPE (141): writes then fail with EPIPE, which is checked.
+  if (std::signal(SIGPIPE, SIG_IGN) == SIG_ERR) {
+    std::cerr << "teleopctl: cannot ignore SIGPIPE: " << std::strerror(errno) << "\n";
+    return 2;
+  }
   return teleop::tools::run(argc, argv);
 }

@@ -5,6 +5,8 @@ teleop_add_test(NAME services_systemd_notifier_test SOURCES systemd_notifier_tes
                 DEPS teleop_daemon LABELS unit)
 teleop_add_test(NAME services_recorder_test SOURCES recorder_test.cpp DEPS teleop_daemon
                 LABELS unit ALLOC_COUNTER)
+teleop_add_test(NAME services_control_protocol_test SOURCES control_protocol_test.cpp
+                DEPS teleop_daemon LABELS unit)
 teleop_add_test(NAME services_control_server_test SOURCES control_server_test.cpp
                 DEPS teleop_daemon LABELS unit)
 if(TARGET teleopctl)

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <csignal>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -268,6 +269,157 @@ TEST(ControlServer, StaleSocketIsReplacedLiveOneIsNot) {
   } catch (const ControlServerError& e) {
     EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos);
   }
+}
+
+TEST(ControlServer, KeepsServingAfterEveryHostileRequest) {
+  // Each line once aborted the daemon (an uncaught nlohmann exception) or is a byte/number/type
+  // edge: every one gets a valid error reply, and the server answers the next client.
+  using namespace std::string_literals;
+  FakeLoop loop;
+  ControlServerConfig cfg;
+  cfg.socket_path = socket_path();
+  ControlServer server(cfg, loop.commands(), loop.status(), nullptr);
+  server.start();
+  const std::vector<std::string> lines{
+      R"({"cmd":"status","id":1e999})",
+      R"({"cmd":"set-scale","k":1e400})",
+      R"({"cmd":"set-scale","k":-1e400})",
+      "1e999",
+      R"({"cmd":"set-scale","k":-0})",
+      R"({"cmd":"set-scale","k":-0.0})",
+      R"({"cmd":"set-scale","k":1e-400})",
+      R"({"cmd":"set-scale","k":18446744073709551616})",
+      R"({"cmd":"set-scale","k":123456789012345678901234567890123456789})",
+      R"({"cmd":"set-scale","k":NaN})",
+      R"({"cmd":"set-scale","k":-Infinity})",
+      R"({"cmd":"set-scale","k":"NaN"})",
+      R"({"cmd":"status","id":true})",
+      R"({"cmd":"status","id":[1]})",
+      R"({"cmd":"status","id":{"a":1}})",
+      R"({"cmd":"status","cmd":"engage"})",
+      std::string(3000, '[') + std::string(3000, ']'),
+      R"({"cmd":"status","id":")" + std::string(3000, 'x') + "\"}",
+      "{\"cmd\":\"st\xff\xfe\"}",
+      "{\"cmd\":\"status\",\"id\":\"\xed\xa0\x80\"}",
+      "{\"cmd\":\"sta\0tus\"}"s,
+      "\0\0\0"s,
+      R"({"cmd":"\u001b[2J\u0000"})",
+      R"({"cmd":"record-start","file":"../../etc/x"})",
+  };
+  for (const std::string& line : lines) {
+    SCOPED_TRACE(printable_text(line, 80));
+    test::ControlClient c(cfg.socket_path);
+    const auto raw = c.request(line);
+    ASSERT_TRUE(raw.has_value()) << "no reply";
+    const json r = json::parse(*raw);
+    EXPECT_EQ(r["ok"], false) << *raw;
+    EXPECT_FALSE(r.value("error", "").empty());
+    test::ControlClient next(cfg.socket_path);
+    EXPECT_EQ(ask(next, R"({"cmd":"status","id":1})")["ok"], true);
+  }
+  EXPECT_EQ(loop.received(), 0);
+  EXPECT_EQ(server.stats().errors, lines.size());
+}
+
+TEST(ControlServer, AThrowingStatusSourceFailsOnlyThatRequest) {
+  FakeLoop loop;
+  ControlServerConfig cfg;
+  cfg.socket_path = socket_path();
+  std::atomic<bool> fail{true};
+  ControlServer server(cfg, loop.commands(), loop.status(), nullptr, [&fail] {
+    if (fail.load()) {
+      throw std::runtime_error("status source broke");
+    }
+    return json{{"log", {{"dropped", 0}}}};
+  });
+  server.start();
+  test::ControlClient c(cfg.socket_path);
+  const json r = ask(c, R"({"cmd":"status","id":3})");
+  EXPECT_EQ(r["ok"], false);
+  EXPECT_EQ(r["error"], "internal error serving the request: status source broke");
+  fail = false;
+  EXPECT_EQ(ask(c, R"({"cmd":"status"})")["ok"], true);
+}
+
+TEST(ControlServer, ClientsThatLeaveBeforeTheirReplyDoNotKillTheServer) {
+  // Writing to a closed peer raises SIGPIPE unless the write says MSG_NOSIGNAL; with the default
+  // action this test process would die.
+  const auto previous = std::signal(SIGPIPE, SIG_DFL);
+  FakeLoop loop;
+  ControlServerConfig cfg;
+  cfg.socket_path = socket_path();
+  ControlServer server(cfg, loop.commands(), loop.status(), nullptr);
+  server.start();
+  for (int i = 0; i < 50; ++i) {
+    test::ControlClient gone(cfg.socket_path);
+    gone.send_raw(R"({"cmd":"status"})"
+                  "\n"
+                  R"({"cmd":"set-scale","k":2})"
+                  "\n");
+  }  // closed without reading: the status and the acknowledgement go to closed sockets
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  test::ControlClient c(cfg.socket_path);
+  EXPECT_EQ(ask(c, R"({"cmd":"status"})")["ok"], true);
+  // Some arrive while 16 closed ones still wait to be reaped: refused, also to a closed socket.
+  EXPECT_EQ(server.stats().connections + server.stats().rejected_clients, 51U);
+  server.stop();
+  (void)std::signal(SIGPIPE, previous);
+}
+
+TEST(ControlServer, AFloodBehindAPendingCommandIsBounded) {
+  FakeLoop loop(/*ack=*/false);
+  ControlServerConfig cfg;
+  cfg.socket_path = socket_path();
+  cfg.ack_timeout = std::chrono::milliseconds(2000);
+  ControlServer server(cfg, loop.commands(), loop.status(), nullptr);
+  server.start();
+  test::ControlClient c(cfg.socket_path);
+  std::string flood = std::string(R"({"cmd":"engage"})") + "\n";
+  for (int i = 0; i < 100; ++i) {
+    flood += std::string(R"({"cmd":"status"})") + "\n";
+  }
+  c.send_raw(flood);
+  const auto r = c.read_line();
+  ASSERT_TRUE(r.has_value());
+  EXPECT_NE(r->find("more than 64 requests sent while a command is pending"), std::string::npos)
+      << *r;
+  EXPECT_FALSE(c.read_line(500).has_value());  // closed
+  test::ControlClient other(cfg.socket_path);
+  EXPECT_EQ(ask(other, R"({"cmd":"status"})")["ok"], true);
+}
+
+TEST(ControlServer, RecordingNamesStayInTheRecordingDirectory) {
+  FakeLoop loop;
+  const fs::path base = fs::temp_directory_path() / ("teleop-ctl-conf-" + std::to_string(getpid()));
+  const fs::path dir = base / "rec";
+  fs::remove_all(base);
+  fs::create_directories(dir);
+  Recorder recorder({dir.string()});
+  ControlServerConfig cfg;
+  cfg.socket_path = socket_path();
+  ControlServer server(cfg, loop.commands(), loop.status(), &recorder);
+  server.start();
+  test::ControlClient c(cfg.socket_path);
+  const std::vector<std::string> names{
+      R"("../escaped.csv")", "\"" + (base / "abs.csv").string() + "\"",
+      R"(".hidden")",        R"("a\nb.csv")",
+      R"("x\u001b.csv")",    R"("-x.csv")"};
+  for (const std::string& name : names) {
+    const json r = ask(c, R"({"cmd":"record-start","file":)" + name + "}");
+    EXPECT_EQ(r["ok"], false) << name;
+    EXPECT_NE(r.value("error", "").find("allowed: a plain file name in the recording directory"),
+              std::string::npos)
+        << r.dump();
+  }
+  EXPECT_FALSE(recorder.active());
+  EXPECT_FALSE(fs::exists(base / "escaped.csv"));
+  EXPECT_FALSE(fs::exists(base / "abs.csv"));
+  EXPECT_TRUE(fs::is_empty(dir));
+  const json ok = ask(c, R"({"cmd":"record-start","file":"run-01.csv"})");
+  EXPECT_EQ(ok["ok"], true) << ok.dump();
+  EXPECT_EQ(ok["path"], (dir / "run-01.csv").string());
+  (void)recorder.stop();
+  fs::remove_all(base);
 }
 
 }  // namespace

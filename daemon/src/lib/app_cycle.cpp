@@ -163,13 +163,18 @@ bool TeleopApp::clutch_level(const hal::MasterSample& sample) noexcept {
   }
   const bool rising = pressed && !button_prev_;
   button_prev_ = pressed;
+  // A disengage command wins over the button until it is released: the press that was held
+  // (or that starts in the cycle of the command) does not engage; the next one does.
+  if (!pressed) {
+    button_latched_out_ = false;
+  }
   if (cfg_.mapping.clutch_mode == ClutchMode::kToggle) {
-    if (rising) {
+    if (rising && !button_latched_out_) {
       toggle_state_ = !toggle_state_;
     }
     return toggle_state_ || remote_engage_;
   }
-  return pressed || remote_engage_;
+  return (pressed && !button_latched_out_) || remote_engage_;
 }
 
 void TeleopApp::handle_commands(hal::TimeNs now_ns) noexcept {
@@ -189,6 +194,7 @@ void TeleopApp::handle_commands(hal::TimeNs now_ns) noexcept {
       case CommandType::kDisengage:
         remote_engage_ = false;
         toggle_state_ = false;
+        button_latched_out_ = sm_.following();  // a held button must be pressed again
         break;
       case CommandType::kFaultReset:
         if (sm_.state() != DaemonState::kFault) {

@@ -1,6 +1,7 @@
 // Parsers for slave (robot model), can, safety, logging, recording and control_socket.
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "config_sections.hpp"
@@ -302,7 +303,17 @@ void parse_recording(MapReader& r, RecordingConfig& out) {
 void parse_control_socket(MapReader& r, ControlSocketConfig& out) {
   r.read("enabled", out.enabled);
   r.read("path", out.path);
-  r.read("mode", out.mode, between(0.0, 0777.0));
+  // The socket engages the arm and sets k: nobody outside the daemon's user and group may
+  // connect, and execute/setuid/setgid/sticky bits mean nothing on a socket (a typo).
+  if (r.read("mode", out.mode, between(0.0, 07777.0)) && (out.mode & ~0660U) != 0U) {
+    std::array<char, 16> text{};
+    (void)std::snprintf(text.data(), text.size(), "%04o", out.mode);
+    r.ctx().error(r.child("mode"), r.path_of("mode"),
+                  std::string("'") + text.data() +
+                      "' grants more than read/write to the owner and group; allowed: a mode "
+                      "within 0660 (0660, 0640, 0600, ...), no bit for others, no execute, "
+                      "setuid, setgid or sticky bit");
+  }
   r.finish();
 }
 

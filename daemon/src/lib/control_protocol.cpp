@@ -1,7 +1,12 @@
 // Control protocol parsing and JSON rendering (see control_protocol.hpp).
 #include "teleop/daemon/control_protocol.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <vector>
+
+#include "teleop/daemon/recorder.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -20,7 +25,129 @@ const json& require(const json& request, const char* key, const char* what) {
   return *it;
 }
 
+/// Throws when arrays and objects nest deeper than kMaxRequestDepth (brackets inside strings do
+/// not count). Runs before the JSON parser, so no depth of input reaches it.
+void check_nesting(std::string_view line) {
+  int depth = 0;
+  bool in_string = false;
+  bool escaped = false;
+  for (const char ch : line) {
+    if (in_string) {
+      if (escaped) {
+        escaped = false;
+      } else if (ch == '\\') {
+        escaped = true;
+      } else if (ch == '"') {
+        in_string = false;
+      }
+      continue;
+    }
+    if (ch == '"') {
+      in_string = true;
+    } else if (ch == '[' || ch == '{') {
+      if (++depth > kMaxRequestDepth) {
+        throw ControlProtocolError("request nested deeper than " +
+                                   std::to_string(kMaxRequestDepth) +
+                                   " levels; a request is one flat JSON object");
+      }
+    } else if (ch == ']' || ch == '}') {
+      --depth;
+    }
+  }
+}
+
+/// Parses the line; every nlohmann exception becomes a ControlProtocolError. Duplicate keys of
+/// the request object are refused (JSON leaves their meaning open).
+json parse_json(std::string_view line) {
+  std::string duplicate;
+  std::vector<std::string> keys;
+  const json::parser_callback_t on_event = [&](int depth, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::key && depth == 1 && parsed.is_string()) {
+      const auto& key = parsed.get_ref<const std::string&>();
+      if (std::find(keys.begin(), keys.end(), key) != keys.end()) {
+        if (duplicate.empty()) {
+          duplicate = key;
+        }
+      } else if (keys.size() < 16) {
+        keys.push_back(key);
+      }
+    }
+    return true;
+  };
+  json request;
+  try {
+    request = json::parse(line, on_event);
+  } catch (const json::parse_error& e) {
+    throw ControlProtocolError(std::string("malformed JSON: ") + e.what());
+  } catch (const json::out_of_range& e) {
+    throw ControlProtocolError(std::string("number out of range (numbers must fit a double): ") +
+                               e.what());
+  } catch (const json::exception& e) {
+    throw ControlProtocolError(std::string("unreadable request: ") + e.what());
+  }
+  if (!duplicate.empty()) {
+    throw ControlProtocolError("key \"" + duplicate + "\" given twice; give each key once");
+  }
+  return request;
+}
+
+/// Refuses keys the command does not take (a typo such as "kk" must not pass silently).
+void check_keys(const json& request, RequestKind kind) {
+  const char* extra = kind == RequestKind::kSetScale      ? "k"
+                      : kind == RequestKind::kRecordStart ? "file"
+                                                          : nullptr;
+  for (const auto& item : request.items()) {
+    const std::string& key = item.key();
+    if (key == "cmd" || key == "id" || (extra != nullptr && key == extra)) {
+      continue;
+    }
+    throw ControlProtocolError("unknown key \"" + printable_text(key, 64) + "\" for " +
+                               std::string(to_string(kind)) + "; allowed: cmd, id" +
+                               (extra != nullptr ? std::string(", ") + extra : std::string()));
+  }
+}
+
+/// The id to echo back: null, a string of at most kMaxRequestIdBytes, or a number.
+json read_id(const json& request) {
+  const auto it = request.find("id");
+  if (it == request.end() || it->is_null()) {
+    return nullptr;
+  }
+  if (it->is_number()) {
+    return *it;  // finite: the parser refuses what a double cannot hold
+  }
+  if (it->is_string()) {
+    if (it->get_ref<const std::string&>().size() > kMaxRequestIdBytes) {
+      throw ControlProtocolError("\"id\" longer than " + std::to_string(kMaxRequestIdBytes) +
+                                 " bytes");
+    }
+    return *it;
+  }
+  throw ControlProtocolError("\"id\" must be a string, a number or null, not " +
+                             std::string(it->type_name()));
+}
+
 }  // namespace
+
+std::string printable_text(std::string_view text, std::size_t max_bytes) {
+  std::string out;
+  for (const char ch : text.substr(0, max_bytes)) {
+    const auto byte = static_cast<unsigned char>(ch);
+    if (byte >= 0x20 && byte < 0x7f && ch != '\\') {
+      out += ch;
+    } else {
+      static constexpr std::array<char, 16> kHex{'0', '1', '2', '3', '4', '5', '6', '7',
+                                                 '8', '9', 'a', 'b', 'c', 'd', 'e', 'f'};
+      out += "\\x";
+      out += kHex.at(byte >> 4U);
+      out += kHex.at(byte & 0xfU);
+    }
+  }
+  if (text.size() > max_bytes) {
+    out += "...";
+  }
+  return out;
+}
 
 std::string_view to_string(RequestKind kind) noexcept {
   switch (kind) {
@@ -43,19 +170,21 @@ std::string_view to_string(RequestKind kind) noexcept {
 }
 
 ControlRequest parse_control_request(std::string_view line) {
-  json request;
-  try {
-    request = json::parse(line);
-  } catch (const json::parse_error& e) {
-    throw ControlProtocolError(std::string("malformed JSON: ") + e.what());
+  if (line.size() > kMaxRequestLineBytes) {
+    throw ControlProtocolError("request longer than " + std::to_string(kMaxRequestLineBytes) +
+                               " bytes");
   }
+  if (line.find('\0') != std::string_view::npos) {
+    // nlohmann stops at a NUL after the value; a request is text, so refuse it outright.
+    throw ControlProtocolError("request contains a NUL byte; send one line of UTF-8 JSON text");
+  }
+  check_nesting(line);
+  const json request = parse_json(line);
   if (!request.is_object()) {
     throw ControlProtocolError("request must be a JSON object like {\"cmd\": \"status\"}");
   }
   ControlRequest out;
-  if (const auto it = request.find("id"); it != request.end()) {
-    out.id = *it;
-  }
+  out.id = read_id(request);
   const json& cmd = require(request, "cmd", "the command name, e.g. {\"cmd\": \"status\"}");
   if (!cmd.is_string()) {
     throw ControlProtocolError("\"cmd\" must be a string");
@@ -73,10 +202,11 @@ ControlRequest parse_control_request(std::string_view line) {
     }
   }
   if (!found) {
-    throw ControlProtocolError("unknown command \"" + name +
+    throw ControlProtocolError("unknown command \"" + printable_text(name, 64) +
                                "\"; allowed: status, engage, disengage, fault-reset, set-scale, "
                                "record-start, record-stop");
   }
+  check_keys(request, out.kind);
   if (out.kind == RequestKind::kSetScale) {
     const json& k = require(request, "k", "the motion scale, a number");
     if (!k.is_number()) {
@@ -92,7 +222,11 @@ ControlRequest parse_control_request(std::string_view line) {
     if (!file.is_string() || file.get_ref<const std::string&>().empty()) {
       throw ControlProtocolError("\"file\" must be a non-empty string");
     }
-    out.file = file.get<std::string>();
+    const auto& name_text = file.get_ref<const std::string&>();
+    if (const std::string problem = recording_name_problem(name_text); !problem.empty()) {
+      throw ControlProtocolError("\"file\": " + problem);
+    }
+    out.file = name_text;
   }
   return out;
 }

@@ -23,6 +23,7 @@ namespace {
 using nlohmann::json;
 
 constexpr std::size_t kMaxOutputBytes = 1U << 20U;  // a client that does not read is dropped
+constexpr std::size_t kMaxDeferredLines = 64;       // requests queued behind a pending command
 
 std::string errno_text(int err) {
   return std::strerror(err);  // NOLINT(concurrency-mt-unsafe)
@@ -186,39 +187,66 @@ ControlServerStats ControlServer::stats() const noexcept {
 void ControlServer::run() {
   std::vector<pollfd> fds;
   while (running_.load()) {
-    fds.clear();
-    fds.push_back({listen_fd_, POLLIN, 0});
-    fds.push_back({wake_fd_, POLLIN, 0});
-    for (const auto& c : clients_) {
-      const short events = static_cast<short>(POLLIN | (c->out.empty() ? 0 : POLLOUT));
-      fds.push_back({c->fd, events, 0});
+    try {
+      serve_once(fds);
+    } catch (const std::exception&) {
+      // Not from one client (those are caught in serve_client), e.g. memory exhausted while
+      // building the poll set: count it and keep serving; the thread must not end.
+      errors_.fetch_add(1);
     }
-    const bool busy = in_flight_.has_value() || !queued_.empty();
-    const int rc = ::poll(fds.data(), fds.size(), busy ? 2 : 200);
-    if (rc < 0 && errno != EINTR) {
-      break;  // poll on our own descriptors cannot fail otherwise
+  }
+}
+
+void ControlServer::serve_once(std::vector<pollfd>& fds) {
+  fds.clear();
+  fds.push_back({listen_fd_, POLLIN, 0});
+  fds.push_back({wake_fd_, POLLIN, 0});
+  for (const auto& c : clients_) {
+    const short events = static_cast<short>(POLLIN | (c->out.empty() ? 0 : POLLOUT));
+    fds.push_back({c->fd, events, 0});
+  }
+  const bool busy = in_flight_.has_value() || !queued_.empty();
+  const int rc = ::poll(fds.data(), fds.size(), busy ? 2 : 200);
+  if (rc < 0 && errno != EINTR) {
+    // poll on our own descriptors cannot fail otherwise; do not spin if it ever does.
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return;
+  }
+  if (rc > 0) {
+    if ((fds[0].revents & POLLIN) != 0) {
+      accept_clients();
     }
-    if (rc > 0) {
-      if ((fds[0].revents & POLLIN) != 0) {
-        accept_clients();
-      }
-      for (std::size_t i = 2; i < fds.size(); ++i) {
-        Connection& c = *clients_[i - 2];
-        if ((fds[i].revents & (POLLIN | POLLHUP | POLLERR)) != 0) {
-          read_client(c);
-        }
-        if (!c.dead && (fds[i].revents & POLLOUT) != 0) {
-          flush_client(c);
-        }
-      }
+    for (std::size_t i = 2; i < fds.size(); ++i) {
+      serve_client(*clients_[i - 2], fds[i].revents);
     }
-    serve_queued_commands();
-    for (auto& c : clients_) {
-      if (c->dead || (c->close_after_flush && c->out.empty())) {
-        close_client(*c);
-      }
+  }
+  serve_queued_commands();
+  for (auto& c : clients_) {
+    if (c->dead || (c->close_after_flush && c->out.empty())) {
+      close_client(*c);
     }
-    std::erase_if(clients_, [](const auto& c) { return c->fd < 0; });
+  }
+  std::erase_if(clients_, [](const auto& c) { return c->fd < 0; });
+}
+
+void ControlServer::serve_client(Connection& c, short revents) noexcept {
+  try {
+    if ((revents & (POLLIN | POLLHUP | POLLERR)) != 0) {
+      read_client(c);
+    }
+    if (!c.dead && (revents & POLLOUT) != 0) {
+      flush_client(c);
+    }
+  } catch (const std::exception& e) {
+    // Whatever this client sent, it ends only its own connection.
+    errors_.fetch_add(1);
+    try {
+      c.out += error_reply(std::string("internal error serving this connection: ") + e.what());
+      flush_client(c);
+    } catch (const std::exception&) {
+      // nothing more to tell it
+    }
+    c.dead = true;
   }
 }
 
@@ -284,6 +312,14 @@ void ControlServer::read_client(Connection& c) {
         continue;
       }
       if (c.pending > 0) {
+        if (c.deferred.size() >= kMaxDeferredLines) {
+          errors_.fetch_add(1);
+          reply(c, error_reply("more than " + std::to_string(kMaxDeferredLines) +
+                               " requests sent while a command is pending; wait for replies"));
+          c.close_after_flush = true;
+          c.in.clear();
+          return;
+        }
         c.deferred.push_back(std::move(line));
       } else {
         handle_line(c, line);
@@ -299,12 +335,26 @@ void ControlServer::read_client(Connection& c) {
   }
 }
 
-void ControlServer::handle_line(Connection& c, const std::string& line) {
+void ControlServer::handle_line(Connection& c, const std::string& line) noexcept {
+  try {
+    serve_request(c, line);
+  } catch (const std::exception& e) {
+    // A bug or memory exhaustion while answering: this request fails, the server goes on.
+    errors_.fetch_add(1);
+    try {
+      reply(c, error_reply(std::string("internal error serving the request: ") + e.what()));
+    } catch (const std::exception&) {
+      c.dead = true;
+    }
+  }
+}
+
+void ControlServer::serve_request(Connection& c, const std::string& line) {
   requests_.fetch_add(1);
   ControlRequest req;
   try {
     req = parse_control_request(line);
-  } catch (const ControlProtocolError& e) {
+  } catch (const std::exception& e) {  // ControlProtocolError; anything else is a bug, not fatal
     errors_.fetch_add(1);
     reply(c, error_reply(e.what()));
     return;
@@ -337,7 +387,7 @@ void ControlServer::handle_line(Connection& c, const std::string& line) {
       }
       try {
         if (req.kind == RequestKind::kRecordStart) {
-          out["path"] = recorder_->start(req.file);
+          out["path"] = recorder_->start_named(req.file);
         } else {
           const RecorderStatus r = recorder_->stop();
           out["path"] = r.path;

@@ -1,13 +1,41 @@
 // Telemetry ring + CSV writer thread (see recorder.hpp).
 #include "teleop/daemon/recorder.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 
+#include "teleop/daemon/control_protocol.hpp"
 #include "teleop/daemon/telemetry_csv.hpp"
 
 namespace teleop::daemon {
+
+std::string recording_name_problem(std::string_view name) {
+  const auto allowed = [](char ch) {
+    return (ch >= 'A' && ch <= 'Z') || (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') ||
+           ch == '.' || ch == '_' || ch == '-';
+  };
+  const char* why = nullptr;
+  if (name.empty()) {
+    why = "it is empty";
+  } else if (name.size() > kMaxRecordingNameBytes) {
+    why = "it is too long";
+  } else if (name.find('/') != std::string_view::npos) {
+    why = "it contains '/'";
+  } else if (name.front() == '.' || name.front() == '-') {
+    why = "it starts with '.' or '-'";
+  } else if (!std::all_of(name.begin(), name.end(), allowed)) {
+    why = "it contains a character outside A-Z a-z 0-9 . _ -";
+  }
+  if (why == nullptr) {
+    return {};
+  }
+  return "recording name \"" + printable_text(name, 64) + "\" refused (" + why +
+         "); allowed: a plain file name in the recording directory, 1.." +
+         std::to_string(kMaxRecordingNameBytes) +
+         " characters of A-Z a-z 0-9 . _ -, not starting with '.' or '-', e.g. run-01.csv";
+}
 
 Recorder::Recorder(RecorderConfig config)
     : config_(std::move(config)),
@@ -80,6 +108,13 @@ std::string Recorder::start(const std::string& file) {
   dropped_.store(0, std::memory_order_relaxed);
   active_.store(true, std::memory_order_release);
   return path_;
+}
+
+std::string Recorder::start_named(const std::string& name) {
+  if (const std::string problem = recording_name_problem(name); !problem.empty()) {
+    throw RecorderError("record start: " + problem);
+  }
+  return start((std::filesystem::path(config_.directory) / name).string());
 }
 
 RecorderStatus Recorder::stop() {

@@ -3,6 +3,10 @@
 //   request:  {"cmd": "status" | "engage" | "disengage" | "fault-reset" | "set-scale" |
 //                      "record-start" | "record-stop", "k": 2.0, "file": "run.csv", "id": any}
 //   reply:    {"ok": true, "cmd": ..., ...}  or  {"ok": false, "error": "<what to do>", ...}
+// Every request line is hostile input: parse_control_request() bounds its length and nesting,
+// refuses every number JSON or a double cannot hold, unknown and duplicate keys, and throws only
+// ControlProtocolError.
+#include <cstddef>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
@@ -32,17 +36,25 @@ enum class RequestKind : std::uint8_t {
 /// A parsed request.
 struct ControlRequest {
   RequestKind kind{RequestKind::kStatus};  ///< what to do
-  double k{0.0};                           ///< set-scale: the new k (finite, > 0)
-  std::string file;                        ///< record-start: file name
-  nlohmann::json id;                       ///< echoed back in the reply (null when absent)
+  double k{0.0};                           ///< set-scale: the new k (finite, kMinScale..kMaxScale)
+  std::string file;   ///< record-start: a plain file name (valid_recording_name), no directory
+  nlohmann::json id;  ///< echoed back in the reply: null (absent), a string or a number
 };
 
 /// Smallest and largest motion scale accepted by set-scale.
 inline constexpr double kMinScale = 0.01;
 /// Largest motion scale accepted by set-scale.
 inline constexpr double kMaxScale = 100.0;
+/// Longest request line parse_control_request() accepts [bytes] (the server's own limit,
+/// ControlServerConfig::max_request_bytes, is usually smaller).
+inline constexpr std::size_t kMaxRequestLineBytes = 65536;
+/// Deepest nesting of arrays and objects in a request (a request is one flat object).
+inline constexpr int kMaxRequestDepth = 4;
+/// Longest string id [bytes].
+inline constexpr std::size_t kMaxRequestIdBytes = 256;
 
-/// Parses one request line; throws ControlProtocolError with a message for the operator.
+/// Parses one request line (without its '\n'); throws ControlProtocolError, and only that, with
+/// a message for the operator. Any byte sequence is a valid argument.
 [[nodiscard]] ControlRequest parse_control_request(std::string_view line);
 
 /// The wire name of a request kind ("status", "set-scale", ...).
@@ -50,6 +62,10 @@ inline constexpr double kMaxScale = 100.0;
 
 /// The status snapshot as JSON (the "status" member of a status reply).
 [[nodiscard]] nlohmann::json status_to_json(const StatusSnapshot& status);
+
+/// `text` for a message: bytes outside printable ASCII (and the backslash) as \xNN, cut after
+/// `max_bytes` bytes ("..." marks the cut).
+[[nodiscard]] std::string printable_text(std::string_view text, std::size_t max_bytes);
 
 /// One error reply line (ending in '\n').
 [[nodiscard]] std::string error_reply(std::string_view message, const nlohmann::json& id = {});

@@ -4,6 +4,7 @@
 // are answered when the loop acknowledges them in its StatusSnapshot (command_ack_id); `status`
 // reads the snapshot from the loop's seqlock; recording is handled by the Recorder directly.
 // Bad requests get an error reply and never reach the loop.
+#include <poll.h>
 #include <sys/types.h>
 
 #include <atomic>
@@ -87,9 +88,12 @@ class ControlServer {
     std::chrono::steady_clock::time_point deadline{};
   };
   void run();
+  void serve_once(std::vector<pollfd>& fds);
+  void serve_client(Connection& c, short revents) noexcept;
   void accept_clients();
   void read_client(Connection& c);
-  void handle_line(Connection& c, const std::string& line);
+  void handle_line(Connection& c, const std::string& line) noexcept;
+  void serve_request(Connection& c, const std::string& line);
   void serve_queued_commands();
   void finish_command(const PendingCommand& p, const std::string& line);
   Connection* find(std::uint64_t id);

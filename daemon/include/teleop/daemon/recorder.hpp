@@ -11,6 +11,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <thread>
 
 #include "teleop/daemon/telemetry_record.hpp"
@@ -24,9 +25,20 @@ class RecorderError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Longest recording name accepted by Recorder::start_named() [bytes].
+inline constexpr std::size_t kMaxRecordingNameBytes = 128;
+
+/// Why `name` cannot name a recording started from the control socket, or "" when it can: a
+/// plain file name of 1..kMaxRecordingNameBytes characters from A-Z a-z 0-9 . _ - that does not
+/// start with '.' or '-' (so no directory, no "..", no hidden file, no option-like name, no
+/// control character). The message shows the name with unprintable bytes as \xNN.
+[[nodiscard]] std::string recording_name_problem(std::string_view name);
+
 /// Recorder settings (the `recording:` section of the config).
 struct RecorderConfig {
-  std::string directory{"."};                   ///< where relative FILE names are created
+  /// The recording directory: where start_named() and relative start() paths create files
+  /// ("." = the daemon's working directory, /var/lib/teleopd under systemd).
+  std::string directory{"."};
   std::chrono::milliseconds writer_period{10};  ///< writer thread wake-up period [ms]
   /// Write every n-th cycle (1 = every cycle), counted from the first row of the file; a cycle
   /// whose state or clutch differs from the cycle before is written too (docs/recording.md).
@@ -65,6 +77,10 @@ class Recorder {
   /// Opens `file` (relative names under config.directory), writes the header, starts recording.
   /// Returns the absolute path. Throws RecorderError (already recording, cannot open).
   std::string start(const std::string& file);
+  /// start() for a name from outside (the control socket): `name` must pass
+  /// recording_name_problem(), and the file is created in config.directory. Throws RecorderError
+  /// naming the rule otherwise.
+  std::string start_named(const std::string& name);
   /// Stops recording: writes every queued row, closes the file. Returns its status. No-op
   /// (returns the last status) when not recording.
   RecorderStatus stop();

@@ -170,6 +170,7 @@ class TeleopApp final : public CycleHandler {
   hal::TimeNs master_fresh_ns_{0};  // last time the master sample was fresh
   bool remote_engage_{false};       // engage/disengage from the control socket
   bool button_prev_{false};
+  bool button_latched_out_{false};  // a disengage while pressed: the button counts once released
   bool toggle_state_{false};
   bool pending_reset_{false};
   double scale_k_{1.0};
