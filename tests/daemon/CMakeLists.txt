@@ -36,3 +36,13 @@ else()
            COMMAND sh -c "echo 'hil_teleopd cannot run: the UML harness (cmake/TeleopHil.cmake) or one of the targets teleopd, drivesim, teleopctl is missing' >&2; exit 1")
   set_tests_properties(hil_teleopd_harness_missing PROPERTIES LABELS hil)
 endif()
+
+# `teleopd --check-config` refuses a control socket that others may use (the shipped config with
+# mode 0666), naming the key, the line and what is allowed.
+if(TARGET teleopd)
+  set(wide_socket_config ${CMAKE_CURRENT_BINARY_DIR}/wide-socket.yaml)
+  add_test(NAME daemon_check_config_socket_mode
+           COMMAND sh -c "sed -e 's/mode: 0660/mode: 0666/' -e 's|robot_file: robots/|robot_file: ${CMAKE_SOURCE_DIR}/config/robots/|' ${CMAKE_SOURCE_DIR}/config/teleopd.yaml > ${wide_socket_config} && ! $<TARGET_FILE:teleopd> --check-config --config ${wide_socket_config}")
+  set_tests_properties(daemon_check_config_socket_mode PROPERTIES LABELS unit
+                       PASS_REGULAR_EXPRESSION "wide-socket.yaml:[0-9]+:[0-9]+: control_socket.mode: '0666' grants more than read/write to the owner and group; allowed: a mode within 0660")
+endif()

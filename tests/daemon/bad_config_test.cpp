@@ -86,6 +86,19 @@ const std::vector<BadCase>& cases() {
        "expected a single value, got a list", true},
       {"section is not a map", "safety:\n  max_joint_error_rad: 0.2", "safety: 3", "safety",
        "expected a map of keys, got '3'", true},
+      {"socket mode for others", "logging:\n  level: info",
+       "control_socket: {mode: 0666}\nlogging:\n  level: info", "control_socket.mode",
+       "'0666' grants more than read/write to the owner and group; allowed: a mode within 0660",
+       true},
+      {"socket mode with execute", "logging:\n  level: info",
+       "control_socket: {mode: 0770}\nlogging:\n  level: info", "control_socket.mode",
+       "'0770' grants more than read/write", true},
+      {"socket mode setuid", "logging:\n  level: info",
+       "control_socket: {mode: 04660}\nlogging:\n  level: info", "control_socket.mode",
+       "'04660' grants more than read/write", true},
+      {"socket mode world-readable", "logging:\n  level: info",
+       "control_socket: {mode: 0664}\nlogging:\n  level: info", "control_socket.mode",
+       "allowed: a mode within 0660 (0660, 0640, 0600, ...), no bit for others", true},
   };
   return kCases;
 }

@@ -303,5 +303,31 @@ TEST(Recorder, StartErrorsNameTheProblem) {
   fs::remove_all(dir);
 }
 
+TEST(Recorder, NamedStartsStayInTheRecordingDirectory) {
+  const fs::path dir = temp_dir();
+  const fs::path inner = dir / "rec";
+  fs::create_directories(inner);
+  Recorder rec({inner.string()});
+  for (const std::string bad : {"../up.csv", "/tmp/abs.csv", "..", ".", "", "a\nb", "x/y.csv"}) {
+    try {
+      (void)rec.start_named(bad);
+      FAIL() << "accepted '" << bad << "'";
+    } catch (const RecorderError& e) {
+      EXPECT_NE(std::string(e.what()).find("record start: recording name"), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_FALSE(rec.status().active);
+  EXPECT_FALSE(fs::exists(dir / "up.csv"));
+  EXPECT_EQ(rec.start_named("run-01.csv"), (inner / "run-01.csv").string());
+  (void)rec.stop();
+  EXPECT_TRUE(fs::is_regular_file(inner / "run-01.csv"));
+  EXPECT_EQ(recording_name_problem("run-01.csv"), "");
+  EXPECT_EQ(recording_name_problem(std::string(kMaxRecordingNameBytes, 'a')), "");
+  EXPECT_NE(recording_name_problem(std::string(kMaxRecordingNameBytes + 1, 'a')).find("too long"),
+            std::string::npos);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace teleop::daemon

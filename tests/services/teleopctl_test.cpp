@@ -4,10 +4,12 @@
 #include <unistd.h>
 
 #include <array>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "fake_loop.hpp"
 #include "teleop/daemon/control_server.hpp"
@@ -34,6 +36,50 @@ CtlRun teleopctl(const std::string& args) {
   }
   const int st = ::pclose(p);
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+/// Runs teleopctl with its standard output a pipe whose reader has already gone (as in
+/// `teleopctl status | head -c 10` once head has exited) and SIGPIPE at its default action, as a
+/// shell leaves it. `out` gets its standard error.
+CtlRun teleopctl_into_closed_pipe(const std::vector<std::string>& args) {
+  CtlRun r;
+  std::array<int, 2> out{};
+  std::array<int, 2> err{};
+  if (::pipe(out.data()) != 0 || ::pipe(err.data()) != 0) {
+    return r;
+  }
+  ::close(out[0]);  // no reader, before the child exists: every write fails
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    (void)std::signal(SIGPIPE, SIG_DFL);
+    ::dup2(out[1], STDOUT_FILENO);
+    ::dup2(err[1], STDERR_FILENO);
+    ::close(err[0]);
+    std::vector<char*> argv;
+    std::string path = TELEOPCTL_PATH;
+    argv.push_back(path.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) {
+      argv.push_back(a.data());
+    }
+    argv.push_back(nullptr);
+    ::execv(path.c_str(), argv.data());
+    ::_exit(127);
+  }
+  ::close(out[1]);
+  ::close(err[1]);
+  std::array<char, 4096> buf{};
+  ssize_t n = 0;
+  while ((n = ::read(err[0], buf.data(), buf.size())) > 0) {
+    r.out.append(buf.data(), static_cast<std::size_t>(n));
+  }
+  ::close(err[0]);
+  int st = 0;
+  if (::waitpid(pid, &st, 0) != pid) {
+    return r;
+  }
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
   return r;
 }
 
@@ -86,6 +132,34 @@ TEST_F(TeleopctlTest, CommandsAndTheirExitStatus) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("recording is not available"), std::string::npos) << r.out;
   EXPECT_EQ(loop_.received(), 3);
+}
+
+TEST_F(TeleopctlTest, AClosedOutputPipeIsExitStatusTwoNotSigpipe) {
+  // Before: killed by SIGPIPE, status 141 (128 + 13), which is not a documented status.
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--socket", cfg_.socket_path, "status"},
+        std::vector<std::string>{"--socket", cfg_.socket_path, "--json", "status"},
+        std::vector<std::string>{"--socket", cfg_.socket_path, "set-scale", "2"}}) {
+    const CtlRun r = teleopctl_into_closed_pipe(args);
+    EXPECT_EQ(r.status, 2) << args.back() << ": " << r.out;
+    EXPECT_NE(r.out.find("teleopctl: cannot write the output: Broken pipe"), std::string::npos)
+        << r.out;
+  }
+  // The daemon side is unaffected.
+  EXPECT_EQ(teleopctl(sock() + " status").status, 0);
+}
+
+TEST_F(TeleopctlTest, RecordingNamesOutsideTheRuleAreRefused) {
+  for (const char* name : {"../x.csv", "/tmp/x.csv", "'a b.csv'", ".x"}) {
+    const CtlRun r = teleopctl(sock() + " record start " + name);
+    EXPECT_EQ(r.status, 1) << name << ": " << r.out;
+    EXPECT_NE(r.out.find("record-start failed: \"file\": recording name"), std::string::npos)
+        << r.out;
+    EXPECT_NE(r.out.find("allowed: a plain file name in the recording directory"),
+              std::string::npos)
+        << r.out;
+  }
+  EXPECT_EQ(loop_.received(), 0);
 }
 
 TEST_F(TeleopctlTest, NoDaemonIsExitStatusTwoWithAHint) {

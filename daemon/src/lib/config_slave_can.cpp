@@ -307,7 +307,7 @@ void parse_control_socket(MapReader& r, ControlSocketConfig& out) {
   // connect, and execute/setuid/setgid/sticky bits mean nothing on a socket (a typo).
   if (r.read("mode", out.mode, between(0.0, 07777.0)) && (out.mode & ~0660U) != 0U) {
     std::array<char, 16> text{};
-    (void)std::snprintf(text.data(), text.size(), "%04o", out.mode);
+    (void)std::snprintf(text.data(), text.size(), "%#o", out.mode);
     r.ctx().error(r.child("mode"), r.path_of("mode"),
                   std::string("'") + text.data() +
                       "' grants more than read/write to the owner and group; allowed: a mode "
