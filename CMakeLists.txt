@@ -13,6 +13,12 @@ endif()
 
 option(TELEOP_BUILD_TESTS "Build the test suite" ON)
 option(TELEOP_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+# tests/fuzz: link the fuzz targets with libFuzzer (clang only, the `fuzz` preset). When OFF they
+# are built with a plain driver that runs their committed inputs as ctest tests.
+option(TELEOP_BUILD_FUZZERS "Link the tests/fuzz targets with libFuzzer (clang only)" OFF)
+if(TELEOP_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "TELEOP_BUILD_FUZZERS needs clang (libFuzzer): use the fuzz preset")
+endif()
 set(TELEOP_WITH_OPENHAPTICS AUTO CACHE STRING "Build the OpenHaptics master backend (AUTO|ON|OFF)")
 set_property(CACHE TELEOP_WITH_OPENHAPTICS PROPERTY STRINGS AUTO ON OFF)
 
