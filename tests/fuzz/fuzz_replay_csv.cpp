@@ -3,9 +3,11 @@
 // Invariants: errors are MasterError only, naming the source; a parsed recording has at least one
 // row, strictly increasing times whose differences to the first row fit in TimeNs, finite
 // positions, unit quaternions and 8-bit button masks; writing it and parsing the result gives the
-// same rows (times within 1 ns); open() accepts it and its pass length is non-negative.
+// same rows (times within 1 ns, or 4e-16 relative beyond 52 days); open() accepts it and its pass
+// length is non-negative.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -13,6 +15,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "fuzz_check.hpp"
@@ -78,6 +81,18 @@ void check_open(const std::string& text, const std::vector<th::ReplayRow>& rows)
   FUZZ_CHECK(master.pass_ns() >= 0, "the pass length is not negative");
 }
 
+/// parse_replay_csv on the text, through whichever entry point the parser has: the text itself
+/// (string_view) or a stream over it.
+template <typename Text>
+std::vector<th::ReplayRow> parse(const Text& text, const std::string& source) {
+  if constexpr (requires { th::parse_replay_csv(text, source); }) {
+    return th::parse_replay_csv(text, source);
+  } else {
+    std::istringstream in{std::string(text)};
+    return th::parse_replay_csv(in, source);
+  }
+}
+
 }  // namespace
 
 // NOLINTNEXTLINE(readability-identifier-naming): the libFuzzer entry point's fixed name.
@@ -85,8 +100,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   std::vector<th::ReplayRow> rows;
   try {
-    std::istringstream in(text);
-    rows = th::parse_replay_csv(in, "fuzz.csv");
+    rows = parse(std::string_view(text), "fuzz.csv");
   } catch (const th::MasterError& e) {
     FUZZ_CHECK(std::string(e.what()).find("fuzz.csv") != std::string::npos,
                std::string("the error names the file: ") + e.what());
@@ -95,17 +109,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   check_rows(rows);
   std::ostringstream written;
   th::write_replay_csv(written, rows);
-  std::istringstream back(written.str());
+  const std::string rewritten = written.str();
   std::vector<th::ReplayRow> again;
   try {
-    again = th::parse_replay_csv(back, "rewritten.csv");
+    again = parse(std::string_view(rewritten), "rewritten.csv");
   } catch (const th::MasterError& e) {
     FUZZ_CHECK(false, std::string("the writer's output does not parse: ") + e.what());
   }
   FUZZ_CHECK(again.size() == rows.size(), "the round trip keeps every row");
   for (std::size_t i = 0; i < rows.size(); ++i) {
-    const th::TimeNs dt = again[i].t_ns - rows[i].t_ns;
-    FUZZ_CHECK(dt >= -1 && dt <= 1, "the round trip keeps the time of row " + std::to_string(i));
+    // The writer prints seconds with 17 digits: exact to 1 ns up to ~2^52 ns (52 days), then
+    // to a relative 4e-16.
+    const double dt = std::abs(static_cast<double>(again[i].t_ns - rows[i].t_ns));
+    const double tolerance = std::max(1.0, 4e-16 * std::abs(static_cast<double>(rows[i].t_ns)));
+    FUZZ_CHECK(dt <= tolerance, "the round trip keeps the time of row " + std::to_string(i));
     FUZZ_CHECK(again[i].position_m == rows[i].position_m, "the round trip keeps positions");
     FUZZ_CHECK(again[i].orientation.coeffs().isApprox(rows[i].orientation.coeffs(), 1e-12),
                "the round trip keeps orientations");
