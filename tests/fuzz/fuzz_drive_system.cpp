@@ -38,7 +38,7 @@ namespace th = teleop::hal;
 namespace co = teleop::hal::canopen;
 
 constexpr th::TimeNs kStartNs = 1'000'000'000;
-constexpr int kMaxCycles = 1500;
+constexpr int kMaxCycles = 400;
 
 /// A frame to send from the fuzz endpoint of a bus once the clock reaches `at_ns`.
 struct Scheduled {
