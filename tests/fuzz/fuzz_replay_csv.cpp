@@ -88,7 +88,8 @@ std::vector<th::ReplayRow> parse(const Text& text, const std::string& source) {
   if constexpr (requires { th::parse_replay_csv(text, source); }) {
     return th::parse_replay_csv(text, source);
   } else {
-    std::istringstream in{std::string(text)};
+    // A stream type that depends on Text, so this branch is only compiled when it is taken.
+    std::basic_istringstream<typename Text::value_type> in{std::string(text)};
     return th::parse_replay_csv(in, source);
   }
 }
