@@ -120,11 +120,8 @@ bool same(const td::DaemonConfig& a, const td::DaemonConfig& b) {
 // NOLINTNEXTLINE(readability-identifier-naming): the libFuzzer entry point's fixed name.
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  // Robot files are read from disk: keep the fuzzer to the source tree's files, not device nodes.
-  if (text.find("/dev/") != std::string::npos || text.find("/proc/") != std::string::npos ||
-      text.find("/sys/") != std::string::npos) {
-    return 0;
-  }
+  // Robot files named in the text are read from disk through the bounded reader, which refuses
+  // device nodes, FIFOs and files over its limit, so any path is safe to fuzz.
   td::DaemonConfig loaded;
   try {
     loaded = td::parse_config(text, "fuzz.yaml", TELEOP_FUZZ_CONFIG_DIR);
