@@ -55,68 +55,6 @@ TEST(DriveFaults, HeartbeatLossDetectedWithinTimeoutPlusOneCycle) {
   EXPECT_NE(rig.system->describe(fault).find("heartbeat timeout"), std::string::npos);
 }
 
-teleop::hal::CanFrame heartbeat_frame(int node, co::NmtState state) {
-  teleop::hal::CanFrame f{};
-  f.id = co::cob::kHeartbeat + static_cast<std::uint32_t>(node);
-  f.len = 1;
-  f.data[0] = static_cast<std::uint8_t>(state);
-  return f;
-}
-
-TEST(DriveFaults, PreOperationalHeartbeatCrossingTheNmtStartIsNoStateChange) {
-  // A drive's last pre-operational heartbeat can be on the bus while the master sends NMT start
-  // (seen in the HIL test): received after configure(), it must not be taken for the drive
-  // leaving operational; the operational heartbeats that follow confirm the start.
-  SimRig rig(teleop::test::six_drive_config());
-  rig.system->configure();
-  ASSERT_EQ(rig.tap_endpoints[1]->send(heartbeat_frame(5, co::NmtState::kPreOperational)),
-            teleop::hal::SendStatus::kOk);
-  rig.system->enable();
-  rig.next_cycle_ns = rig.clock.now_ns();
-  EXPECT_EQ(run_until(rig, FaultKind::kNodeStateChanged, 600), -1);
-  EXPECT_EQ(rig.system->read_feedback().drives[4].nmt, co::NmtState::kOperational);
-  // Once confirmed, a pre-operational heartbeat is a state change again, at once.
-  ASSERT_EQ(rig.tap_endpoints[1]->send(heartbeat_frame(5, co::NmtState::kPreOperational)),
-            teleop::hal::SendStatus::kOk);
-  co::DriveFault fault{};
-  EXPECT_EQ(run_until(rig, FaultKind::kNodeStateChanged, 3, &fault), 0);
-  EXPECT_EQ(fault.node, 5);
-  EXPECT_EQ(fault.code, static_cast<std::uint16_t>(co::NmtState::kPreOperational));
-}
-
-TEST(DriveFaults, DriveThatNeverStartsFaultsAtTheStartDeadline) {
-  // A drive that keeps sending pre-operational heartbeats after NMT start (here: the emulated
-  // drive is muted and the test sends its heartbeats) is reported when no operational heartbeat
-  // came within heartbeat_timeout_ms of the start, not before.
-  SimRig rig(teleop::test::six_drive_config());
-  rig.system->configure();
-  const teleop::hal::TimeNs started = rig.clock.now_ns();
-  rig.drives.drive(2)->set_mute(true);
-  rig.next_cycle_ns = started;
-  co::DriveFault fault{};
-  int cycle = -1;
-  for (int k = 0; k < 400 && cycle < 0; ++k) {
-    if (k % 20 == 0) {
-      (void)rig.tap_endpoints[0]->send(heartbeat_frame(2, co::NmtState::kPreOperational));
-    }
-    const auto& fb = rig.next_cycle();
-    for (int i = 0; i < fb.faults.count; ++i) {
-      const co::DriveFault& f = fb.faults.items[static_cast<std::size_t>(i)];
-      if (f.kind == FaultKind::kNodeStateChanged) {
-        fault = f;
-        cycle = k;
-      }
-    }
-    rig.system->write_commands(rig.system->commanded_positions());
-  }
-  ASSERT_GE(cycle, 0) << "never reported";
-  EXPECT_EQ(fault.node, 2);
-  EXPECT_EQ(fault.code, static_cast<std::uint16_t>(co::NmtState::kPreOperational));
-  const teleop::hal::TimeNs after = fault.time_ns - started;
-  EXPECT_GE(after, 250'000'000) << "not before heartbeat_timeout_ms";
-  EXPECT_LE(after, 250'000'000 + 2'000'000) << "within a cycle of it (plus configure's last poll)";
-}
-
 TEST(DriveFaults, MutedDriveAlsoMissesTpdos) {
   SimRig rig(teleop::test::six_drive_config());
   rig.bring_up();

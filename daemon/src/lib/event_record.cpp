@@ -29,7 +29,7 @@ constexpr std::array<CodeInfo, static_cast<std::size_t>(EventCode::kCount)> kCod
     {"engaged", "engaged: k = {0}, anchors re-captured"},
     {"disengaged", "disengaged ({4})"},
     {"drives-enabled", "{0} drives enabled"},
-    {"drives-disabled", "{0} drives disabled"},
+    {"drives-disabled", "{0} drives disabled, {1} in fault, {2} not responding, {3} not started"},
     {"workspace-clamp", "slave target clamped to workspace on axis {0} ({1} m)"},
 }};
 

@@ -3,12 +3,30 @@
 
 #include <cmath>
 #include <exception>
+#include <string>
+#include <string_view>
 
 #include "teleop/daemon/controller_setup.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
 #include "teleop/hal/master_factory.hpp"
 
 namespace teleop::daemon {
+namespace {
+/// `prefix` + `text` cut to `bytes` at a word boundary, with "..." when cut.
+std::string short_reason(std::string_view prefix, std::string_view text, std::size_t bytes) {
+  std::string out = std::string(prefix) + std::string(text);
+  if (out.size() <= bytes) {
+    return out;
+  }
+  std::size_t cut = bytes > 3 ? bytes - 3 : 0;
+  const std::size_t space = out.rfind(' ', cut);
+  if (space != std::string::npos && space > prefix.size()) {
+    cut = space;
+  }
+  out.resize(cut);
+  return out + "...";
+}
+}  // namespace
 
 double TrackingStats::command_rms() const noexcept {
   return samples == 0 ? 0.0 : std::sqrt(command_sum_sq / static_cast<double>(samples));
@@ -24,6 +42,15 @@ TeleopApp::TeleopApp(const DaemonConfig& cfg, hal::Clock& clock, EventQueue& eve
   master_ = hal::make_master_device(cfg.master.hal, clock);
   buses_ = std::make_unique<BusSet>(cfg, clock);
   drives_ = std::make_unique<hal::canopen::DriveSystem>(cfg.can.system, buses_->channels(), clock);
+  // Faults the blocking drive services see are logged the moment they are seen, with the
+  // figures of that moment (the services run outside the cycle, where logging is allowed).
+  drives_->set_service_fault_sink([this](hal::canopen::ServicePhase phase,
+                                         const hal::canopen::DriveFault& fault,
+                                         const std::string& text) {
+    message(
+        hal::canopen::fault_stops_service(fault) ? Severity::kError : Severity::kWarning,
+        std::string("drive fault during ") + hal::canopen::service_phase_name(phase) + ": " + text);
+  });
   controller_ =
       std::make_unique<control::TeleopController>(cfg.slave.robot, make_controller_config(cfg));
   record_filter_ = std::make_unique<control::VectorFilter<3>>(
@@ -115,8 +142,14 @@ void TeleopApp::start() {
     status_.store(snapshot_);
     drives_->enable();
   } catch (const std::exception& e) {
-    log_transition(sm_.fault(FaultReason::kStartupFailed), clock_.now_ns());
-    message(Severity::kCritical, std::string("start-up failed: ") + e.what());
+    // The full text goes to the log; the status gets a shortened reason that still reads.
+    const Transition t = sm_.fault(FaultReason::kStartupFailed);
+    message(Severity::kCritical, "state " + std::string(to_string(t.from)) + " -> " +
+                                     std::string(to_string(t.to)) + ": " +
+                                     std::string(to_string(t.reason)) + ": " + e.what());
+    snapshot_.state = t.to;
+    copy_fixed_text(snapshot_.reason,
+                    short_reason("start-up failed: ", e.what(), kStatusTextBytes - 1));
     status_.store(snapshot_);
     throw;
   }
@@ -188,21 +221,40 @@ void TeleopApp::shutdown() noexcept {
   const hal::TimeNs now = clock_.now_ns();
   log_transition(sm_.begin_stopping(), now);
   status_.store(snapshot_);
+  // Only drives that were energised are stopped (a failed start-up leaves most untouched), each
+  // stop waits at most enable_timeout_ms in all, and a drive in fault is counted as such.
   try {
-    drives_->quick_stop();
+    const hal::canopen::StopReport qs = drives_->quick_stop();
+    log_stop_outcomes("quick stop on shutdown", qs);
   } catch (const std::exception& e) {
     message(Severity::kError, std::string("quick stop on shutdown: ") + e.what());
   }
   try {
-    drives_->disable();
-    events_.emit(EventCode::kDrivesDisabled, Severity::kInfo, clock_.now_ns(), {},
-                 static_cast<double>(drives_->joints()));
+    const hal::canopen::StopReport off = drives_->disable();
+    log_stop_outcomes("disabling the drives on shutdown", off);
+    events_.emit(EventCode::kDrivesDisabled, off.all_done() ? Severity::kInfo : Severity::kError,
+                 clock_.now_ns(), {}, static_cast<double>(off.done),
+                 static_cast<double>(off.in_fault), static_cast<double>(off.no_response),
+                 static_cast<double>(off.not_started));
   } catch (const std::exception& e) {
     message(Severity::kError, std::string("disabling the drives on shutdown: ") + e.what());
   }
   master_->stop();
   log_transition(sm_.stopped(), clock_.now_ns());
   status_.store(snapshot_);
+}
+
+void TeleopApp::log_stop_outcomes(const char* what, const hal::canopen::StopReport& report) {
+  for (int j = 0; j < report.joints; ++j) {
+    const hal::canopen::StopOutcome o = report.outcome.at(static_cast<std::size_t>(j));
+    if (o == hal::canopen::StopOutcome::kDone) {
+      continue;
+    }
+    const auto& d = cfg_.can.system.drives.at(static_cast<std::size_t>(j));
+    message(o == hal::canopen::StopOutcome::kNotStarted ? Severity::kInfo : Severity::kError,
+            std::string(what) + ": drive '" + d.name + "' (joint " + std::to_string(j) + ", node " +
+                std::to_string(d.node_id) + ") " + hal::canopen::stop_outcome_name(o));
+  }
 }
 
 double TeleopApp::bus_load_percent(std::size_t index) const noexcept {

@@ -11,17 +11,6 @@
 #include "teleop/hal/canopen/errors.hpp"
 
 namespace teleop::hal::canopen {
-namespace {
-constexpr TimeNs kPollStepNs = 250'000;  // 250 µs between polls while waiting
-constexpr TimeNs kMsNs = 1'000'000;
-
-std::string hex(unsigned v, int width) {
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "0x%0*X", width, v);
-  return buf;
-}
-}  // namespace
-
 DriveSystem::Impl::Impl(DriveSystemConfig config, const ChannelMap& channels, Clock& clock)
     : config_(std::move(config)), clock_(clock) {
   validate(config_);
@@ -47,9 +36,9 @@ DriveSystem::Impl::Impl(DriveSystemConfig config, const ChannelMap& channels, Cl
                         " type can bitrate <b> dbitrate <b> fd on`; vcan: `ip link set " +
                         bus.config->interface + " mtu 72`) or set fd: false");
     }
-    bus.sdo =
-        std::make_unique<SdoClient>(*bus.channel, clock_, *this,
-                                    std::chrono::milliseconds(config_.sdo_timeout_ms), kPollStepNs);
+    bus.sdo = std::make_unique<SdoClient>(*bus.channel, clock_, *this,
+                                          std::chrono::milliseconds(config_.sdo_timeout_ms),
+                                          kServiceStepNs);
     bus.drive_of_node.fill(-1);
   }
   drives_.resize(config_.drives.size());
@@ -102,6 +91,7 @@ void DriveSystem::Impl::pump(TimeNs now_ns) {
   drain(now_ns);
   check_timeouts(now_ns);
   produce_heartbeat(now_ns);
+  deliver_faults();
 }
 
 void DriveSystem::Impl::sleep_step(TimeNs step_ns) {
@@ -250,8 +240,20 @@ void DriveSystem::Impl::configure_drive(DriveRuntime& d) {
   update_status(d, sw, clock_.now_ns());
 }
 
+void DriveSystem::Impl::confirm_nmt_start() {
+  // check_timeouts() ends each drive's wait: an operational heartbeat or a PDO confirms the
+  // start (dispatch()), else a node-state fault at nmt_start_deadline_ns.
+  while (std::any_of(drives_.begin(), drives_.end(),
+                     [](const DriveRuntime& d) { return d.nmt_start_deadline_ns != 0; })) {
+    sleep_step(kServiceStepNs);
+    throw_if_stopping_fault("NMT start not confirmed");
+  }
+  throw_if_stopping_fault("NMT start not confirmed");
+}
+
 void DriveSystem::configure() {
   Impl& m = *impl_;
+  m.begin_service(ServicePhase::kConfigure);
   m.configured_ = false;
   if (m.config_.reset_nodes) {
     // Take in what the drives sent before the reset (their power-on boot-ups, say), so none of
@@ -261,6 +263,9 @@ void DriveSystem::configure() {
   }
   for (DriveRuntime& d : m.drives_) {
     d.expect_enabled = false;
+    d.energised = false;
+    d.state = Cia402State::kUnknown;
+    d.fault_reported = false;
     d.boot_seen = false;
     d.reset_sent_ns = 0;
     d.nmt = NmtState::kUnknown;
@@ -285,15 +290,21 @@ void DriveSystem::configure() {
                                   "bitrate and termination",
                               missing->node);
       }
-      m.sleep_step(kPollStepNs);
+      m.sleep_step(kServiceStepNs);
     }
   } else {
     for (const DriveRuntime& d : m.drives_) {
       m.send_nmt(d.bus, NmtCommand::kEnterPreOperational, d.node);
     }
   }
+  // From here a fault stops the configuration; a drive whose statusword shows a fault latched
+  // before is only reported: enable() resets it.
+  m.arm_stopping_faults();
+  m.drive_fault_stops_ = false;
   for (DriveRuntime& d : m.drives_) {
     m.configure_drive(d);
+    m.deliver_faults();
+    m.throw_if_stopping_fault("configuring " + m.who(d) + " stopped");
     m.commanded_[static_cast<std::size_t>(d.config->joint)] =
         counts_to_joint(d.config->joint, d.position);
   }
@@ -312,144 +323,7 @@ void DriveSystem::configure() {
     d.nmt = NmtState::kOperational;  // NMT start sent; the next heartbeat confirms or faults
   }
   m.configured_ = true;
-  m.sleep_step(kPollStepNs);
-}
-
-template <typename Pred>
-void DriveSystem::Impl::wait_all(const char* what, Pred done) {
-  const TimeNs deadline = clock_.now_ns() + config_.enable_timeout_ms * kMsNs;
-  while (true) {
-    bool all = true;
-    for (DriveRuntime& d : drives_) {
-      refresh_status(d);
-      if (!done(d)) {
-        all = false;
-        if (clock_.now_ns() >= deadline) {
-          throw DriveStateError(who(d) + " did not reach " + what + " within " +
-                                    std::to_string(config_.enable_timeout_ms) +
-                                    " ms: it reports '" + cia402_state_name(d.state) +
-                                    "' (statusword " + hex(d.statusword, 4) + ")",
-                                d.node);
-        }
-      }
-    }
-    if (all) {
-      return;
-    }
-    sleep_step(kPollStepNs);
-  }
-}
-
-void DriveSystem::enable() {
-  Impl& m = *impl_;
-  if (!m.configured_) {
-    throw DriveStateError("enable() before configure(): configure the drives first", 0);
-  }
-  m.sleep_step(kPollStepNs);  // take in the latest statuswords first
-  // target := actual, so the drive does not jump when it enables.
-  for (DriveRuntime& d : m.drives_) {
-    SdoClient& sdo = *m.buses_[static_cast<std::size_t>(d.bus)].sdo;
-    d.position = sdo.upload_i32(d.node, od::kPositionActual, 0);
-    d.target = d.position;
-    sdo.download(d.node, od::kTargetPosition, 0, static_cast<std::uint32_t>(d.target), 4);
-    m.commanded_[static_cast<std::size_t>(d.config->joint)] =
-        counts_to_joint(d.config->joint, d.position);
-    d.expect_enabled = false;
-    d.left_reported = false;
-  }
-  // One transition per confirmed statusword, each with its own timeout.
-  struct Step {
-    Cia402State sent_in{Cia402State::kUnknown};
-    TimeNs deadline{0};
-    std::uint16_t cw{0};
-  };
-  std::vector<Step> steps(m.drives_.size());
-  const TimeNs timeout = m.config_.enable_timeout_ms * kMsNs;
-  while (true) {
-    bool all = true;
-    for (std::size_t i = 0; i < m.drives_.size(); ++i) {
-      DriveRuntime& d = m.drives_[i];
-      Step& s = steps[i];
-      m.refresh_status(d);
-      if (d.state == Cia402State::kOperationEnabled) {
-        continue;
-      }
-      all = false;
-      const TimeNs now = m.clock_.now_ns();
-      if (d.state != s.sent_in || s.deadline == 0) {
-        s.cw = next_enable_controlword(d.state);
-        if (d.state == Cia402State::kFault) {
-          m.send_controlword(d, controlword::kDisableVoltage);  // bit 7 low, then the edge
-        }
-        m.send_controlword(d, s.cw);
-        s.sent_in = d.state;
-        s.deadline = now + timeout;
-      } else if (now >= s.deadline) {
-        throw DriveStateError(m.who(d) + ": no transition out of '" + cia402_state_name(d.state) +
-                                  "' within " + std::to_string(m.config_.enable_timeout_ms) +
-                                  " ms after controlword " + hex(s.cw, 4) + " (statusword " +
-                                  hex(d.statusword, 4) +
-                                  "); check the drive's enable input, STO and error log",
-                              d.node);
-      }
-    }
-    if (all) {
-      break;
-    }
-    m.sleep_step(kPollStepNs);
-  }
-  for (DriveRuntime& d : m.drives_) {
-    d.expect_enabled = true;
-    d.left_reported = false;
-  }
-}
-
-void DriveSystem::disable() {
-  Impl& m = *impl_;
-  m.sleep_step(kPollStepNs);  // take in the latest statuswords first
-  for (DriveRuntime& d : m.drives_) {
-    d.expect_enabled = false;
-    m.refresh_status(d);
-    // CiA 402: "shutdown" (0x06) is no transition out of quick stop active; there the way to a
-    // de-energised drive is "disable voltage" (transition 12 -> switch on disabled).
-    m.send_controlword(d, d.state == Cia402State::kQuickStopActive ? controlword::kDisableVoltage
-                                                                   : controlword::kShutdown);
-  }
-  m.wait_all("'ready to switch on' or 'switch on disabled' after shutdown",
-             [](const DriveRuntime& d) {
-               return d.state == Cia402State::kReadyToSwitchOn ||
-                      d.state == Cia402State::kSwitchOnDisabled || d.state == Cia402State::kFault;
-             });
-}
-
-void DriveSystem::quick_stop() {
-  Impl& m = *impl_;
-  m.sleep_step(kPollStepNs);  // take in the latest statuswords first
-  for (DriveRuntime& d : m.drives_) {
-    d.expect_enabled = false;
-    m.send_controlword(d, controlword::kQuickStop);
-  }
-  m.wait_all("'quick stop active' or 'switch on disabled' after quick stop",
-             [](const DriveRuntime& d) {
-               return d.state == Cia402State::kQuickStopActive ||
-                      d.state == Cia402State::kSwitchOnDisabled || d.state == Cia402State::kFault;
-             });
-}
-
-void DriveSystem::fault_reset() {
-  Impl& m = *impl_;
-  m.sleep_step(kPollStepNs);  // take in the latest statuswords first
-  for (DriveRuntime& d : m.drives_) {
-    m.refresh_status(d);
-    if (d.state == Cia402State::kFault) {
-      d.expect_enabled = false;
-      m.send_controlword(d, controlword::kDisableVoltage);
-      m.send_controlword(d, controlword::kFaultReset);
-    }
-  }
-  m.wait_all("'switch on disabled' after fault reset", [](const DriveRuntime& d) {
-    return d.state != Cia402State::kFault && d.state != Cia402State::kFaultReactionActive;
-  });
+  m.confirm_nmt_start();
 }
 
 DriveSystem::DriveSystem(DriveSystemConfig config, const ChannelMap& channels, Clock& clock)
@@ -458,7 +332,11 @@ DriveSystem::DriveSystem(DriveSystemConfig config, const ChannelMap& channels, C
 DriveSystem::~DriveSystem() = default;
 
 std::string DriveSystem::describe(const DriveFault& fault) const {
-  const Impl& m = *impl_;
+  return impl_->describe(fault);
+}
+
+std::string DriveSystem::Impl::describe(const DriveFault& fault) const {
+  const Impl& m = *this;
   std::string where;
   if (fault.drive >= 0 && fault.drive < static_cast<int>(m.drives_.size())) {
     where = m.who(m.drives_[static_cast<std::size_t>(fault.drive)]);
@@ -486,10 +364,13 @@ std::string DriveSystem::describe(const DriveFault& fault) const {
               cia402_state_name(decode_statusword(fault.code)) + "')";
       break;
     case FaultKind::kNodeStateChanged:
-      text += std::string(" (now ") + nmt_state_name(static_cast<NmtState>(fault.code)) + ")";
+      text += std::string(" (heartbeat reports '") +
+              nmt_state_name(static_cast<NmtState>(fault.code)) + "', expected '" +
+              nmt_state_name(NmtState::kOperational) + "')";
       break;
     case FaultKind::kHeartbeatTimeout:
-      text += " (no heartbeat for " + std::to_string(m.config_.heartbeat_timeout_ms) + " ms)";
+      text += " (" + std::to_string(fault.code) + " ms since its last heartbeat, limit " +
+              std::to_string(m.config_.heartbeat_timeout_ms) + " ms)";
       break;
     case FaultKind::kMissedTpdo:
       text += " (" + std::to_string(fault.code) + " consecutive)";

@@ -84,6 +84,11 @@ void DriveSystem::Impl::update_status(DriveRuntime& d, std::uint16_t statusword,
   d.state = decode_statusword(statusword);
   const bool in_fault =
       d.state == Cia402State::kFault || d.state == Cia402State::kFaultReactionActive;
+  if (d.state == Cia402State::kReadyToSwitchOn || d.state == Cia402State::kSwitchedOn ||
+      d.state == Cia402State::kOperationEnabled || d.state == Cia402State::kQuickStopActive ||
+      d.state == Cia402State::kFaultReactionActive) {
+    d.energised = true;
+  }
   if (in_fault && !d.fault_reported) {
     d.fault_reported = true;
     push_fault(FaultKind::kDriveFault, d.bus, idx, statusword, now_ns);
@@ -159,6 +164,7 @@ void DriveSystem::Impl::dispatch(int bus, const CanFrame& frame, TimeNs now_ns) 
       pending_.push(f);
     }
   } else if (frame.id == d.layout.tpdo_cyclic.cob_id) {
+    d.nmt_start_deadline_ns = 0;  // a node sends PDOs only when operational: the start took effect
     if (frame.len != d.layout.tpdo_cyclic.mapping.size_bytes()) {
       push_fault(FaultKind::kPdoLength, bus, idx, frame.len, now_ns);
       return;
@@ -172,6 +178,7 @@ void DriveSystem::Impl::dispatch(int bus, const CanFrame& frame, TimeNs now_ns) 
       update_status(d, static_cast<std::uint16_t>(frame.data[4] | (frame.data[5] << 8U)), now_ns);
     }
   } else if (!d.layout.control_status_cyclic && frame.id == d.layout.tpdo_event.cob_id) {
+    d.nmt_start_deadline_ns = 0;
     if (frame.len != 2) {
       push_fault(FaultKind::kPdoLength, bus, idx, frame.len, now_ns);
       return;
@@ -226,7 +233,9 @@ void DriveSystem::Impl::check_timeouts(TimeNs now_ns) noexcept {
     if (hb_timeout_ns > 0 && !d.heartbeat_timed_out &&
         now_ns - d.last_heartbeat_ns > hb_timeout_ns) {
       d.heartbeat_timed_out = true;
-      push_fault(FaultKind::kHeartbeatTimeout, d.bus, idx, 0, now_ns);
+      const TimeNs since_ms = (now_ns - d.last_heartbeat_ns) / 1'000'000;
+      push_fault(FaultKind::kHeartbeatTimeout, d.bus, idx,
+                 static_cast<std::uint16_t>(since_ms < 65535 ? since_ms : 65535), now_ns);
     }
     if (d.nmt_start_deadline_ns != 0 && now_ns >= d.nmt_start_deadline_ns) {
       // No operational heartbeat since the NMT start: the drive did not start.

@@ -1,7 +1,9 @@
 #pragma once
 // Private state of DriveSystem (shared by drive_system.cpp and drive_system_cycle.cpp).
 #include <array>
+#include <cstdio>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "teleop/hal/canopen/drive_system.hpp"
@@ -9,6 +11,18 @@
 #include "teleop/hal/canopen/sdo_client.hpp"
 
 namespace teleop::hal::canopen {
+
+/// Step of every service wait [ns]: the services sleep this long between polls (no spinning).
+inline constexpr TimeNs kServiceStepNs = 1'000'000;
+/// One millisecond [ns].
+inline constexpr TimeNs kMsNs = 1'000'000;
+
+/// "0x%0*X" of `v` (non-RT).
+inline std::string hex(unsigned v, int width) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%0*X", width, v);
+  return buf;
+}
 
 /// One bus at run time.
 struct BusRuntime {
@@ -50,6 +64,9 @@ struct DriveRuntime {
   int missed{0};
   bool missed_reported{false};
   bool expect_enabled{false};  ///< enable() completed: leaving OE is a fault
+  /// Seen in (or commanded towards) a state with the power stage on since configure(): only such
+  /// a drive is sent a quick stop or shutdown.
+  bool energised{false};
   bool left_reported{false};
   bool following_reported{false};
   bool fault_reported{false};
@@ -62,8 +79,27 @@ class DriveSystem::Impl final : public FramePump {
  public:
   Impl(DriveSystemConfig config, const ChannelMap& channels, Clock& clock);
 
-  // FramePump (non-RT waits): drains every bus, runs the master heartbeat and the timeouts.
+  // FramePump (non-RT waits): drains every bus, runs the master heartbeat and the timeouts, and
+  // hands what it found to the service fault sink (deliver_faults()).
   void pump(TimeNs now_ns) override;
+
+  // Service bookkeeping (non-RT).
+  /// Starts a service: delivers what is still queued, then collects afresh for `phase`.
+  void begin_service(ServicePhase phase);
+  /// Moves every queued fault to service_faults_ and the sink, described now.
+  void deliver_faults();
+  /// From now on only faults seen after this call stop the service (throw_if_stopping_fault).
+  void arm_stopping_faults() noexcept {
+    armed_ = true;
+    drive_fault_stops_ = true;
+    have_stop_fault_ = false;
+  }
+  /// Throws DriveStateError for the first stopping fault delivered since arm_stopping_faults().
+  void throw_if_stopping_fault(const std::string& during);
+  /// Waits until every drive confirmed the NMT start (operational heartbeat or a PDO).
+  void confirm_nmt_start();
+  /// quick_stop() (quick = true) or disable().
+  StopReport stop_all(bool quick);
 
   // Frame handling (RT-safe).
   void drain(TimeNs now_ns) noexcept;
@@ -92,9 +128,7 @@ class DriveSystem::Impl final : public FramePump {
                       int size);
   void sleep_step(TimeNs step_ns);
   [[nodiscard]] std::string who(const DriveRuntime& d) const;
-  /// Waits until `done(d)` holds for every drive in `selected`, re-sending nothing.
-  template <typename Pred>
-  void wait_all(const char* what, Pred done);
+  [[nodiscard]] std::string describe(const DriveFault& fault) const;
 
   DriveSystemConfig config_;
   Clock& clock_;
@@ -112,6 +146,15 @@ class DriveSystem::Impl final : public FramePump {
   /// Receive batch of drain().
   std::array<CanFrame, 32> rx_frames_{};
   bool configured_{false};
+  // Services (non-RT).
+  ServiceFaultSink sink_;
+  ServicePhase phase_{ServicePhase::kConfigure};
+  FaultList service_faults_{};
+  bool armed_{false};  ///< stopping faults count (arm_stopping_faults())
+  bool have_stop_fault_{false};
+  bool drive_fault_stops_{true};  ///< a statusword fault is a stopping fault (not in configure)
+                                  ///< ///< stop_fault_ holds the first stopping fault since arming
+  DriveFault stop_fault_{};
 };
 
 }  // namespace teleop::hal::canopen

@@ -93,7 +93,12 @@ SdoMessage SdoClient::transfer(NodeId node, const SdoMessage& request) {
               " ms: no reply (is the node powered, its id right, the bus connected?)",
           node, request.index, request.sub, sdo_abort::kTimeout);
     }
-    clock_.sleep_until_ns(now + poll_step_ns_ < deadline ? now + poll_step_ns_ : deadline);
+    // Sleep until a frame arrives (the reply, usually) or for one poll step at most, so the pump
+    // still runs its timers; never spin: a wait that ends early without a frame sleeps the rest.
+    const TimeNs until = now + poll_step_ns_ < deadline ? now + poll_step_ns_ : deadline;
+    if (!channel_.wait_readable(std::chrono::nanoseconds(until - now)) && clock_.now_ns() < until) {
+      clock_.sleep_until_ns(until);
+    }
     pump_.pump(clock_.now_ns());
   }
   if (reply_.kind == SdoMessage::Kind::kAbort) {

@@ -265,6 +265,9 @@ void EmulatedDrive::boot(hal::TimeNs now_ns) {
 void EmulatedDrive::on_nmt(std::uint8_t command, hal::TimeNs now_ns) {
   switch (static_cast<co::NmtCommand>(command)) {
     case co::NmtCommand::kStart:
+      if (nmt_start_refused()) {
+        break;
+      }
       if (nmt_ == co::NmtState::kPreOperational || nmt_ == co::NmtState::kStopped) {
         nmt_ = co::NmtState::kOperational;
         last_event_tpdo_ = {};  // event-driven TPDOs go out once on entering operational
@@ -323,6 +326,9 @@ void EmulatedDrive::on_sdo(const hal::CanFrame& frame) {
     case co::SdoMessage::Kind::kDownloadRequest:
       code = od_.sdo_write(req.index, req.sub, req.value, req.size);
       reply.kind = co::SdoMessage::Kind::kDownloadReply;
+      if (code == 0) {
+        after_sdo_write(req.index);
+      }
       break;
     case co::SdoMessage::Kind::kAbort:
       return;  // the client gave up: nothing to answer
@@ -547,6 +553,9 @@ void EmulatedDrive::check_event_tpdos(hal::TimeNs now_ns) {
 void EmulatedDrive::on_controlword(std::uint16_t cw) {
   const co::Cia402Command cmd = co::decode_controlword(cw, last_controlword_);
   last_controlword_ = cw;
+  if (ignore_controlword_.load()) {
+    return;
+  }
   if (state_ == Cia402State::kFault && cmd == co::Cia402Command::kFaultReset) {
     following_error_ = false;
     od_.set(od::kErrorRegister, 0, 0);
@@ -557,6 +566,7 @@ void EmulatedDrive::on_controlword(std::uint16_t cw) {
   if (next != state_) {
     enter(next);
   }
+  after_controlword(cmd);
 }
 
 void EmulatedDrive::enter(Cia402State state) {

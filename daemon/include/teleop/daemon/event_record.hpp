@@ -37,7 +37,7 @@ enum class EventCode : std::uint16_t {
   kEngaged = 14,         ///< "engaged: k = {0}, anchors re-captured"
   kDisengaged = 15,      ///< "disengaged ({4})"
   kDrivesEnabled = 16,   ///< "{0} drives enabled"
-  kDrivesDisabled = 17,  ///< "{0} drives disabled"
+  kDrivesDisabled = 17,  ///< "{0} drives disabled, {1} in fault, {2} not responding, {3} not ..."
   kWorkspaceClamp = 18,  ///< "slave target clamped to workspace on axis {0} ({1} m)"
   kCount = 19,           ///< number of codes (not an event)
 };

@@ -134,6 +134,7 @@ class TeleopApp final : public CycleHandler {
   bool clutch_level(const hal::MasterSample& sample) noexcept;
   void perform_fault_reset();
   void message(Severity severity, const std::string& text);
+  void log_stop_outcomes(const char* what, const hal::canopen::StopReport& report);
 
   const DaemonConfig& cfg_;
   hal::Clock& clock_;

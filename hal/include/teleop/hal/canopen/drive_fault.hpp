@@ -31,11 +31,13 @@ const char* fault_kind_name(FaultKind kind) noexcept;
 
 /// One fault event.
 struct DriveFault {
-  FaultKind kind{FaultKind::kEmcy};      ///< what happened
-  int bus{-1};                           ///< bus index in the config (-1 = none)
-  int drive{-1};                         ///< drive index in the config (-1 = bus-level)
-  std::uint8_t node{0};                  ///< node id (0 = bus-level)
-  std::uint16_t code{0};                 ///< EMCY code / statusword / NMT state / send status
+  FaultKind kind{FaultKind::kEmcy};  ///< what happened
+  int bus{-1};                       ///< bus index in the config (-1 = none)
+  int drive{-1};                     ///< drive index in the config (-1 = bus-level)
+  std::uint8_t node{0};              ///< node id (0 = bus-level)
+  /// EMCY code / statusword / NMT state / COB-ID / error flags; kHeartbeatTimeout: time since the
+  /// drive's last heartbeat at detection [ms] (saturates at 65535).
+  std::uint16_t code{0};
   std::uint8_t error_register{0};        ///< EMCY error register
   std::array<std::uint8_t, 5> vendor{};  ///< EMCY vendor bytes
   TimeNs time_ns{0};                     ///< detection time [ns]

@@ -1,9 +1,17 @@
 #pragma once
 // The drive system: N CiA 402 drives in CSP on one or more CAN buses, seen as a joint vector.
 //
-// Non-real-time (blocking on the Clock, throwing CanopenError subclasses): configure(), enable(),
-// disable(), quick_stop(), fault_reset(). Real-time safe (no allocation, no lock, no blocking, no
-// SDO): read_feedback() and write_commands(), called once per cycle in that order.
+// Non-real-time services (blocking on the Clock, throwing CanopenError subclasses): configure(),
+// enable(), disable(), quick_stop(), fault_reset(). They wait by sleeping (1 ms steps on the
+// Clock, never spinning), keep the master heartbeat going and hand every fault they see to the
+// service fault sink at once; a fault that makes the service fail is also in its exception text.
+// Nothing seen during a service is left for read_feedback(). Real-time safe (no allocation, no
+// lock, no blocking, no SDO): read_feedback() and write_commands(), called once per cycle in that
+// order.
+//
+// Threads: the object is not thread-safe; every call may come from any thread, one at a time (a
+// service must not overlap the cycle). The services need no real-time priority: call them from a
+// normal-priority thread, so drive peers and the SDO replies they wait for are not starved.
 //
 // Targets are absolute: the daemon passes joint targets (previous target + the control's
 // increment), the drive layer converts them to counts and sends them in a synchronous RPDO. A lost
@@ -21,6 +29,7 @@
 #include "teleop/hal/canopen/cia402.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
 #include "teleop/hal/canopen/drive_fault.hpp"
+#include "teleop/hal/canopen/drive_service.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
 #include "teleop/hal/clock.hpp"
 
@@ -30,6 +39,7 @@ namespace teleop::hal::canopen {
 inline constexpr int kMaxDrives = 16;
 /// Largest number of buses of one drive system.
 inline constexpr int kMaxBuses = 4;
+static_assert(std::tuple_size_v<decltype(StopReport::outcome)> == kMaxDrives);
 
 /// Channels by bus name (BusConfig::name → channel). The channels must outlive the DriveSystem.
 using ChannelMap = std::map<std::string, CanChannel*, std::less<>>;
@@ -73,18 +83,30 @@ class DriveSystem {
 
   /// NMT reset + wait for boot-up, SDO configuration (heartbeats, cycle and interpolation period,
   /// following error window, PDO remapping, mode CSP with modes-display wait, target := actual),
-  /// then NMT start. Throws SdoError / DriveStateError / BusError with the drive named.
+  /// then NMT start, confirmed by an operational heartbeat or a PDO from each drive within
+  /// heartbeat_timeout_ms. Throws SdoError / DriveStateError / BusError with the drive named; a
+  /// drive that stays pre-operational fails with the node-state fault (state seen, expected).
   void configure();
   /// Drives every drive to operation enabled, one confirmed transition at a time (fault reset
-  /// first when in fault), after writing target := actual. Throws DriveStateError on timeout.
+  /// first when in fault at the start), after writing target := actual. Throws DriveStateError on
+  /// timeout, and at once on a fault seen meanwhile (fault_stops_service()) or a lost heartbeat.
   void enable();
-  /// Shutdown (→ ready to switch on) on every drive; waits for confirmation.
-  void disable();
-  /// Quick stop on every drive; waits until each reports quick stop active or switch on disabled.
-  void quick_stop();
+  /// Shutdown (→ ready to switch on; from quick stop active: disable voltage) on every energised
+  /// drive; waits up to enable_timeout_ms in all for confirmation. Never throws on a drive's
+  /// answer: the report says which drives are disabled, in fault, not responding or never started.
+  StopReport disable();
+  /// Quick stop on every energised drive; waits up to enable_timeout_ms in all until each reports
+  /// quick stop active or switch on disabled. Report as for disable().
+  StopReport quick_stop();
   /// Fault reset (rising edge of controlword bit 7) on every drive in fault; waits for switch on
-  /// disabled.
+  /// disabled. Throws DriveStateError on timeout, and at once on a new fault seen meanwhile.
   void fault_reset();
+
+  /// Installs the sink that receives each fault a service sees, at once (empty = none; the faults
+  /// are still in last_service_faults()).
+  void set_service_fault_sink(ServiceFaultSink sink);
+  /// Faults seen by the last service call (valid until the next one starts).
+  [[nodiscard]] const FaultList& last_service_faults() const noexcept;
 
   /// RT: drains every bus (TPDOs, statuswords, EMCY, heartbeats, error state), checks timeouts and
   /// returns this cycle's feedback and faults (valid until the next call).

@@ -42,8 +42,9 @@ class SimpleSdoPump final : public FramePump {
 /// BusError (request could not be sent).
 class SdoClient {
  public:
-  /// Default time between two polls while waiting [ns] (200 µs).
-  static constexpr TimeNs kDefaultPollStepNs = 200'000;
+  /// Default longest wait between two pumps while waiting for a reply [ns] (1 ms). The client
+  /// sleeps in CanChannel::wait_readable(), so it wakes as soon as a frame arrives.
+  static constexpr TimeNs kDefaultPollStepNs = 1'000'000;
 
   /// `pump` must deliver 0x580+node frames of `channel` to offer().
   SdoClient(CanChannel& channel, Clock& clock, FramePump& pump,

@@ -66,6 +66,28 @@ class EmulatedDrive {
   /// Sends cyclic TPDOs one byte too long (wrong length for the master).
   void set_tpdo_wrong_length(bool on) noexcept { tpdo_wrong_length_.store(on); }
 
+  // ---- fault injection by phase of the master's lifecycle (thread-safe; one-shot unless said)
+  // ----
+  /// Ignores NMT start while `refuse` (stays pre-operational, keeps sending its heartbeats).
+  void set_refuse_nmt_start(bool refuse) noexcept { refuse_nmt_start_.store(refuse); }
+  /// Answers each NMT start with a pre-operational heartbeat sent just before taking it (the
+  /// heartbeat and the start cross on the bus) while `on`.
+  void set_crossing_heartbeat_on_start(bool on) noexcept { crossing_heartbeat_.store(on); }
+  /// After the next SDO write to `index` (configuration), raises EMCY `code` and fault.
+  void inject_fault_on_write(std::uint16_t index, std::uint16_t code) noexcept {
+    fault_on_write_.store((std::uint64_t{1} << 32U) | (std::uint64_t{index} << 16U) | code);
+  }
+  /// After the next controlword carrying `command` (enable operation, quick stop, shutdown,
+  /// fault reset, ...) is applied, raises EMCY `code` and fault.
+  void inject_fault_on_command(hal::canopen::Cia402Command command, std::uint16_t code) noexcept {
+    fault_on_command_.store((std::uint32_t{1} << 24U) |
+                            (static_cast<std::uint32_t>(command) << 16U) | code);
+  }
+  /// Ignores controlwords (stays in its state, still answers SDO, heartbeats, PDOs) while `on`.
+  void set_ignore_controlword(bool on) noexcept { ignore_controlword_.store(on); }
+  /// Clock time the last phase injection above fired [ns] (-1 = none yet).
+  [[nodiscard]] hal::TimeNs injection_fired_ns() const noexcept { return injection_fired_ns_; }
+
   // ---- inspection ----
   [[nodiscard]] hal::canopen::NodeId node() const noexcept { return params_.node; }
   [[nodiscard]] hal::canopen::NmtState nmt_state() const noexcept { return nmt_; }
@@ -94,6 +116,10 @@ class EmulatedDrive {
   void enter(hal::canopen::Cia402State state);
   void enter_fault(std::uint16_t emcy);
   void check_event_tpdos(hal::TimeNs now_ns);
+  // Phase fault injection (emulated_drive_injection.cpp).
+  bool nmt_start_refused();
+  void after_sdo_write(std::uint16_t index);
+  void after_controlword(hal::canopen::Cia402Command command);
   [[nodiscard]] std::uint32_t check_mapping_write(std::uint16_t index, std::uint8_t sub,
                                                   std::uint32_t value) const;
 
@@ -129,6 +155,13 @@ class EmulatedDrive {
   std::atomic<bool> stalled_{false};
   std::atomic<int> drop_every_{0};
   std::atomic<bool> tpdo_wrong_length_{false};
+  // Phase fault injection.
+  std::atomic<bool> refuse_nmt_start_{false};
+  std::atomic<bool> crossing_heartbeat_{false};
+  std::atomic<std::uint64_t> fault_on_write_{0};
+  std::atomic<std::uint32_t> fault_on_command_{0};
+  std::atomic<bool> ignore_controlword_{false};
+  std::atomic<hal::TimeNs> injection_fired_ns_{-1};
 };
 
 }  // namespace teleop::tools::drivesim

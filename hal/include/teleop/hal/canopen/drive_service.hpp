@@ -1,0 +1,58 @@
+#pragma once
+// What the blocking (non-real-time) drive services report: the faults seen while they wait, handed
+// on at once, and the per-drive outcome of a stop.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "teleop/hal/canopen/drive_fault.hpp"
+
+namespace teleop::hal::canopen {
+
+/// The blocking service a fault was seen in.
+enum class ServicePhase : std::uint8_t {
+  kConfigure,   ///< configure(): NMT reset, SDO configuration, NMT start
+  kEnable,      ///< enable(): target := actual, CiA 402 transitions to operation enabled
+  kQuickStop,   ///< quick_stop()
+  kDisable,     ///< disable()
+  kFaultReset,  ///< fault_reset()
+};
+
+/// Name of a service phase ("configure", "enable", "quick stop", "disable", "fault reset").
+const char* service_phase_name(ServicePhase phase) noexcept;
+
+/// Receives every fault the moment a blocking service sees it (on the thread that called the
+/// service; non-RT: it may log). `text` is DriveSystem::describe(fault) at detection time, so its
+/// figures are current.
+using ServiceFaultSink =
+    std::function<void(ServicePhase phase, const DriveFault& fault, const std::string& text)>;
+
+/// Faults that stop a service: everything but the warnings a next frame recovers from (transmit
+/// queue full, error passive) and the cycle's own command checks.
+[[nodiscard]] bool fault_stops_service(const DriveFault& fault) noexcept;
+
+/// Outcome of quick_stop() / disable() for one drive.
+enum class StopOutcome : std::uint8_t {
+  kDone,     ///< reached the requested state
+  kInFault,  ///< in fault (or fault reaction): held by its fault reaction, not in the state asked
+  kNoResponse,  ///< did not confirm within enable_timeout_ms, or its heartbeat/SDO is lost
+  kNotStarted,  ///< never energised since configure() (e.g. start-up failed before it): not sent
+};
+
+/// Name of a stop outcome ("done", "in fault", "not responding", "not started").
+const char* stop_outcome_name(StopOutcome outcome) noexcept;
+
+/// Result of quick_stop() / disable(): one outcome per drive, and the counts.
+struct StopReport {
+  std::array<StopOutcome, 16> outcome{};  ///< per joint (first `joints` valid)
+  int joints{0};                          ///< number of drives
+  int done{0};                            ///< drives that reached the requested state
+  int in_fault{0};                        ///< drives in fault
+  int no_response{0};                     ///< drives that did not confirm in time
+  int not_started{0};                     ///< drives never energised (not commanded)
+  /// True when every drive reached the requested state.
+  [[nodiscard]] bool all_done() const noexcept { return done == joints; }
+};
+
+}  // namespace teleop::hal::canopen
