@@ -256,6 +256,11 @@ int main(int argc, char** argv) {
     CycleClock clock;
     clock.sleep_until_ns(clock.now_ns() + 300'000'000);  // let drivesim open its sockets
     co::DriveSystem system(cfg, co::ChannelMap{{"bus0", &ch0}, {"bus1", &ch1}}, clock);
+    system.set_service_fault_sink(
+        [](co::ServicePhase phase, const co::DriveFault&, const std::string& text) {
+          std::fprintf(stderr, "hil: fault during %s: %s\n", co::service_phase_name(phase),
+                       text.c_str());
+        });
     const TimeNs t_cfg = clock.now_ns();
     system.configure();
     system.enable();

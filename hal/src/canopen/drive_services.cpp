@@ -256,13 +256,12 @@ StopReport DriveSystem::Impl::stop_all(bool quick) {
       }
       DriveRuntime& d = drives_[i];
       StopOutcome& out = report.outcome[i];
-      if (!refresh(d) || d.heartbeat_timed_out) {
-        out = StopOutcome::kNoResponse;
-      } else if (in_fault(d)) {
+      const bool answers = refresh(d) && !d.heartbeat_timed_out;
+      if (answers && in_fault(d)) {
         out = StopOutcome::kInFault;
-      } else if (reached(d)) {
+      } else if (answers && reached(d)) {
         out = StopOutcome::kDone;
-      } else if (late) {
+      } else if (!answers || late) {
         out = StopOutcome::kNoResponse;
       } else {
         continue;
