@@ -37,7 +37,7 @@ enum class EventCode : std::uint16_t {
   kEngaged = 14,         ///< "engaged: k = {0}, anchors re-captured"
   kDisengaged = 15,      ///< "disengaged ({4})"
   kDrivesEnabled = 16,   ///< "{0} drives enabled"
-  kDrivesDisabled = 17,  ///< "{0} drives disabled"
+  kDrivesDisabled = 17,  ///< "{0} drives disabled, {1} in fault, {2} not responding, {3} not ..."
   kWorkspaceClamp = 18,  ///< "slave target clamped to workspace on axis {0} ({1} m)"
   kMasterSpeed = 19,     ///< "master moved at {0} m/s over {1} ms (limit {2} m/s)"
   kTrackingError = 20,   ///< "{4} tracking error {0} mm (limit {1} mm)"
