@@ -39,6 +39,21 @@ TEST(LoopAllocations, NoneThroughAFaultAndItsHold) {
   EXPECT_EQ(scope.allocations(), 0U);
 }
 
+// The Cartesian guard: a 0.5 m/s ramp (tip speed clamped), then a 9 m/s ramp (master speed fault).
+TEST(LoopAllocations, NoneThroughTheTipClampAndAMasterSpeedFault) {
+  DaemonConfig cfg = test::default_config();
+  cfg.master.hal.mock.faults = {{hal::MockFaultKind::kRamp, 1.5, 0.03, {0.015, 0.0, 0.0}, ""},
+                                {hal::MockFaultKind::kRamp, 2.5, 0.1, {0.9, 0.0, 0.0}, ""}};
+  test::SimRig rig(cfg);
+  rig.start();
+  rig.run(0.2);
+  teleop::test::AllocationScope scope;
+  rig.run(3.0);
+  EXPECT_GT(rig.app().counters().tip_speed_limited_cycles, 0U);
+  EXPECT_EQ(rig.app().counters().last_fault_reason, FaultReason::kMasterSpeed);
+  EXPECT_EQ(scope.allocations(), 0U);
+}
+
 TEST(LoopAllocations, TheCounterSeesAnAllocation) {
   teleop::test::AllocationScope scope;
   auto p = std::make_unique<std::uint64_t>(42);
