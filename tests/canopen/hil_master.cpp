@@ -297,7 +297,8 @@ int main(int argc, char** argv) {
     std::vector<double> start(system.commanded_positions().begin(),
                               system.commanded_positions().end());
     std::vector<double> target = start;
-    std::vector<std::vector<double>> history;  // targets per cycle (for the lag check)
+    // Per cycle: measured positions, targets, then 1.0/0.0 for fresh/stale feedback (lag check).
+    std::vector<std::vector<double>> history;
     const double run_s = scenario == "track" ? duration_s : 3.0;
     const int cycles = cycles_for(run_s);
     const int settle_cycles = cycles_for(0.5);  // tracking checked after the first 0.5 s
@@ -311,6 +312,9 @@ int main(int argc, char** argv) {
     int overruns = 0;
     std::vector<double> joint_worst(static_cast<std::size_t>(joints), 0.0);
     std::vector<int> fresh(static_cast<std::size_t>(joints), 0);
+    std::vector<int> stale_run(static_cast<std::size_t>(joints), 0);
+    std::vector<int> longest_stale(static_cast<std::size_t>(joints), 0);
+    double worst_stale_error = 0.0;
     double worst_error = 0.0;
     double worst_lagged = 1e9;
     int trigger_cycle = scenario == "track" ? -1 : cycles_for(1.0);
@@ -363,15 +367,29 @@ int main(int argc, char** argv) {
         const auto jj = static_cast<std::size_t>(j);
         const double amp = 0.2 + 0.02 * j;
         const double w = 2.0 * std::numbers::pi * (0.5 + 0.1 * j);
+        // Tracking is judged on fresh feedback (a TPDO received this cycle). A stale position is
+        // older by the cycles the drive's answer was late (the emulator descheduled in the
+        // one-CPU guest): that is transport delay, counted by the freshness check below.
+        const bool is_fresh = fb.drives[jj].feedback_fresh;
+        const double error = std::abs(fb.positions[jj] - target[jj]);
         if (k > settle_cycles && trigger_cycle < 0) {
-          worst_error = std::max(worst_error, std::abs(fb.positions[jj] - target[jj]));
-          joint_worst[jj] = std::max(joint_worst[jj], std::abs(fb.positions[jj] - target[jj]));
+          if (is_fresh) {
+            worst_error = std::max(worst_error, error);
+            joint_worst[jj] = std::max(joint_worst[jj], error);
+          } else {
+            worst_stale_error = std::max(worst_stale_error, error);
+          }
         }
-        fresh[jj] += fb.drives[jj].feedback_fresh ? 1 : 0;
+        fresh[jj] += is_fresh ? 1 : 0;
+        stale_run[jj] = is_fresh ? 0 : stale_run[jj] + 1;
+        longest_stale[jj] = std::max(longest_stale[jj], stale_run[jj]);
         target[jj] = start[jj] + amp * std::sin(w * t);
       }
       history.push_back(std::vector<double>(fb.positions.begin(), fb.positions.begin() + joints));
       history.back().insert(history.back().end(), target.begin(), target.end());
+      for (int j = 0; j < joints; ++j) {
+        history.back().push_back(fb.drives[static_cast<std::size_t>(j)].feedback_fresh ? 1.0 : 0.0);
+      }
       system.write_commands(target);
       if (k == trigger_cycle) {
         if (scenario == "heartbeat") {
@@ -417,10 +435,12 @@ int main(int argc, char** argv) {
                                        " cycles; more than 5 % means the UML guest is starved by "
                                        "an overloaded host: rerun on a quieter machine)");
     for (int j = 0; j < joints; ++j) {
-      std::fprintf(
-          stderr,
-          "hil: joint %d: worst |measured - target| %.5f rad, fresh feedback in %d of %d cycles\n",
-          j, joint_worst[static_cast<std::size_t>(j)], fresh[static_cast<std::size_t>(j)], cycles);
+      std::fprintf(stderr,
+                   "hil: joint %d: worst |measured - target| %.5f rad (fresh feedback), fresh "
+                   "feedback in %d "
+                   "of %d cycles, longest run of stale feedback %d cycles\n",
+                   j, joint_worst[static_cast<std::size_t>(j)], fresh[static_cast<std::size_t>(j)],
+                   cycles, longest_stale[static_cast<std::size_t>(j)]);
     }
     if (scenario == "track") {
       // Best lag L (cycles) between target and measurement, and the residual at that lag.
@@ -429,7 +449,12 @@ int main(int argc, char** argv) {
         double worst = 0.0;
         for (auto k = static_cast<std::size_t>(lag_from_cycle);
              k + static_cast<std::size_t>(lag) < history.size(); ++k) {
+          const std::vector<double>& measured = history[k + static_cast<std::size_t>(lag)];
           for (int j = 0; j < joints; ++j) {
+            if (measured[2 * static_cast<std::size_t>(joints) + static_cast<std::size_t>(j)] ==
+                0.0) {
+              continue;  // stale: not a measurement of this cycle
+            }
             worst = std::max(
                 worst,
                 std::abs(
@@ -443,8 +468,10 @@ int main(int argc, char** argv) {
         }
       }
       std::fprintf(stderr,
-                   "hil: worst |measured - target| %.5f rad; best lag %d cycles leaves %.5f rad\n",
-                   worst_error, best_lag, worst_lagged);
+                   "hil: worst |measured - target| %.5f rad on fresh feedback (%.5f rad on stale "
+                   "feedback, not judged); best lag %d cycles leaves %.5f rad\n",
+                   worst_error, worst_stale_error, best_lag, worst_lagged);
+      // Judged on fresh feedback only (stale cycles are bounded by the freshness check below).
       // Plant: 1 cycle transport + 1 cycle sampling + 1 cycle loop + the 2 ms lag (5 ms at 1 kHz)
       // at up to 0.3 × 2π × 1.0 ≈ 1.9 rad/s (joint 5). Error bound: twice that lag × 1.9 rad/s
       // (19 mrad at 1 kHz) for UML jitter. Lag: 2 .. 3 + ceil(2 ms / P) + 3 cycles (2..8 at 1 kHz).
@@ -466,6 +493,14 @@ int main(int argc, char** argv) {
       std::snprintf(what, sizeof what, "after removing the lag the residual is below %.2f mrad",
                     residual_bound * 1e3);
       check(worst_lagged < residual_bound, what);
+      // Fresh feedback in at least 95 % of the cycles on every joint: the allowance of the overrun
+      // check above (a late drive answer is a guest stall), so tracking is judged on >= 95 %.
+      const int min_fresh = *std::min_element(fresh.begin(), fresh.end());
+      std::snprintf(
+          what, sizeof what,
+          "fresh feedback in at least 95 %% of the cycles on every joint (least %d of %d)",
+          min_fresh, cycles);
+      check(20 * min_fresh >= 19 * cycles, what);
       check(other_faults == 0, "no fault during " + std::to_string(run_s) + " s of CSP");
       if (!with_busload) {
         std::fprintf(stderr, "hil: bus load not measured in this run (--no-canbusload)\n");
