@@ -144,8 +144,16 @@ TEST(MasterSeqlock, LargePayloadChecksumsHold) {
   });
   std::uint64_t bad = 0;
   std::uint64_t reads = 0;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(700);
-  while (std::chrono::steady_clock::now() < end) {
+  // Run at least 0.7 s and until the writer has stored 100 values and the reader read 100 times
+  // (at most 20 s: on a loaded 2-core machine the yielding writer gets few time slices).
+  const auto start = std::chrono::steady_clock::now();
+  for (;;) {
+    const auto elapsed = std::chrono::steady_clock::now() - start;
+    const bool enough = reads > 100U && lock.version() > 100U;
+    if ((enough && elapsed > std::chrono::milliseconds(700)) ||
+        elapsed > std::chrono::seconds(20)) {
+      break;
+    }
     const Big b = lock.load();
     std::uint64_t sum = 0;
     for (std::size_t i = 0; i < b.words.size(); ++i) {
