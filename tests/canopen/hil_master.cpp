@@ -437,8 +437,7 @@ int main(int argc, char** argv) {
     for (int j = 0; j < joints; ++j) {
       std::fprintf(stderr,
                    "hil: joint %d: worst |measured - target| %.5f rad (fresh feedback), fresh "
-                   "feedback in %d "
-                   "of %d cycles, longest run of stale feedback %d cycles\n",
+                   "feedback in %d of %d cycles, longest run of stale feedback %d cycles\n",
                    j, joint_worst[static_cast<std::size_t>(j)], fresh[static_cast<std::size_t>(j)],
                    cycles, longest_stale[static_cast<std::size_t>(j)]);
     }
