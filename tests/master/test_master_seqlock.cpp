@@ -144,8 +144,8 @@ TEST(MasterSeqlock, LargePayloadChecksumsHold) {
   });
   std::uint64_t bad = 0;
   std::uint64_t reads = 0;
-  // Run at least 700 ms and until both sides did enough work to mean something (at most 20 s):
-  // on a loaded 2-core machine the writer can get only a few dozen time slices in 700 ms.
+  // Run at least 0.7 s and until the writer has stored 100 values and the reader read 100 times
+  // (at most 20 s: on a loaded 2-core machine the yielding writer gets few time slices).
   const auto start = std::chrono::steady_clock::now();
   for (;;) {
     const auto elapsed = std::chrono::steady_clock::now() - start;
