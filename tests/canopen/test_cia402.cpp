@@ -221,3 +221,49 @@ TEST(EmulatedDriveStateMachine, FaultResetNeedsARisingEdgeOfBit7) {
   d.controlword(0x80);  // the edge
   EXPECT_EQ(d.drive.state(), Cia402State::kSwitchOnDisabled);
 }
+
+TEST(EmulatedDriveStateMachine, SlowPowerDownDelaysLeavingOperationEnabled) {
+  // drivesim --slow-stop-ms 300: quick stop, then disable voltage, each shows after 300 ms.
+  std::vector<teleop::hal::CanFrame> sent;
+  teleop::tools::drivesim::EmulatedDrive drv{
+      teleop::tools::drivesim::DriveParams{.node = 5, .power_down_delay_ns = 300'000'000},
+      [&sent](const teleop::hal::CanFrame& f) { sent.push_back(f); }};
+  teleop::hal::TimeNs now = 0;
+  const auto advance = [&](teleop::hal::TimeNs dt) {
+    now += dt;
+    drv.tick(now);
+  };
+  const auto controlword = [&](std::uint16_t cw) {
+    teleop::hal::CanFrame f{};
+    f.id = 0x205;
+    f.len = 2;
+    f.data[0] = static_cast<std::uint8_t>(cw & 0xFF);
+    f.data[1] = static_cast<std::uint8_t>(cw >> 8);
+    drv.handle(f, now);
+    advance(100'000);
+  };
+  drv.power_on(now);
+  advance(5'000'000);
+  teleop::hal::CanFrame start{};
+  start.len = 2;
+  start.data[0] = 0x01;
+  start.data[1] = 5;
+  drv.handle(start, now);
+  controlword(0x06);  // enabling is not delayed
+  controlword(0x07);
+  controlword(0x0F);
+  ASSERT_EQ(drv.state(), Cia402State::kOperationEnabled);
+  controlword(0x02);  // quick stop
+  EXPECT_EQ(drv.state(), Cia402State::kOperationEnabled);
+  advance(150'000'000);
+  controlword(0x02);  // the same command again keeps the running delay
+  advance(100'000'000);
+  EXPECT_EQ(drv.state(), Cia402State::kOperationEnabled);  // 250.2 ms after the command
+  advance(50'000'000);
+  EXPECT_EQ(drv.state(), Cia402State::kQuickStopActive);  // 300.2 ms
+  controlword(0x00);  // disable voltage: out of quick stop active, delayed as well
+  advance(299'000'000);
+  EXPECT_EQ(drv.state(), Cia402State::kQuickStopActive);
+  advance(1'000'000);
+  EXPECT_EQ(drv.state(), Cia402State::kSwitchOnDisabled);
+}

@@ -20,7 +20,7 @@ endif()
 # build tree and --config at /etc/teleopd/teleopd.yaml in the guest, where uml-systemd-run installs
 # teleopd-uml.yaml: the default 1 kHz config overruns every cycle in UML (~42 us per syscall,
 # clock_gettime included; see the comment in teleopd-uml.yaml).
-if(TARGET teleopd)
+if(TARGET teleopd AND TARGET drivesim)
   set(hil_unit ${CMAKE_CURRENT_BINARY_DIR}/hil/teleopd.service)
   # A build tree under /tmp is invisible behind the unit's PrivateTmp=yes: only then the test's copy
   # of the unit runs without it (every other hardening setting stays as shipped).
@@ -36,6 +36,6 @@ if(TARGET teleopd)
   # the source tree (the systemd guest's /tmp is its own), so the test script runs from a copy.
   configure_file(systemd_hil_test.sh ${CMAKE_CURRENT_BINARY_DIR}/systemd_hil_test.sh COPYONLY)
   add_test(NAME systemd_uml_hil_test
-           COMMAND sh -c "mkdir -p ${CMAKE_CURRENT_BINARY_DIR}/hil && sed -f ${hil_unit}.sed ${CMAKE_BINARY_DIR}/systemd/teleopd.service > ${hil_unit} && exec ${CMAKE_CURRENT_SOURCE_DIR}/uml-systemd-run --unit ${hil_unit} --etc-file ${CMAKE_CURRENT_SOURCE_DIR}/teleopd-uml.yaml teleopd/teleopd.yaml --etc-file ${CMAKE_SOURCE_DIR}/config/robots/puma560_like.yaml teleopd/robots/puma560_like.yaml --etc-file ${CMAKE_SOURCE_DIR}/config/robots/puncture_arm.yaml teleopd/robots/puncture_arm.yaml --root-file $<TARGET_FILE:teleopd> ${hil_sbin}/teleopd --timeout 400 -- ${CMAKE_CURRENT_BINARY_DIR}/systemd_hil_test.sh")
+           COMMAND sh -c "mkdir -p ${CMAKE_CURRENT_BINARY_DIR}/hil && sed -f ${hil_unit}.sed ${CMAKE_BINARY_DIR}/systemd/teleopd.service > ${hil_unit} && exec ${CMAKE_CURRENT_SOURCE_DIR}/uml-systemd-run --unit ${hil_unit} --etc-file ${CMAKE_CURRENT_SOURCE_DIR}/teleopd-uml.yaml teleopd/teleopd.yaml --etc-file ${CMAKE_CURRENT_SOURCE_DIR}/teleopd-uml-vcan.yaml teleopd/teleopd-vcan.yaml --etc-file ${CMAKE_SOURCE_DIR}/config/robots/puma560_like.yaml teleopd/robots/puma560_like.yaml --etc-file ${CMAKE_SOURCE_DIR}/config/robots/puncture_arm.yaml teleopd/robots/puncture_arm.yaml --root-file $<TARGET_FILE:teleopd> ${hil_sbin}/teleopd --timeout 400 -- ${CMAKE_CURRENT_BINARY_DIR}/systemd_hil_test.sh $<TARGET_FILE:drivesim>")
   set_tests_properties(systemd_uml_hil_test PROPERTIES LABELS hil TIMEOUT 460)
 endif()

@@ -2,9 +2,17 @@
 # Runs inside user-mode Linux under a real systemd (tests/systemd/uml-systemd-run):
 #   1. teleopd.service (Type=notify) becomes active only after READY=1 and shows its STATUS=;
 #   2. a frozen process (SIGSTOP) stops the watchdog petting and systemd restarts it;
-#   3. `systemctl stop` leaves the drives disabled (the daemon logs "6 drives disabled").
-# teleopd runs tests/systemd/teleopd-uml.yaml (200 Hz: UML syscalls cost ~42 us each).
+#   3. `systemctl stop` leaves the drives disabled (the daemon logs "6 drives disabled");
+#   4. slow drives (drivesim --slow-stop-ms on vcan0/vcan1, tests/systemd/teleopd-uml-vcan.yaml
+#      through a drop-in): a stop that takes twice WatchdogSec, begun by SIGTERM to the daemon and
+#      then by `systemctl stop`, sends STOPPING=1 (the unit deactivates while the daemon still runs),
+#      says in STATUS= what it waits for, keeps the watchdog fed and ends Result=success with
+#      "6 drives disabled".
+# teleopd runs tests/systemd/teleopd-uml.yaml (100 Hz: UML syscalls cost ~42 us each).
+# Usage: systemd_hil_test.sh DRIVESIM
 set -u
+drivesim=${1:?usage: systemd_hil_test.sh DRIVESIM}
+slow_ms=2000
 fail() {
   echo "systemd_hil_test: FAIL: $*"
   systemctl status --no-pager -l teleopd 2>&1 | head -30
@@ -78,4 +86,88 @@ grep -m1 'drives disabled' <<< "$stop_log"
 grep -m1 'summary:' <<< "$stop_log"
 grep -qw '6 drives disabled' <<< "$stop_log" ||
   fail "no '6 drives disabled' logged by the stopping teleopd"
+
+# 4. slow drives: every drive takes $slow_ms ms to leave operation enabled (quick stop) and as long
+# to leave quick stop active (disable), so a stop takes ~2 x $slow_ms ms > WatchdogSec.
+exec_start=$(systemctl cat teleopd | sed -n 's/^ExecStart=\([^ ]*\) .*/\1/p' | head -1)
+[[ -x $exec_start ]] || fail "cannot find the unit's ExecStart binary (got '$exec_start')"
+mkdir -p /run/systemd/system/teleopd.service.d
+cat > /run/systemd/system/teleopd.service.d/slow-drives.conf <<CONF || fail "cannot write the drop-in"
+[Service]
+ExecStartPre=
+ExecStartPre=$exec_start --check-config --config /etc/teleopd/teleopd-vcan.yaml
+ExecStart=
+ExecStart=$exec_start --config /etc/teleopd/teleopd-vcan.yaml
+CONF
+systemctl daemon-reload || fail "daemon-reload failed"
+"$drivesim" --bus vcan0:1,2,3 --bus vcan1:4,5,6 --initial-position 0 --rt-priority 70 \
+  --period-us 5000 --slow-stop-ms "$slow_ms" > /tmp/drivesim.log 2>&1 &
+drivesim_pid=$!
+sleep 0.5
+kill -0 "$drivesim_pid" 2>/dev/null || { cat /tmp/drivesim.log; fail "drivesim did not start"; }
+
+# start_slow: starts the unit on the slow drives and waits until it is active.
+start_slow() {
+  systemctl reset-failed teleopd 2>/dev/null
+  systemctl start teleopd || fail "$1: systemctl start failed (vcan config)"
+  [[ $(systemctl is-active teleopd) == active ]] || fail "$1: not active after start"
+  sleep 2  # a few watchdog periods of normal running first
+}
+# watch_stop LABEL: after a stop began, samples the unit until it is inactive; sets stop_ms,
+# seen_deactivating_alive (deactivating while the main process was still there) and stop_texts.
+watch_stop() {
+  local t0 now pid state
+  t0=$(date +%s%N)
+  seen_deactivating_alive=0 stop_texts=""
+  while true; do
+    state=$(systemctl is-active teleopd)
+    pid=$(prop MainPID)
+    [[ $state == deactivating && $pid != 0 ]] && seen_deactivating_alive=1
+    text=$(prop StatusText)
+    [[ -n $text && $stop_texts != *"$text"* ]] && stop_texts+="$text | "
+    [[ $state == inactive || $state == failed ]] && break
+    now=$(date +%s%N)
+    (( (now - t0) / 1000000 < 30000 )) || fail "$1: still '$state' 30 s after the stop began"
+    sleep 0.1
+  done
+  stop_ms=$(( ($(date +%s%N) - t0) / 1000000 ))
+}
+# check_stop LABEL SINCE: Result=success, the stop took longer than WatchdogSec, the daemon said
+# what it waited for and kept the watchdog fed, and every drive was disabled.
+check_stop() {
+  local result log wd_ms
+  result=$(prop Result)
+  wd_ms=$(( $(prop WatchdogUSec | sed 's/s$//') * 1000 ))
+  echo "$1: stop took $stop_ms ms (WatchdogSec $wd_ms ms), Result=$result," \
+       "ExecMainStatus=$(prop ExecMainStatus), deactivating while running: $seen_deactivating_alive"
+  echo "$1: STATUS= texts: $stop_texts"
+  log=$(journalctl -u teleopd --no-pager --since "$2")
+  grep -m1 'drives disabled' <<< "$log"
+  grep -m1 'summary: watchdog' <<< "$log"
+  [[ $result == success ]] || fail "$1: Result=$result (expected success; 'watchdog' = killed while stopping)"
+  (( stop_ms > wd_ms )) || fail "$1: the stop took $stop_ms ms, not longer than WatchdogSec: slow drives not in effect?"
+  [[ $stop_texts == *"stopping: "*"quick stop"* && $stop_texts == *"stopping: "*"disabl"* ]] ||
+    fail "$1: STATUS= did not say what the stop waits for (quick stop, then disabling)"
+  grep -qw '6 drives disabled' <<< "$log" || fail "$1: no '6 drives disabled' logged"
+  grep -q 'summary: watchdog.*fed during the stop' <<< "$log" ||
+    fail "$1: no 'summary: watchdog ... fed during the stop' line"
+}
+
+# 4a. SIGTERM to the daemon itself (not through systemctl): only STOPPING=1 tells systemd.
+sleep 1
+since=$(date '+%Y-%m-%d %H:%M:%S')
+start_slow "slow stop by SIGTERM"
+kill -TERM "$(prop MainPID)" || fail "cannot send SIGTERM"
+watch_stop "slow stop by SIGTERM"
+check_stop "slow stop by SIGTERM" "$since"
+(( seen_deactivating_alive )) ||
+  fail "slow stop by SIGTERM: the unit never was 'deactivating' while teleopd ran: no STOPPING=1?"
+# 4b. systemctl stop.
+sleep 1
+since=$(date '+%Y-%m-%d %H:%M:%S')
+start_slow "slow systemctl stop"
+systemctl stop --no-block teleopd || fail "systemctl stop failed"
+watch_stop "slow systemctl stop"
+check_stop "slow systemctl stop" "$since"
+kill "$drivesim_pid" 2>/dev/null
 echo "systemd_hil_test: OK"

@@ -1,6 +1,7 @@
 // drivesim: emulates CiA 402 drives (CSP) on SocketCAN interfaces, for HIL tests and bench use.
 //
 //   drivesim --bus vcan0:1,2,3 --bus vcan1:4,5,6 [--lag-ms 2] [--fault 2:fault=0x2310@3.5] [--log]
+//            [--slow-stop-ms N]
 //
 // Faults (NODE:KIND[=ARG][@SECONDS after start | @usr1 = on SIGUSR1]): mute, fault[=EMCY code],
 // following (motor stalls, a real following error develops), drop=N (every N-th TPDO), tpdo-length
@@ -130,6 +131,7 @@ int main(int argc, char** argv) {
   double duration_s = 0.0;
   int period_us = 1000;
   double boot_delay_ms = 2.0;
+  int slow_stop_ms = 0;
   app.add_option("--bus", bus_texts, "IFACE:NODE[,NODE...] (repeatable), e.g. vcan0:1,2,3")
       ->required();
   app.add_option("--delay-cycles", motor.delay_cycles, "motor transport delay [SYNC cycles]");
@@ -137,6 +139,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-velocity", motor.max_velocity_counts_s, "motor velocity limit [counts/s]");
   app.add_option("--initial-position", motor.initial_position, "position at power-on [counts]");
   app.add_option("--boot-delay-ms", boot_delay_ms, "power-on to boot-up message [ms]");
+  app.add_option("--slow-stop-ms", slow_stop_ms,
+                 "each transition out of operation enabled or quick stop active (quick stop, "
+                 "shutdown, disable voltage) shows in the statusword only after this long [ms]")
+      ->check(CLI::Range(0, 600'000));
   app.add_option("--fault", fault_texts,
                  "NODE:KIND[=ARG][@SECONDS|@usr1]: mute, fault[=EMCY code], following, drop=N, "
                  "tpdo-length (repeatable)");
@@ -184,6 +190,7 @@ int main(int argc, char** argv) {
         p.node = static_cast<std::uint8_t>(node);
         p.motor = motor;
         p.boot_delay_ns = static_cast<std::int64_t>(boot_delay_ms * 1e6);
+        p.power_down_delay_ns = static_cast<std::int64_t>(slow_stop_ms) * 1'000'000;
         drives.push_back(p);
       }
       sims.push_back(std::make_unique<DriveSimulator>(*channels.back(), drives));

@@ -285,6 +285,7 @@ void EmulatedDrive::on_nmt(std::uint8_t command, hal::TimeNs now_ns) {
       break;
     case co::NmtCommand::kResetNode:
       od_.reset(false);
+      power_down_at_ns_ = -1;
       state_ = Cia402State::kNotReadyToSwitchOn;
       following_error_ = false;
       target_ = position();
@@ -555,7 +556,22 @@ void EmulatedDrive::on_controlword(std::uint16_t cw) {
   }
   const Cia402State next = co::next_state(state_, cmd);
   if (next != state_) {
+    request_transition(next);
+  }
+}
+
+void EmulatedDrive::request_transition(Cia402State next) {
+  const bool powering_down =
+      state_ == Cia402State::kOperationEnabled || state_ == Cia402State::kQuickStopActive;
+  if (params_.power_down_delay_ns <= 0 || !powering_down) {
+    power_down_at_ns_ = -1;
     enter(next);
+    return;
+  }
+  // A repeated command keeps the running delay; another command restarts it.
+  if (power_down_at_ns_ < 0 || power_down_to_ != next) {
+    power_down_to_ = next;
+    power_down_at_ns_ = now_ns_ + params_.power_down_delay_ns;
   }
 }
 
@@ -571,6 +587,7 @@ void EmulatedDrive::enter(Cia402State state) {
 }
 
 void EmulatedDrive::enter_fault(std::uint16_t emcy) {
+  power_down_at_ns_ = -1;
   send_emcy(emcy, 0x01);
   state_ = Cia402State::kFault;  // the fault reaction (stop) is immediate in this model
   target_ = position();
@@ -590,6 +607,12 @@ void EmulatedDrive::tick(hal::TimeNs now_ns) {
   const std::uint32_t injected = injected_fault_.exchange(0);
   if (injected != 0) {
     enter_fault(static_cast<std::uint16_t>(injected & 0xFFFFU));
+  }
+  if (power_down_at_ns_ >= 0 && now_ns >= power_down_at_ns_) {
+    power_down_at_ns_ = -1;
+    if (state_ == Cia402State::kOperationEnabled || state_ == Cia402State::kQuickStopActive) {
+      enter(power_down_to_);
+    }
   }
   if (mode_display_at_ns_ >= 0 && now_ns >= mode_display_at_ns_) {
     mode_display_at_ns_ = -1;

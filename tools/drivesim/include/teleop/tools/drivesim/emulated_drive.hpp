@@ -35,6 +35,10 @@ struct DriveParams {
   std::int64_t boot_delay_ns{
       2'000'000};  ///< time from power-on / reset to the boot-up message [ns]
   std::int64_t mode_switch_delay_ns{2'000'000};  ///< 0x6060 → 0x6061 delay [ns]
+  /// Time a commanded transition out of operation enabled or quick stop active (quick stop,
+  /// shutdown, switch off, disable voltage) takes to show in the statusword: a power stage that
+  /// ramps down slowly [ns] (0 = at once).
+  std::int64_t power_down_delay_ns{0};
   bool fd{false};  ///< on a CAN FD channel: RPDO mappings up to 64 bytes (classical: 8)
 };
 
@@ -93,6 +97,7 @@ class EmulatedDrive {
   void on_controlword(std::uint16_t cw);
   void enter(hal::canopen::Cia402State state);
   void enter_fault(std::uint16_t emcy);
+  void request_transition(hal::canopen::Cia402State next);
   void check_event_tpdos(hal::TimeNs now_ns);
   [[nodiscard]] std::uint32_t check_mapping_write(std::uint16_t index, std::uint8_t sub,
                                                   std::uint32_t value) const;
@@ -107,6 +112,8 @@ class EmulatedDrive {
   hal::TimeNs boot_at_ns_{-1};
   hal::TimeNs next_heartbeat_ns_{0};
   hal::TimeNs mode_display_at_ns_{-1};
+  hal::TimeNs power_down_at_ns_{-1};  // a delayed transition is due then (-1: none pending)
+  hal::canopen::Cia402State power_down_to_{hal::canopen::Cia402State::kUnknown};
   std::uint16_t last_controlword_{0};
   std::int32_t target_{0};
   bool following_error_{false};
