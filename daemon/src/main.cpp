@@ -2,9 +2,11 @@
 //
 //   teleopd [--config FILE] [--check-config] [--duration S] [--sim-time] [--log-level L]
 //
-// Threads (real time): main (signals, then waits), the loop thread (SCHED_FIFO; runs start(),
-// the cycle and shutdown()), the logger, the watchdog supervisor. With --sim-time everything that
-// matters runs on the main thread on a simulated clock, as fast as possible.
+// Threads: main (signals, then waits), the loop thread (runs start(), the cycle and shutdown();
+// SCHED_FIFO only for the cycle: the blocking service steps, start-up, fault reset and shutdown,
+// run at normal priority, see ServiceSupervision), the logger, the watchdog supervisor. With
+// --sim-time everything that matters runs on the main thread on a simulated clock, as fast as
+// possible.
 #include <signal.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -25,6 +27,8 @@
 #include "teleop/daemon/log_service.hpp"
 #include "teleop/daemon/recorder.hpp"
 #include "teleop/daemon/rt_setup.hpp"
+#include "teleop/daemon/service_phase.hpp"
+#include "teleop/daemon/service_supervision.hpp"
 #include "teleop/daemon/systemd_notifier.hpp"
 #include "teleop/daemon/systemd_watchdog.hpp"
 #include "teleop/daemon/teleop_app.hpp"
@@ -106,6 +110,16 @@ void print_summary(const DaemonConfig& cfg, std::ostream& os) {
        << (cfg.can.bus_backends[i] == BusBackend::kMemory ? "memory " : "socketcan ")
        << b.interface << " at " << b.bitrate_bps << " bit/s\n";
   }
+  char line[200];
+  std::snprintf(
+      line, sizeof(line),
+      "  shutdown: at most %.1f s (quick stop %.1f s, disable %.1f s, master and exit "
+      "%.1f s; TimeoutStopSec= should be at least this)\n",
+      static_cast<double>(shutdown_bound_ms(cfg)) * 1e-3,
+      static_cast<double>(step_bound_ms(cfg, ServiceStep::kQuickStop)) * 1e-3,
+      static_cast<double>(step_bound_ms(cfg, ServiceStep::kDisable)) * 1e-3,
+      static_cast<double>(remaining_shutdown_bound_ms(cfg, ServiceStep::kMasterStop)) * 1e-3);
+  os << line;
   const hal::canopen::BudgetReport budget = hal::canopen::compute_bus_budget(cfg.can.system);
   os << "  bus budget:\n"
      << budget.message << (budget.message.empty() || budget.message.back() == '\n' ? "" : "\n");
@@ -234,26 +248,43 @@ int run_daemon(const DaemonConfig& cfg, const Options& opt) {
       server.reset();
     }
   }
+  const hal::MonotonicClock service_clock;
+  ServiceProgress progress(opt.sim_time ? *clock : static_cast<const hal::Clock&>(service_clock));
+  ServiceSupervision supervision(cfg, notifier, progress,
+                                 [&logger](const std::string& w) { logger.warn("{}", w); });
+  app->set_service_listener(&supervision);
   WatchdogSupervisor watchdog(notifier, app->cycle_counter(), [&app]() {
     const StatusSnapshot s = app->status().load();
     return std::string(to_string(s.state)) +
            (fixed_text(s.reason).empty() ? "" : ": " + std::string(fixed_text(s.reason)));
   });
+  watchdog.set_service_progress(&progress);
 
+  // Runs on the loop thread (or the main thread with --sim-time). The service steps (start-up,
+  // fault reset, shutdown) run at normal priority, the cycle at SCHED_FIFO (ServiceSupervision).
   auto body = [&]() {
+    supervision.begin_step(ServiceStep::kStartUp);
     try {
       app->start();
     } catch (const std::exception& e) {
       std::cerr << "teleopd: start-up failed: " << e.what() << "\n";
       exit_code = 1;
+      supervision.begin_stop("start-up failed, stopping the drives that started");
       app->shutdown();
+      supervision.begin_step(ServiceStep::kExit);
       return;
     }
+    supervision.end_steps();
     notifier.ready("ready: drives enabled");
     watchdog.start();
     app->run(g_stop, opt.duration_s);
-    notifier.stopping("stopping: disabling drives");
+    // The stop begins: STOPPING=1 at once; the supervisor keeps the watchdog fed through every
+    // shutdown step within its bound (systemd re-arms its watchdog on each WATCHDOG=1, also
+    // after SIGTERM), and EXTEND_TIMEOUT_USEC= covers a bound beyond TimeoutStopSec=.
+    supervision.begin_stop(g_stop.load(std::memory_order_acquire) ? "signal received"
+                                                                  : "run time over");
     app->shutdown();
+    supervision.begin_step(ServiceStep::kExit);
   };
 
   if (opt.sim_time) {
@@ -270,6 +301,9 @@ int run_daemon(const DaemonConfig& cfg, const Options& opt) {
         exit_code = 1;
         return;
       }
+      if (rt.sched_fifo) {
+        supervision.use_realtime();
+      }
       body();
     });
     loop_thread.join();
@@ -284,6 +318,10 @@ int run_daemon(const DaemonConfig& cfg, const Options& opt) {
               << " dropped)\n";
   }
   print_run_summary(*app, cfg, std::cout);
+  const WatchdogStats ws = watchdog.stats();
+  std::cout << "summary: watchdog: " << ws.pets << " pets (" << ws.shutdown_pets
+            << " fed during the stop, " << ws.service_pets - ws.shutdown_pets
+            << " during fault resets), " << ws.stalls << " stalled checks\n";
   app.reset();
   log.stop();
   return exit_code;

@@ -17,3 +17,7 @@ endif()
 teleop_add_test(NAME services_plot_test SOURCES plot_test.cpp DEPS teleop_daemon LABELS unit)
 target_compile_definitions(services_plot_test PRIVATE
                            TELEOP_PLOT_PATH="${CMAKE_SOURCE_DIR}/tools/plot/teleop-plot")
+teleop_add_test(NAME services_service_steps_test SOURCES service_steps_test.cpp DEPS teleop_daemon
+                LABELS unit)
+target_compile_definitions(services_service_steps_test PRIVATE
+                           TELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

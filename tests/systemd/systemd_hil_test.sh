@@ -149,8 +149,10 @@ check_stop() {
   [[ $stop_texts == *"stopping: "*"quick stop"* && $stop_texts == *"stopping: "*"disabl"* ]] ||
     fail "$1: STATUS= did not say what the stop waits for (quick stop, then disabling)"
   grep -qw '6 drives disabled' <<< "$log" || fail "$1: no '6 drives disabled' logged"
-  grep -q 'summary: watchdog.*fed during the stop' <<< "$log" ||
-    fail "$1: no 'summary: watchdog ... fed during the stop' line"
+  local fed
+  fed=$(grep -o '[0-9]* fed during the stop' <<< "$log" | head -1 | cut -d' ' -f1)
+  # ~1 pet per second (half of WatchdogSec) over a stop of ~2 x slow_ms.
+  (( ${fed:-0} >= 2 )) || fail "$1: the watchdog was fed ${fed:-no} times during the stop (want >= 2)"
 }
 
 # 4a. SIGTERM to the daemon itself (not through systemctl): only STOPPING=1 tells systemd.

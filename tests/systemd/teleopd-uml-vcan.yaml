@@ -7,7 +7,8 @@
 # with a drop-in. Check with: teleopd --check-config -c tests/systemd/teleopd-uml-vcan.yaml
 #
 # Worst-case stop with this file (teleopd --check-config prints it): quick stop and disable each
-# bounded by enable_timeout_ms (3 s) plus a margin, within the unit's TimeoutStopSec=10s.
+# bounded by enable_timeout_ms (3 s) plus 0.5 s, master stop and exit 1.5 s: 8.5 s, within
+# the unit's TimeoutStopSec=10s.
 
 loop:
   rate_hz: 100               # cycle rate [Hz] (UML: 10 ms period; the default 1000 overruns)

@@ -1,11 +1,9 @@
 #include "teleop/daemon/bus_setup.hpp"
 
-#include <pthread.h>
-#include <sched.h>
-
 #include <cmath>
 #include <stdexcept>
 
+#include "teleop/daemon/rt_setup.hpp"
 #include "teleop/hal/socketcan_channel.hpp"
 
 namespace teleop::daemon {
@@ -109,11 +107,11 @@ void BusSet::start_poller() {
   }
   poller_running_.store(true, std::memory_order_release);
   poller_ = std::thread([this] {
-    // Just below the loop, so the emulated drives answer SDOs in time on a loaded machine (best
-    // effort: without the privilege it runs at normal priority).
-    sched_param param{};
-    param.sched_priority = cfg_.loop.priority > 1 ? cfg_.loop.priority - 1 : 1;
-    (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+    // Normal scheduling, like the service steps (start-up, fault reset, shutdown) whose requests
+    // it answers: a SCHED_FIFO poller every 100 us starved them in a one-CPU guest. Created from
+    // the cycle it would inherit SCHED_FIFO; lowering is always permitted (0 or an errno that
+    // leaves the thread as it was, which only costs the emulation its share).
+    (void)use_normal_scheduling();
     constexpr hal::TimeNs kPollPeriodNs = 100'000;
     hal::TimeNs next = clock_.now_ns();
     while (poller_running_.load(std::memory_order_acquire)) {

@@ -39,6 +39,18 @@ void prefault_stack(int kib) noexcept {
   }
 }
 
+int use_normal_scheduling() noexcept {
+  sched_param param{};
+  param.sched_priority = 0;
+  return pthread_setschedparam(pthread_self(), SCHED_OTHER, &param);
+}
+
+int use_fifo_scheduling(int priority) noexcept {
+  sched_param param{};
+  param.sched_priority = priority;
+  return pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+}
+
 RtSetupResult apply_realtime(const LoopConfig& loop) {
   RtSetupResult r;
   if (loop.lock_memory) {
@@ -67,9 +79,7 @@ RtSetupResult apply_realtime(const LoopConfig& loop) {
   } else {
     r.affinity = true;
   }
-  sched_param param{};
-  param.sched_priority = loop.priority;
-  const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  const int err = use_fifo_scheduling(loop.priority);
   if (err == 0) {
     r.sched_fifo = true;
   } else {

@@ -25,6 +25,7 @@ bool SystemdNotifier::send(std::string_view assignments) const {
   const std::string text(assignments);
   const int rc = sd_notify(0, text.c_str());
   if (rc < 0) {
+    const std::lock_guard<std::mutex> lock(error_mutex_);
     last_error_ = std::string("sd_notify: ") + std::strerror(-rc);  // NOLINT(concurrency-mt-unsafe)
     return false;
   }
@@ -58,6 +59,7 @@ bool SystemdNotifier::stopping(std::string_view status) const {
 }
 
 std::string SystemdNotifier::last_error() const {
+  const std::lock_guard<std::mutex> lock(error_mutex_);
   return last_error_;
 }
 

@@ -71,24 +71,36 @@ void WatchdogSupervisor::check_once() {
   const std::uint64_t now = cycles_.load(std::memory_order_acquire);
   // The first look has nothing to compare with: it only records the counter.
   const bool advanced = !first_check_ && now != last_cycles_;
-  if (!first_check_ && !advanced) {
+  // A service step (the cycle stands still) counts as progress only within its bound.
+  const ServiceStep step = progress_ != nullptr ? progress_->step() : ServiceStep::kNone;
+  const bool serving = progress_ != nullptr && progress_->within_bound();
+  if (!first_check_ && !advanced && !serving) {
     stalls_.fetch_add(1, std::memory_order_relaxed);
   }
   first_check_ = false;
   last_cycles_ = now;
-  if (advanced && notifier_.watchdog_interval()) {
+  if ((advanced || serving) && notifier_.watchdog_interval()) {
     if (notifier_.watchdog()) {
       pets_.fetch_add(1, std::memory_order_relaxed);
+      if (!advanced) {
+        service_pets_.fetch_add(1, std::memory_order_relaxed);
+        if (is_shutdown_step(step)) {
+          shutdown_pets_.fetch_add(1, std::memory_order_relaxed);
+        }
+      }
     }
   }
-  if (status_) {
-    std::string line = status_();
-    if (line != last_status_) {
-      if (notifier_.status(line)) {
-        status_updates_.fetch_add(1, std::memory_order_relaxed);
-      }
-      last_status_ = std::move(line);
+  std::string line;
+  if (step != ServiceStep::kNone) {
+    line = progress_->text();
+  } else if (status_) {
+    line = status_();
+  }
+  if (!line.empty() && line != last_status_) {
+    if (notifier_.status(line)) {
+      status_updates_.fetch_add(1, std::memory_order_relaxed);
     }
+    last_status_ = std::move(line);
   }
 }
 
@@ -98,6 +110,8 @@ WatchdogStats WatchdogSupervisor::stats() const noexcept {
   s.pets = pets_.load(std::memory_order_relaxed);
   s.stalls = stalls_.load(std::memory_order_relaxed);
   s.status_updates = status_updates_.load(std::memory_order_relaxed);
+  s.service_pets = service_pets_.load(std::memory_order_relaxed);
+  s.shutdown_pets = shutdown_pets_.load(std::memory_order_relaxed);
   return s;
 }
 

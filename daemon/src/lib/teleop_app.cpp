@@ -177,7 +177,11 @@ void TeleopApp::run(const std::atomic<bool>& stop, double duration_s) {
     loop_.run(*this, stop);
     buses_->leave_loop_hosting();
     if (pending_reset_) {
+      service_step(ServiceStep::kFaultReset);
       perform_fault_reset();
+      if (service_ != nullptr) {
+        service_->end_steps();
+      }
       continue;
     }
     break;
@@ -188,11 +192,13 @@ void TeleopApp::shutdown() noexcept {
   const hal::TimeNs now = clock_.now_ns();
   log_transition(sm_.begin_stopping(), now);
   status_.store(snapshot_);
+  service_step(ServiceStep::kQuickStop);
   try {
     drives_->quick_stop();
   } catch (const std::exception& e) {
     message(Severity::kError, std::string("quick stop on shutdown: ") + e.what());
   }
+  service_step(ServiceStep::kDisable);
   try {
     drives_->disable();
     events_.emit(EventCode::kDrivesDisabled, Severity::kInfo, clock_.now_ns(), {},
@@ -200,6 +206,7 @@ void TeleopApp::shutdown() noexcept {
   } catch (const std::exception& e) {
     message(Severity::kError, std::string("disabling the drives on shutdown: ") + e.what());
   }
+  service_step(ServiceStep::kMasterStop);
   master_->stop();
   log_transition(sm_.stopped(), clock_.now_ns());
   status_.store(snapshot_);

@@ -25,6 +25,14 @@ struct RtSetupResult {
 /// Applies `loop` to the calling thread. Never throws; failures are in the result.
 RtSetupResult apply_realtime(const LoopConfig& loop);
 
+/// Normal scheduling (SCHED_OTHER, the static priority 0) for the calling thread, for blocking
+/// non-real-time work on the loop thread. Returns 0 or the errno of pthread_setschedparam.
+int use_normal_scheduling() noexcept;
+
+/// SCHED_FIFO at `priority` (1..99) for the calling thread. Returns 0 or the errno (EPERM without
+/// CAP_SYS_NICE or a LimitRTPRIO= at least `priority`).
+int use_fifo_scheduling(int priority) noexcept;
+
 /// Touches `kib` KiB of the calling thread's stack so later use does not page-fault.
 void prefault_stack(int kib) noexcept;
 

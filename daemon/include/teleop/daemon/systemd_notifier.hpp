@@ -1,8 +1,10 @@
 #pragma once
 // sd_notify wrapper: READY=1, STATUS=, WATCHDOG=1, STOPPING=1, and the watchdog interval from
 // WATCHDOG_USEC (sd_watchdog_enabled). Outside systemd (no NOTIFY_SOCKET) every call is a no-op
-// that returns false. Not real-time: call it from a non-RT thread (WatchdogSupervisor does).
+// that returns false. Not real-time: call it from a non-RT thread (WatchdogSupervisor does). Safe
+// to call from several threads at once.
 #include <chrono>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -39,6 +41,7 @@ class SystemdNotifier {
  private:
   bool enabled_{false};
   std::optional<std::chrono::microseconds> watchdog_;
+  mutable std::mutex error_mutex_;  // guards last_error_ (sends come from several threads)
   mutable std::string last_error_;
 };
 

@@ -1,9 +1,14 @@
 #pragma once
 // Watchdog supervisor: a non-real-time thread that pets the systemd watchdog (WATCHDOG=1) only
-// while the loop makes progress. The loop increments an atomic cycle counter every cycle; the
+// while the daemon makes progress. The loop increments an atomic cycle counter every cycle; the
 // supervisor looks at it every `check_period` and sends WATCHDOG=1 only if it advanced since the
-// previous look. A hung or frozen loop therefore stops the petting and systemd restarts the service
-// after WatchdogSec. The supervisor also forwards a status line to STATUS= when it changes.
+// previous look, or while a service step (fault reset, shutdown; ServiceProgress) runs within its
+// bound. A hung or frozen loop, or a step that outlives its bound, therefore stops the petting and
+// systemd kills the service after WatchdogSec. systemd re-arms its watchdog on every WATCHDOG=1,
+// also once the stop has begun, so the petting must go on through the whole shutdown: a single
+// pet after SIGTERM followed by a silent shutdown longer than WatchdogSec ends in SIGABRT. The
+// supervisor also forwards a status line to STATUS= when it changes (the step's own while one
+// runs).
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -13,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "teleop/daemon/service_phase.hpp"
 #include "teleop/daemon/systemd_notifier.hpp"
 
 namespace teleop::daemon {
@@ -23,9 +29,11 @@ struct WatchdogStats {
   std::uint64_t pets{0};            ///< WATCHDOG=1 sent
   std::uint64_t stalls{0};          ///< checks at which the counter had not advanced
   std::uint64_t status_updates{0};  ///< STATUS= sent
+  std::uint64_t service_pets{0};    ///< pets while a service step ran (the counter stood still)
+  std::uint64_t shutdown_pets{0};   ///< of these, pets during the shutdown steps
 };
 
-/// Pets the watchdog while `cycles` advances.
+/// Pets the watchdog while `cycles` advances or a service step runs within its bound.
 class WatchdogSupervisor {
  public:
   /// Returns the current status line (called on the supervisor thread; may allocate).
@@ -42,6 +50,9 @@ class WatchdogSupervisor {
   WatchdogSupervisor(const WatchdogSupervisor&) = delete;
   WatchdogSupervisor& operator=(const WatchdogSupervisor&) = delete;
 
+  /// Also pets while `progress` reports a step within its bound (nullptr = cycles only). Call
+  /// before start(); `progress` must outlive the supervisor.
+  void set_service_progress(const ServiceProgress* progress) noexcept { progress_ = progress; }
   /// Starts the thread.
   void start();
   /// Stops and joins the thread (idempotent).
@@ -59,6 +70,7 @@ class WatchdogSupervisor {
   const SystemdNotifier& notifier_;
   const std::atomic<std::uint64_t>& cycles_;
   StatusProvider status_;
+  const ServiceProgress* progress_{nullptr};
   std::chrono::milliseconds period_;
   std::uint64_t last_cycles_{0};
   bool first_check_{true};
@@ -71,6 +83,8 @@ class WatchdogSupervisor {
   std::atomic<std::uint64_t> pets_{0};
   std::atomic<std::uint64_t> stalls_{0};
   std::atomic<std::uint64_t> status_updates_{0};
+  std::atomic<std::uint64_t> service_pets_{0};
+  std::atomic<std::uint64_t> shutdown_pets_{0};
 };
 
 }  // namespace teleop::daemon

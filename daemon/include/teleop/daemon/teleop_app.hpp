@@ -20,6 +20,7 @@
 #include "teleop/daemon/control_command.hpp"
 #include "teleop/daemon/event_queue.hpp"
 #include "teleop/daemon/rt_loop.hpp"
+#include "teleop/daemon/service_phase.hpp"
 #include "teleop/daemon/state_machine.hpp"
 #include "teleop/daemon/status_snapshot.hpp"
 #include "teleop/daemon/telemetry_record.hpp"
@@ -96,6 +97,9 @@ class TeleopApp final : public CycleHandler {
   void set_message_sink(std::function<void(Severity, const std::string&)> sink) {
     message_sink_ = std::move(sink);
   }
+  /// Told on the loop thread when a blocking service step (fault reset, each shutdown step) begins
+  /// and when the cycle resumes (before run()); nullptr = none.
+  void set_service_listener(ServiceListener* listener) noexcept { service_ = listener; }
   /// Installs the telemetry sink (before run()); nullptr = none.
   void set_telemetry_sink(TelemetrySink* sink) noexcept { telemetry_ = sink; }
   /// Loop timing (loop thread, or after run()).
@@ -134,6 +138,11 @@ class TeleopApp final : public CycleHandler {
   bool clutch_level(const hal::MasterSample& sample) noexcept;
   void perform_fault_reset();
   void message(Severity severity, const std::string& text);
+  void service_step(ServiceStep step) noexcept {
+    if (service_ != nullptr) {
+      service_->begin_step(step);
+    }
+  }
 
   const DaemonConfig& cfg_;
   hal::Clock& clock_;
@@ -149,6 +158,7 @@ class TeleopApp final : public CycleHandler {
   hal::Seqlock<StatusSnapshot> status_;
   ControlCommandRing commands_;
   TelemetrySink* telemetry_{nullptr};
+  ServiceListener* service_{nullptr};
   std::function<void(Severity, const std::string&)> message_sink_;
   std::atomic<std::uint64_t> cycle_counter_{0};
   TrackingStats tracking_;
