@@ -303,6 +303,7 @@ int run_daemon(const DaemonConfig& cfg, const Options& opt) {
       }
       if (rt.sched_fifo) {
         supervision.use_realtime();
+        watchdog.set_fifo_priority(std::min(cfg.loop.priority + 1, 99));
       }
       body();
     });

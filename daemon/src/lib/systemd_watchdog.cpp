@@ -3,6 +3,8 @@
 
 #include <utility>
 
+#include "teleop/daemon/rt_setup.hpp"
+
 namespace teleop::daemon {
 namespace {
 
@@ -57,6 +59,10 @@ void WatchdogSupervisor::stop() {
 }
 
 void WatchdogSupervisor::run() {
+  if (fifo_priority_ > 0) {
+    // Best effort: refused (no CAP_SYS_NICE) it keeps the inherited scheduling, as the loop does.
+    (void)use_fifo_scheduling(fifo_priority_);
+  }
   std::unique_lock<std::mutex> lock(mutex_);
   while (!stop_requested_) {
     lock.unlock();

@@ -53,6 +53,11 @@ class WatchdogSupervisor {
   /// Also pets while `progress` reports a step within its bound (nullptr = cycles only). Call
   /// before start(); `progress` must outlive the supervisor.
   void set_service_progress(const ServiceProgress* progress) noexcept { progress_ = progress; }
+  /// SCHED_FIFO `priority` (1..99) for the supervisor thread, e.g. one above the loop: a loop
+  /// that overruns every cycle never sleeps and would starve a supervisor below it, which then
+  /// looks like a hang to systemd (the supervisor still pets only on progress). 0 (default): the
+  /// thread keeps the scheduling it inherits. Call before start().
+  void set_fifo_priority(int priority) noexcept { fifo_priority_ = priority; }
   /// Starts the thread.
   void start();
   /// Stops and joins the thread (idempotent).
@@ -72,6 +77,7 @@ class WatchdogSupervisor {
   StatusProvider status_;
   const ServiceProgress* progress_{nullptr};
   std::chrono::milliseconds period_;
+  int fifo_priority_{0};
   std::uint64_t last_cycles_{0};
   bool first_check_{true};
   std::string last_status_;
