@@ -137,7 +137,8 @@ watch_stop() {
 check_stop() {
   local result log wd_ms
   result=$(prop Result)
-  wd_ms=$(( $(prop WatchdogUSec | sed 's/s$//') * 1000 ))
+  # WatchdogSec as read while the unit ran in step 1 ("2s"; an inactive unit shows "infinity").
+  wd_ms=$(( ${wd%s} * 1000 ))
   echo "$1: stop took $stop_ms ms (WatchdogSec $wd_ms ms), Result=$result," \
        "ExecMainStatus=$(prop ExecMainStatus), deactivating while running: $seen_deactivating_alive"
   echo "$1: STATUS= texts: $stop_texts"
