@@ -210,7 +210,11 @@ void TeleopApp::run(const std::atomic<bool>& stop, double duration_s) {
     loop_.run(*this, stop);
     buses_->leave_loop_hosting();
     if (pending_reset_) {
+      service_step(ServiceStep::kFaultReset);
       perform_fault_reset();
+      if (service_ != nullptr) {
+        service_->end_steps();
+      }
       continue;
     }
     break;
@@ -223,12 +227,14 @@ void TeleopApp::shutdown() noexcept {
   status_.store(snapshot_);
   // Only drives that were energised are stopped (a failed start-up leaves most untouched), each
   // stop waits at most enable_timeout_ms in all, and a drive in fault is counted as such.
+  service_step(ServiceStep::kQuickStop);
   try {
     const hal::canopen::StopReport qs = drives_->quick_stop();
     log_stop_outcomes("quick stop on shutdown", qs);
   } catch (const std::exception& e) {
     message(Severity::kError, std::string("quick stop on shutdown: ") + e.what());
   }
+  service_step(ServiceStep::kDisable);
   try {
     const hal::canopen::StopReport off = drives_->disable();
     log_stop_outcomes("disabling the drives on shutdown", off);
@@ -239,6 +245,7 @@ void TeleopApp::shutdown() noexcept {
   } catch (const std::exception& e) {
     message(Severity::kError, std::string("disabling the drives on shutdown: ") + e.what());
   }
+  service_step(ServiceStep::kMasterStop);
   master_->stop();
   log_transition(sm_.stopped(), clock_.now_ns());
   status_.store(snapshot_);
