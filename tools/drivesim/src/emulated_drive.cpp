@@ -567,6 +567,7 @@ void EmulatedDrive::on_controlword(std::uint16_t cw) {
   if (next != state_) {
     request_transition(next);
   }
+  after_controlword(cmd);
 }
 
 void EmulatedDrive::request_transition(Cia402State next) {
@@ -582,7 +583,6 @@ void EmulatedDrive::request_transition(Cia402State next) {
     power_down_to_ = next;
     power_down_at_ns_ = now_ns_ + params_.power_down_delay_ns;
   }
-  after_controlword(cmd);
 }
 
 void EmulatedDrive::enter(Cia402State state) {
