@@ -26,6 +26,8 @@ if(TARGET teleopd AND TARGET drivesim)
   # of the unit runs without it (every other hardening setting stays as shipped).
   # The binary goes into the guest at its install path (--root-file), so the unit's ExecStart stays.
   string(REGEX REPLACE "^/" "" hil_sbin "${CMAKE_INSTALL_FULL_SBINDIR}")
+  # drivesim too: the systemd guest does not see every directory of a build tree under /tmp.
+  string(REGEX REPLACE "^/" "" hil_bin "${CMAKE_INSTALL_FULL_BINDIR}")
   set(hil_private_tmp "")
   if(CMAKE_BINARY_DIR MATCHES "^/tmp/")
     set(hil_private_tmp "s|^PrivateTmp=yes|PrivateTmp=no|\n")
@@ -36,6 +38,6 @@ if(TARGET teleopd AND TARGET drivesim)
   # the source tree (the systemd guest's /tmp is its own), so the test script runs from a copy.
   configure_file(systemd_hil_test.sh ${CMAKE_CURRENT_BINARY_DIR}/systemd_hil_test.sh COPYONLY)
   add_test(NAME systemd_uml_hil_test
-           COMMAND sh -c "mkdir -p ${CMAKE_CURRENT_BINARY_DIR}/hil && sed -f ${hil_unit}.sed ${CMAKE_BINARY_DIR}/systemd/teleopd.service > ${hil_unit} && exec ${CMAKE_CURRENT_SOURCE_DIR}/uml-systemd-run --unit ${hil_unit} --etc-file ${CMAKE_CURRENT_SOURCE_DIR}/teleopd-uml.yaml teleopd/teleopd.yaml --etc-file ${CMAKE_CURRENT_SOURCE_DIR}/teleopd-uml-vcan.yaml teleopd/teleopd-vcan.yaml --etc-file ${CMAKE_SOURCE_DIR}/config/robots/puma560_like.yaml teleopd/robots/puma560_like.yaml --etc-file ${CMAKE_SOURCE_DIR}/config/robots/puncture_arm.yaml teleopd/robots/puncture_arm.yaml --root-file $<TARGET_FILE:teleopd> ${hil_sbin}/teleopd --timeout 400 -- ${CMAKE_CURRENT_BINARY_DIR}/systemd_hil_test.sh $<TARGET_FILE:drivesim>")
+           COMMAND sh -c "mkdir -p ${CMAKE_CURRENT_BINARY_DIR}/hil && sed -f ${hil_unit}.sed ${CMAKE_BINARY_DIR}/systemd/teleopd.service > ${hil_unit} && exec ${CMAKE_CURRENT_SOURCE_DIR}/uml-systemd-run --unit ${hil_unit} --etc-file ${CMAKE_CURRENT_SOURCE_DIR}/teleopd-uml.yaml teleopd/teleopd.yaml --etc-file ${CMAKE_CURRENT_SOURCE_DIR}/teleopd-uml-vcan.yaml teleopd/teleopd-vcan.yaml --etc-file ${CMAKE_SOURCE_DIR}/config/robots/puma560_like.yaml teleopd/robots/puma560_like.yaml --etc-file ${CMAKE_SOURCE_DIR}/config/robots/puncture_arm.yaml teleopd/robots/puncture_arm.yaml --root-file $<TARGET_FILE:teleopd> ${hil_sbin}/teleopd --root-file $<TARGET_FILE:drivesim> ${hil_bin}/drivesim --timeout 400 -- ${CMAKE_CURRENT_BINARY_DIR}/systemd_hil_test.sh /${hil_bin}/drivesim")
   set_tests_properties(systemd_uml_hil_test PROPERTIES LABELS hil TIMEOUT 460)
 endif()

@@ -45,8 +45,10 @@ echo "start: activating seen=$seen_activating, active $(( (active_us - start_us)
 (( active_us > start_us )) || fail "active before the main process started?"
 journalctl -u teleopd --no-pager | grep -q 'drives enabled' ||
   fail "active, but the journal has no 'drives enabled' before READY"
-systemctl status --no-pager teleopd | grep -q "Status: \"$status_text" ||
-  fail "systemctl status does not show Status: \"$status_text\""
+# Read again, not compared with the text above: the mock's clutch stroke may move the daemon from
+# ready to following between the two reads.
+systemctl status --no-pager teleopd | grep -qE 'Status: "(ready|following)' ||
+  fail "systemctl status does not show Status: \"ready...\" or \"following...\""
 wd=$(prop WatchdogUSec)
 echo "watchdog: WatchdogUSec=$wd"
 
