@@ -241,6 +241,20 @@ TEST(BadConfigYaml, ASecondDocumentIsRefused) {
   EXPECT_EQ(errors_of("---\n" + base + "...\n"), "");
 }
 
+// yaml-cpp's document loop never ended on a ',' outside brackets (the 4-byte file ",,$" grew memory
+// until the kernel or the fuzzer stopped it); now it is a syntax error with line and column.
+TEST(BadConfigYaml, AStrayCommaIsASyntaxErrorNotAHang) {
+  const std::string msg =
+      ": YAML syntax error: unexpected ',' (a ',' separates items only inside [ ] or { }): delete "
+      "it or quote the value";
+  EXPECT_EQ(errors_of(",,$\n"), "in.yaml:1:1" + msg);
+  EXPECT_EQ(errors_of(","), "in.yaml:1:1" + msg);
+  EXPECT_EQ(errors_of("\n\n  ,\n"), "in.yaml:3:3" + msg);
+  const std::string base = test::base_config();
+  EXPECT_NE(errors_of(base + ",\n").find("YAML syntax error"), std::string::npos);
+  EXPECT_NE(errors_of(",\n" + base).find("YAML syntax error"), std::string::npos);
+}
+
 TEST(BadConfigYaml, TabInIndentationNamesLineColumnAndFix) {
   EXPECT_EQ(errors_of(test::replaced(test::base_config(), "  priority: 80", " \tpriority: 80")),
             "in.yaml:4:2: a tab in the indentation; YAML indents with spaces only: replace the tab "

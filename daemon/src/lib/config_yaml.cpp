@@ -1,9 +1,12 @@
 #include "config_yaml.hpp"
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 
 #include <cstddef>
 #include <map>
+#include <sstream>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -225,30 +228,55 @@ class TreeCheck {
   bool stopped_{false};
 };
 
-}  // namespace
+/// Records where each document starts; builds no nodes.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark& mark) override { start_ = mark; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& /*mark*/, YAML::anchor_t /*anchor*/) override {}
+  void OnAlias(const YAML::Mark& /*mark*/, YAML::anchor_t /*anchor*/) override {}
+  void OnScalar(const YAML::Mark& /*mark*/, const std::string& /*tag*/, YAML::anchor_t /*anchor*/,
+                const std::string& /*value*/) override {}
+  void OnSequenceStart(const YAML::Mark& /*mark*/, const std::string& /*tag*/,
+                       YAML::anchor_t /*anchor*/, YAML::EmitterStyle::value /*style*/) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& /*mark*/, const std::string& /*tag*/, YAML::anchor_t /*anchor*/,
+                  YAML::EmitterStyle::value /*style*/) override {}
+  void OnMapEnd() override {}
 
-YAML::Node load_yaml_document(const std::string& text, const std::string& name) {
-  ConfigContext ctx(name);
-  prescan(text, ctx);
-  if (!ctx.issues().empty()) {
-    throw ConfigError(ctx.take_issues());
+  [[nodiscard]] const YAML::Mark& start() const { return start_; }
+
+ private:
+  YAML::Mark start_;
+};
+
+/// Where the documents of `text` start, at most three, found with yaml-cpp's event parser.
+/// yaml-cpp 0.7's parser does not consume a ',' outside a flow collection: it reports an empty
+/// document at the same place on every call, so YAML::LoadAll never returns and grows memory (found
+/// by fuzzing with the 4-byte file ",,$"). A document that starts where the previous one started is
+/// that case, reported as a syntax error. Throws YAML::Exception on other syntax errors.
+void check_documents(const std::string& text, ConfigContext& ctx) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  std::vector<YAML::Mark> starts;
+  DocumentStarts handler;
+  while (starts.size() < 3 && parser.HandleNextDocument(handler)) {
+    const YAML::Mark& mark = handler.start();
+    if (!starts.empty() && mark.pos == starts.back().pos) {
+      const auto at = static_cast<std::size_t>(mark.pos);
+      const char c = at < text.size() ? text[at] : ' ';
+      const std::string shown = c == ',' ? std::string("','") : "'" + std::string(1, c) + "'";
+      ctx.error_at(mark, "",
+                   "YAML syntax error: unexpected " + shown +
+                       " (a ',' separates items only inside [ ] or { }): delete it or quote the "
+                       "value");
+      return;
+    }
+    starts.push_back(mark);
   }
-  std::vector<YAML::Node> docs;
-  try {
-    docs = YAML::LoadAll(text);
-  } catch (const YAML::DeepRecursion& e) {
-    ctx.error_at(e.mark, "", kDepthMessage);
-    throw ConfigError(ctx.take_issues());
-  } catch (const YAML::Exception& e) {
-    ctx.error_at(e.mark, "", "YAML syntax error: " + e.msg);
-    throw ConfigError(ctx.take_issues());
-  }
-  if (docs.empty()) {
-    return YAML::Node(YAML::NodeType::Null);
-  }
-  if (docs.size() > 1) {
+  if (starts.size() > 1) {
     const int line = second_document_line(text);
-    YAML::Mark mark = docs[1].Mark();
+    YAML::Mark mark = starts[1];
     if (line >= 0) {
       mark.line = line;
       mark.column = 0;
@@ -257,12 +285,39 @@ YAML::Node load_yaml_document(const std::string& text, const std::string& name) 
                  "a second YAML document starts here; a teleopd file holds one document: delete "
                  "this '---' and what follows, or merge it into the first");
   }
-  TreeCheck check(ctx);
-  check.walk(docs.front(), "", 0);
+}
+
+}  // namespace
+
+YAML::Node load_yaml_document(const std::string& text, const std::string& name) {
+  ConfigContext ctx(name);
+  prescan(text, ctx);
   if (!ctx.issues().empty()) {
     throw ConfigError(ctx.take_issues());
   }
-  return docs.front();
+  YAML::Node root;
+  try {
+    check_documents(text, ctx);
+    if (!ctx.issues().empty()) {
+      throw ConfigError(ctx.take_issues());
+    }
+    root = YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {
+    ctx.error_at(e.mark, "", kDepthMessage);
+    throw ConfigError(ctx.take_issues());
+  } catch (const YAML::Exception& e) {
+    ctx.error_at(e.mark, "", "YAML syntax error: " + e.msg);
+    throw ConfigError(ctx.take_issues());
+  }
+  if (!root.IsDefined()) {
+    return YAML::Node(YAML::NodeType::Null);
+  }
+  TreeCheck check(ctx);
+  check.walk(root, "", 0);
+  if (!ctx.issues().empty()) {
+    throw ConfigError(ctx.take_issues());
+  }
+  return root;
 }
 
 }  // namespace teleop::daemon::detail
