@@ -10,7 +10,7 @@ teleop_add_test(NAME canopen_sdo_test SOURCES test_sdo.cpp
                 DEPS ${canopen_deps} LABELS unit)
 teleop_add_test(NAME canopen_drive_system_test
                 SOURCES test_drive_system.cpp test_drive_faults.cpp test_drive_fd.cpp
-                        test_drive_lifecycle.cpp
+                        test_drive_lifecycle.cpp test_drive_restart.cpp
                 DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
 
 if(TELEOP_BUILD_BENCHMARKS)

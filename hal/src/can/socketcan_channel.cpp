@@ -15,16 +15,12 @@
 #include <cerrno>
 #include <cstring>
 #include <ctime>
-#include <limits>
 
 #include "teleop/hal/can_codec.hpp"
 #include "teleop/hal/can_error_frame.hpp"
 
 namespace teleop::hal {
 namespace {
-/// How often the realtime-monotonic offset for receive stamps is re-measured [ns].
-constexpr TimeNs kStampOffsetRefreshNs = 100'000'000;
-
 constexpr TimeNs kNsPerSecond = 1'000'000'000;
 constexpr std::size_t kMaxFilters = 512;  // CAN_RAW_FILTER_MAX
 
@@ -34,12 +30,6 @@ constexpr can_err_mask_t kErrorMask = CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ER
 
 TimeNs to_ns(const timespec& ts) noexcept {
   return static_cast<TimeNs>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec;
-}
-
-TimeNs clock_ns(clockid_t id) noexcept {
-  timespec ts{};
-  (void)clock_gettime(id, &ts);  // cannot fail for these clocks with a valid pointer
-  return to_ns(ts);
 }
 
 std::string errno_text(int err) {
@@ -322,38 +312,6 @@ void SocketCanChannel::account_overflow(std::uint32_t total) noexcept {
   }
 }
 
-TimeNs SocketCanChannel::receive_stamp(bool have_stamp, TimeNs real_stamp_ns) noexcept {
-  // The kernel's stamp (CLOCK_REALTIME) converted with the realtime-monotonic offset, which is
-  // re-measured every kStampOffsetRefreshNs of stamp time (or when a frame has no stamp), not per
-  // frame.
-  // Kernel stamps of successive frames only go back when the wall clock was stepped back. (A
-  // frame stamped before the last refresh is normal: it waited in the queue. Comparing with the
-  // refresh moment instead made every queued frame re-measure the offset, 3 clock reads each.)
-  const bool stepped_back = have_stamp && real_stamp_ns < last_real_stamp_ns_;
-  if (have_stamp) {
-    last_real_stamp_ns_ = real_stamp_ns;
-  }
-  const bool refresh = !have_stamp || stamp_offset_measurements_ == 0 || stepped_back ||
-                       real_stamp_ns - stamp_offset_taken_real_ns_ > kStampOffsetRefreshNs;
-  TimeNs upper = std::numeric_limits<TimeNs>::max();
-  if (refresh) {
-    const TimeNs mono_before = clock_ns(CLOCK_MONOTONIC);
-    const TimeNs real_now = clock_ns(CLOCK_REALTIME);
-    const TimeNs mono_after = clock_ns(CLOCK_MONOTONIC);
-    stamp_offset_ns_ = real_now - (mono_before + (mono_after - mono_before) / 2);
-    stamp_offset_taken_real_ns_ = real_now;
-    ++stamp_offset_measurements_;
-    upper = mono_after;  // a stamp is never in the future
-    if (!have_stamp) {
-      real_stamp_ns = mono_after + stamp_offset_ns_;
-    }
-  }
-  TimeNs stamp = real_stamp_ns - stamp_offset_ns_;
-  stamp = std::clamp(stamp, last_stamp_ns_, std::max(upper, last_stamp_ns_));
-  last_stamp_ns_ = stamp;
-  return stamp;
-}
-
 std::size_t SocketCanChannel::receive_batch(std::span<CanFrame> frames) noexcept {
   RxBuffers& rx = *rx_;
   std::size_t out = 0;
@@ -397,7 +355,7 @@ std::size_t SocketCanChannel::receive_batch(std::span<CanFrame> frames) noexcept
           account_overflow(total);
         }
       }
-      const TimeNs stamp = receive_stamp(have_stamp, real_stamp);
+      const TimeNs stamp = stamps_.convert(have_stamp, real_stamp);
       if (n != CAN_MTU && n != CANFD_MTU) {
         continue;  // not a frame (CAN XL is not enabled); ignore
       }

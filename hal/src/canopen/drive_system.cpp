@@ -240,6 +240,20 @@ void DriveSystem::Impl::configure_drive(DriveRuntime& d) {
   update_status(d, sw, clock_.now_ns());
 }
 
+std::string DriveSystem::Impl::boot_timeout_text(const DriveRuntime& d) const {
+  std::string text = "no boot-up message from " + who(d) + " within " +
+                     std::to_string(config_.boot_timeout_ms) +
+                     " ms of NMT reset communication: check power, node id, bitrate and "
+                     "termination";
+  if (d.stale_boot_stamp_ns != 0) {
+    const auto ms = [](TimeNs ns) { return std::to_string(static_cast<double>(ns) * 1e-6); };
+    text += " (a boot-up taken in " + ms(d.stale_boot_taken_ns - d.reset_sent_ns) +
+            " ms after the reset was sent did not count: its receive stamp is " +
+            ms(d.reset_sent_ns - d.stale_boot_stamp_ns) + " ms before the reset)";
+  }
+  return text;
+}
+
 void DriveSystem::Impl::confirm_nmt_start() {
   // check_timeouts() ends each drive's wait: an operational heartbeat or a PDO confirms the
   // start (dispatch()), else a node-state fault at nmt_start_deadline_ns.
@@ -268,6 +282,8 @@ void DriveSystem::configure() {
     d.fault_reported = false;
     d.boot_seen = false;
     d.reset_sent_ns = 0;
+    d.stale_boot_stamp_ns = 0;
+    d.stale_boot_taken_ns = 0;
     d.nmt = NmtState::kUnknown;
   }
   if (m.config_.reset_nodes) {
@@ -284,11 +300,7 @@ void DriveSystem::configure() {
         break;
       }
       if (m.clock_.now_ns() >= deadline) {
-        throw DriveStateError("no boot-up message from " + m.who(*missing) + " within " +
-                                  std::to_string(m.config_.boot_timeout_ms) +
-                                  " ms of NMT reset communication: check power, node id, "
-                                  "bitrate and termination",
-                              missing->node);
+        throw DriveStateError(m.boot_timeout_text(*missing), missing->node);
       }
       m.sleep_step(kServiceStepNs);
     }

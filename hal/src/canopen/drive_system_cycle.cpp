@@ -130,8 +130,13 @@ void DriveSystem::Impl::dispatch(int bus, const CanFrame& frame, TimeNs now_ns) 
     // stamped at that very instant was sent with it, not in answer to it); an unknown stamp (0)
     // or one on another time base (later than now) cannot tell, so it counts.
     const TimeNs stamp = frame.timestamp_ns;
-    if (state == NmtState::kBootUp && (stamp == 0 || stamp > now_ns || stamp > d.reset_sent_ns)) {
-      d.boot_seen = true;
+    if (state == NmtState::kBootUp) {
+      if (stamp == 0 || stamp > now_ns || stamp > d.reset_sent_ns) {
+        d.boot_seen = true;
+      } else {
+        d.stale_boot_stamp_ns = stamp;
+        d.stale_boot_taken_ns = now_ns;
+      }
     }
     d.last_heartbeat_ns = stamp != 0 && stamp <= now_ns ? stamp : now_ns;
     d.heartbeat_timed_out = false;

@@ -50,6 +50,10 @@ struct DriveRuntime {
   /// Clock time just before configure() sent NMT reset communication [ns]; a boot-up stamped
   /// at or before it is stale (sent before the reset) and does not count. 0 = no reset sent.
   TimeNs reset_sent_ns{0};
+  /// The last boot-up that did not count as the answer to the reset: its receive stamp and the
+  /// clock time it was taken in [ns] (0 = none); named in configure()'s boot timeout message.
+  TimeNs stale_boot_stamp_ns{0};
+  TimeNs stale_boot_taken_ns{0};
   TimeNs last_heartbeat_ns{0};
   /// After the NMT start: until this time a pre-operational heartbeat may have been sent before
   /// the drive took the start (they cross on the bus) and is not a state change; 0 once an
@@ -98,6 +102,8 @@ class DriveSystem::Impl final : public FramePump {
   void throw_if_stopping_fault(const std::string& during);
   /// Waits until every drive confirmed the NMT start (operational heartbeat or a PDO).
   void confirm_nmt_start();
+  /// configure()'s message when drive `d` sent no boot-up that answers the reset in time.
+  [[nodiscard]] std::string boot_timeout_text(const DriveRuntime& d) const;
   /// quick_stop() (quick = true) or disable().
   StopReport stop_all(bool quick);
 

@@ -6,11 +6,10 @@
 // - Error frames on (CAN_RAW_ERR_FILTER), decoded into bus_state() and take_errors().
 // - CAN FD (CAN_RAW_FD_FRAMES) when asked and the interface MTU is CANFD_MTU (72).
 // - Receive drops from SO_RXQ_OVFL (counters().dropped, kCanErrRxOverflow).
-// - Timestamps: the kernel's software receive stamp (SO_TIMESTAMPING, SOF_TIMESTAMPING_RX_SOFTWARE)
-//   is on CLOCK_REALTIME. receive() converts it to CLOCK_MONOTONIC with the realtime-monotonic
-//   offset measured at that moment (monotonic read on both sides of a realtime read), then clamps
-//   it to [previous stamp, now]: stamps are monotonic even when the wall clock is stepped, and
-//   never in the future. Frames without a kernel stamp are stamped with CLOCK_MONOTONIC at receive.
+// - Timestamps: the kernel's software receive stamp (SO_TIMESTAMPNS, CLOCK_REALTIME) converted to
+//   CLOCK_MONOTONIC by a ReceiveStampConverter (receive_stamp_converter.hpp): monotonic even when
+//   the wall clock is stepped, and never in the future. Frames without a kernel stamp are stamped
+//   with CLOCK_MONOTONIC at receive.
 // - Batches: send_batch() is one sendmmsg(2) and receive_batch() one recvmmsg(2) per
 //   kBatchFrames frames (send() and receive() are batches of one). Inside user-mode Linux a system
 //   call costs ~42 us, so a cycle's frames go out and come in with one call per bus.
@@ -26,6 +25,7 @@
 #include "teleop/hal/can_channel.hpp"
 #include "teleop/hal/can_channel_status.hpp"
 #include "teleop/hal/can_error.hpp"
+#include "teleop/hal/receive_stamp_converter.hpp"
 
 namespace teleop::hal {
 
@@ -80,7 +80,7 @@ class SocketCanChannel final : public CanChannel {
   /// the first frame, then every 100 ms of stamp time or after the wall clock went back
   /// (diagnostics; read from the receiving thread).
   [[nodiscard]] std::uint64_t stamp_offset_measurements() const noexcept {
-    return stamp_offset_measurements_;
+    return stamps_.offset_measurements();
   }
   /// The socket file descriptor (for poll/epoll in a non-real-time thread).
   [[nodiscard]] int fd() const noexcept { return fd_socket_; }
@@ -90,9 +90,6 @@ class SocketCanChannel final : public CanChannel {
   struct RxBuffers;  // recvmmsg headers, kernel frames and control buffers, allocated at open
 
   void apply_error_frame(std::uint32_t can_id, const std::uint8_t* data) noexcept;
-  /// Receive time [ns, CLOCK_MONOTONIC] of a frame with kernel stamp `real_stamp_ns`
-  /// (CLOCK_REALTIME; ignored when !have_stamp), monotonic and never in the future.
-  TimeNs receive_stamp(bool have_stamp, TimeNs real_stamp_ns) noexcept;
   /// Accounts the SO_RXQ_OVFL total drop count reported with a frame.
   void account_overflow(std::uint32_t total) noexcept;
 
@@ -100,15 +97,7 @@ class SocketCanChannel final : public CanChannel {
   int fd_socket_{-1};
   int mtu_{0};
   bool fd_{false};
-  TimeNs last_stamp_ns_{0};
-  // Realtime - monotonic offset used to convert kernel stamps, re-measured every
-  // kStampOffsetRefreshNs of stamp time (three clock reads), not per frame: inside user-mode Linux
-  // each clock read is a ~42 us syscall.
-  TimeNs stamp_offset_ns_{0};
-  TimeNs stamp_offset_taken_real_ns_{0};
-  TimeNs last_real_stamp_ns_{0};
-  std::uint64_t stamp_offset_measurements_{
-      0};  ///< kernel stamp of the previous frame [ns, CLOCK_REALTIME]
+  ReceiveStampConverter stamps_;  ///< kernel receive stamps to CLOCK_MONOTONIC
   std::uint32_t last_overflow_{0};
   std::unique_ptr<TxBuffers> tx_;
   std::unique_ptr<RxBuffers> rx_;
