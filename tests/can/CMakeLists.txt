@@ -13,3 +13,5 @@ teleop_add_test(NAME can_error_frame_test SOURCES can_error_frame_test.cpp
 # again inside UML (tests/hil: socketcan_open_error_hil).
 teleop_add_test(NAME socketcan_open_error_test SOURCES socketcan_open_error_test.cpp
                 DEPS teleop_hal_can LABELS unit)
+teleop_add_test(NAME receive_stamp_converter_test SOURCES receive_stamp_converter_test.cpp
+                DEPS teleop_hal_can LABELS unit)

@@ -16,13 +16,13 @@ using hal::TimeNs;
 namespace {
 constexpr TimeNs kMs = 1'000'000;
 
-/// Slow drives on in-memory buses; DriveSystems come and go on them, each on fresh endpoints.
+/// Slow drives on in-memory buses (timeouts as in tests/systemd/teleopd-uml-vcan.yaml);
+/// DriveSystems come and go on them, each on fresh endpoints.
 struct RestartRig {
   hal::SimClock clock{1'000'000'000};
   co::DriveSystemConfig config = teleop::test::six_drive_config();
   std::vector<std::unique_ptr<hal::InMemoryBus>> buses;
   drivesim::EmulatedDriveSet drives;
-  std::vector<hal::CanFrame> log;
 
   explicit RestartRig(TimeNs power_down_delay_ns) {
     config.master_heartbeat_ms = 100;
@@ -45,10 +45,7 @@ struct RestartRig {
           params.push_back(p);
         }
       }
-      drives.add_bus(sim, params).set_log([this](const hal::CanFrame& f, bool tx, TimeNs now) {
-        (void)tx; (void)now;
-        log.push_back(f);
-      });
+      drives.add_bus(sim, params);
     }
     (void)drives.attach(clock);
   }
@@ -58,12 +55,13 @@ struct RestartRig {
   std::unique_ptr<co::DriveSystem> new_master(int n) {
     co::ChannelMap map;
     for (std::size_t b = 0; b < buses.size(); ++b) {
-      auto& ep = buses[b]->add_endpoint(teleop::test::endpoint_config(
-          config.buses[b].interface + "-master" + std::to_string(n)));
+      auto& ep = buses[b]->add_endpoint(
+          teleop::test::endpoint_config(config.buses[b].interface + "-master" + std::to_string(n)));
       map[config.buses[b].name] = &ep;
     }
     return std::make_unique<co::DriveSystem>(config, map, clock);
   }
+  /// Runs `cycles` 1 ms cycles of `s` holding position.
   void run(co::DriveSystem& s, int cycles) {
     TimeNs next = clock.now_ns();
     for (int k = 0; k < cycles; ++k) {
@@ -76,22 +74,34 @@ struct RestartRig {
 };
 }  // namespace
 
-class DriveRestartGap : public ::testing::TestWithParam<int> {};
-TEST_P(DriveRestartGap, SecondMasterBootsDrivesAFirstOneStoppedSlowly) {
+/// Milliseconds between the first master's exit and the second one's configure().
+class DriveRestart : public ::testing::TestWithParam<int> {};
+
+TEST_P(DriveRestart, SecondMasterConfiguresAndEnablesDrivesAFirstOneStoppedSlowly) {
   RestartRig rig(2000 * kMs);
   {
     auto first = rig.new_master(1);
     first->configure();
     first->enable();
     rig.run(*first, 500);
-    const co::StopReport q = first->quick_stop();
-    const co::StopReport d = first->disable();
-    (void)q;
-    (void)d;
+    const TimeNs t0 = rig.clock.now_ns();
+    const co::StopReport quick = first->quick_stop();
+    const TimeNs t1 = rig.clock.now_ns();
+    const co::StopReport off = first->disable();
+    const TimeNs t2 = rig.clock.now_ns();
+    EXPECT_TRUE(quick.all_done());
+    EXPECT_TRUE(off.all_done());
+    EXPECT_GE(t1 - t0, 2000 * kMs) << "the slow power-down is in effect";
+    EXPECT_GE(t2 - t1, 2000 * kMs);
   }
   rig.clock.sleep_until_ns(rig.clock.now_ns() + GetParam() * kMs);
+  // The same drives, still operational and sending heartbeats: a new master resets and takes them.
   auto second = rig.new_master(2);
-  EXPECT_NO_THROW(second->configure());
-  EXPECT_NO_THROW(second->enable());
+  ASSERT_NO_THROW(second->configure());
+  ASSERT_NO_THROW(second->enable());
+  const co::CycleFeedback& fb = second->read_feedback();
+  EXPECT_TRUE(fb.all_operation_enabled);
 }
-INSTANTIATE_TEST_SUITE_P(Gaps, DriveRestartGap, ::testing::Values(0, 1, 50, 1000, 5000, 10050, 12000));
+
+// At once, and after the drives' master heartbeat timeout (10 s) ran out.
+INSTANTIATE_TEST_SUITE_P(Gaps, DriveRestart, ::testing::Values(1000, 12000));

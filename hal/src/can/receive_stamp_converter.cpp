@@ -23,6 +23,29 @@ StampClocks system_stamp_clocks() noexcept {
   return StampClocks{&monotonic_now, &realtime_now, nullptr};
 }
 
+TimeNs ReceiveStampConverter::measure_offset() noexcept {
+  TimeNs best_width = std::numeric_limits<TimeNs>::max();
+  TimeNs now = 0;
+  for (int attempt = 0; attempt < kOffsetAttempts; ++attempt) {
+    const TimeNs mono_before = clocks_.monotonic_ns(clocks_.context);
+    const TimeNs real_now = clocks_.realtime_ns(clocks_.context);
+    const TimeNs mono_after = clocks_.monotonic_ns(clocks_.context);
+    now = mono_after;
+    const TimeNs width = mono_after - mono_before;
+    if (width < best_width) {
+      best_width = width;
+      offset_ns_ = real_now - (mono_before + width / 2);
+      offset_taken_real_ns_ = real_now;
+    }
+    if (width <= kMaxOffsetWidthNs) {
+      break;
+    }
+  }
+  offset_width_ns_ = best_width;
+  ++measurements_;
+  return now;
+}
+
 TimeNs ReceiveStampConverter::convert(bool have_stamp, TimeNs real_stamp_ns) noexcept {
   // Kernel stamps of successive frames only go back when the wall clock was stepped back. (A
   // frame stamped before the last measurement is normal: it waited in the queue. Comparing with
@@ -31,19 +54,15 @@ TimeNs ReceiveStampConverter::convert(bool have_stamp, TimeNs real_stamp_ns) noe
   if (have_stamp) {
     last_real_stamp_ns_ = real_stamp_ns;
   }
-  const bool refresh = !have_stamp || measurements_ == 0 || stepped_back ||
+  // A wide (rough) offset is measured again for the first frame received after it.
+  const bool rough = offset_width_ns_ > kMaxOffsetWidthNs && real_stamp_ns > offset_taken_real_ns_;
+  const bool refresh = !have_stamp || measurements_ == 0 || stepped_back || rough ||
                        real_stamp_ns - offset_taken_real_ns_ > kOffsetRefreshNs;
   TimeNs upper = std::numeric_limits<TimeNs>::max();
   if (refresh) {
-    const TimeNs mono_before = clocks_.monotonic_ns(clocks_.context);
-    const TimeNs real_now = clocks_.realtime_ns(clocks_.context);
-    const TimeNs mono_after = clocks_.monotonic_ns(clocks_.context);
-    offset_ns_ = real_now - (mono_before + (mono_after - mono_before) / 2);
-    offset_taken_real_ns_ = real_now;
-    ++measurements_;
-    upper = mono_after;  // a stamp is never in the future
+    upper = measure_offset();  // a stamp is never in the future
     if (!have_stamp) {
-      real_stamp_ns = mono_after + offset_ns_;
+      real_stamp_ns = upper + offset_ns_;
     }
   }
   TimeNs stamp = real_stamp_ns - offset_ns_;
