@@ -1,12 +1,17 @@
 // A second DriveSystem on drives that a first one stopped slowly (the emulated drives take their
 // power_down_delay_ns to leave operation enabled and quick stop active, like drivesim
-// --slow-stop-ms): a daemon restart on the same set of drives, as on a cart.
+// --slow-stop-ms): a daemon restart on the same set of drives, as on a cart; and what configure()
+// says when the drives' boot-ups are stamped before its reset (the receive-stamp error that made a
+// second teleopd on the same drivesim fail in the systemd HIL test).
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "sim_rig.hpp"
+#include "teleop/hal/canopen/errors.hpp"
 
 namespace co = teleop::hal::canopen;
 namespace hal = teleop::hal;
@@ -105,3 +110,58 @@ TEST_P(DriveRestart, SecondMasterConfiguresAndEnablesDrivesAFirstOneStoppedSlowl
 
 // At once, and after the drives' master heartbeat timeout (10 s) ran out.
 INSTANTIATE_TEST_SUITE_P(Gaps, DriveRestart, ::testing::Values(1000, 12000));
+
+namespace {
+/// A master channel whose receive stamps are `shift_ns` early: the SocketCAN stamp error (an
+/// interrupted realtime-monotonic offset measurement) that failed the systemd HIL restart.
+class EarlyStampChannel final : public hal::CanChannel {
+ public:
+  EarlyStampChannel(hal::CanChannel& inner, TimeNs shift_ns) : inner_(inner), shift_ns_(shift_ns) {}
+  hal::SendStatus send(const hal::CanFrame& frame) noexcept override { return inner_.send(frame); }
+  bool receive(hal::CanFrame& frame) noexcept override {
+    if (!inner_.receive(frame)) {
+      return false;
+    }
+    frame.timestamp_ns -= shift_ns_;
+    return true;
+  }
+  bool wait_readable(std::chrono::nanoseconds timeout) noexcept override {
+    return inner_.wait_readable(timeout);
+  }
+  [[nodiscard]] hal::BusState bus_state() const noexcept override { return inner_.bus_state(); }
+  std::uint32_t take_errors() noexcept override { return inner_.take_errors(); }
+  [[nodiscard]] hal::CanCounters counters() const noexcept override { return inner_.counters(); }
+  [[nodiscard]] bool fd_enabled() const noexcept override { return inner_.fd_enabled(); }
+  [[nodiscard]] std::string_view name() const noexcept override { return inner_.name(); }
+
+ private:
+  hal::CanChannel& inner_;
+  TimeNs shift_ns_;
+};
+}  // namespace
+
+TEST(DriveRestart, BootUpsStampedBeforeTheResetFailConfigureWithTheStampsNamed) {
+  // Boot-ups come 2 ms after the reset (the emulated boot delay) but are stamped 15 ms early, as
+  // in the HIL run: none counts, and the time-out says why instead of blaming the wiring.
+  RestartRig rig(0);
+  rig.config.boot_timeout_ms = 200;
+  std::vector<std::unique_ptr<EarlyStampChannel>> channels;
+  co::ChannelMap map;
+  for (std::size_t b = 0; b < rig.buses.size(); ++b) {
+    auto& ep = rig.buses[b]->add_endpoint(
+        teleop::test::endpoint_config(rig.config.buses[b].interface + "-master"));
+    channels.push_back(std::make_unique<EarlyStampChannel>(ep, 15 * kMs));
+    map[rig.config.buses[b].name] = channels.back().get();
+  }
+  co::DriveSystem system(rig.config, map, rig.clock);
+  std::string what;
+  try {
+    system.configure();
+  } catch (const co::DriveStateError& e) {
+    what = e.what();
+  }
+  EXPECT_NE(what.find("no boot-up message from drive 'j1'"), std::string::npos) << what;
+  EXPECT_NE(what.find("its receive stamp is 1"), std::string::npos) << what;  // 13-15 ms
+  EXPECT_NE(what.find("ms before the reset; are the receive stamps right?"), std::string::npos)
+      << what;
+}

@@ -102,17 +102,13 @@ ExecStart=
 ExecStart=$exec_start --config /etc/teleopd/teleopd-vcan.yaml
 CONF
 systemctl daemon-reload || fail "daemon-reload failed"
-# start_drivesim: a fresh set of slow drives (powered on anew) for each stop below.
-drivesim_pid=
-start_drivesim() {
-  [[ -n $drivesim_pid ]] && { kill "$drivesim_pid" 2>/dev/null; wait "$drivesim_pid" 2>/dev/null; }
-  "$drivesim" --bus vcan0:1,2,3 --bus vcan1:4,5,6 --initial-position 0 --rt-priority 70 \
-    --period-us 5000 --slow-stop-ms "$slow_ms" > /tmp/drivesim.log 2>&1 &
-  drivesim_pid=$!
-  sleep 0.5
-  kill -0 "$drivesim_pid" 2>/dev/null || { cat /tmp/drivesim.log; fail "drivesim did not start"; }
-}
-start_drivesim
+# One drivesim for the whole of step 4, as a cart has one set of drives: the second teleopd below
+# takes over drives the first one stopped.
+"$drivesim" --bus vcan0:1,2,3 --bus vcan1:4,5,6 --initial-position 0 --rt-priority 70 \
+  --period-us 5000 --slow-stop-ms "$slow_ms" > /tmp/drivesim.log 2>&1 &
+drivesim_pid=$!
+sleep 0.5
+kill -0 "$drivesim_pid" 2>/dev/null || { cat /tmp/drivesim.log; fail "drivesim did not start"; }
 
 # start_slow: starts the unit on the slow drives and waits until it is active.
 start_slow() {
@@ -179,9 +175,6 @@ check_stop "slow stop by SIGTERM" "$since"
 # 4b. systemctl stop.
 sleep 1
 since=$(date '+%Y-%m-%d %H:%M:%S')
-# A second teleopd on the drives the first one stopped got no boot-up after its NMT reset within
-# 20 s in one clean-clone run (cause not yet found); each stop here gets freshly powered drives.
-start_drivesim
 start_slow "slow systemctl stop"
 systemctl stop --no-block teleopd || fail "systemctl stop failed"
 watch_stop "slow systemctl stop"

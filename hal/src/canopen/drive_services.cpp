@@ -1,6 +1,8 @@
 // DriveSystem: the blocking CiA 402 services (enable, quick stop, disable, fault reset) and the
-// delivery of the faults they see.
+// delivery of the faults they see, and the text of a boot-up time-out in configure().
 #include <algorithm>
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include "drive_system_impl.hpp"
@@ -339,6 +341,23 @@ void DriveSystem::fault_reset() {
     m.throw_if_stopping_fault("fault reset stopped");
   }
   m.deliver_faults();
+}
+
+std::string DriveSystem::Impl::boot_timeout_text(const DriveRuntime& d) const {
+  std::string text = "no boot-up message from " + who(d) + " within " +
+                     std::to_string(config_.boot_timeout_ms) +
+                     " ms of NMT reset communication: check power, node id, bitrate and "
+                     "termination";
+  if (d.stale_boot_stamp_ns != 0) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  " (a boot-up taken in %.1f ms after the reset was sent did not count: its "
+                  "receive stamp is %.1f ms before the reset; are the receive stamps right?)",
+                  static_cast<double>(d.stale_boot_taken_ns - d.reset_sent_ns) * 1e-6,
+                  static_cast<double>(d.reset_sent_ns - d.stale_boot_stamp_ns) * 1e-6);
+    text += buf;
+  }
+  return text;
 }
 
 }  // namespace teleop::hal::canopen

@@ -240,20 +240,6 @@ void DriveSystem::Impl::configure_drive(DriveRuntime& d) {
   update_status(d, sw, clock_.now_ns());
 }
 
-std::string DriveSystem::Impl::boot_timeout_text(const DriveRuntime& d) const {
-  std::string text = "no boot-up message from " + who(d) + " within " +
-                     std::to_string(config_.boot_timeout_ms) +
-                     " ms of NMT reset communication: check power, node id, bitrate and "
-                     "termination";
-  if (d.stale_boot_stamp_ns != 0) {
-    const auto ms = [](TimeNs ns) { return std::to_string(static_cast<double>(ns) * 1e-6); };
-    text += " (a boot-up taken in " + ms(d.stale_boot_taken_ns - d.reset_sent_ns) +
-            " ms after the reset was sent did not count: its receive stamp is " +
-            ms(d.reset_sent_ns - d.stale_boot_stamp_ns) + " ms before the reset)";
-  }
-  return text;
-}
-
 void DriveSystem::Impl::confirm_nmt_start() {
   // check_timeouts() ends each drive's wait: an operational heartbeat or a PDO confirms the
   // start (dispatch()), else a node-state fault at nmt_start_deadline_ns.
