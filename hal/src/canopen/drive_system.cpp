@@ -268,6 +268,8 @@ void DriveSystem::configure() {
     d.fault_reported = false;
     d.boot_seen = false;
     d.reset_sent_ns = 0;
+    d.stale_boot_stamp_ns = 0;
+    d.stale_boot_taken_ns = 0;
     d.nmt = NmtState::kUnknown;
   }
   if (m.config_.reset_nodes) {
@@ -284,11 +286,7 @@ void DriveSystem::configure() {
         break;
       }
       if (m.clock_.now_ns() >= deadline) {
-        throw DriveStateError("no boot-up message from " + m.who(*missing) + " within " +
-                                  std::to_string(m.config_.boot_timeout_ms) +
-                                  " ms of NMT reset communication: check power, node id, "
-                                  "bitrate and termination",
-                              missing->node);
+        throw DriveStateError(m.boot_timeout_text(*missing), missing->node);
       }
       m.sleep_step(kServiceStepNs);
     }
