@@ -1,5 +1,5 @@
-// Bit-time arithmetic against REFERENCE §7 and against an independent bit-level frame encoder
-// (real CRC-15 and real bit stuffing).
+// Bit-time arithmetic against docs/reference.md#can-frame-bit-counts and against an independent
+// bit-level frame encoder (real CRC-15 and real bit stuffing).
 #include "teleop/hal/can_bit_timing.hpp"
 
 #include <gtest/gtest.h>
@@ -73,7 +73,7 @@ int count_stuff_bits(const std::vector<int>& bits) {
 }
 
 TEST(CanBitTiming, ReferenceTable) {
-  // REFERENCE §7 table.
+  // The table of docs/reference.md#can-frame-bit-counts.
   EXPECT_EQ(can_frame_bits(0, CanStuffing::kNominal), 47U);
   EXPECT_EQ(can_frame_bits(4, CanStuffing::kNominal), 79U);
   EXPECT_EQ(can_frame_bits(6, CanStuffing::kNominal), 95U);
@@ -176,14 +176,16 @@ TEST(CanBitTiming, FrameTimes) {
   EXPECT_EQ(can_frame_time_ns(8, false, false, false, CanStuffing::kNominal, {500'000, 0}),
             222'000);
   EXPECT_EQ(can_frame_time_ns(8, false, false, false, CanStuffing::kNone, one_mbit), 0);
-  // CAN FD 1/5 Mbit/s, REFERENCE §7: ~30 us + (32 + 8n) * 0.2 us for n <= 16.
+  // CAN FD 1/5 Mbit/s: ~30 us + (32 + 8n) * 0.2 us for n <= 16
+  // (docs/reference.md#can-frame-bit-counts).
   const CanBitrates fd_rates{1'000'000, 5'000'000};
   EXPECT_EQ(can_frame_time_ns(6, true, true, false, CanStuffing::kNominal, fd_rates),
             30'000 + (32 + 48) * 200);
   // Without BRS everything runs at the nominal rate.
   EXPECT_EQ(can_frame_time_ns(6, true, false, false, CanStuffing::kNominal, fd_rates),
             (30 + 32 + 48) * 1000);
-  // REFERENCE §7: one 48-byte FD command frame + six 6-byte FD TPDOs + a classical SYNC ~ 44 %.
+  // docs/reference.md#can-bus-load: one 48-byte FD command frame + six 6-byte FD TPDOs + a
+  // classical SYNC ~ 44 %.
   const std::int64_t cycle =
       can_frame_time_ns(48, true, true, false, CanStuffing::kNominal, fd_rates) +
       6 * can_frame_time_ns(6, true, true, false, CanStuffing::kNominal, fd_rates) +

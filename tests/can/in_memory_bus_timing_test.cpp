@@ -1,5 +1,6 @@
-// InMemoryBus timing model against the REFERENCE §7 bit arithmetic, overload -> lateness in
-// simulated time, and single-threaded simulation through SimClock advance hooks.
+// InMemoryBus timing model against the bit arithmetic of docs/reference.md#can-frame-bit-counts,
+// overload -> lateness in simulated time, and single-threaded simulation through SimClock advance
+// hooks.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -42,7 +43,7 @@ TEST(InMemoryBusTiming, FrameReceivableAfterItsBitTime) {
     InMemoryEndpoint& a = bus.add_endpoint(ep("a"));
     InMemoryEndpoint& b = bus.add_endpoint(ep("b"));
     ASSERT_EQ(a.send(frame_of_len(0x181, 8)), SendStatus::kOk);
-    const TimeNs bit_time = s == CanStuffing::kNominal ? 111'000 : 135'000;  // REFERENCE §7
+    const TimeNs bit_time = s == CanStuffing::kNominal ? 111'000 : 135'000;  // ISO 11898-1, n = 8
     EXPECT_EQ(bus.frame_time_ns(frame_of_len(0x181, 8)), bit_time);
     CanFrame f;
     clock.set_ns(5'000'000 + bit_time - 1);
@@ -82,8 +83,9 @@ TEST(InMemoryBusTiming, FramesQueueBehindABusyBus) {
   EXPECT_EQ(st.max_queue_delay_ns, 94'000 + 158'000);
 }
 
-// The REFERENCE §7 cycle: 1 SYNC + 6 RPDO + 6 TPDO every 1 ms at 1 Mbit/s, all queued at the
-// cycle start. Returns the lateness [ns] of each cycle's SYNC (delivery - cycle start).
+// The cycle of docs/reference.md#can-bus-load: 1 SYNC + 6 RPDO + 6 TPDO every 1 ms at 1 Mbit/s, all
+// queued at the cycle start. Returns the lateness [ns] of each cycle's SYNC (delivery - cycle
+// start).
 std::vector<TimeNs> sync_lateness(std::uint8_t pdo_len, CanStuffing s, int cycles) {
   SimClock clock(0);
   InMemoryBus bus(clock, timed(1'000'000, s));
@@ -121,7 +123,7 @@ TEST(InMemoryBusTiming, OverloadShowsUpAsGrowingLateness) {
   for (const TimeNs l : fits) {
     EXPECT_EQ(l, 47'000);
   }
-  // 6 B / 6 B nominal: 47 + 12 * 95 = 1187 bit times per 1000 (REFERENCE's "119 %") -> each
+  // 6 B / 6 B nominal: 47 + 12 * 95 = 1187 bit times per 1000 (118.7 %) -> each
   // cycle's SYNC goes out 187 us later than the last one's.
   const std::vector<TimeNs> over = sync_lateness(6, CanStuffing::kNominal, kCycles);
   ASSERT_EQ(over.size(), static_cast<std::size_t>(kCycles));

@@ -33,7 +33,7 @@ set_source_files_properties(hil_master.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-
 # each per cycle (canopen_hil_master prints it), which fits. canbusload does not fit beside them at
 # 1 kHz: it reads frame by frame, two system calls a frame, 14 000 frames/s; so the bus-load
 # comparison runs as its own test at 2 ms (7 000 frames/s), with the budget computed for 2 ms.
-# UML timing is functional evidence only (REFERENCE §8).
+# UML timing is functional evidence only (docs/reference.md#linux-and-uml-for-hil-tests).
 set(TELEOP_HIL_CANOPEN_PERIOD_US 1000 CACHE STRING "control period of the CANopen HIL tests [us]")
 set(TELEOP_HIL_BUSLOAD_PERIOD_US 2000 CACHE STRING "control period of the canbusload HIL test [us]")
 set(hil_args --drivesim $<TARGET_FILE:drivesim> --period-us ${TELEOP_HIL_CANOPEN_PERIOD_US})

@@ -432,8 +432,9 @@ int main(int argc, char** argv) {
                    static_cast<double>(sim_after.switches - sim_before.switches) /
                        static_cast<double>(cycles));
     }
-    // REFERENCE §8: one CPU in UML; a guest starved by its host cannot hold the period, and then no
-    // protocol check below means anything. Say so instead of reporting protocol failures.
+    // One CPU in UML (docs/reference.md#linux-and-uml-for-hil-tests); a guest starved by its host
+    // cannot hold the period, and then no protocol check below means anything. Say so instead of
+    // reporting protocol failures.
     check(overruns <= cycles / 20, "the master loop held its " + std::to_string(period_us) +
                                        " us period (" + std::to_string(overruns) + " overruns in " +
                                        std::to_string(cycles) +

@@ -1,4 +1,5 @@
-// Bus budget against the exact bit counts of REFERENCE §7.
+// Bus budget against the exact bit counts of docs/reference.md#can-frame-bit-counts and
+// #can-bus-load.
 #include <gtest/gtest.h>
 
 #include "teleop/hal/canopen/bus_budget.hpp"
@@ -62,7 +63,7 @@ TEST(BusBudget, SixDrivesFourByteOnOneBusIs99Point5PercentNominal) {
 
 TEST(BusBudget, SixDrivesSixByteIs119PercentNominal) {
   const auto r = co::compute_bus_budget(one_bus(6, true));
-  // 47 + 12 × 95 = 1187 bits: REFERENCE §7 rounds this to "119 %".
+  // 47 + 12 × 95 = 1187 bits: 118.7 % (docs/reference.md#can-bus-load).
   EXPECT_NEAR(r.buses[0].nominal_load, 1.187, 1e-12);
   EXPECT_NEAR(r.buses[0].worst_load, 1.435, 1e-12);
 }

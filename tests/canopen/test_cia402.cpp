@@ -1,5 +1,6 @@
-// CiA 402 state machine: statusword table (REFERENCE §5), controlword commands, every transition
-// of the drive side (pure function and the emulated drive), fault-reset edge and quick stop.
+// CiA 402 state machine: statusword table (docs/reference.md#cia-402-controlword-and-statusword),
+// controlword commands, every transition of the drive side (pure function and the emulated drive),
+// fault-reset edge and quick stop.
 #include <gtest/gtest.h>
 
 #include <vector>

@@ -1,4 +1,4 @@
-// Codecs checked against the byte layouts of CiA 301 (REFERENCE §4).
+// Codecs checked against the byte layouts of CiA 301 (docs/reference.md, CiA 301 sections).
 #include <gtest/gtest.h>
 
 #include <cmath>

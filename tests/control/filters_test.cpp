@@ -1,6 +1,6 @@
-// Filters against closed forms: moving-average gain (REFERENCE §3) and delay, no drift over an hour
-// of samples; Butterworth -3 dB at its cutoff, tremor-band attenuation and DC group delay; One Euro
-// smoothing at rest and following a fast step.
+// Filters against closed forms: moving-average gain (docs/reference.md#tremor-and-filter-figures)
+// and delay, no drift over an hour of samples; Butterworth -3 dB at its cutoff, tremor-band
+// attenuation and DC group delay; One Euro smoothing at rest and following a fast step.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -63,7 +63,8 @@ double db(double g) {
 }
 
 TEST(MovingAverage, GainInTremorBandMatchesClosedForm) {
-  const double ref[] = {0.977, 0.964, 0.948};  // REFERENCE §3, n = 15
+  // n = 15: docs/reference.md#tremor-and-filter-figures.
+  const double ref[] = {0.977, 0.964, 0.948};
   const double hz[] = {8.0, 10.0, 12.0};
   for (int i = 0; i < 3; ++i) {
     MovingAverageFilter<1> ma(15);
@@ -141,7 +142,8 @@ TEST(Butterworth, MinusThreeDecibelsAtCutoffAndTremorAttenuation) {
     std::printf("butterworth fc=%.1f Hz: gain at fc %.5f (%.3f dB)\n", fc, r.gain, db(r.gain));
     EXPECT_NEAR(r.gain, std::sqrt(0.5), 1e-3);
   }
-  const double ref_db[] = {-12.3, -16.0, -19.1};  // REFERENCE §3, fc = 4 Hz
+  // fc = 4 Hz: docs/reference.md#tremor-and-filter-figures.
+  const double ref_db[] = {-12.3, -16.0, -19.1};
   const double hz[] = {8.0, 10.0, 12.0};
   for (int i = 0; i < 3; ++i) {
     ButterworthFilter<1> bw(4.0, kFs);

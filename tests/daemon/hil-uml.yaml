@@ -8,9 +8,9 @@
 # share. Measured with this file: teleopd's cycle computes in p50 ~0.43 ms there (18 us on the
 # host) with drivesim below the loop (FIFO 70). At 1 kHz (tried: rate 1000, master 2000 Hz,
 # moving average 15, tpdo_miss_limit 400) it tracked with rms 0.30 mm but overran 1.4-2 % of the
-# cycles, and 53-56 ms guest stalls gave maxima of 3-8 mm; so the loop runs at 250 Hz, with
-# lenient start-up timeouts. UML timing is
-# functional evidence only (REFERENCE §8): none of these figures is a performance figure.
+# cycles, and 53-56 ms guest stalls gave maxima of 3-8 mm; so the loop runs at 250 Hz, with lenient
+# start-up timeouts. UML timing is functional evidence only
+# (docs/reference.md#linux-and-uml-for-hil-tests): none of these figures is a performance figure.
 
 loop:
   rate_hz: 250                 # 4 ms cycle: fits the guest; also the SYNC/interpolation period

@@ -41,11 +41,11 @@ hb_timeout_ms=$(cfgval heartbeat_timeout_ms)
   fail "--check-config: $(cat "$out/check-config.txt")"
 
 # One drivesim per bus (three drives each). Priority: SCHED_FIFO 70, below the loop's 80
-# (REFERENCE §8), so a cycle's frames reach drivesim after the loop has sent them all, and drivesim
-# answers while the loop sleeps. (Before the CAN layer batched a cycle's frames into one system
-# call per bus, teleopd's start-up polling kept the one CPU busy and drivesim had to run above the
-# loop, FIFO 90; then it pre-empted the loop at every frame and the cycle took ~2 ms in the guest.
-# Now: p50 ~0.43 ms.) Override with TELEOP_HIL_DRIVESIM_RT.
+# (docs/reference.md#linux-and-uml-for-hil-tests), so a cycle's frames reach drivesim after the loop
+# has sent them all, and drivesim answers while the loop sleeps. (Before the CAN layer batched a
+# cycle's frames into one system call per bus, teleopd's start-up polling kept the one CPU busy and
+# drivesim had to run above the loop, FIFO 90; then it pre-empted the loop at every frame and the
+# cycle took ~2 ms in the guest. Now: p50 ~0.43 ms.) Override with TELEOP_HIL_DRIVESIM_RT.
 # All drives power on at count 0; the config's joint offsets make that the start posture.
 # --period-us 5000: SYNC wakes it every cycle anyway; a shorter idle poll only costs system calls.
 drivesim_rt=${TELEOP_HIL_DRIVESIM_RT:-70}

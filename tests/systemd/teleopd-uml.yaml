@@ -6,12 +6,12 @@
 # Why not the default: inside user-mode Linux every system call traps to the host, ~42 us each,
 # clock_gettime included (no vDSO). A 1 kHz cycle there takes p50 ~1.6 ms, so the default config
 # overruns every cycle, faults ("loop overruns") and the test never sees a healthy daemon. UML
-# timing is functional evidence only (REFERENCE.md section 8): this file slows the loop to 100 Hz
-# (10 ms period; ~6x the measured UML cycle, but a UML cycle measured 10-15 ms on a loaded host),
-# lowers the PD gains to match, counts overruns without faulting on them, and widens
-# the timeouts that count in wall-clock time so a stalled guest does not look like a dead drive
-# or master. What the test checks (READY, STATUS, watchdog, drives disabled on stop) does not
-# depend on the rate. Check with: teleopd --check-config -c tests/systemd/teleopd-uml.yaml
+# timing is functional evidence only (docs/reference.md#linux-and-uml-for-hil-tests): this file
+# slows the loop to 100 Hz (10 ms period; ~6x the measured UML cycle, but a UML cycle measured
+# 10-15 ms on a loaded host), lowers the PD gains to match, counts overruns without faulting on
+# them, and widens the timeouts that count in wall-clock time so a stalled guest does not look
+# like a dead drive or master. What the test checks (READY, STATUS, watchdog, drives disabled
+# on stop) does not depend on the rate. Check with: teleopd --check-config -c tests/systemd/teleopd-uml.yaml
 
 loop:
   rate_hz: 100               # cycle rate [Hz] (UML: 10 ms period; the default 1000 overruns)

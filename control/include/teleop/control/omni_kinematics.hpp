@@ -1,6 +1,7 @@
 #pragma once
-// Kinematic model of the Phantom Omni / Geomagic Touch master (REFERENCE §2). Pure Eigen, no I/O,
-// no allocation.
+// Kinematic model of the Phantom Omni / Geomagic Touch master
+// (docs/reference.md#openhaptics-hd-api, #phantom-omni-geometry). Pure Eigen, no I/O, no
+// allocation.
 //
 // Frames (all right-handed):
 //   * Device frame D = the frame of HD_CURRENT_POSITION. Facing the device: +x right, +y up,

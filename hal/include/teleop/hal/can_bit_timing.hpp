@@ -1,6 +1,7 @@
 #pragma once
-// Bit-time arithmetic of CAN frames (REFERENCE §7), shared by the in-memory bus timing model and
-// the CANopen bus-load budget. Everything is constexpr and exact (integer bits).
+// Bit-time arithmetic of CAN frames (ISO 11898-1:2015; docs/reference.md#can-frame-bit-counts),
+// shared by the in-memory bus timing model and the CANopen bus-load budget. Everything is constexpr
+// and exact (integer bits).
 //
 // Classical frame, 11-bit id (2.0A), n data bytes, 3-bit interframe space included:
 //   SOF 1 + id 11 + RTR 1 + IDE 1 + r0 1 + DLC 4 + data 8n + CRC 15 + CRC delim 1 + ACK 2 + EOF 7
@@ -15,7 +16,7 @@
 //   data phase: ESI 1 + DLC 4 + data 8n + stuff count 4 + CRC 17 (n <= 16) or 21 (n > 16) + fixed
 //     stuff bits (one before the stuff count, one after every 4 bits of stuff count + CRC: 6 or 7)
 //     = 32 + 8n (n <= 16) or 37 + 8n (n > 16) bits.
-//   REFERENCE §7's approximation "30 us + (32 + 8n) * 0.2 us" at 1/5 Mbit/s is this for n <= 16.
+//   The approximation "30 us + (32 + 8n) * 0.2 us" at 1/5 Mbit/s is this for n <= 16.
 //   Dynamic stuffing applies to SOF..data (the fixed stuff bits are already counted); in the worst
 //   case floor((L - 1) / 4) for the L dynamic bits, of which floor((17 - 1) / 4) = 4 fall in the
 //   arbitration part (extended: 36 dynamic arbitration bits -> 8).

@@ -1,8 +1,9 @@
 #pragma once
 // TEST-ONLY stand-in of the OpenHaptics HD API, written by this project from the public function
-// names (REFERENCE §2). Nothing is copied from the vendor: the numeric values of the types and
-// constants here are our own and do not match the SDK's; code that uses the names (as the backend
-// does) compiles against either. The scripting side is in hd_standin_control.hpp.
+// names (docs/reference.md#openhaptics-hd-api). Nothing is copied from the vendor: the numeric
+// values of the types and constants here are our own and do not match the SDK's; code that uses the
+// names (as the backend does) compiles against either. The scripting side is in
+// hd_standin_control.hpp.
 
 #ifdef __cplusplus
 extern "C" {

@@ -1,6 +1,7 @@
 #pragma once
-// Bus-load budget per bus (REFERENCE §7): bits per cycle and load, nominal and worst-case
-// (bit stuffing), for the configured PDO layout. Refuses configurations above the ceiling.
+// Bus-load budget per bus (docs/reference.md#can-bus-load): bits per cycle and load, nominal and
+// worst-case (bit stuffing), for the configured PDO layout. Refuses configurations above the
+// ceiling.
 #include <string>
 #include <vector>
 

@@ -1,5 +1,6 @@
 #pragma once
-// CiA 402 power state machine: statusword decoding and controlword commands (REFERENCE §5).
+// CiA 402 power state machine: statusword decoding and controlword commands (CiA 402 part 2;
+// docs/reference.md#cia-402-state-machine and #cia-402-controlword-and-statusword).
 #include <cstdint>
 
 namespace teleop::hal::canopen {
@@ -17,7 +18,8 @@ enum class Cia402State : std::uint8_t {
   kUnknown,  ///< statusword matches no row of the table
 };
 
-/// Decodes the state from a statusword (mask/value table of REFERENCE §5).
+/// Decodes the state from a statusword (mask/value table of
+/// docs/reference.md#cia-402-controlword-and-statusword).
 Cia402State decode_statusword(std::uint16_t statusword) noexcept;
 
 /// Name of a state ("operation enabled", ...). Static string.
@@ -42,7 +44,8 @@ inline constexpr std::uint16_t kFollowingError = 1U << 13;    ///< CSP: followin
 std::uint16_t for_state(Cia402State state) noexcept;
 }  // namespace statusword
 
-/// Controlword values (bits 0-3 and 7; REFERENCE §5).
+/// Controlword values (bits 0-3 and 7; CiA 402 controlword 0x6040,
+/// docs/reference.md#cia-402-controlword-and-statusword).
 namespace controlword {
 inline constexpr std::uint16_t kShutdown = 0x0006;          ///< → ready to switch on
 inline constexpr std::uint16_t kSwitchOn = 0x0007;          ///< → switched on

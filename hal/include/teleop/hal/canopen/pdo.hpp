@@ -1,6 +1,6 @@
 #pragma once
 // PDO mapping (CiA 301): mapping entries, packing/unpacking values by a mapping, and the default
-// layout of this master (REFERENCE §4, §7).
+// layout of this master (docs/reference.md#cia-301-pdo-communication-and-mapping, #can-bus-load).
 #include <array>
 #include <cstdint>
 #include <span>

@@ -1,5 +1,6 @@
 #pragma once
-// CiA 301 / CiA 402 protocol constants used by the master and the drive emulator (REFERENCE §4-§5).
+// CiA 301 / CiA 402 protocol constants used by the master and the drive emulator
+// (docs/reference.md: CiA 301 COB-IDs, NMT, heartbeat, SYNC, PDO; CiA 402 objects).
 #include <cstdint>
 
 namespace teleop::hal::canopen {
