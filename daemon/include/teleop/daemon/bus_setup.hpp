@@ -32,10 +32,10 @@ class BusSet {
   void start_emulation(const hal::canopen::DriveSystem& drives, const control::JointVector& home);
   /// Waits until the emulated drives have booted (power-on boot-up sent and delivered). Needed
   /// because the emulation powers on just before DriveSystem::configure(): without the wait the
-  /// NMT reset goes out about as the power-on boot-up does (measured 2.1-2.5 ms after power-on,
-  /// boot delay 2 ms), the two cross, no receive stamp can tell that boot-up from the answer, and
-  /// configure()'s first SDO reaches a drive that is rebooting (SDO timeout: 2 of 3 real-clock
-  /// starts failed without it). Real drives are powered long before teleopd starts.
+  /// NMT reset can go out while the power-on boot-up (boot delay 2 ms) is still on its way, the
+  /// two cross, no receive stamp can tell that boot-up from the answer to the reset, and
+  /// configure()'s first SDO reaches a drive that is rebooting and times out. Real drives are
+  /// powered long before teleopd starts.
   void settle_emulation();
   /// Stops the emulation thread or hook.
   void stop_emulation() noexcept;
