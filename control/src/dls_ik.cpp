@@ -11,14 +11,25 @@ namespace teleop::control {
 
 DampedLeastSquares::DampedLeastSquares(double damping_max, double manipulability_threshold)
     : damping_max_(damping_max), threshold_(manipulability_threshold) {
+  const std::vector<FieldIssue> issues = validate(damping_max, manipulability_threshold);
+  if (!issues.empty()) {
+    throw std::invalid_argument(describe(issues));
+  }
+}
+
+std::vector<FieldIssue> DampedLeastSquares::validate(double damping_max,
+                                                     double manipulability_threshold) {
+  std::vector<FieldIssue> out;
   if (!std::isfinite(damping_max) || damping_max < 0.0) {
-    throw std::invalid_argument("ik_damping_max must be finite and >= 0, got " +
-                                std::to_string(damping_max));
+    out.push_back({"ik_damping_max", "'" + format_value(damping_max) +
+                                         "' is not allowed; allowed: finite and >= 0 [m]"});
   }
   if (!std::isfinite(manipulability_threshold) || manipulability_threshold < 0.0) {
-    throw std::invalid_argument("manipulability_threshold must be finite and >= 0, got " +
-                                std::to_string(manipulability_threshold));
+    out.push_back({"manipulability_threshold",
+                   "'" + format_value(manipulability_threshold) +
+                       "' is not allowed; allowed: finite and >= 0 (0 disables the damping)"});
   }
+  return out;
 }
 
 DlsResult DampedLeastSquares::solve(const Matrix6& jac, const Vector6& dx) const noexcept {

@@ -8,14 +8,23 @@ namespace teleop::control {
 
 MasterSpeedMonitor::MasterSpeedMonitor(std::int64_t window_ns, double limit_m_s)
     : window_ns_(window_ns), limit_m_s_(limit_m_s) {
+  const std::vector<FieldIssue> issues = validate(window_ns, limit_m_s);
+  if (!issues.empty()) {
+    throw std::invalid_argument(describe(issues));
+  }
+}
+
+std::vector<FieldIssue> MasterSpeedMonitor::validate(std::int64_t window_ns, double limit_m_s) {
+  std::vector<FieldIssue> out;
   if (window_ns <= 0) {
-    throw std::invalid_argument("master speed window must be > 0 ns (got " +
-                                std::to_string(window_ns) + ")");
+    out.push_back({"window_ns", "master speed window " + std::to_string(window_ns) +
+                                    " ns is not allowed; allowed: > 0 ns"});
   }
   if (!std::isfinite(limit_m_s) || limit_m_s <= 0.0) {
-    throw std::invalid_argument("master speed limit must be finite and > 0 m/s (got " +
-                                std::to_string(limit_m_s) + ")");
+    out.push_back({"limit_m_s", "master speed limit '" + format_value(limit_m_s) +
+                                    "' is not allowed; allowed: finite and > 0 m/s"});
   }
+  return out;
 }
 
 void MasterSpeedMonitor::reset() noexcept {

@@ -1,4 +1,5 @@
-// TeleopController construction: validation of the configuration against the chain.
+// TeleopController construction: the rules of the configuration against the chain (validate(),
+// also used by the configuration loader) and the constructor that throws with them.
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -8,10 +9,6 @@
 namespace teleop::control {
 
 namespace {
-
-[[noreturn]] void fail(const std::string& what) {
-  throw std::invalid_argument("teleop controller config: " + what);
-}
 
 std::string joint_field(const char* field, int i) {
   return std::string(field) + "[" + std::to_string(i) + "]";
@@ -23,110 +20,143 @@ JointLimits merge_limits(const SerialChain& chain, const TeleopControllerConfig&
   l.position_max = c.position_max.value_or(chain.position_max());
   l.velocity_max = c.velocity_limits.value_or(chain.velocity_max());
   l.max_increment = c.max_increment;
-  for (int i = 0; i < kSlaveJoints; ++i) {
-    if (!std::isfinite(l.velocity_max[i]) || !(l.velocity_max[i] > 0.0) ||
-        l.velocity_max[i] > chain.velocity_max()[i]) {
-      fail(joint_field("velocity_limits", i) + " = " + std::to_string(l.velocity_max[i]) +
-           " must be > 0 and <= the chain's max_velocity " +
-           std::to_string(chain.velocity_max()[i]));
-    }
-    if (!std::isfinite(l.position_min[i]) || l.position_min[i] < chain.position_min()[i]) {
-      fail(joint_field("position_min", i) + " = " + std::to_string(l.position_min[i]) +
-           " must be finite and >= the chain's min " + std::to_string(chain.position_min()[i]));
-    }
-    if (!std::isfinite(l.position_max[i]) || l.position_max[i] > chain.position_max()[i]) {
-      fail(joint_field("position_max", i) + " = " + std::to_string(l.position_max[i]) +
-           " must be finite and <= the chain's max " + std::to_string(chain.position_max()[i]));
-    }
-    if (!(l.position_min[i] < l.position_max[i])) {
-      fail(joint_field("position_min", i) + " must be < " + joint_field("position_max", i));
-    }
-    if (!std::isfinite(l.max_increment[i]) || !(l.max_increment[i] > 0.0)) {
-      fail(joint_field("max_increment", i) + " must be finite and > 0, got " +
-           std::to_string(l.max_increment[i]));
-    }
-  }
   return l;
 }
 
-const TeleopControllerConfig& validated(const TeleopControllerConfig& c) {
-  if (!(c.nominal_period_s > 0.0) || !std::isfinite(c.nominal_period_s)) {
-    fail("nominal_period_s must be > 0 [s]");
-  }
-  if (!(c.max_dt_s >= c.nominal_period_s) || !std::isfinite(c.max_dt_s)) {
-    fail("max_dt_s must be finite and >= nominal_period_s [s]");
-  }
-  for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(c.scale[i]) || !(c.scale[i] > 0.0)) {
-      fail("scale[" + std::to_string(i) + "] must be finite and > 0, got " +
-           std::to_string(c.scale[i]));
+void limit_issues(const ChainDescription& chain, const TeleopControllerConfig& c,
+                  std::vector<FieldIssue>& out) {
+  for (int i = 0; i < kSlaveJoints; ++i) {
+    const DhJoint& j = chain.joints[static_cast<std::size_t>(i)];
+    const double vmax = c.velocity_limits ? (*c.velocity_limits)[i] : j.max_velocity;
+    const double pmin = c.position_min ? (*c.position_min)[i] : j.min;
+    const double pmax = c.position_max ? (*c.position_max)[i] : j.max;
+    if (!std::isfinite(vmax) || !(vmax > 0.0) || vmax > j.max_velocity) {
+      out.push_back({joint_field("velocity_limits", i),
+                     "'" + format_value(vmax) +
+                         "' is not allowed; allowed: > 0 and <= the chain's "
+                         "max_velocity " +
+                         format_value(j.max_velocity)});
     }
-    if (!std::isfinite(c.workspace_min[i]) || !std::isfinite(c.workspace_max[i]) ||
-        !(c.workspace_min[i] < c.workspace_max[i])) {
-      fail("workspace_min[" + std::to_string(i) + "] must be < workspace_max[" + std::to_string(i) +
-           "], both finite [m]");
+    if (!std::isfinite(pmin) || pmin < j.min) {
+      out.push_back(
+          {joint_field("position_min", i), "'" + format_value(pmin) +
+                                               "' is not allowed; allowed: finite and >= the "
+                                               "chain's min " +
+                                               format_value(j.min)});
+    }
+    if (!std::isfinite(pmax) || pmax > j.max) {
+      out.push_back(
+          {joint_field("position_max", i), "'" + format_value(pmax) +
+                                               "' is not allowed; allowed: finite and <= the "
+                                               "chain's max " +
+                                               format_value(j.max)});
+    }
+    if (!(pmin < pmax)) {
+      out.push_back(
+          {joint_field("position_min", i), "must be < " + joint_field("position_max", i)});
+    }
+    if (!std::isfinite(c.max_increment[i]) || !(c.max_increment[i] > 0.0)) {
+      out.push_back({joint_field("max_increment", i), "'" + format_value(c.max_increment[i]) +
+                                                          "' is not allowed; allowed: finite and "
+                                                          "> 0 [rad|m per cycle]"});
     }
   }
-  const Matrix3& r = c.registration;
-  if (!r.allFinite() || !(r.transpose() * r).isApprox(Matrix3::Identity(), 1e-6) ||
-      r.determinant() < 0.0) {
-    fail("registration must be a proper rotation matrix (orthonormal, det = +1)");
-  }
+}
+
+void gain_issues(const TeleopControllerConfig& c, std::vector<FieldIssue>& out) {
+  const double t = c.nominal_period_s;
   if (!std::isfinite(c.kp) || c.kp < 0.0) {
-    fail("kp must be finite and >= 0, got " + std::to_string(c.kp));
+    out.push_back({"kp", "'" + format_value(c.kp) + "' is not allowed; allowed: finite and >= 0"});
   }
   if (!std::isfinite(c.kd) || !(c.kd > 0.0)) {
-    fail("kd must be finite and > 0, got " + std::to_string(c.kd));
-  }
-  // Discrete error dynamics e[k+1] = (1 - Kp/Kd T) e[k]: stable iff 0 <= Kp/Kd T < 2.
-  if (!(c.kp / c.kd * c.nominal_period_s < 2.0)) {
-    fail("kp/kd * nominal_period_s = " + std::to_string(c.kp / c.kd * c.nominal_period_s) +
-         " must be < 2 (discrete error pole 1 - Kp/Kd*T outside the unit circle)");
+    out.push_back(
+        {"kd", "'" + format_value(c.kd) + "' is not allowed; allowed: finite and > 0 [s]"});
+  } else if (std::isfinite(c.kp) && c.kp >= 0.0 && !(c.kp / c.kd * t < 2.0)) {
+    // Discrete error dynamics e[k+1] = (1 - Kp/Kd T) e[k]: stable iff 0 <= Kp/Kd T < 2.
+    out.push_back({"kp", "kp/kd * nominal_period_s = " + format_value(c.kp / c.kd * t) +
+                             " must be < 2 (discrete error pole 1 - Kp/Kd*T outside the unit "
+                             "circle); allowed: kp < 2 * kd / nominal_period_s = " +
+                             format_value(2.0 * c.kd / t) + " (kd = " + format_value(c.kd) +
+                             " s, nominal_period_s = " + format_value(t) + " s)"});
   }
   if (!std::isfinite(c.orientation_gain) || c.orientation_gain < 0.0 ||
-      !(c.orientation_gain * c.nominal_period_s < 2.0)) {
-    fail("orientation_gain must be >= 0 with orientation_gain * nominal_period_s < 2, got " +
-         std::to_string(c.orientation_gain));
-  }
-  return c;
-}
-
-template <int N>
-VectorFilter<N> make_filter(const FilterConfig& f, const char* field) {
-  try {
-    return VectorFilter<N>(f);
-  } catch (const std::invalid_argument& e) {
-    fail(std::string(field) + "." + e.what());
-  }
-}
-
-DampedLeastSquares make_ik(const TeleopControllerConfig& c) {
-  try {
-    return {c.ik_damping_max, c.manipulability_threshold};
-  } catch (const std::invalid_argument& e) {
-    fail(e.what());
-  }
-}
-
-TipSpeedLimiter make_tip_limiter(const TeleopControllerConfig& c) {
-  try {
-    return TipSpeedLimiter(c.max_tip_speed_m_s);
-  } catch (const std::invalid_argument& e) {
-    fail(std::string("max_tip_speed_m_s: ") + e.what());
+      !(c.orientation_gain * t < 2.0)) {
+    out.push_back({"orientation_gain", "'" + format_value(c.orientation_gain) +
+                                           "' is not allowed; allowed: >= 0 and < 2 / "
+                                           "nominal_period_s = " +
+                                           format_value(2.0 / t) + " [1/s]"});
   }
 }
 
 }  // namespace
 
+std::vector<FieldIssue> validate(const ChainDescription& chain, const TeleopControllerConfig& c) {
+  std::vector<FieldIssue> out;
+  if (!(c.nominal_period_s > 0.0) || !std::isfinite(c.nominal_period_s)) {
+    out.push_back({"nominal_period_s", "'" + format_value(c.nominal_period_s) +
+                                           "' is not allowed; allowed: finite and > 0 [s]"});
+    return out;  // every gain rule below is relative to the period
+  }
+  if (!(c.max_dt_s >= c.nominal_period_s) || !std::isfinite(c.max_dt_s)) {
+    out.push_back({"max_dt_s", "'" + format_value(c.max_dt_s) +
+                                   "' is not allowed; allowed: finite and >= nominal_period_s (" +
+                                   format_value(c.nominal_period_s) + " s)"});
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(c.scale[i]) || !(c.scale[i] > 0.0)) {
+      out.push_back({"scale[" + std::to_string(i) + "]",
+                     "'" + format_value(c.scale[i]) + "' is not allowed; allowed: finite and > 0"});
+    }
+    if (!std::isfinite(c.workspace_min[i]) || !std::isfinite(c.workspace_max[i]) ||
+        !(c.workspace_min[i] < c.workspace_max[i])) {
+      out.push_back({"workspace_min[" + std::to_string(i) + "]",
+                     "must be < workspace_max[" + std::to_string(i) + "], both finite [m] (got " +
+                         format_value(c.workspace_min[i]) +
+                         " >= " + format_value(c.workspace_max[i]) + ")"});
+    }
+  }
+  const Matrix3& r = c.registration;
+  if (!r.allFinite() || !(r.transpose() * r).isApprox(Matrix3::Identity(), 1e-6) ||
+      r.determinant() < 0.0) {
+    out.push_back({"registration", "must be a proper rotation matrix (orthonormal, det = +1)"});
+  }
+  gain_issues(c, out);
+  append_prefixed(out, "master_filter.", validate(c.master_filter));
+  append_prefixed(out, "slave_filter.", validate(c.slave_filter));
+  append_prefixed(out, "",
+                  DampedLeastSquares::validate(c.ik_damping_max, c.manipulability_threshold));
+  append_prefixed(out, "", TipSpeedLimiter::validate(c.max_tip_speed_m_s));
+  if (chain.joints.size() == static_cast<std::size_t>(kSlaveJoints)) {
+    limit_issues(chain, c, out);
+  }
+  return out;
+}
+
+namespace {
+
+/// `config` when it passes validate() against `chain`; throws naming every bad field otherwise.
+const TeleopControllerConfig& validated(const ChainDescription& chain,
+                                        const TeleopControllerConfig& config) {
+  const std::vector<FieldIssue> issues = validate(chain, config);
+  if (!issues.empty()) {
+    throw std::invalid_argument("teleop controller config: " + describe(issues));
+  }
+  return config;
+}
+
+}  // namespace
+
+// chain_ validates the chain first (SerialChain throws); config_ is then checked in one pass, so
+// the members built from it below cannot throw.
 TeleopController::TeleopController(const ChainDescription& chain,
                                    const TeleopControllerConfig& config)
     : chain_(chain),
-      config_(validated(config)),
+      config_(validated(chain, config)),
       limits_(merge_limits(chain_, config_)),
-      ik_(make_ik(config_)),
-      tip_limiter_(make_tip_limiter(config_)),
-      master_filter_(make_filter<3>(config_.master_filter, "master_filter")),
-      slave_filter_(make_filter<kSlaveJoints>(config_.slave_filter, "slave_filter")) {
+      ik_(config_.ik_damping_max, config_.manipulability_threshold),
+      tip_limiter_(config_.max_tip_speed_m_s),
+      master_filter_(config_.master_filter),
+      slave_filter_(config_.slave_filter) {
   JointVector mid = 0.5 * (limits_.position_min + limits_.position_max);
   reset(mid);
 }

@@ -7,10 +7,20 @@
 namespace teleop::control {
 
 TipSpeedLimiter::TipSpeedLimiter(double max_speed_m_s) : max_speed_m_s_(max_speed_m_s) {
-  if (!std::isfinite(max_speed_m_s) || max_speed_m_s < 0.0) {
-    throw std::invalid_argument("tip speed limit must be finite and >= 0 m/s (got " +
-                                std::to_string(max_speed_m_s) + ")");
+  const std::vector<FieldIssue> issues = validate(max_speed_m_s);
+  if (!issues.empty()) {
+    throw std::invalid_argument(describe(issues));
   }
+}
+
+std::vector<FieldIssue> TipSpeedLimiter::validate(double max_speed_m_s) {
+  std::vector<FieldIssue> out;
+  if (!std::isfinite(max_speed_m_s) || max_speed_m_s < 0.0) {
+    out.push_back({"max_tip_speed_m_s", "tip speed limit '" + format_value(max_speed_m_s) +
+                                            "' is not allowed; allowed: finite and >= 0 m/s "
+                                            "(0 = no limit)"});
+  }
+  return out;
 }
 
 bool TipSpeedLimiter::limit(const SerialChain& chain, const Vector3& tip_from,

@@ -166,21 +166,42 @@ TEST(JointMapping, CountsPerUnitFromEncoderAndGear) {
 
 TEST(DriveConfigValidation, RejectsWithNamedField) {
   auto cfg = co::default_drive_system_config();
-  EXPECT_NO_THROW(co::validate(cfg));
+  EXPECT_TRUE(co::validate(cfg).empty());
+  EXPECT_NO_THROW(co::require_valid(cfg));
   cfg.drives[2].bus = "bus7";
+  auto issues = co::validate(cfg);
+  ASSERT_EQ(issues.size(), 1U);
+  EXPECT_EQ(issues[0].field, "drives[2].bus");
+  EXPECT_NE(issues[0].message.find("bus 'bus7'"), std::string::npos) << issues[0].message;
   try {
-    co::validate(cfg);
+    co::require_valid(cfg);
     FAIL() << "expected ConfigError";
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("bus 'bus7'"), std::string::npos) << e.what();
+  } catch (const co::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("drives[2].bus: drive 'j3' (joint 2): bus 'bus7'"),
+              std::string::npos)
+        << e.what();
   }
   cfg = co::default_drive_system_config();
   cfg.drives[4].node_id = cfg.drives[3].node_id;
-  EXPECT_THROW(co::validate(cfg), std::runtime_error);
+  issues = co::validate(cfg);
+  ASSERT_EQ(issues.size(), 1U);
+  EXPECT_EQ(issues[0].field, "drives[4].node_id");
   cfg = co::default_drive_system_config();
   cfg.drives[0].sign = 0;
-  EXPECT_THROW(co::validate(cfg), std::runtime_error);
+  issues = co::validate(cfg);
+  ASSERT_EQ(issues.size(), 1U);
+  EXPECT_EQ(issues[0].field, "drives[0].sign");
   cfg = co::default_drive_system_config();
   cfg.heartbeat_timeout_ms = 50;  // below the 100 ms producer time
-  EXPECT_THROW(co::validate(cfg), std::runtime_error);
+  issues = co::validate(cfg);
+  ASSERT_EQ(issues.size(), 1U);
+  EXPECT_EQ(issues[0].field, "heartbeat_timeout_ms");
+  // One pass reports every problem, not only the first.
+  cfg.drives[1].counts_per_unit = 0.0;
+  cfg.buses[1].bitrate_bps = 5000;
+  issues = co::validate(cfg);
+  ASSERT_EQ(issues.size(), 3U);
+  EXPECT_EQ(issues[0].field, "buses[1].bitrate_bps");
+  EXPECT_EQ(issues[1].field, "drives[1].counts_per_unit");
+  EXPECT_EQ(issues[2].field, "heartbeat_timeout_ms");
 }

@@ -134,7 +134,7 @@ TEST(DriveFd, FdNeedsEventDrivenControlAndStatusWords) {
   co::DriveSystemConfig cfg = fd_on_bus0();
   cfg.control_status_cyclic = true;
   try {
-    co::validate(cfg);
+    co::require_valid(cfg);
     FAIL() << "accepted fd with cyclic controlword";
   } catch (const co::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("control_status_cyclic: false"), std::string::npos)

@@ -33,5 +33,8 @@ void parse_recording(MapReader& r, RecordingConfig& out);
 void parse_control_socket(MapReader& r, ControlSocketConfig& out);
 /// Cross-field rules over a parsed configuration; issues go to `ctx` at the nodes of `root`.
 void validate(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg);
+/// The rules of every component TeleopApp builds (controller, filters, IK, master device, master
+/// speed monitor, drive system), each issue at the YAML key its field comes from.
+void validate_components(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg);
 
 }  // namespace teleop::daemon::detail

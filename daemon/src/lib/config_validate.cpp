@@ -1,12 +1,12 @@
 // Cross-field rules: drives against buses and the robot, emulation against bus backends, time
-// thresholds against each other, the drive layer's own checks and the bus budget.
+// thresholds against each other, then the components' own rules (config_components.cpp) and the
+// bus budget.
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include "config_sections.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
-#include "teleop/hal/canopen/errors.hpp"
 
 namespace teleop::daemon::detail {
 namespace {
@@ -158,10 +158,9 @@ void validate(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cf
   if (!ctx.issues().empty()) {
     return;
   }
-  try {
-    hal::canopen::validate(cfg.can.system);
-  } catch (const hal::canopen::ConfigError& e) {
-    ctx.error(at(root, {"can"}), "can", e.what());
+  // What start-up would refuse: the constructors' own rules, reported against the keys.
+  validate_components(ctx, root, cfg);
+  if (!ctx.issues().empty()) {
     return;
   }
   const hal::canopen::BudgetReport budget = hal::canopen::compute_bus_budget(cfg.can.system);

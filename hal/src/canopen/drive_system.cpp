@@ -13,7 +13,7 @@
 namespace teleop::hal::canopen {
 DriveSystem::Impl::Impl(DriveSystemConfig config, const ChannelMap& channels, Clock& clock)
     : config_(std::move(config)), clock_(clock) {
-  validate(config_);
+  require_valid(config_);
   const BudgetReport budget = compute_bus_budget(config_);
   if (!budget.ok) {
     throw ConfigError("CAN bus budget exceeded:\n" + budget.message);

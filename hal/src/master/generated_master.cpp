@@ -11,13 +11,11 @@ namespace teleop::hal {
 GeneratedMaster::GeneratedMaster(Clock& clock, double rate_hz, double stale_age_ms,
                                  ProducerDrive drive)
     : clock_(clock), period_ns_(0), drive_(drive), channel_(stale_age_ns_from_ms(stale_age_ms)) {
-  if (!std::isfinite(rate_hz) || rate_hz <= 0.0 || rate_hz > 100000.0) {
-    throw MasterError("master.rate_hz = " + std::to_string(rate_hz) +
-                      " is invalid: allowed (0, 100000] Hz (the Omni runs at 1000 Hz)");
-  }
-  if (!std::isfinite(stale_age_ms) || stale_age_ms <= 0.0) {
-    throw MasterError("master.stale_age_ms = " + std::to_string(stale_age_ms) +
-                      " is invalid: allowed > 0 ms (e.g. 5)");
+  const std::vector<control::FieldIssue> issues = validate(rate_hz, stale_age_ms);
+  if (!issues.empty()) {
+    std::vector<control::FieldIssue> named;
+    control::append_prefixed(named, "master.", issues);
+    throw MasterError(control::describe(named));
   }
   period_ns_ = static_cast<TimeNs>(std::llround(1e9 / rate_hz));
   auto* sim = dynamic_cast<SimClock*>(&clock_);
@@ -29,6 +27,20 @@ GeneratedMaster::GeneratedMaster(Clock& clock, double rate_hz, double stale_age_
         "master drive 'sim_clock' needs the simulated clock (run with simulated time), or use "
         "drive 'thread'");
   }
+}
+
+std::vector<control::FieldIssue> GeneratedMaster::validate(double rate_hz, double stale_age_ms) {
+  std::vector<control::FieldIssue> out;
+  if (!std::isfinite(rate_hz) || rate_hz <= 0.0 || rate_hz > 100000.0) {
+    out.push_back({"rate_hz", "'" + control::format_value(rate_hz) +
+                                  "' is not allowed; allowed: > 0 and <= 100000 Hz (the Omni runs "
+                                  "at 1000 Hz)"});
+  }
+  if (!std::isfinite(stale_age_ms) || stale_age_ms <= 0.0) {
+    out.push_back({"stale_age_ms", "'" + control::format_value(stale_age_ms) +
+                                       "' is not allowed; allowed: > 0 ms (e.g. 5)"});
+  }
+  return out;
 }
 
 GeneratedMaster::~GeneratedMaster() {

@@ -7,8 +7,9 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <numbers>
-#include <stdexcept>
 #include <string>
+
+#include "teleop/control/filter_rules.hpp"
 
 namespace teleop::control {
 
@@ -22,14 +23,7 @@ class ButterworthFilter {
   /// Cutoff `cutoff_hz` (0 < fc < fs/2) at sample rate `sample_rate_hz`; throws
   /// std::invalid_argument naming the parameter.
   ButterworthFilter(double cutoff_hz, double sample_rate_hz) {
-    if (!(sample_rate_hz > 0.0) || !std::isfinite(sample_rate_hz)) {
-      throw std::invalid_argument("butterworth sample_rate_hz must be > 0, got " +
-                                  std::to_string(sample_rate_hz));
-    }
-    if (!(cutoff_hz > 0.0) || !(cutoff_hz < 0.5 * sample_rate_hz)) {
-      throw std::invalid_argument("butterworth cutoff_hz must be in (0, sample_rate_hz/2), got " +
-                                  std::to_string(cutoff_hz));
-    }
+    throw_if_invalid("butterworth filter", butterworth_issues(cutoff_hz, sample_rate_hz));
     const double k = std::tan(std::numbers::pi * cutoff_hz / sample_rate_hz);
     const double norm = 1.0 / (1.0 + std::numbers::sqrt2 * k + k * k);
     b0_ = k * k * norm;

@@ -3,6 +3,9 @@
 //   dq = J^T (J J^T + lambda^2 I)^-1 dx
 // with the damping rising near singularities from the manipulability w = sqrt(det(J J^T)) = |det J|
 // (Nakamura & Hanafusa):  lambda^2 = lambda_max^2 (1 - w / w0)^2  for w < w0, else 0 (plain J^-1).
+#include <vector>
+
+#include "teleop/control/field_issue.hpp"
 #include "teleop/control/types.hpp"
 
 namespace teleop::control {
@@ -21,6 +24,9 @@ class DampedLeastSquares {
   /// `damping_max` lambda_max >= 0 and `manipulability_threshold` w0 >= 0 (0 disables damping);
   /// throws std::invalid_argument naming the bad value.
   DampedLeastSquares(double damping_max, double manipulability_threshold);
+
+  /// The constructor's rules (fields "ik_damping_max", "manipulability_threshold"); empty = ok.
+  static std::vector<FieldIssue> validate(double damping_max, double manipulability_threshold);
 
   /// Solves J dq = dx (dx = [dp [m]; dphi [rad]]).
   [[nodiscard]] DlsResult solve(const Matrix6& jac, const Vector6& dx) const noexcept;

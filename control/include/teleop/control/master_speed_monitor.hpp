@@ -6,7 +6,9 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
+#include "teleop/control/field_issue.hpp"
 #include "teleop/control/types.hpp"
 
 namespace teleop::control {
@@ -21,6 +23,9 @@ class MasterSpeedMonitor {
   /// `window_ns` [ns] > 0 and `limit_m_s` [m/s] > 0, both finite; throws std::invalid_argument
   /// naming the bad argument.
   MasterSpeedMonitor(std::int64_t window_ns, double limit_m_s);
+
+  /// The constructor's rules (fields "window_ns", "limit_m_s"); empty = ok.
+  static std::vector<FieldIssue> validate(std::int64_t window_ns, double limit_m_s);
 
   /// Adds the sample `position` [m] taken at `t_ns` [ns] and returns the windowed speed [m/s].
   /// A sample not newer than the previous one, or not finite, is ignored (a non-finite one also

@@ -6,9 +6,10 @@
 // running sum, so rounding error never accumulates over more than n samples, however long it runs.
 #include <Eigen/Core>
 #include <cstddef>
-#include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "teleop/control/filter_rules.hpp"
 
 namespace teleop::control {
 
@@ -55,10 +56,7 @@ class MovingAverageFilter {
 
  private:
   static std::size_t check(int n) {
-    if (n < 1 || n > 100000) {
-      throw std::invalid_argument("moving_average order must be in 1..100000, got " +
-                                  std::to_string(n));
-    }
+    throw_if_invalid("moving_average filter", moving_average_issues(n));
     return static_cast<std::size_t>(n);
   }
 

@@ -5,8 +5,9 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <numbers>
-#include <stdexcept>
 #include <string>
+
+#include "teleop/control/filter_rules.hpp"
 
 namespace teleop::control {
 
@@ -20,17 +21,7 @@ class OneEuroFilter {
   /// `min_cutoff_hz` > 0, `beta` >= 0 [1/unit], `d_cutoff_hz` > 0; throws std::invalid_argument.
   OneEuroFilter(double min_cutoff_hz, double beta, double d_cutoff_hz)
       : min_cutoff_hz_(min_cutoff_hz), beta_(beta), d_cutoff_hz_(d_cutoff_hz) {
-    if (!(min_cutoff_hz > 0.0) || !std::isfinite(min_cutoff_hz)) {
-      throw std::invalid_argument("one_euro min_cutoff_hz must be > 0, got " +
-                                  std::to_string(min_cutoff_hz));
-    }
-    if (!(beta >= 0.0) || !std::isfinite(beta)) {
-      throw std::invalid_argument("one_euro beta must be >= 0, got " + std::to_string(beta));
-    }
-    if (!(d_cutoff_hz > 0.0) || !std::isfinite(d_cutoff_hz)) {
-      throw std::invalid_argument("one_euro d_cutoff_hz must be > 0, got " +
-                                  std::to_string(d_cutoff_hz));
-    }
+    throw_if_invalid("one_euro filter", one_euro_issues(min_cutoff_hz, beta, d_cutoff_hz));
   }
 
   /// Output `value`, speed estimate zero.

@@ -5,9 +5,11 @@
 // set_scale() and step() are noexcept and allocation-free. See docs/control.md.
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "teleop/control/chain_description.hpp"
 #include "teleop/control/dls_ik.hpp"
+#include "teleop/control/field_issue.hpp"
 #include "teleop/control/joint_limits.hpp"
 #include "teleop/control/serial_chain.hpp"
 #include "teleop/control/tip_speed_limiter.hpp"
@@ -107,6 +109,13 @@ struct StepOutput {
   double damping{0.0};         ///< DLS lambda used
   StepFlags flags{};           ///< see StepFlags
 };
+
+/// Every rule the TeleopController constructor enforces on `config` with `chain` (which must itself
+/// be valid, see validate(const ChainDescription&)), in one pass; empty when it can be built.
+/// Fields are named as in TeleopControllerConfig ("kp", "scale[1]",
+/// "master_filter.sample_rate_hz").
+std::vector<FieldIssue> validate(const ChainDescription& chain,
+                                 const TeleopControllerConfig& config);
 
 /// Jacobian + PD master-slave controller with clutch (increment control).
 class TeleopController {

@@ -3,6 +3,9 @@
 // exceeds v_max * dt is scaled down uniformly (its direction in joint space kept) until the tip
 // moves at most v_max * dt. Allocation-free; the forward kinematics is evaluated at most
 // kMaxIterations + 1 times.
+#include <vector>
+
+#include "teleop/control/field_issue.hpp"
 #include "teleop/control/serial_chain.hpp"
 #include "teleop/control/types.hpp"
 
@@ -17,6 +20,9 @@ class TipSpeedLimiter {
 
   /// `max_speed_m_s` [m/s]: finite and > 0, or 0 = no limit; throws std::invalid_argument.
   explicit TipSpeedLimiter(double max_speed_m_s);
+
+  /// The constructor's rule (field "max_tip_speed_m_s"); empty = ok.
+  static std::vector<FieldIssue> validate(double max_speed_m_s);
 
   /// Scales `dq` (in place) so that |tip(q_from + dq) - tip_from| <= max_speed * dt_s, where
   /// `tip_from` [m] is the tip position of `q_from` (base frame). Returns true if it scaled. An

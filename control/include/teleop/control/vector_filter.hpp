@@ -3,8 +3,10 @@
 // master position and on the slave-side joint command. Allocation-free after construction.
 #include <Eigen/Core>
 #include <optional>
+#include <vector>
 
 #include "teleop/control/butterworth_filter.hpp"
+#include "teleop/control/field_issue.hpp"
 #include "teleop/control/moving_average_filter.hpp"
 #include "teleop/control/one_euro_filter.hpp"
 
@@ -29,6 +31,10 @@ struct FilterConfig {
   double one_euro_d_cutoff_hz{1.0};    ///< One Euro derivative cutoff [Hz]
 };
 
+/// The rules of the parameters of `config.kind` (fields named as in FilterConfig); empty when the
+/// filter can be built. The VectorFilter constructor throws with these issues.
+std::vector<FieldIssue> validate(const FilterConfig& config);
+
 /// Runtime-selected vector filter.
 template <int N>
 class VectorFilter {
@@ -38,6 +44,7 @@ class VectorFilter {
 
   /// Builds the configured filter; throws std::invalid_argument naming the bad parameter.
   explicit VectorFilter(const FilterConfig& config) : kind_(config.kind) {
+    throw_if_invalid("filter", validate(config));
     switch (config.kind) {
       case FilterKind::kNone:
         break;

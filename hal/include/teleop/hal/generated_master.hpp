@@ -4,7 +4,9 @@
 #include <atomic>
 #include <cstdint>
 #include <thread>
+#include <vector>
 
+#include "teleop/control/field_issue.hpp"
 #include "teleop/hal/clock.hpp"
 #include "teleop/hal/master_channel.hpp"
 #include "teleop/hal/master_config.hpp"
@@ -19,6 +21,11 @@ class GeneratedMaster : public MasterDevice {
   /// `rate_hz` [Hz] production rate, `stale_age_ms` [ms], `drive` how it advances; `clock` must
   /// outlive the device. Throws MasterError on a bad rate / age or kSimClock without a SimClock.
   GeneratedMaster(Clock& clock, double rate_hz, double stale_age_ms, ProducerDrive drive);
+
+  /// The constructor's rules on the rate and the stale age (fields "rate_hz", "stale_age_ms" of
+  /// MasterConfig); empty = ok. The sim_clock drive's need of a SimClock is checked at
+  /// construction only (it depends on the clock, not on the configuration).
+  static std::vector<control::FieldIssue> validate(double rate_hz, double stale_age_ms);
   ~GeneratedMaster() override;
   GeneratedMaster(const GeneratedMaster&) = delete;
   GeneratedMaster& operator=(const GeneratedMaster&) = delete;

@@ -16,6 +16,11 @@ class MockMaster final : public GeneratedMaster {
   /// Validates the configuration (throws MasterError naming the field and what is allowed,
   /// including a scenario that leaves the Omni's reach). `clock` must outlive the device.
   MockMaster(const MasterConfig& config, Clock& clock);
+
+  /// Every rule the constructor enforces on `config` (rate, stale age, the mock's parameters and
+  /// the scenario staying inside the Omni's reach), in one pass; fields are paths in MasterConfig
+  /// ("rate_hz", "mock.radius_m", "mock.tremor.components[0].frequency_hz"). Empty = ok.
+  static std::vector<control::FieldIssue> validate(const MasterConfig& config);
   ~MockMaster() override;
   MockMaster(const MockMaster&) = delete;
   MockMaster& operator=(const MockMaster&) = delete;

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "teleop/control/field_issue.hpp"
+
 namespace teleop::hal::canopen {
 
 /// One CAN bus.
@@ -64,9 +66,15 @@ struct DriveSystemConfig {
   int tpdo_miss_limit{2};  ///< consecutive missed position TPDOs before a fault
 };
 
-/// Checks ranges and cross-references (unknown bus, duplicate node or joint, bad counts, ...).
-/// Throws ConfigError naming the offending drive/bus and what is allowed.
-void validate(const DriveSystemConfig& config);
+/// Checks ranges and cross-references (unknown bus, duplicate node or joint, bad counts, ...) in
+/// one pass: every problem, with its field relative to DriveSystemConfig ("drives[2].node_id",
+/// "buses[0].bitrate_bps", "heartbeat_timeout_ms") and a message naming the drive/bus and what is
+/// allowed. Empty = the DriveSystem constructor accepts it (the bus budget aside, see
+/// compute_bus_budget).
+[[nodiscard]] std::vector<control::FieldIssue> validate(const DriveSystemConfig& config);
+
+/// Throws ConfigError "drive config: ..." with every issue of validate() when there are any.
+void require_valid(const DriveSystemConfig& config);
 
 /// The shipped default: 6 revolute drives at 1 kHz on two 1 Mbit/s buses ("bus0" = can0 with nodes
 /// 1-3 for joints 0-2, "bus1" = can1 with nodes 4-6 for joints 3-5), 2^17-count encoders, gear 100.

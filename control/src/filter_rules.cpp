@@ -1,0 +1,76 @@
+// Rules of the filter parameters (one place: constructors and the configuration loader use them).
+#include "teleop/control/filter_rules.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "teleop/control/vector_filter.hpp"
+
+namespace teleop::control {
+
+std::vector<FieldIssue> moving_average_issues(int order) {
+  std::vector<FieldIssue> out;
+  if (order < 1 || order > 100000) {
+    out.push_back({"moving_average_order", "moving_average order " + std::to_string(order) +
+                                               " is not allowed; allowed: 1..100000 samples"});
+  }
+  return out;
+}
+
+std::vector<FieldIssue> butterworth_issues(double cutoff_hz, double sample_rate_hz) {
+  std::vector<FieldIssue> out;
+  if (!(sample_rate_hz > 0.0) || !std::isfinite(sample_rate_hz)) {
+    out.push_back({"sample_rate_hz", "butterworth sample rate " + format_value(sample_rate_hz) +
+                                         " Hz is not allowed; allowed: > 0 Hz"});
+    return out;
+  }
+  if (!(cutoff_hz > 0.0) || !(cutoff_hz < 0.5 * sample_rate_hz)) {
+    out.push_back({"butterworth_cutoff_hz",
+                   "butterworth cutoff " + format_value(cutoff_hz) +
+                       " Hz is not allowed; allowed: > 0 and < half the sample rate (" +
+                       format_value(0.5 * sample_rate_hz) + " Hz at " +
+                       format_value(sample_rate_hz) + " Hz)"});
+  }
+  return out;
+}
+
+std::vector<FieldIssue> one_euro_issues(double min_cutoff_hz, double beta, double d_cutoff_hz) {
+  std::vector<FieldIssue> out;
+  if (!(min_cutoff_hz > 0.0) || !std::isfinite(min_cutoff_hz)) {
+    out.push_back({"one_euro_min_cutoff_hz", "one_euro min cutoff " + format_value(min_cutoff_hz) +
+                                                 " Hz is not allowed; allowed: > 0 Hz"});
+  }
+  if (!(beta >= 0.0) || !std::isfinite(beta)) {
+    out.push_back({"one_euro_beta",
+                   "one_euro beta " + format_value(beta) + " is not allowed; allowed: >= 0"});
+  }
+  if (!(d_cutoff_hz > 0.0) || !std::isfinite(d_cutoff_hz)) {
+    out.push_back({"one_euro_d_cutoff_hz", "one_euro derivative cutoff " +
+                                               format_value(d_cutoff_hz) +
+                                               " Hz is not allowed; allowed: > 0 Hz"});
+  }
+  return out;
+}
+
+void throw_if_invalid(const std::string& what, const std::vector<FieldIssue>& issues) {
+  if (!issues.empty()) {
+    throw std::invalid_argument(what + ": " + describe(issues));
+  }
+}
+
+std::vector<FieldIssue> validate(const FilterConfig& config) {
+  switch (config.kind) {
+    case FilterKind::kNone:
+      break;
+    case FilterKind::kMovingAverage:
+      return moving_average_issues(config.moving_average_order);
+    case FilterKind::kButterworth:
+      return butterworth_issues(config.butterworth_cutoff_hz, config.sample_rate_hz);
+    case FilterKind::kOneEuro:
+      return one_euro_issues(config.one_euro_min_cutoff_hz, config.one_euro_beta,
+                             config.one_euro_d_cutoff_hz);
+  }
+  return {};
+}
+
+}  // namespace teleop::control

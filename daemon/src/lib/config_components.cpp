@@ -1,0 +1,201 @@
+// The rules of every component TeleopApp builds at start-up, run on the parsed configuration: the
+// teleop controller (with its filters, IK and tip speed limiter), the master device, the master
+// speed monitor and the drive system. Each component's validate() is the one its constructor
+// throws with; here each issue's field (relative to the component's config) is mapped to the YAML
+// key it comes from and reported at that key's line and column.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "config_sections.hpp"
+#include "teleop/control/master_speed_monitor.hpp"
+#include "teleop/control/teleop_controller.hpp"
+#include "teleop/daemon/controller_setup.hpp"
+#include "teleop/hal/canopen/drive_config.hpp"
+#include "teleop/hal/generated_master.hpp"
+#include "teleop/hal/mock_master.hpp"
+
+namespace teleop::daemon::detail {
+namespace {
+
+/// A component field (or field prefix) and the YAML key path it is read from.
+struct Rename {
+  std::string field;  ///< field, e.g. "scale" (matches "scale" and "scale[1]")
+  std::string key;    ///< YAML path, e.g. "mapping.k"
+  bool keep_suffix;   ///< append what follows the field ("[1]", ".x"); false: the key is a scalar
+};
+
+/// The YAML path of `field` by the first matching rename; `fallback` when none matches.
+std::string rename(const std::string& field, const std::vector<Rename>& table,
+                   const std::string& fallback) {
+  for (const Rename& r : table) {
+    if (field.compare(0, r.field.size(), r.field) != 0) {
+      continue;
+    }
+    const std::string rest = field.substr(r.field.size());
+    if (!rest.empty() && rest[0] != '[' && rest[0] != '.') {
+      continue;  // "kp" must not match "kpx"
+    }
+    return r.keep_suffix ? r.key + rest : r.key;
+  }
+  return fallback;
+}
+
+/// Splits "a.b[2].c" into keys and indices and walks `root`: the deepest node that exists (so a
+/// key left at its default is reported at its section) and the path up to a scalar that an index
+/// would go into (k: 2 for "mapping.k[1]" is reported as "mapping.k").
+struct Located {
+  YAML::Node node;
+  std::string path;
+};
+
+Located locate(const YAML::Node& root, const std::string& path) {
+  Located out{root, path};
+  YAML::Node cur;
+  cur.reset(root);
+  std::size_t pos = 0;
+  while (pos < path.size()) {
+    const bool index = path[pos] == '[';
+    const std::size_t start = index ? pos + 1 : pos;
+    const std::size_t end = index ? path.find(']', start) : path.find_first_of(".[", start);
+    const std::string token =
+        path.substr(start, (end == std::string::npos ? path.size() : end) - start);
+    const std::size_t next = end == std::string::npos ? path.size() : end + (index ? 1 : 0);
+    YAML::Node child(YAML::NodeType::Undefined);
+    if (index) {
+      if (!cur.IsSequence()) {
+        if (cur.IsScalar()) {
+          out.path = path.substr(0, pos);
+        }
+        break;
+      }
+      const std::size_t i = std::stoul(token);
+      if (i < cur.size()) {
+        child.reset(cur[i]);
+      }
+    } else if (cur.IsMap()) {
+      const YAML::Node& const_cur = cur;
+      const YAML::Node found = const_cur[token];
+      if (found.IsDefined()) {
+        child.reset(found);
+      }
+    }
+    if (!child.IsDefined()) {
+      break;
+    }
+    cur.reset(child);
+    out.node.reset(cur);
+    pos = next < path.size() && path[next] == '.' ? next + 1 : next;
+  }
+  return out;
+}
+
+void report(ConfigContext& ctx, const YAML::Node& root, const std::string& key,
+            const std::string& message) {
+  const Located at = locate(root, key);
+  ctx.error(at.node, at.path, message);
+}
+
+/// Where the FilterConfig fields of `side` ("master", "slave") come from.
+void add_filter_renames(std::vector<Rename>& table, const std::string& side) {
+  const std::string f = side + "_filter.";
+  const std::string k = "filters." + side + ".";
+  table.push_back({f + "moving_average_order", k + "order", false});
+  table.push_back({f + "butterworth_cutoff_hz", k + "cutoff_hz", false});
+  table.push_back({f + "sample_rate_hz", "loop.rate_hz", false});
+  table.push_back({f + "one_euro_min_cutoff_hz", k + "min_cutoff_hz", false});
+  table.push_back({f + "one_euro_beta", k + "beta", false});
+  table.push_back({f + "one_euro_d_cutoff_hz", k + "derivative_cutoff_hz", false});
+}
+
+void validate_controller(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
+  const std::string robot = cfg.slave.robot_source == "inline" ? "slave.robot" : "slave.robot_file";
+  std::vector<Rename> table{
+      {"nominal_period_s", "loop.rate_hz", false},
+      {"max_dt_s", "loop.rate_hz", false},
+      {"scale", "mapping.k", true},
+      {"workspace_min", "slave.workspace.min_m", true},
+      {"workspace_max", "slave.workspace.max_m", true},
+      {"registration", "mapping.registration_rpy_deg", false},
+      {"kp", "mapping.kp", false},
+      {"kd", "mapping.kd", false},
+      {"orientation_gain", "mapping.orientation_gain_per_s", false},
+      {"ik_damping_max", "slave.ik.damping_max_m", false},
+      {"manipulability_threshold", "slave.ik.manipulability_threshold", false},
+      {"max_increment", "slave.ik.max_increment", false},
+      {"max_tip_speed_m_s", "safety.max_tip_speed_m_s", false},
+      {"velocity_limits", robot, false},
+      {"position_min", robot, false},
+      {"position_max", robot, false},
+  };
+  add_filter_renames(table, "master");
+  add_filter_renames(table, "slave");
+  const std::vector<control::FieldIssue> issues =
+      control::validate(cfg.slave.robot, make_controller_config(cfg));
+  for (const control::FieldIssue& issue : issues) {
+    report(ctx, root, rename(issue.field, table, "mapping"), issue.message);
+  }
+}
+
+/// The master device's rules: the mock's (rate, stale age, motion, reach) or, for replay, those of
+/// the generated master base; fields are paths in MasterConfig, under the YAML section `master`.
+void validate_master(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
+  const hal::MasterConfig& m = cfg.master.hal;
+  std::vector<control::FieldIssue> issues;
+  switch (m.backend) {
+    case hal::MasterBackend::kMock:
+      issues = hal::MockMaster::validate(m);
+      break;
+    case hal::MasterBackend::kReplay:
+      issues = hal::GeneratedMaster::validate(m.rate_hz, m.stale_age_ms);
+      break;
+    case hal::MasterBackend::kOpenHaptics:
+      break;  // the device's own checks run when it is opened
+  }
+  for (const control::FieldIssue& issue : issues) {
+    report(ctx, root, "master." + issue.field, issue.message);
+  }
+}
+
+/// The Cartesian guard's master speed monitor (built by TeleopApp from safety.*).
+void validate_speed_monitor(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
+  const std::vector<Rename> table{
+      {"window_ns", "safety.master_speed_window_ms", false},
+      {"limit_m_s", "safety.max_master_speed_m_s", false},
+  };
+  for (const control::FieldIssue& issue : control::MasterSpeedMonitor::validate(
+           static_cast<std::int64_t>(cfg.safety.master_speed_window_ms * 1e6),
+           cfg.safety.max_master_speed_m_s)) {
+    report(ctx, root, rename(issue.field, table, "safety"), issue.message);
+  }
+}
+
+/// The drive system's rules; fields of DriveSystemConfig are keys under `can` except the cycle
+/// period (from loop.rate_hz), the per-bus budget ceiling (a fraction of budget_ceiling_percent)
+/// and the position limits (from the robot's joint limits, reported at the drive).
+void validate_drive_system(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
+  for (const control::FieldIssue& issue : hal::canopen::validate(cfg.can.system)) {
+    std::string key = issue.field == "cycle_period_s" ? "loop.rate_hz" : "can." + issue.field;
+    auto ends_with = [&](const std::string& tail) {
+      return key.size() >= tail.size() &&
+             key.compare(key.size() - tail.size(), tail.size(), tail) == 0;
+    };
+    if (ends_with(".budget_ceiling")) {
+      key += "_percent";
+    } else if (ends_with(".min_position") || ends_with(".max_position")) {
+      key.resize(key.rfind('.'));
+    }
+    report(ctx, root, key, issue.message);
+  }
+}
+
+}  // namespace
+
+void validate_components(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
+  validate_controller(ctx, root, cfg);
+  validate_master(ctx, root, cfg);
+  validate_speed_monitor(ctx, root, cfg);
+  validate_drive_system(ctx, root, cfg);
+}
+
+}  // namespace teleop::daemon::detail
