@@ -2,7 +2,7 @@
 set(daemon_test_defs TELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 teleop_add_test(NAME daemon_config_test
-                SOURCES config_test.cpp bad_config_test.cpp config_file_test.cpp
+                SOURCES config_test.cpp bad_config_test.cpp config_file_test.cpp component_rules_test.cpp
                 DEPS teleop_daemon LABELS unit)
 target_compile_definitions(daemon_config_test PRIVATE ${daemon_test_defs})
 
@@ -67,3 +67,9 @@ if(TARGET teleopd)
   set_tests_properties(daemon_check_config_socket_mode PROPERTIES LABELS unit
                        PASS_REGULAR_EXPRESSION "wide-socket.yaml:[0-9]+:[0-9]+: control_socket.mode: '0666' grants more than read/write to the owner and group; allowed: a mode within 0660")
 endif()
+
+# parse_config accepts exactly what start-up (TeleopApp on a SimClock, start()) accepts, over a
+# generated set of configurations with a fixed seed.
+teleop_add_test(NAME daemon_startup_equivalence_test SOURCES startup_equivalence_test.cpp
+                DEPS teleop_daemon LABELS integration TIMEOUT 300)
+target_compile_definitions(daemon_startup_equivalence_test PRIVATE ${daemon_test_defs})
