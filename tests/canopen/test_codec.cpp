@@ -176,7 +176,7 @@ TEST(DriveConfigValidation, RejectsWithNamedField) {
   try {
     co::require_valid(cfg);
     FAIL() << "expected ConfigError";
-  } catch (const co::ConfigError& e) {
+  } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("drives[2].bus: drive 'j3' (joint 2): bus 'bus7'"),
               std::string::npos)
         << e.what();

@@ -20,18 +20,6 @@ struct BadCase {
   bool check_line;      // the issue must point at the line of `to`
 };
 
-int line_of(const std::string& text, const std::string& needle) {
-  const std::size_t pos = text.find(needle);
-  if (pos == std::string::npos) {
-    return -1;
-  }
-  int line = 1;
-  for (std::size_t i = 0; i < pos; ++i) {
-    line += text[i] == '\n' ? 1 : 0;
-  }
-  return line;
-}
-
 const std::vector<BadCase>& cases() {
   static const std::vector<BadCase> kCases = {
       {"wrong type", "rate_hz: 1000\n  cpu", "rate_hz: fast\n  cpu", "loop.rate_hz",
@@ -132,7 +120,7 @@ TEST_P(BadConfig, IsRefusedWithItsSpecificMessage) {
         found = true;
         EXPECT_EQ(issue.file, "bad.yaml");
         if (c.check_line) {
-          EXPECT_EQ(issue.line, line_of(text, c.to)) << issue.to_string();
+          EXPECT_EQ(issue.line, test::line_of(text, c.to)) << issue.to_string();
           EXPECT_GT(issue.column, 0);
         }
       }
@@ -200,8 +188,8 @@ std::string errors_of(const std::string& text) {
 // Duplicate keys used to be accepted silently, the first one winning.
 TEST(BadConfigYaml, DuplicateKeysAtAnyLevelNameBothLines) {
   const std::string base = test::base_config();
-  const int safety = line_of(base, "safety:");
-  const int last = line_of(base, "  level: info") + 1;
+  const int safety = test::line_of(base, "safety:");
+  const int last = test::line_of(base, "  level: info") + 1;
   EXPECT_EQ(errors_of(base + "safety:\n  max_joint_error_rad: 0.5\n"),
             "in.yaml:" + std::to_string(last) +
                 ":1: safety: duplicate key 'safety': first at "
@@ -212,14 +200,14 @@ TEST(BadConfigYaml, DuplicateKeysAtAnyLevelNameBothLines) {
   EXPECT_EQ(errors_of(test::replaced(base, "  cpu: -1\n", "  cpu: -1\n  rate_hz: 500\n")),
             "in.yaml:4:3: loop.rate_hz: duplicate key 'rate_hz': first at line 2 column 3; a key "
             "may appear only once in a map: merge the two or delete one");
-  const int slave_filter = line_of(base, "  slave: {type: none}");
+  const int slave_filter = test::line_of(base, "  slave: {type: none}");
   EXPECT_EQ(
       errors_of(test::replaced(base, "slave: {type: none}", "slave: {type: none, type: none}")),
       "in.yaml:" + std::to_string(slave_filter) +
           ":23: filters.slave.type: duplicate key 'type': first at line " +
           std::to_string(slave_filter) +
           " column 11; a key may appear only once in a map: merge the two or delete one");
-  const int drive = line_of(base, "{bus: bus1, node_id: 6,");
+  const int drive = test::line_of(base, "{bus: bus1, node_id: 6,");
   EXPECT_NE(
       errors_of(
           test::replaced(base, "{bus: bus1, node_id: 6,", "{bus: bus1, node_id: 6, bus: bus0,"))
@@ -230,7 +218,7 @@ TEST(BadConfigYaml, DuplicateKeysAtAnyLevelNameBothLines) {
 // A second document used to be ignored.
 TEST(BadConfigYaml, ASecondDocumentIsRefused) {
   const std::string base = test::base_config();
-  const int dashes = line_of(base, "  level: info") + 1;
+  const int dashes = test::line_of(base, "  level: info") + 1;
   const std::string msg =
       "a second YAML document starts here; a teleopd file holds one document: "
       "delete this '---' and what follows, or merge it into the first";
@@ -264,7 +252,7 @@ TEST(BadConfigYaml, TabInIndentationNamesLineColumnAndFix) {
 // An unclosed quote used to swallow the following lines into one string.
 TEST(BadConfigYaml, UnclosedQuoteNamesWhereItOpens) {
   const std::string base = test::base_config();
-  const int name = line_of(base, "    name: test_arm");
+  const int name = test::line_of(base, "    name: test_arm");
   EXPECT_EQ(errors_of(test::replaced(base, "    name: test_arm", "    name: \"test_arm")),
             "in.yaml:" + std::to_string(name) +
                 ":11: unclosed quote: the string opened here with \" does not end on this line; "
@@ -284,7 +272,7 @@ TEST(BadConfigYaml, NestingBeyondTheLimitIsRefused) {
       "nesting deeper than 20 levels of maps and lists; allowed: at most 20 (a "
       "teleopd file needs 5): close the brackets or flatten it";
   const std::string base = test::base_config();
-  const int radius = line_of(base, "    radius_m: 0.03");
+  const int radius = test::line_of(base, "    radius_m: 0.03");
   // Flow brackets: found before the YAML parser (which says only "bad file" past ~1000).
   for (const int n : {21, 5000}) {
     const std::string deep = "    radius_m: " + std::string(static_cast<std::size_t>(n), '[') +

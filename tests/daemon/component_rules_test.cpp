@@ -22,18 +22,6 @@ struct RuleCase {
   const char* line_text;  // the issue points at the line of this text (after the edits)
 };
 
-int line_of(const std::string& text, const std::string& needle) {
-  const std::size_t pos = text.find(needle);
-  if (pos == std::string::npos) {
-    return -1;
-  }
-  int line = 1;
-  for (std::size_t i = 0; i < pos; ++i) {
-    line += text[i] == '\n' ? 1 : 0;
-  }
-  return line;
-}
-
 constexpr const char* kSafety = "max_joint_error_rad: 0.2";
 constexpr const char* kMock = "    scenario: conical_pendulum";
 constexpr const char* kCan = "  drive_heartbeat_ms: 20";
@@ -280,7 +268,7 @@ TEST_P(ComponentRule, IsRefusedAtItsKeyAndLine) {
     text = test::replaced(text, from, to);
     ASSERT_FALSE(text.empty()) << "test bug: '" << from << "' not in the config";
   }
-  const int line = line_of(text, c.line_text);
+  const int line = test::line_of(text, c.line_text);
   ASSERT_GT(line, 0) << "test bug: '" << c.line_text << "' not in the edited config";
   try {
     (void)parse_config(text, "rule.yaml", ".");

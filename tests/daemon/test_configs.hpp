@@ -68,6 +68,19 @@ logging:
 )";
 }
 
+/// 1-based line of the first occurrence of `needle` in `text`, -1 when absent.
+inline int line_of(const std::string& text, const std::string& needle) {
+  const std::size_t pos = text.find(needle);
+  if (pos == std::string::npos) {
+    return -1;
+  }
+  int line = 1;
+  for (std::size_t i = 0; i < pos; ++i) {
+    line += text[i] == '\n' ? 1 : 0;
+  }
+  return line;
+}
+
 /// `text` with the first occurrence of `from` replaced by `to` (the test fails loudly if `from`
 /// is missing, through an empty result).
 inline std::string replaced(const std::string& text, const std::string& from,

@@ -4,6 +4,7 @@
 // throws with; here each issue's field (relative to the component's config) is mapped to the YAML
 // key it comes from and reported at that key's line and column.
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
