@@ -73,3 +73,19 @@ endif()
 teleop_add_test(NAME daemon_startup_equivalence_test SOURCES startup_equivalence_test.cpp
                 DEPS teleop_daemon LABELS integration TIMEOUT 300)
 target_compile_definitions(daemon_startup_equivalence_test PRIVATE ${daemon_test_defs})
+
+# `teleopd --check-config` refuses what start-up would refuse (a component's own rule), at the key
+# and line: the shipped config with an unstable Kp/Kd pole, and with a mock circle out of reach.
+function(teleop_check_config_rule name edit expected)
+  set(rule_config ${CMAKE_CURRENT_BINARY_DIR}/rule-${name}.yaml)
+  add_test(NAME daemon_check_config_rule_${name}
+           COMMAND sh -c "sed -e '${edit}' -e 's|robot_file: robots/|robot_file: ${CMAKE_SOURCE_DIR}/config/robots/|' ${CMAKE_SOURCE_DIR}/config/teleopd.yaml > ${rule_config} && ! $<TARGET_FILE:teleopd> --check-config --config ${rule_config}")
+  set_tests_properties(daemon_check_config_rule_${name} PROPERTIES LABELS unit
+                       PASS_REGULAR_EXPRESSION "rule-${name}.yaml:[0-9]+:[0-9]+: ${expected}")
+endfunction()
+if(TARGET teleopd)
+  teleop_check_config_rule(kp "s/kp: 0.3 /kp: 50 /"
+                           "mapping.kp: kp/kd [*] nominal_period_s = 50 must be < 2")
+  teleop_check_config_rule(radius "s/radius_m: 0.03 /radius_m: 0.19 /"
+                           "master.mock.radius_m: scenario 'conical_pendulum' reaches [(]0.19, 0, 0[)] m")
+endif()
