@@ -2,7 +2,7 @@
 teleop_add_library(NAME teleop_daemon DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/lib
                    PUBLIC_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/include
                    DEPS teleop_control teleop_hal yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json
-                        PkgConfig::SYSTEMD Threads::Threads teleop_drivesim)
+                        PkgConfig::SYSTEMD Threads::Threads)
 add_library(teleop::daemon ALIAS teleop_daemon)
 # Where the loader looks for the installed config and robot models, and the source tree fallback.
 target_compile_definitions(teleop_daemon PRIVATE

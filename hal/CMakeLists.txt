@@ -1,8 +1,10 @@
-# hal/: hardware abstraction. Four libraries, one per concern:
+# hal/: hardware abstraction. Five libraries, one per concern:
 #   teleop_hal_io      - bounded reading of input files (config, robot, replay)        (src/io)
 #   teleop_hal_can     - CAN channel interface, SocketCAN and in-memory buses, clock   (src/can)
 #   teleop_hal_master  - master (haptic) device interface and backends                  (src/master)
 #   teleop_hal_canopen - CiA 301 services, CiA 402 drive logic, joint mapping, budget   (src/canopen)
+#   teleop_hal_sim     - emulated CiA 402 drives, the emulated CAN backend, the channel  (src/sim)
+#                        factory (socketcan or emulated) the daemon opens its buses with
 set(hal_include ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 teleop_add_library(NAME teleop_hal_io DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/io
@@ -24,6 +26,11 @@ teleop_add_library(NAME teleop_hal_canopen DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/c
                    DEPS teleop_hal_can teleop_control Threads::Threads)
 add_library(teleop::hal_canopen ALIAS teleop_hal_canopen)
 
+teleop_add_library(NAME teleop_hal_sim DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/sim
+                   PUBLIC_INCLUDE ${hal_include}
+                   DEPS teleop_hal_canopen teleop_hal_can teleop_control Threads::Threads)
+add_library(teleop::hal_sim ALIAS teleop_hal_sim)
+
 # The OpenHaptics backend (see docs/master-hal.md). Its source lives in src/openhaptics/ and is
 # compiled only when the SDK is found, or against the test stand-in in tests/.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/openhaptics/CMakeLists.txt)
@@ -32,5 +39,5 @@ endif()
 
 add_library(teleop_hal INTERFACE)
 target_link_libraries(teleop_hal INTERFACE teleop_hal_io teleop_hal_can teleop_hal_master
-                                            teleop_hal_canopen)
+                                            teleop_hal_canopen teleop_hal_sim)
 add_library(teleop::hal ALIAS teleop_hal)

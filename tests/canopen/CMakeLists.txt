@@ -1,6 +1,6 @@
 # tests/canopen: CiA 301/402 master, drive emulator, bus budget (unit on the in-memory bus), the
 # per-cycle benchmark, and the HIL tests on vcan inside user-mode Linux.
-set(canopen_deps teleop_hal_canopen teleop_drivesim teleop_hal_can teleop_control)
+set(canopen_deps teleop_hal_canopen teleop_hal_sim teleop_hal_can teleop_control)
 
 teleop_add_test(NAME canopen_codec_test SOURCES test_codec.cpp test_cia402.cpp
                 DEPS ${canopen_deps} LABELS unit)
@@ -11,6 +11,8 @@ teleop_add_test(NAME canopen_sdo_test SOURCES test_sdo.cpp
 teleop_add_test(NAME canopen_drive_system_test
                 SOURCES test_drive_system.cpp test_drive_faults.cpp test_drive_fd.cpp
                         test_drive_lifecycle.cpp
+                DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
+teleop_add_test(NAME canopen_emulated_bus_test SOURCES test_emulated_bus.cpp
                 DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
 
 if(TELEOP_BUILD_BENCHMARKS)

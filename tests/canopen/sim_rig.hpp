@@ -9,7 +9,7 @@
 #include "teleop/hal/canopen/drive_system.hpp"
 #include "teleop/hal/clock.hpp"
 #include "teleop/hal/in_memory_bus.hpp"
-#include "teleop/tools/drivesim/emulated_drive_set.hpp"
+#include "teleop/hal/sim/emulated_drive_set.hpp"
 
 namespace teleop::test {
 
@@ -28,13 +28,12 @@ struct SimRig {
   std::vector<std::unique_ptr<hal::InMemoryBus>> buses;
   std::vector<hal::InMemoryEndpoint*> master_endpoints;
   std::vector<hal::InMemoryEndpoint*> tap_endpoints;  ///< passive listeners (test oracles)
-  tools::drivesim::EmulatedDriveSet drives;
+  hal::sim::EmulatedDriveSet drives;
   std::unique_ptr<hal::canopen::DriveSystem> system;
   hal::TimeNs next_cycle_ns{0};
 
   /// Builds buses and emulated drives for `cfg` (interfaces are renamed "mem<i>").
-  explicit SimRig(hal::canopen::DriveSystemConfig cfg,
-                  const tools::drivesim::MotorParams& motor = {})
+  explicit SimRig(hal::canopen::DriveSystemConfig cfg, const hal::sim::MotorParams& motor = {})
       : config(std::move(cfg)) {
     hal::canopen::ChannelMap map;
     for (std::size_t b = 0; b < config.buses.size(); ++b) {

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "teleop/hal/canopen/cia402.hpp"
-#include "teleop/tools/drivesim/emulated_drive.hpp"
+#include "teleop/hal/sim/emulated_drive.hpp"
 
 namespace co = teleop::hal::canopen;
 using co::Cia402Command;
@@ -119,8 +119,8 @@ namespace {
 /// An emulated drive driven directly by frames (no bus).
 struct DirectDrive {
   std::vector<teleop::hal::CanFrame> sent;
-  teleop::tools::drivesim::EmulatedDrive drive{
-      teleop::tools::drivesim::DriveParams{.node = 5},
+  teleop::hal::sim::EmulatedDrive drive{
+      teleop::hal::sim::DriveParams{.node = 5},
       [this](const teleop::hal::CanFrame& f) { sent.push_back(f); }};
   teleop::hal::TimeNs now{0};
 
@@ -225,8 +225,8 @@ TEST(EmulatedDriveStateMachine, FaultResetNeedsARisingEdgeOfBit7) {
 TEST(EmulatedDriveStateMachine, SlowPowerDownDelaysLeavingOperationEnabled) {
   // drivesim --slow-stop-ms 300: quick stop, then disable voltage, each shows after 300 ms.
   std::vector<teleop::hal::CanFrame> sent;
-  teleop::tools::drivesim::EmulatedDrive drv{
-      teleop::tools::drivesim::DriveParams{.node = 5, .power_down_delay_ns = 300'000'000},
+  teleop::hal::sim::EmulatedDrive drv{
+      teleop::hal::sim::DriveParams{.node = 5, .power_down_delay_ns = 300'000'000},
       [&sent](const teleop::hal::CanFrame& f) { sent.push_back(f); }};
   teleop::hal::TimeNs now = 0;
   const auto advance = [&](teleop::hal::TimeNs dt) {

@@ -235,7 +235,7 @@ TEST(DriveFaults, FullTxQueueIsReportedInTheSameAndNextCycle) {
   auto& master = bus.add_endpoint(teleop::test::endpoint_config("m"));
   auto& sim = bus.add_endpoint(teleop::test::endpoint_config("d"));
   FullQueueChannel wrapped(master);
-  teleop::tools::drivesim::EmulatedDriveSet drives;
+  teleop::hal::sim::EmulatedDriveSet drives;
   drives.add_bus_from_config(sim, cfg, "bus0");
   (void)drives.attach(clock);
   co::DriveSystem system(cfg, co::ChannelMap{{"bus0", &wrapped}}, clock);

@@ -146,10 +146,10 @@ TEST(DriveFd, ClassicalDriveRefusesAMappingLongerThanEightBytesFdDriveTakesIt) {
   // The emulator's checks on the dummy mapping (CiA 301): 12 bytes need an FD channel, dummies
   // only in RPDOs and only with the data type's size.
   for (const bool fd : {false, true}) {
-    teleop::tools::drivesim::DriveParams p{};
+    teleop::hal::sim::DriveParams p{};
     p.node = 1;
     p.fd = fd;
-    teleop::tools::drivesim::EmulatedDrive drive(p, [](const teleop::hal::CanFrame&) {});
+    teleop::hal::sim::EmulatedDrive drive(p, [](const teleop::hal::CanFrame&) {});
     auto& od = drive.od();
     ASSERT_EQ(od.sdo_write(co::od::kRpdoComm, 1, 0x80000201U, 4), 0U);
     ASSERT_EQ(od.sdo_write(co::od::kRpdoMap, 0, 0, 1), 0U);

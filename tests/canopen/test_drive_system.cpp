@@ -50,7 +50,7 @@ TEST(DriveSystem, ConfigureRemapsPdosAndSetsTimingObjects) {
 }
 
 TEST(DriveSystem, EnableTargetsEqualActualSoNothingJumps) {
-  teleop::tools::drivesim::MotorParams motor{};
+  teleop::hal::sim::MotorParams motor{};
   motor.initial_position = 123456;  // drives start away from zero
   SimRig rig(teleop::test::six_drive_config(), motor);
   rig.bring_up();

@@ -8,12 +8,12 @@
 #include "teleop/hal/canopen/sdo_client.hpp"
 #include "teleop/hal/clock.hpp"
 #include "teleop/hal/in_memory_bus.hpp"
-#include "teleop/tools/drivesim/emulated_drive_set.hpp"
+#include "teleop/hal/sim/emulated_drive_set.hpp"
 
 namespace co = teleop::hal::canopen;
 namespace hal = teleop::hal;
-using teleop::tools::drivesim::DriveParams;
-using teleop::tools::drivesim::EmulatedDriveSet;
+using teleop::hal::sim::DriveParams;
+using teleop::hal::sim::EmulatedDriveSet;
 
 namespace {
 struct SdoRig : ::testing::Test {

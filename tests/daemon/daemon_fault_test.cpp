@@ -8,6 +8,7 @@
 #include "sim_rig.hpp"
 #include "teleop/daemon/log_service.hpp"
 #include "teleop/hal/in_memory_bus.hpp"
+#include "teleop/hal/sim/emulated_bus.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -126,7 +127,7 @@ TEST(Faults, MasterStaleAfterStaleFaultTime) {
 TEST(Faults, DriveFaultEmcyWithinTwoCycles) {
   test::SimRig rig(following_config());
   rig.start();
-  rig.at(1.0, [&rig] { rig.app().buses().emulation()->drive(3)->inject_fault(0x2310); });
+  rig.at(1.0, [&rig] { rig.app().buses().emulated_drive(3)->inject_fault(0x2310); });
   rig.run(1.5);
   // Injected at 1.0 s; the drive sends EMCY at its next poll, the frame needs bus time, the loop
   // reads it at the next cycle: bound 1.0 s + 2 cycles.
@@ -138,7 +139,7 @@ TEST(Faults, HeartbeatLossWithinTimeoutPlusOneCycle) {
   cfg.can.system.tpdo_miss_limit = 1000;  // isolate the heartbeat consumer
   test::SimRig rig(cfg);
   rig.start();
-  rig.at(1.0, [&rig] { rig.app().buses().emulation()->drive(5)->set_mute(true); });
+  rig.at(1.0, [&rig] { rig.app().buses().emulated_drive(5)->set_mute(true); });
   rig.run(1.6);
   // The last heartbeat came at most drive_heartbeat_ms before the mute.
   const double timeout = cfg.can.system.heartbeat_timeout_ms * 1e-3;
@@ -167,7 +168,7 @@ TEST(Faults, HeartbeatLossWithinTimeoutPlusOneCycle) {
 TEST(Faults, MissingFeedbackWithinMissLimit) {
   test::SimRig rig(following_config());
   rig.start();
-  rig.at(1.0, [&rig] { rig.app().buses().emulation()->drive(2)->set_mute(true); });
+  rig.at(1.0, [&rig] { rig.app().buses().emulated_drive(2)->set_mute(true); });
   rig.run(1.5);
   const double limit = rig.cfg().can.system.tpdo_miss_limit * kCycle;
   expect_fault(rig, FaultReason::kFeedbackLost, 1.0 + limit - kCycle, 1.0 + limit + 2 * kCycle);
@@ -176,8 +177,10 @@ TEST(Faults, MissingFeedbackWithinMissLimit) {
 TEST(Faults, BusOffWithinTwoCycles) {
   test::SimRig rig(following_config());
   rig.start();
-  auto* endpoint = dynamic_cast<hal::InMemoryEndpoint*>(rig.app().buses().channels().at("bus1"));
-  ASSERT_NE(endpoint, nullptr);
+  hal::sim::EmulatedBus* bus = rig.app().buses().emulated(1);
+  ASSERT_NE(bus, nullptr);
+  ASSERT_EQ(rig.app().buses().channels().at("bus1"), bus);
+  hal::InMemoryEndpoint* endpoint = &bus->master_endpoint();
   rig.at(1.0, [endpoint] { endpoint->force_bus_state(hal::BusState::kBusOff); });
   rig.run(1.5);
   expect_fault(rig, FaultReason::kBusOff, 1.0, 1.0 + 2 * kCycle);

@@ -161,7 +161,7 @@ TEST(Guard, MeasuredTrackingErrorFaultsInTheCycleItExceedsTheBound) {
   cfg.safety.max_tracking_error_m = 0.002;
   test::SimRig rig(cfg);
   rig.start();
-  rig.at(0.8, [&rig] { rig.app().buses().emulation()->drive(2)->set_stalled(true); });
+  rig.at(0.8, [&rig] { rig.app().buses().emulated_drive(2)->set_stalled(true); });
   rig.run(2.0);
   const auto& recs = rig.sink().records;
   const TelemetryRecord* over = nullptr;

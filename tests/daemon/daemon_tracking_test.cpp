@@ -108,7 +108,7 @@ TEST(DefaultConfig, TenSecondsWithOneClutchStroke) {
   EXPECT_EQ(rig.app().state(), DaemonState::kStopped);
   // Stopping leaves every drive de-energised (quick stop, then disable voltage).
   for (int node = 1; node <= 6; ++node) {
-    const auto* drive = rig.app().buses().emulation()->drive(static_cast<std::uint8_t>(node));
+    const auto* drive = rig.app().buses().emulated_drive(static_cast<std::uint8_t>(node));
     ASSERT_NE(drive, nullptr);
     EXPECT_EQ(drive->state(), hal::canopen::Cia402State::kSwitchOnDisabled) << "node " << node;
   }

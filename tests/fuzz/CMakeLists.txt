@@ -39,4 +39,4 @@ target_compile_definitions(fuzz_config PRIVATE
 teleop_add_fuzz_target(NAME replay_csv DEPS teleop_hal_master)
 teleop_add_fuzz_target(NAME control_request DEPS teleop_daemon)
 teleop_add_fuzz_target(NAME can_decoders DEPS teleop_hal_canopen teleop_hal_can)
-teleop_add_fuzz_target(NAME drive_system DEPS teleop_hal_canopen teleop_drivesim teleop_hal_can)
+teleop_add_fuzz_target(NAME drive_system DEPS teleop_hal_canopen teleop_hal_sim teleop_hal_can)

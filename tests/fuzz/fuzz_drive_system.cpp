@@ -30,7 +30,7 @@
 #include "teleop/hal/canopen/errors.hpp"
 #include "teleop/hal/clock.hpp"
 #include "teleop/hal/in_memory_bus.hpp"
-#include "teleop/tools/drivesim/emulated_drive_set.hpp"
+#include "teleop/hal/sim/emulated_drive_set.hpp"
 
 namespace {
 
@@ -60,7 +60,7 @@ struct Rig {
   co::DriveSystemConfig config;
   std::vector<std::unique_ptr<th::InMemoryBus>> buses;
   std::vector<th::InMemoryEndpoint*> fuzz_endpoints;
-  teleop::tools::drivesim::EmulatedDriveSet drives;
+  teleop::hal::sim::EmulatedDriveSet drives;
   std::unique_ptr<co::DriveSystem> system;
   std::vector<Scheduled> schedule;
   std::size_t next_scheduled{0};

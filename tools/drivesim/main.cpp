@@ -20,8 +20,8 @@
 #include <vector>
 
 #include "teleop/hal/clock.hpp"
+#include "teleop/hal/sim/drive_simulator.hpp"
 #include "teleop/hal/socketcan_channel.hpp"
-#include "teleop/tools/drivesim/drive_simulator.hpp"
 
 namespace {
 
@@ -101,7 +101,7 @@ FaultSpec parse_fault(const std::string& text) {
   return f;
 }
 
-void apply_fault(teleop::tools::drivesim::EmulatedDrive& d, const FaultSpec& f) {
+void apply_fault(teleop::hal::sim::EmulatedDrive& d, const FaultSpec& f) {
   if (f.kind == "mute") {
     d.set_mute(true);
   } else if (f.kind == "fault") {
@@ -119,12 +119,12 @@ void apply_fault(teleop::tools::drivesim::EmulatedDrive& d, const FaultSpec& f) 
 }  // namespace
 
 int main(int argc, char** argv) {
-  using teleop::tools::drivesim::DriveParams;
-  using teleop::tools::drivesim::DriveSimulator;
+  using teleop::hal::sim::DriveParams;
+  using teleop::hal::sim::DriveSimulator;
   CLI::App app{"drivesim: CiA 402 drive emulator (CSP) on SocketCAN"};
   std::vector<std::string> bus_texts;
   std::vector<std::string> fault_texts;
-  teleop::tools::drivesim::MotorParams motor{};
+  teleop::hal::sim::MotorParams motor{};
   double lag_ms = motor.lag_time_constant_s * 1e3;
   bool log = false;
   int rt_priority = 0;
@@ -200,7 +200,7 @@ int main(int argc, char** argv) {
         sims.back()->set_log(
             [iface, t0](const teleop::hal::CanFrame& f, bool tx, teleop::hal::TimeNs now) {
               std::printf("(%.6f) %s %s\n", static_cast<double>(now - t0) * 1e-9, tx ? "TX" : "RX",
-                          teleop::tools::drivesim::format_frame(iface, f).c_str());
+                          teleop::hal::sim::format_frame(iface, f).c_str());
             });
       }
       fds.push_back(pollfd{channels.back()->fd(), POLLIN, 0});

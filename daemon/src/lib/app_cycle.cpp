@@ -306,7 +306,6 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
     }
   }
   drives_->write_commands(command_);
-  buses_->poll_emulation(clock_.now_ns());  // embedded default on a real clock: drives answer now
 
   // Tracking: reference = commanded tip + slave-space error (the master motion mapped by 1/k).
   // The feedback read this cycle is the position each drive sampled at the previous SYNC (CiA 301

@@ -83,7 +83,6 @@ TeleopApp::TeleopApp(const DaemonConfig& cfg, hal::Clock& clock, EventQueue& eve
 TeleopApp::~TeleopApp() {
   master_->stop();
   master_->close();
-  buses_->stop_emulation();
 }
 
 void TeleopApp::log_transition(const Transition& t, hal::TimeNs now_ns) noexcept {
@@ -131,12 +130,6 @@ void TeleopApp::start() {
     master_->start();
     log_transition(sm_.begin_configuring(), t0);
     status_.store(snapshot_);
-    control::JointVector home;
-    for (int j = 0; j < control::kSlaveJoints; ++j) {
-      home(j) = cfg_.slave.home_rad.at(static_cast<std::size_t>(j));
-    }
-    buses_->start_emulation(*drives_, home);
-    buses_->settle_emulation();
     drives_->configure();
     log_transition(sm_.begin_enabling(), clock_.now_ns());
     status_.store(snapshot_);
@@ -201,14 +194,12 @@ void TeleopApp::run(const std::atomic<bool>& stop, double duration_s) {
   end_ns_ = duration_s > 0.0 ? start_ns_ + static_cast<hal::TimeNs>(duration_s * 1e9) : 0;
   busy_at_start_ns_.assign(cfg_.can.system.buses.size(), 0);
   for (std::size_t i = 0; i < busy_at_start_ns_.size(); ++i) {
-    if (hal::InMemoryBus* bus = buses_->memory_bus(i)) {
-      busy_at_start_ns_[i] = bus->stats().busy_ns;
+    if (const hal::sim::EmulatedBus* bus = buses_->emulated(i)) {
+      busy_at_start_ns_[i] = bus->bus().stats().busy_ns;
     }
   }
   while (!stop.load(std::memory_order_acquire)) {
-    buses_->enter_loop_hosting();
     loop_.run(*this, stop);
-    buses_->leave_loop_hosting();
     if (pending_reset_) {
       service_step(ServiceStep::kFaultReset);
       perform_fault_reset();
@@ -265,11 +256,12 @@ void TeleopApp::log_stop_outcomes(const char* what, const hal::canopen::StopRepo
 }
 
 double TeleopApp::bus_load_percent(std::size_t index) const noexcept {
-  hal::InMemoryBus* bus = buses_->memory_bus(index);
+  const hal::sim::EmulatedBus* bus = buses_->emulated(index);
   const hal::TimeNs elapsed = clock_.now_ns() - start_ns_;
   if (bus != nullptr && elapsed > 0) {
     const hal::TimeNs base = index < busy_at_start_ns_.size() ? busy_at_start_ns_[index] : 0;
-    return 100.0 * static_cast<double>(bus->stats().busy_ns - base) / static_cast<double>(elapsed);
+    return 100.0 * static_cast<double>(bus->bus().stats().busy_ns - base) /
+           static_cast<double>(elapsed);
   }
   return index < budget_load_percent_.size() ? budget_load_percent_[index] : 0.0;
 }

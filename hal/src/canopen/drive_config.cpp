@@ -1,6 +1,7 @@
 #include "teleop/hal/canopen/drive_config.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -17,6 +18,20 @@ double counts_per_radian(double encoder_counts_per_rev, double gear_ratio) noexc
 double counts_per_metre(double encoder_counts_per_rev, double gear_ratio,
                         double screw_lead_m) noexcept {
   return screw_lead_m > 0.0 ? encoder_counts_per_rev * gear_ratio / screw_lead_m : 0.0;
+}
+
+std::int32_t joint_to_counts(const DriveConfig& drive, double value) noexcept {
+  const double counts =
+      std::round(static_cast<double>(drive.sign) * (value - drive.offset) * drive.counts_per_unit);
+  constexpr auto kMax = static_cast<double>(std::numeric_limits<std::int32_t>::max());
+  constexpr auto kMin = static_cast<double>(std::numeric_limits<std::int32_t>::min());
+  if (!(counts < kMax)) {
+    return std::numeric_limits<std::int32_t>::max();
+  }
+  if (!(counts > kMin)) {
+    return std::numeric_limits<std::int32_t>::min();
+  }
+  return static_cast<std::int32_t>(counts);
 }
 
 namespace {

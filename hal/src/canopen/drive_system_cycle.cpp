@@ -1,7 +1,6 @@
 // DriveSystem: the real-time cycle (read_feedback / write_commands) and frame dispatch.
 // Nothing here allocates, locks or blocks.
 #include <cmath>
-#include <limits>
 
 #include "drive_system_impl.hpp"
 #include "teleop/hal/canopen/emcy.hpp"
@@ -418,18 +417,7 @@ double DriveSystem::counts_to_joint(int joint, std::int32_t counts) const noexce
 }
 
 std::int32_t DriveSystem::joint_to_counts(int joint, double value) const noexcept {
-  const DriveConfig& c = *impl_->drives_[static_cast<std::size_t>(joint)].config;
-  const double counts =
-      std::round(static_cast<double>(c.sign) * (value - c.offset) * c.counts_per_unit);
-  constexpr auto kMax = static_cast<double>(std::numeric_limits<std::int32_t>::max());
-  constexpr auto kMin = static_cast<double>(std::numeric_limits<std::int32_t>::min());
-  if (!(counts < kMax)) {
-    return std::numeric_limits<std::int32_t>::max();
-  }
-  if (!(counts > kMin)) {
-    return std::numeric_limits<std::int32_t>::min();
-  }
-  return static_cast<std::int32_t>(counts);
+  return canopen::joint_to_counts(*impl_->drives_[static_cast<std::size_t>(joint)].config, value);
 }
 
 std::span<const double> DriveSystem::commanded_positions() const noexcept {

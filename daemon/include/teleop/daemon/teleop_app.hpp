@@ -3,7 +3,8 @@
 // wired into the 1 kHz cycle (docs/architecture.md, "The data path of one cycle"). The same object
 // runs on the real clock (its own SCHED_FIFO thread, see main.cpp) and on a SimClock (--sim-time,
 // tests: single-threaded and deterministic; the SimClock's hooks step the mock master and the
-// emulated drives).
+// emulated buses' drives). Emulated drives sit behind their bus's CanChannel (BusSet): the app
+// never steps them.
 //
 // Threads: start(), run() and shutdown() are called from one thread (the loop thread). The status
 // seqlock, the command ring, the event queue and the telemetry sink are the only things other
@@ -118,7 +119,7 @@ class TeleopApp final : public CycleHandler {
   [[nodiscard]] DaemonState state() const noexcept { return sm_.state(); }
   /// The drive system (tests).
   [[nodiscard]] hal::canopen::DriveSystem& drives() noexcept { return *drives_; }
-  /// The buses (tests: emulation, in-memory buses).
+  /// The buses (tests: the emulated buses and drives).
   [[nodiscard]] BusSet& buses() noexcept { return *buses_; }
   /// The master device (tests).
   [[nodiscard]] hal::MasterDevice& master() noexcept { return *master_; }

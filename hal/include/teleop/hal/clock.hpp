@@ -13,12 +13,21 @@ using TimeNs = std::int64_t;
 /// A monotonic clock with absolute sleep.
 class Clock {
  public:
+  /// Signature of an advance hook: `hook(context, now_ns)`.
+  using AdvanceHook = void (*)(void* context, TimeNs now_ns);
+
   virtual ~Clock() = default;
   /// Current time [ns].
   [[nodiscard]] virtual TimeNs now_ns() const noexcept = 0;
   /// Sleeps until the absolute time `deadline_ns` [ns]; returns at once if it is in the past.
   /// Real-time safe (no allocation, no lock).
   virtual void sleep_until_ns(TimeNs deadline_ns) noexcept = 0;
+  /// Registers `hook` to run after every time step, so a simulation hosted by the clock sees time
+  /// move (not real-time: call before the loop starts). False when the clock steps nothing: a
+  /// real clock's time moves by itself (MonotonicClock), or every slot is used (SimClock).
+  virtual bool add_advance_hook(AdvanceHook /*hook*/, void* /*context*/) noexcept { return false; }
+  /// Removes every hook registered with `context` (nothing on a clock that takes none).
+  virtual void remove_advance_hooks(void* /*context*/) noexcept {}
 };
 
 /// CLOCK_MONOTONIC with absolute clock_nanosleep (EINTR is retried).
@@ -36,8 +45,6 @@ class MonotonicClock final : public Clock {
 /// therefore waits by sleeping on the Clock in small steps, never on a condition or a socket.
 class SimClock final : public Clock {
  public:
-  /// Signature of an advance hook: `hook(context, now_ns)`.
-  using AdvanceHook = void (*)(void* context, TimeNs now_ns);
   /// Maximum number of advance hooks.
   static constexpr int kMaxHooks = 8;
 
@@ -53,9 +60,9 @@ class SimClock final : public Clock {
   /// Sets the time [ns] without running hooks (tests only; must not go backwards).
   void set_ns(TimeNs t_ns) noexcept { now_.store(t_ns, std::memory_order_release); }
   /// Registers a hook (not real-time: call before the loop starts). False when all slots are used.
-  bool add_advance_hook(AdvanceHook hook, void* context) noexcept;
+  bool add_advance_hook(AdvanceHook hook, void* context) noexcept override;
   /// Removes every hook registered with `context`.
-  void remove_advance_hooks(void* context) noexcept;
+  void remove_advance_hooks(void* context) noexcept override;
 
  private:
   struct HookSlot {

@@ -42,6 +42,10 @@ double counts_per_radian(double encoder_counts_per_rev, double gear_ratio) noexc
 double counts_per_metre(double encoder_counts_per_rev, double gear_ratio,
                         double screw_lead_m) noexcept;
 
+/// Drive counts of joint position `value` [rad or m] of drive `drive` (rounded, saturated to the
+/// int32 range).
+std::int32_t joint_to_counts(const DriveConfig& drive, double value) noexcept;
+
 /// The whole drive system.
 struct DriveSystemConfig {
   double cycle_period_s{0.001};           ///< control period [s]: SYNC period, 0x1006, 0x60C2

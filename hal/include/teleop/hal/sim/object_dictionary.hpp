@@ -6,7 +6,7 @@
 #include <functional>
 #include <vector>
 
-namespace teleop::tools::drivesim {
+namespace teleop::hal::sim {
 
 /// Access right of an entry.
 enum class Access : std::uint8_t {
@@ -79,4 +79,4 @@ class ObjectDictionary {
   std::vector<Callbacks> callbacks_;
 };
 
-}  // namespace teleop::tools::drivesim
+}  // namespace teleop::hal::sim

@@ -1,6 +1,6 @@
-#include "teleop/tools/drivesim/emulated_drive_set.hpp"
+#include "teleop/hal/sim/emulated_drive_set.hpp"
 
-namespace teleop::tools::drivesim {
+namespace teleop::hal::sim {
 
 EmulatedDriveSet::~EmulatedDriveSet() {
   stop();
@@ -43,34 +43,10 @@ bool EmulatedDriveSet::attach(hal::SimClock& clock) {
   return true;
 }
 
-void EmulatedDriveSet::start_thread(hal::Clock& clock, hal::TimeNs period_ns) {
-  stop();
-  for (auto& s : sims_) {
-    s->start(clock.now_ns());
-  }
-  running_.store(true);
-  thread_ = std::thread([this, &clock, period_ns] {
-    hal::TimeNs next = clock.now_ns();
-    while (running_.load(std::memory_order_acquire)) {
-      poll(clock.now_ns());
-      next += period_ns;
-      const hal::TimeNs now = clock.now_ns();
-      if (next < now) {
-        next = now;  // late: do not try to catch up a backlog of polls
-      }
-      clock.sleep_until_ns(next);
-    }
-  });
-}
-
 void EmulatedDriveSet::stop() {
   if (sim_clock_ != nullptr) {
     sim_clock_->remove_advance_hooks(this);
     sim_clock_ = nullptr;
-  }
-  running_.store(false, std::memory_order_release);
-  if (thread_.joinable()) {
-    thread_.join();
   }
 }
 
@@ -89,4 +65,4 @@ EmulatedDrive* EmulatedDriveSet::drive(hal::canopen::NodeId node) noexcept {
   return nullptr;
 }
 
-}  // namespace teleop::tools::drivesim
+}  // namespace teleop::hal::sim

@@ -1,9 +1,9 @@
-#include "teleop/tools/drivesim/drive_simulator.hpp"
+#include "teleop/hal/sim/drive_simulator.hpp"
 
 #include <cstdio>
 #include <string>
 
-namespace teleop::tools::drivesim {
+namespace teleop::hal::sim {
 namespace {
 constexpr std::size_t kBatchFrames = 64;
 }  // namespace
@@ -55,6 +55,13 @@ void DriveSimulator::start(hal::TimeNs now_ns) {
   }
 }
 
+void DriveSimulator::start_booted(hal::TimeNs now_ns) {
+  now_ns_ = now_ns;
+  for (auto& d : drives_) {
+    d->power_on_booted(now_ns);
+  }
+}
+
 void DriveSimulator::poll(hal::TimeNs now_ns) {
   now_ns_ = now_ns;
   batching_ = true;
@@ -100,4 +107,4 @@ std::string format_frame(std::string_view interface, const hal::CanFrame& frame)
   return buf;
 }
 
-}  // namespace teleop::tools::drivesim
+}  // namespace teleop::hal::sim

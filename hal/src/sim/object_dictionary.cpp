@@ -1,8 +1,8 @@
-#include "teleop/tools/drivesim/object_dictionary.hpp"
+#include "teleop/hal/sim/object_dictionary.hpp"
 
 #include "teleop/hal/canopen/sdo.hpp"
 
-namespace teleop::tools::drivesim {
+namespace teleop::hal::sim {
 
 namespace abort = hal::canopen::sdo_abort;
 
@@ -149,4 +149,4 @@ void ObjectDictionary::reset(bool communication_only) noexcept {
   }
 }
 
-}  // namespace teleop::tools::drivesim
+}  // namespace teleop::hal::sim

@@ -1,16 +1,17 @@
 #pragma once
 // N emulated CiA 402 drives on one CAN channel, driven by a single-threaded poll(now): it drains
-// received frames and runs time-based events. Hosted by a SimClock advance hook (sim time), by a
-// thread (EmulatedDriveSet), or by the drivesim executable's real-time loop.
+// received frames and runs time-based events. Hosted by a SimClock advance hook (EmulatedDriveSet,
+// EmulatedBus), by the master's use of its channel (EmulatedBus on a real clock), or by the
+// drivesim executable's real-time loop.
 #include <cstdio>
 #include <functional>
 #include <memory>
 #include <vector>
 
 #include "teleop/hal/can_channel.hpp"
-#include "teleop/tools/drivesim/emulated_drive.hpp"
+#include "teleop/hal/sim/emulated_drive.hpp"
 
-namespace teleop::tools::drivesim {
+namespace teleop::hal::sim {
 
 /// Callback for the frame log: `tx` is true for frames this simulator sent.
 using FrameLog = std::function<void(const hal::CanFrame& frame, bool tx, hal::TimeNs now_ns)>;
@@ -23,6 +24,8 @@ class DriveSimulator {
 
   /// Powers every drive on (boot-up messages follow after their boot delay).
   void start(hal::TimeNs now_ns);
+  /// Powers every drive on as if long before `now_ns` (EmulatedDrive::power_on_booted).
+  void start_booted(hal::TimeNs now_ns);
   /// Drains received frames and runs timed events up to `now_ns`. Single-threaded. Frames are
   /// taken and the drives' answers sent in batches (one recvmmsg/sendmmsg each on SocketCAN).
   void poll(hal::TimeNs now_ns);
@@ -56,4 +59,4 @@ class DriveSimulator {
 /// Formats a frame like candump ("vcan0  181   [4]  00 10 00 00").
 std::string format_frame(std::string_view interface, const hal::CanFrame& frame);
 
-}  // namespace teleop::tools::drivesim
+}  // namespace teleop::hal::sim

@@ -1,8 +1,8 @@
 // EmulatedDrive: fault injection tied to the phases of the master's lifecycle (configuration by
 // SDO, NMT start, the CiA 402 commands of enable, quick stop, disable and fault reset).
-#include "teleop/tools/drivesim/emulated_drive.hpp"
+#include "teleop/hal/sim/emulated_drive.hpp"
 
-namespace teleop::tools::drivesim {
+namespace teleop::hal::sim {
 
 namespace co = hal::canopen;
 
@@ -42,4 +42,4 @@ void EmulatedDrive::after_controlword(co::Cia402Command command) {
   enter_fault(static_cast<std::uint16_t>(armed & 0xFFFFU));
 }
 
-}  // namespace teleop::tools::drivesim
+}  // namespace teleop::hal::sim

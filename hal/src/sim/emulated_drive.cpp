@@ -1,4 +1,4 @@
-#include "teleop/tools/drivesim/emulated_drive.hpp"
+#include "teleop/hal/sim/emulated_drive.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -7,7 +7,7 @@
 #include "teleop/hal/canopen/pdo.hpp"
 #include "teleop/hal/canopen/sdo.hpp"
 
-namespace teleop::tools::drivesim {
+namespace teleop::hal::sim {
 
 namespace co = hal::canopen;
 namespace od = hal::canopen::od;
@@ -242,7 +242,12 @@ void EmulatedDrive::power_on(hal::TimeNs now_ns) {
   state_ = Cia402State::kNotReadyToSwitchOn;
 }
 
-void EmulatedDrive::boot(hal::TimeNs now_ns) {
+void EmulatedDrive::power_on_booted(hal::TimeNs now_ns) {
+  power_on(now_ns);
+  boot(now_ns, false);
+}
+
+void EmulatedDrive::boot(hal::TimeNs now_ns, bool announce) {
   boot_at_ns_ = -1;
   nmt_ = co::NmtState::kPreOperational;
   if (state_ == Cia402State::kNotReadyToSwitchOn) {
@@ -252,7 +257,9 @@ void EmulatedDrive::boot(hal::TimeNs now_ns) {
   f.id = co::cob::kHeartbeat + params_.node;
   f.len = 1;
   f.data[0] = static_cast<std::uint8_t>(co::NmtState::kBootUp);
-  send(f);
+  if (announce) {
+    send(f);
+  }
   const auto period = static_cast<hal::TimeNs>(od_.get(od::kProducerHeartbeat, 0)) * 1'000'000;
   next_heartbeat_ns_ = now_ns + period;
   master_last_heartbeat_ns_ = -1;
@@ -652,4 +659,4 @@ void EmulatedDrive::tick(hal::TimeNs now_ns) {
   check_event_tpdos(now_ns);
 }
 
-}  // namespace teleop::tools::drivesim
+}  // namespace teleop::hal::sim

@@ -1,18 +1,16 @@
 #pragma once
-// In-process embedding of emulated drives for the daemon's simulated configuration: one
-// DriveSimulator per bus endpoint, hosted either by a SimClock advance hook (sim time, one thread,
-// deterministic) or by a background thread on a real clock.
-#include <atomic>
+// Emulated drives on endpoints a test wires up itself: one DriveSimulator per bus endpoint, hosted
+// by a SimClock advance hook (sim time, one thread, deterministic) or polled by hand. The daemon's
+// emulated buses are EmulatedBus (emulated_bus.hpp).
 #include <memory>
-#include <thread>
 #include <vector>
 
 #include "teleop/hal/can_channel.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
 #include "teleop/hal/clock.hpp"
-#include "teleop/tools/drivesim/drive_simulator.hpp"
+#include "teleop/hal/sim/drive_simulator.hpp"
 
-namespace teleop::tools::drivesim {
+namespace teleop::hal::sim {
 
 /// A set of emulated drives, one DriveSimulator per bus.
 class EmulatedDriveSet {
@@ -32,9 +30,7 @@ class EmulatedDriveSet {
   /// Sim time: powers the drives on at clock time and polls them from the clock's advance hook.
   /// Returns false when the clock has no free hook slot.
   bool attach(hal::SimClock& clock);
-  /// Real time: powers the drives on and polls them every `period_ns` from a thread on `clock`.
-  void start_thread(hal::Clock& clock, hal::TimeNs period_ns = 100'000);
-  /// Stops the thread or detaches from the SimClock.
+  /// Detaches from the SimClock.
   void stop();
 
   /// Polls every bus once (single-threaded hosting by hand).
@@ -49,8 +45,6 @@ class EmulatedDriveSet {
 
   std::vector<std::unique_ptr<DriveSimulator>> sims_;
   hal::SimClock* sim_clock_{nullptr};
-  std::thread thread_;
-  std::atomic<bool> running_{false};
 };
 
-}  // namespace teleop::tools::drivesim
+}  // namespace teleop::hal::sim

@@ -16,9 +16,9 @@
 #include "teleop/hal/can_channel.hpp"
 #include "teleop/hal/canopen/cia402.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
-#include "teleop/tools/drivesim/object_dictionary.hpp"
+#include "teleop/hal/sim/object_dictionary.hpp"
 
-namespace teleop::tools::drivesim {
+namespace teleop::hal::sim {
 
 /// Parameters of the emulated motor (units: encoder counts).
 struct MotorParams {
@@ -53,6 +53,9 @@ class EmulatedDrive {
 
   /// Power-on at `now_ns`: boot-up after boot_delay_ns.
   void power_on(hal::TimeNs now_ns);
+  /// Powered on long before `now_ns`, as real drives are when the master starts: booted
+  /// (pre-operational) at once, its boot-up message long gone (none is sent); heartbeats from now.
+  void power_on_booted(hal::TimeNs now_ns);
   /// Handles one received frame (NMT, SYNC, RPDO, SDO request, heartbeats of other nodes).
   void handle(const hal::CanFrame& frame, hal::TimeNs now_ns);
   /// Runs timed events up to `now_ns` (boot-up, heartbeat, event timers, consumer timeouts).
@@ -106,7 +109,7 @@ class EmulatedDrive {
 
  private:
   void build_dictionary();
-  void boot(hal::TimeNs now_ns);
+  void boot(hal::TimeNs now_ns, bool announce = true);
   void send(const hal::CanFrame& frame);
   void send_emcy(std::uint16_t code, std::uint8_t register_bits);
   void on_nmt(std::uint8_t command, hal::TimeNs now_ns);
@@ -171,4 +174,4 @@ class EmulatedDrive {
   std::atomic<hal::TimeNs> injection_fired_ns_{-1};
 };
 
-}  // namespace teleop::tools::drivesim
+}  // namespace teleop::hal::sim

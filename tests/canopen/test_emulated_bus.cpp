@@ -1,0 +1,168 @@
+// The emulated CAN backend: make_can_channel() opens an EmulatedBus whose drives answer the master
+// with nobody stepping them, on a SimClock (its advance hook) and on the real clock (the channel
+// itself, no thread).
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "teleop/hal/canopen/drive_config.hpp"
+#include "teleop/hal/canopen/drive_system.hpp"
+#include "teleop/hal/canopen/protocol.hpp"
+#include "teleop/hal/clock.hpp"
+#include "teleop/hal/sim/can_backend.hpp"
+#include "teleop/hal/sim/emulated_bus.hpp"
+
+namespace teleop {
+namespace {
+
+namespace co = hal::canopen;
+
+constexpr std::array<double, 6> kHome{0.1, -0.2, 0.3, -0.4, 0.5, -0.6};  // [rad]
+
+/// The two buses of the default drive system, emulated, with the drives standing at kHome.
+struct EmulatedRig {
+  co::DriveSystemConfig config = co::default_drive_system_config();
+  std::vector<hal::sim::OpenedCanChannel> opened;
+  std::unique_ptr<co::DriveSystem> system;
+
+  explicit EmulatedRig(hal::Clock& clock) {
+    co::ChannelMap map;
+    for (auto& b : config.buses) {
+      b.interface = "mem-" + b.name;
+      hal::sim::CanBusSpec spec;
+      spec.bus = b;
+      spec.backend = hal::sim::CanBackend::kEmulated;
+      spec.drives = hal::sim::emulated_drives(config, b.name, {}, kHome);
+      opened.push_back(hal::sim::make_can_channel(spec, clock));
+      map[b.name] = opened.back().channel.get();
+    }
+    system = std::make_unique<co::DriveSystem>(config, map, clock);
+  }
+};
+
+TEST(EmulatedDrives, StandAtTheirHomePositionInCounts) {
+  const co::DriveSystemConfig config = co::default_drive_system_config();
+  hal::sim::EmulatedMotor motor;
+  motor.delay_cycles = 2;
+  motor.lag_time_constant_s = 0.004;
+  motor.max_velocity_per_s = 3.0;
+  const auto drives = hal::sim::emulated_drives(config, "bus1", motor, kHome);
+  ASSERT_EQ(drives.size(), 3U);                         // nodes 4-6, joints 3-5
+  const double cpr = config.drives[3].counts_per_unit;  // 2^17 * 100 / 2 pi = 2086213.6 per rad
+  EXPECT_NEAR(cpr, 2086213.6, 0.1);
+  EXPECT_EQ(drives[0].node, 4);
+  EXPECT_EQ(drives[0].motor.initial_position, static_cast<std::int32_t>(std::round(-0.4 * cpr)));
+  EXPECT_EQ(drives[2].motor.initial_position, static_cast<std::int32_t>(std::round(-0.6 * cpr)));
+  EXPECT_DOUBLE_EQ(drives[1].motor.max_velocity_counts_s, 3.0 * cpr);
+  EXPECT_EQ(drives[1].motor.delay_cycles, 2);
+  EXPECT_DOUBLE_EQ(drives[1].motor.lag_time_constant_s, 0.004);
+}
+
+TEST(EmulatedBus, DrivesArePoweredOnAlreadyBootedWithoutABootUp) {
+  hal::SimClock clock(1'000'000'000);
+  hal::sim::EmulatedBusConfig config;
+  config.bitrates.nominal_bps = 1'000'000;
+  config.drives.resize(2);
+  config.drives[0].node = 1;
+  config.drives[1].node = 2;
+  hal::sim::EmulatedBus bus(config, clock);
+  EXPECT_TRUE(bus.clock_hosted());
+  EXPECT_EQ(bus.drive(1)->nmt_state(), co::NmtState::kPreOperational);
+  EXPECT_EQ(bus.drive(2)->state(), co::Cia402State::kSwitchOnDisabled);
+  clock.advance_ns(250'000'000);  // past two heartbeat periods (0x1017 = 100 ms)
+  int boot_ups = 0;
+  int heartbeats = 0;
+  hal::CanFrame f{};
+  while (bus.receive(f)) {
+    if (f.id == co::cob::kHeartbeat + 1 || f.id == co::cob::kHeartbeat + 2) {
+      ++(f.data[0] == static_cast<std::uint8_t>(co::NmtState::kBootUp) ? boot_ups : heartbeats);
+    }
+  }
+  EXPECT_EQ(boot_ups, 0);
+  EXPECT_EQ(heartbeats, 4);  // pre-operational heartbeats at 100 and 200 ms, from each drive
+}
+
+/// Enables every drive, ramps the joints by `step` [rad] per cycle for `cycles` 1 ms cycles, and
+/// returns the largest |measured - home - ramp| at the end [rad].
+double ramp(EmulatedRig& rig, hal::Clock& clock, int cycles, double step) {
+  rig.system->configure();
+  rig.system->enable();
+  std::array<double, 6> target = kHome;
+  hal::TimeNs next = clock.now_ns();
+  for (int c = 0; c < cycles; ++c) {
+    next += 1'000'000;
+    clock.sleep_until_ns(next);
+    (void)rig.system->read_feedback();
+    for (double& t : target) {
+      t += step;
+    }
+    (void)rig.system->write_commands(target);
+  }
+  for (int c = 0; c < 30; ++c) {  // hold: the motors settle (delay, lag)
+    next += 1'000'000;
+    clock.sleep_until_ns(next);
+    (void)rig.system->read_feedback();
+    (void)rig.system->write_commands(target);
+  }
+  const co::CycleFeedback& fb = rig.system->read_feedback();
+  double worst = 0.0;
+  for (std::size_t j = 0; j < 6; ++j) {
+    worst = std::max(worst, std::abs(fb.positions[j] - target[j]));
+  }
+  return worst;
+}
+
+TEST(EmulatedBus, FollowsOnASimClockFromItsHook) {
+  hal::SimClock clock(1'000'000'000);
+  EmulatedRig rig(clock);
+  EXPECT_TRUE(rig.opened[0].emulated->clock_hosted());
+  EXPECT_EQ(rig.opened[1].channel.get(), rig.opened[1].emulated);
+  EXPECT_LT(ramp(rig, clock, 200, 1e-4), 1e-5);  // 20 mrad ramped, within one count-ish
+  EXPECT_EQ(rig.opened[1].emulated->drive(5)->state(), co::Cia402State::kOperationEnabled);
+}
+
+TEST(EmulatedBus, TheChannelHostsTheDrivesWhenTheClockTakesNoHook) {
+  // A SimClock with every slot used behaves like a real clock towards the bus.
+  hal::SimClock clock(1'000'000'000);
+  int dummy = 0;
+  for (int i = 0; i < hal::SimClock::kMaxHooks; ++i) {
+    ASSERT_TRUE(clock.add_advance_hook([](void*, hal::TimeNs) {}, &dummy));
+  }
+  EmulatedRig rig(clock);
+  EXPECT_FALSE(rig.opened[0].emulated->clock_hosted());
+  EXPECT_LT(ramp(rig, clock, 200, 1e-4), 1e-5);
+}
+
+TEST(EmulatedBus, FollowsOnTheRealClockWithoutAThread) {
+  hal::MonotonicClock clock;
+  EmulatedRig rig(clock);
+  EXPECT_FALSE(rig.opened[0].emulated->clock_hosted());
+  EXPECT_LT(ramp(rig, clock, 100, 1e-4), 1e-5);
+}
+
+TEST(EmulatedBus, ReceivingPollsTheDrivesWithoutAllocating) {
+  hal::MonotonicClock clock;
+  EmulatedRig rig(clock);
+  rig.system->configure();
+  rig.system->enable();
+  std::array<double, 6> target = kHome;
+  hal::TimeNs next = clock.now_ns();
+  const std::uint64_t before = test::allocation_count();
+  for (int c = 0; c < 200; ++c) {
+    next += 1'000'000;
+    clock.sleep_until_ns(next);
+    (void)rig.system->read_feedback();
+    target[0] += 1e-5;
+    (void)rig.system->write_commands(target);
+  }
+  EXPECT_EQ(test::allocation_count() - before, 0U);
+  EXPECT_GT(rig.opened[0].emulated->drive(1)->syncs(), 150U);  // the drives took the SYNCs
+}
+
+}  // namespace
+}  // namespace teleop
