@@ -53,8 +53,8 @@ TEST(EmulatedDrives, StandAtTheirHomePositionInCounts) {
   motor.max_velocity_per_s = 3.0;
   const auto drives = hal::sim::emulated_drives(config, "bus1", motor, kHome);
   ASSERT_EQ(drives.size(), 3U);                         // nodes 4-6, joints 3-5
-  const double cpr = config.drives[3].counts_per_unit;  // 2^17 * 100 / 2 pi = 2086213.6 per rad
-  EXPECT_NEAR(cpr, 2086213.6, 0.1);
+  const double cpr = config.drives[3].counts_per_unit;  // 2^17 * 100 / 2 pi = 2086075.67 per rad
+  EXPECT_NEAR(cpr, 2086075.67, 0.01);
   EXPECT_EQ(drives[0].node, 4);
   EXPECT_EQ(drives[0].motor.initial_position, static_cast<std::int32_t>(std::round(-0.4 * cpr)));
   EXPECT_EQ(drives[2].motor.initial_position, static_cast<std::int32_t>(std::round(-0.6 * cpr)));
@@ -74,17 +74,29 @@ TEST(EmulatedBus, DrivesArePoweredOnAlreadyBootedWithoutABootUp) {
   EXPECT_TRUE(bus.clock_hosted());
   EXPECT_EQ(bus.drive(1)->nmt_state(), co::NmtState::kPreOperational);
   EXPECT_EQ(bus.drive(2)->state(), co::Cia402State::kSwitchOnDisabled);
-  clock.advance_ns(250'000'000);  // past two heartbeat periods (0x1017 = 100 ms)
-  int boot_ups = 0;
-  int heartbeats = 0;
+  // Silent until the master talks (0x1017 is 0 until configured): no boot-up from the power-on.
   hal::CanFrame f{};
-  while (bus.receive(f)) {
-    if (f.id == co::cob::kHeartbeat + 1 || f.id == co::cob::kHeartbeat + 2) {
-      ++(f.data[0] == static_cast<std::uint8_t>(co::NmtState::kBootUp) ? boot_ups : heartbeats);
+  for (int step = 0; step < 10; ++step) {
+    clock.advance_ns(10'000'000);
+    EXPECT_FALSE(bus.receive(f)) << "frame 0x" << std::hex << f.id;
+  }
+  // NMT reset communication to all: one boot-up from each drive, after its boot delay (2 ms).
+  hal::CanFrame reset{};
+  reset.id = co::cob::kNmt;
+  reset.len = 2;
+  reset.data[0] = static_cast<std::uint8_t>(co::NmtCommand::kResetCommunication);
+  reset.data[1] = 0;
+  ASSERT_EQ(bus.send(reset), hal::SendStatus::kOk);
+  std::vector<std::uint32_t> boot_ups;
+  for (int step = 0; step < 10; ++step) {
+    clock.advance_ns(1'000'000);
+    while (bus.receive(f)) {
+      EXPECT_EQ(f.data[0], static_cast<std::uint8_t>(co::NmtState::kBootUp));
+      boot_ups.push_back(f.id);
     }
   }
-  EXPECT_EQ(boot_ups, 0);
-  EXPECT_EQ(heartbeats, 4);  // pre-operational heartbeats at 100 and 200 ms, from each drive
+  EXPECT_EQ(boot_ups,
+            (std::vector<std::uint32_t>{co::cob::kHeartbeat + 1, co::cob::kHeartbeat + 2}));
 }
 
 /// Enables every drive, ramps the joints by `step` [rad] per cycle for `cycles` 1 ms cycles, and
