@@ -15,7 +15,7 @@
 
 namespace co = teleop::hal::canopen;
 namespace hal = teleop::hal;
-namespace drivesim = teleop::tools::drivesim;
+namespace drivesim = teleop::hal::sim;
 using hal::TimeNs;
 
 namespace {
