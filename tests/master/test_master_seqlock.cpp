@@ -1,8 +1,13 @@
 // The producer -> 1 kHz reader handover (seqlock through MasterSampleChannel): a fast writer and
 // two reader threads; every sample a reader sees must be internally consistent (all fields derived
-// from the same counter), and sequences never go backwards. Also run under the tsan preset.
+// from the same counter), and sequences never go backwards; a SCHED_FIFO reader never waits for a
+// writer it pre-empted. Also run under the tsan preset.
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
+#include <time.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -167,6 +172,83 @@ TEST(MasterSeqlock, LargePayloadChecksumsHold) {
   EXPECT_EQ(bad, 0U);
   EXPECT_GT(reads, 100U);
   EXPECT_GT(lock.version(), 100U);
+}
+
+// The first CPU this process may run on, or -1.
+int first_allowed_cpu() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof(set), &set) != 0) {
+    return -1;
+  }
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &set)) {
+      return c;
+    }
+  }
+  return -1;
+}
+
+int pin_to(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(static_cast<unsigned>(cpu), &set);
+  return pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+}
+
+TEST(MasterSeqlock, AReaderNeverWaitsForTheWriterItPreempted) {
+  // The daemon's case: the SCHED_FIFO loop reads what a normal-priority producer writes. Here both
+  // share one CPU and the writer does nothing but store, so the reader's wake-up nearly always
+  // pre-empts it in the middle of a write. A reader that waited for that write to end would spin
+  // until the kernel's real-time throttling let the writer run again (950 ms by default).
+  const int cpu = first_allowed_cpu();
+  ASSERT_GE(cpu, 0);
+  Big value;
+  for (std::size_t i = 0; i < value.words.size(); ++i) {
+    value.words[i] = i;
+  }
+  teleop::hal::Seqlock<Big> lock;
+  lock.store(value);
+  std::atomic<bool> done{false};
+  std::atomic<bool> writer_running{false};
+  std::thread writer([&] {
+    (void)pin_to(cpu);
+    writer_running.store(true);
+    while (!done.load(std::memory_order_relaxed)) {
+      lock.store(value);
+    }
+  });
+  while (!writer_running.load()) {
+    std::this_thread::yield();
+  }
+  ASSERT_EQ(pin_to(cpu), 0);
+  sched_param fifo{};
+  fifo.sched_priority = 10;
+  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &fifo) != 0) {
+    done.store(true);
+    writer.join();
+    GTEST_SKIP() << "needs SCHED_FIFO (root or CAP_SYS_NICE): the case cannot be set up";
+  }
+  double max_read_ms = 0.0;
+  int reads = 0;
+  for (; reads < 300 && max_read_ms < 50.0; ++reads) {
+    const timespec nap{0, 1'000'000};  // 1 ms: the writer runs meanwhile
+    (void)clock_nanosleep(CLOCK_MONOTONIC, 0, &nap, nullptr);
+    const auto t0 = std::chrono::steady_clock::now();
+    const Big b = lock.load();
+    const auto t1 = std::chrono::steady_clock::now();
+    max_read_ms = std::max(max_read_ms, std::chrono::duration<double, std::milli>(t1 - t0).count());
+    ASSERT_EQ(b.words[31], 31U);
+  }
+  sched_param normal{};
+  (void)pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+  done.store(true);
+  writer.join();
+  std::printf("reads %d, longest read %.3f ms\n", reads, max_read_ms);
+  // A read copies 33 words; 50 ms is 4-5 orders of magnitude above that and far below the
+  // throttling stall.
+  EXPECT_LT(max_read_ms, 50.0);
+  EXPECT_EQ(reads, 300);
 }
 
 TEST(MasterSeqlock, StaleAndNotStartedStatus) {
