@@ -12,6 +12,8 @@ teleop_add_test(NAME canopen_drive_system_test
                 SOURCES test_drive_system.cpp test_drive_faults.cpp test_drive_fd.cpp
                         test_drive_lifecycle.cpp test_drive_restart.cpp
                 DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
+teleop_add_test(NAME canopen_hil_judge_test SOURCES hil_track_judge_test.cpp hil_track_judge.cpp
+                DEPS ${canopen_deps} LABELS unit)
 teleop_add_test(NAME canopen_emulated_bus_test SOURCES test_emulated_bus.cpp
                 DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
 
@@ -24,7 +26,7 @@ if(TELEOP_BUILD_BENCHMARKS)
 endif()
 
 # HIL: the master side (this test driver) and drivesim as separate processes on vcan0/vcan1.
-add_executable(canopen_hil_master hil_master.cpp)
+add_executable(canopen_hil_master hil_master.cpp hil_track_judge.cpp)
 target_link_libraries(canopen_hil_master PRIVATE ${canopen_deps} CLI11::CLI11 teleop_warnings)
 set_source_files_properties(hil_master.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
 

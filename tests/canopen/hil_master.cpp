@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "hil_track_judge.hpp"
 #include "teleop/hal/can_bit_timing.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
 #include "teleop/hal/canopen/drive_system.hpp"
@@ -302,8 +303,8 @@ int main(int argc, char** argv) {
     std::vector<double> start(system.commanded_positions().begin(),
                               system.commanded_positions().end());
     std::vector<double> target = start;
-    // Per cycle: measured positions, targets, then 1.0/0.0 for fresh/stale feedback (lag check).
-    std::vector<std::vector<double>> history;
+    // Per cycle: lateness, measured positions, targets, fresh/stale feedback (the judgement).
+    std::vector<teleop::hil::TrackCycle> run;
     const double run_s = scenario == "track" ? duration_s : 3.0;
     const int cycles = cycles_for(run_s);
     const int settle_cycles = cycles_for(0.5);  // tracking checked after the first 0.5 s
@@ -319,9 +320,6 @@ int main(int argc, char** argv) {
     std::vector<int> fresh(static_cast<std::size_t>(joints), 0);
     std::vector<int> stale_run(static_cast<std::size_t>(joints), 0);
     std::vector<int> longest_stale(static_cast<std::size_t>(joints), 0);
-    double worst_stale_error = 0.0;
-    double worst_error = 0.0;
-    double worst_lagged = 1e9;
     int trigger_cycle = scenario == "track" ? -1 : cycles_for(1.0);
     TimeNs t_kill = 0;
     std::vector<TimeNs> hb_detect(static_cast<std::size_t>(joints), 0);
@@ -377,23 +375,21 @@ int main(int argc, char** argv) {
         // one-CPU guest): that is transport delay, counted by the freshness check below.
         const bool is_fresh = fb.drives[jj].feedback_fresh;
         const double error = std::abs(fb.positions[jj] - target[jj]);
-        if (k > settle_cycles && trigger_cycle < 0) {
-          if (is_fresh) {
-            worst_error = std::max(worst_error, error);
-            joint_worst[jj] = std::max(joint_worst[jj], error);
-          } else {
-            worst_stale_error = std::max(worst_stale_error, error);
-          }
+        if (k > settle_cycles && trigger_cycle < 0 && is_fresh) {
+          joint_worst[jj] = std::max(joint_worst[jj], error);
         }
         fresh[jj] += is_fresh ? 1 : 0;
         stale_run[jj] = is_fresh ? 0 : stale_run[jj] + 1;
         longest_stale[jj] = std::max(longest_stale[jj], stale_run[jj]);
         target[jj] = start[jj] + amp * std::sin(w * t);
       }
-      history.push_back(std::vector<double>(fb.positions.begin(), fb.positions.begin() + joints));
-      history.back().insert(history.back().end(), target.begin(), target.end());
-      for (int j = 0; j < joints; ++j) {
-        history.back().push_back(fb.drives[static_cast<std::size_t>(j)].feedback_fresh ? 1.0 : 0.0);
+      teleop::hil::TrackCycle& row = run.emplace_back();
+      row.late_ns = late;
+      for (int j = 0; j < joints && j < teleop::hil::kTrackJoints; ++j) {
+        const auto jj = static_cast<std::size_t>(j);
+        row.measured.at(jj) = fb.positions[jj];
+        row.target.at(jj) = target[jj];
+        row.fresh.at(jj) = fb.drives[jj].feedback_fresh;
       }
       system.write_commands(target);
       if (k == trigger_cycle) {
@@ -448,35 +444,26 @@ int main(int argc, char** argv) {
                    cycles, longest_stale[static_cast<std::size_t>(j)]);
     }
     if (scenario == "track") {
-      // Best lag L (cycles) between target and measurement, and the residual at that lag.
-      int best_lag = 0;
-      for (int lag = 0; lag <= 15; ++lag) {
-        double worst = 0.0;
-        for (auto k = static_cast<std::size_t>(lag_from_cycle);
-             k + static_cast<std::size_t>(lag) < history.size(); ++k) {
-          const std::vector<double>& measured = history[k + static_cast<std::size_t>(lag)];
-          for (int j = 0; j < joints; ++j) {
-            if (measured[2 * static_cast<std::size_t>(joints) + static_cast<std::size_t>(j)] ==
-                0.0) {
-              continue;  // stale: not a measurement of this cycle
-            }
-            worst = std::max(
-                worst,
-                std::abs(
-                    history[k + static_cast<std::size_t>(lag)][static_cast<std::size_t>(j)] -
-                    history[k][static_cast<std::size_t>(joints) + static_cast<std::size_t>(j)]));
-          }
-        }
-        if (worst < worst_lagged) {
-          worst_lagged = worst;
-          best_lag = lag;
-        }
-      }
+      // The judgement (hil_track_judge.hpp): cycles within 15 cycles after an overrun of the loop
+      // are disturbed by the guest's stall, counted and left out like stale feedback.
+      teleop::hil::TrackLimits limits;
+      limits.joints = joints;
+      limits.judge_from_cycle = lag_from_cycle;
+      limits.max_lag = 15;
+      limits.late_ns = period;
+      limits.quiet_window = 15;
+      const teleop::hil::TrackVerdict verdict = teleop::hil::judge_track(run, limits);
+      const double worst_error = verdict.worst_error;
+      const int best_lag = verdict.best_lag;
+      const double worst_lagged = verdict.residual;
       std::fprintf(stderr,
                    "hil: worst |measured - target| %.5f rad on fresh feedback (%.5f rad on stale "
-                   "feedback, not judged); best lag %d cycles leaves %.5f rad\n",
-                   worst_error, worst_stale_error, best_lag, worst_lagged);
-      // Judged on fresh feedback only (stale cycles are bounded by the freshness check below).
+                   "feedback, %.5f rad in the %d cycles after overruns, not judged); best lag %d "
+                   "cycles leaves %.5f rad\n",
+                   worst_error, verdict.worst_stale_error, verdict.worst_disturbed_error,
+                   verdict.disturbed_cycles, best_lag, worst_lagged);
+      // Judged on fresh, undisturbed feedback only (stale cycles are bounded by the freshness
+      // check below, disturbed ones by the overrun check above and the judged share below).
       // Plant: 1 cycle transport + 1 cycle sampling + 1 cycle loop + the 2 ms lag (5 ms at 1 kHz)
       // at up to 0.3 × 2π × 1.0 ≈ 1.9 rad/s (joint 5). Error bound: twice that lag × 1.9 rad/s
       // (19 mrad at 1 kHz) for UML jitter. Lag: 2 .. 3 + ceil(2 ms / P) + 3 cycles (2..8 at 1 kHz).
@@ -508,6 +495,13 @@ int main(int argc, char** argv) {
           "fresh feedback in at least 50 %% of the cycles on every joint (least %d of %d)",
           min_fresh, cycles);
       check(2 * min_fresh >= cycles, what);
+      const int min_judged =
+          *std::min_element(verdict.judged.begin(), verdict.judged.begin() + std::min(joints, 6));
+      std::snprintf(what, sizeof what,
+                    "tracking judged in at least 50 %% of the cycles on every joint (fresh and not "
+                    "after an overrun; least %d of %d)",
+                    min_judged, cycles - lag_from_cycle);
+      check(2 * min_judged >= cycles - lag_from_cycle, what);
       check(other_faults == 0, "no fault during " + std::to_string(run_s) + " s of CSP");
       if (!with_busload) {
         std::fprintf(stderr, "hil: bus load not measured in this run (--no-canbusload)\n");
