@@ -12,6 +12,8 @@ teleop_add_test(NAME canopen_drive_system_test
                 SOURCES test_drive_system.cpp test_drive_faults.cpp test_drive_fd.cpp
                         test_drive_lifecycle.cpp test_drive_restart.cpp
                 DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
+teleop_add_test(NAME canopen_pdo_mapping_test SOURCES pdo_mapping_test.cpp
+                DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
 teleop_add_test(NAME canopen_emulated_bus_test SOURCES test_emulated_bus.cpp
                 DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "sim_rig.hpp"
+#include "teleop/hal/can_codec.hpp"
 #include "teleop/hal/canopen/errors.hpp"
 #include "teleop/hal/canopen/pdo.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
@@ -16,11 +17,9 @@ using teleop::test::SimRig;
 namespace {
 
 std::int32_t slot_value(const teleop::hal::CanFrame& f, int slot) {
-  const auto at = static_cast<std::size_t>(4 * slot);
-  return static_cast<std::int32_t>(static_cast<std::uint32_t>(f.data[at]) |
-                                   (static_cast<std::uint32_t>(f.data[at + 1]) << 8U) |
-                                   (static_cast<std::uint32_t>(f.data[at + 2]) << 16U) |
-                                   (static_cast<std::uint32_t>(f.data[at + 3]) << 24U));
+  std::int32_t v = 0;
+  EXPECT_TRUE(teleop::hal::can_get_le(f, static_cast<std::size_t>(4 * slot), v)) << "slot " << slot;
+  return v;
 }
 
 co::DriveSystemConfig fd_on_bus0() {

@@ -170,6 +170,11 @@ void timing_issues(const DriveSystemConfig& config, std::vector<control::FieldIs
   if (config.enable_timeout_ms == 0) {
     out.push_back({"enable_timeout_ms", "enable_timeout_ms must be > 0"});
   }
+  if (config.control_status_first && !config.control_status_cyclic) {
+    out.push_back({"control_status_first",
+                   "control_status_first orders controlword/statusword before the positions in "
+                   "the cyclic PDOs; it needs control_status_cyclic: true"});
+  }
   if (config.tpdo_miss_limit < 1) {
     out.push_back({"tpdo_miss_limit", "tpdo_miss_limit must be >= 1"});
   }

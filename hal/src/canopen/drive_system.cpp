@@ -55,7 +55,7 @@ DriveSystem::Impl::Impl(DriveSystemConfig config, const ChannelMap& channels, Cl
     d.layout =
         make_drive_pdo_layout(c.node_id, config_.control_status_cyclic,
                               config_.buses[static_cast<std::size_t>(d.bus)].feedback_every_n_sync,
-                              config_.status_event_timer_ms);
+                              config_.status_event_timer_ms, config_.control_status_first);
     buses_[static_cast<std::size_t>(d.bus)].drive_of_node[c.node_id] = c.joint;
     commanded_[static_cast<std::size_t>(c.joint)] =
         std::clamp(c.offset, c.min_position, c.max_position);
@@ -83,8 +83,29 @@ DriveSystem::Impl::Impl(DriveSystemConfig config, const ChannelMap& channels, Cl
     }
     bus.fd_len = can_fd_length(4 * n);
   }
+  for (DriveRuntime& d : drives_) {
+    compute_offsets(d);
+  }
   feedback_.joints = static_cast<int>(drives_.size());
   next_master_heartbeat_ns_ = clock_.now_ns();
+}
+
+void DriveSystem::Impl::compute_offsets(DriveRuntime& d) {
+  d.pdo = compute_drive_pdo_offsets(d.layout);
+  const DrivePdoOffsets& o = d.pdo;
+  const bool cyclic = d.layout.control_status_cyclic;
+  auto require = [&](PdoField field, int size, const char* what) {
+    if (field.size != size) {
+      throw ConfigError(who(d) + ": the PDO mapping has no " + std::to_string(8 * size) + "-bit " +
+                        what + " on a byte boundary");
+    }
+  };
+  require(o.target, 4, "target position (0x607A) in RPDO1");
+  require(o.actual, 4, "position actual (0x6064) in TPDO1");
+  require(cyclic ? o.control_cyclic : o.control_event, 2,
+          cyclic ? "controlword (0x6040) in RPDO1" : "controlword (0x6040) in RPDO2");
+  require(cyclic ? o.status_cyclic : o.status_event, 2,
+          cyclic ? "statusword (0x6041) in TPDO1" : "statusword (0x6041) in TPDO2");
 }
 
 void DriveSystem::Impl::pump(TimeNs now_ns) {

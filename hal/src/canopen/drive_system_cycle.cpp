@@ -7,18 +7,6 @@
 
 namespace teleop::hal::canopen {
 namespace {
-std::int32_t read_i32(const CanFrame& f, std::size_t at) noexcept {
-  const std::uint32_t v = static_cast<std::uint32_t>(f.data[at]) |
-                          (static_cast<std::uint32_t>(f.data[at + 1]) << 8U) |
-                          (static_cast<std::uint32_t>(f.data[at + 2]) << 16U) |
-                          (static_cast<std::uint32_t>(f.data[at + 3]) << 24U);
-  return static_cast<std::int32_t>(v);
-}
-void write_u32(CanFrame& f, std::size_t at, std::uint32_t v) noexcept {
-  for (std::size_t i = 0; i < 4; ++i) {
-    f.data[at + i] = static_cast<std::uint8_t>((v >> (8U * i)) & 0xFFU);
-  }
-}
 constexpr std::uint32_t kBusErrorFlags =
     kCanErrAck | kCanErrRxOverflow | kCanErrTxOverflow | kCanErrTxTimeout | kCanErrBusError;
 }  // namespace
@@ -169,25 +157,28 @@ void DriveSystem::Impl::dispatch(int bus, const CanFrame& frame, TimeNs now_ns) 
     }
   } else if (frame.id == d.layout.tpdo_cyclic.cob_id) {
     d.nmt_start_deadline_ns = 0;  // a node sends PDOs only when operational: the start took effect
-    if (frame.len != d.layout.tpdo_cyclic.mapping.size_bytes()) {
+    std::uint32_t actual = 0;
+    if (frame.len != d.pdo.tpdo_len || !get_pdo_field(frame, d.pdo.actual, actual)) {
       push_fault(FaultKind::kPdoLength, bus, idx, frame.len, now_ns);
       return;
     }
-    d.position = read_i32(frame, 0);
+    d.position = static_cast<std::int32_t>(actual);
     d.fresh = true;
     d.last_tpdo_sync = sync_count_;
     d.missed = 0;
     d.missed_reported = false;
-    if (d.layout.control_status_cyclic) {
-      update_status(d, static_cast<std::uint16_t>(frame.data[4] | (frame.data[5] << 8U)), now_ns);
+    std::uint32_t status = 0;
+    if (d.layout.control_status_cyclic && get_pdo_field(frame, d.pdo.status_cyclic, status)) {
+      update_status(d, static_cast<std::uint16_t>(status), now_ns);
     }
   } else if (!d.layout.control_status_cyclic && frame.id == d.layout.tpdo_event.cob_id) {
     d.nmt_start_deadline_ns = 0;
-    if (frame.len != 2) {
+    std::uint32_t status = 0;
+    if (frame.len != d.pdo.tpdo_event_len || !get_pdo_field(frame, d.pdo.status_event, status)) {
       push_fault(FaultKind::kPdoLength, bus, idx, frame.len, now_ns);
       return;
     }
-    update_status(d, static_cast<std::uint16_t>(frame.data[0] | (frame.data[1] << 8U)), now_ns);
+    update_status(d, static_cast<std::uint16_t>(status), now_ns);
   }
 }
 
@@ -284,9 +275,8 @@ bool DriveSystem::Impl::send_controlword_pdo(DriveRuntime& d, std::uint16_t cw,
   }
   CanFrame f{};
   f.id = d.layout.rpdo_event.cob_id;
-  f.len = 2;
-  f.data[0] = static_cast<std::uint8_t>(cw & 0xFFU);
-  f.data[1] = static_cast<std::uint8_t>(cw >> 8U);
+  f.len = d.pdo.rpdo_event_len;
+  (void)put_pdo_field(f, d.pdo.control_event, cw);
   return send(d.bus, f, d.config->joint, now_ns) == SendStatus::kOk;
 }
 
@@ -367,8 +357,7 @@ int DriveSystem::write_commands(std::span<const double> joint_targets) noexcept 
         f.len = bus.fd_len;
         for (const DriveRuntime& d : m.drives_) {
           if (d.bus == static_cast<int>(b)) {
-            write_u32(f, 4 * static_cast<std::size_t>(d.fd_slot),
-                      static_cast<std::uint32_t>(d.target));
+            (void)put_pdo_field(f, d.pdo.target, static_cast<std::uint32_t>(d.target));
           }
         }
         m.tx_drive_[count++] = -1;
@@ -380,11 +369,10 @@ int DriveSystem::write_commands(std::span<const double> joint_targets) noexcept 
         CanFrame& f = m.tx_frames_[count];
         f = CanFrame{};
         f.id = d.layout.rpdo_cyclic.cob_id;
-        f.len = static_cast<std::uint8_t>(d.layout.rpdo_cyclic.mapping.size_bytes());
-        write_u32(f, 0, static_cast<std::uint32_t>(d.target));
+        f.len = d.pdo.rpdo_len;
+        (void)put_pdo_field(f, d.pdo.target, static_cast<std::uint32_t>(d.target));
         if (d.layout.control_status_cyclic) {
-          f.data[4] = static_cast<std::uint8_t>(d.controlword & 0xFFU);
-          f.data[5] = static_cast<std::uint8_t>(d.controlword >> 8U);
+          (void)put_pdo_field(f, d.pdo.control_cyclic, d.controlword);
         }
         m.tx_drive_[count++] = d.config->joint;
       }

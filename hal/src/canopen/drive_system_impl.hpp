@@ -8,6 +8,7 @@
 
 #include "teleop/hal/canopen/drive_system.hpp"
 #include "teleop/hal/canopen/pdo.hpp"
+#include "teleop/hal/canopen/pdo_offsets.hpp"
 #include "teleop/hal/canopen/sdo_client.hpp"
 
 namespace teleop::hal::canopen {
@@ -41,6 +42,9 @@ struct DriveRuntime {
   int bus{0};
   NodeId node{0};
   DrivePdoLayout layout{};
+  /// Where the cycle writes and reads its objects, computed from `layout` (the mapping the drive
+  /// is configured with) when the drive system is built.
+  DrivePdoOffsets pdo{};
   int fd_slot{-1};  ///< CAN FD mode: 4-byte slot of this drive's target in the shared RPDO
   std::uint16_t controlword{0};
   std::uint16_t statusword{0};
@@ -128,6 +132,8 @@ class DriveSystem::Impl final : public FramePump {
   void send_controlword(DriveRuntime& d, std::uint16_t cw);
   void refresh_status(DriveRuntime& d);
   void configure_drive(DriveRuntime& d);
+  /// Computes d.pdo from d.layout; throws ConfigError when a PDO lacks an object the cycle needs.
+  void compute_offsets(DriveRuntime& d);
   void remap_pdo(DriveRuntime& d, std::uint16_t comm_index, std::uint16_t map_index,
                  const PdoConfig& pdo, bool tpdo);
   void write_optional(DriveRuntime& d, std::uint16_t index, std::uint8_t sub, std::uint32_t value,

@@ -1,5 +1,7 @@
 #include "teleop/hal/canopen/emcy.hpp"
 
+#include "teleop/hal/can_codec.hpp"
+
 namespace teleop::hal::canopen {
 
 std::optional<EmcyMessage> decode_emcy(const CanFrame& frame) noexcept {
@@ -9,14 +11,16 @@ std::optional<EmcyMessage> decode_emcy(const CanFrame& frame) noexcept {
   }
   EmcyMessage msg{};
   msg.node = static_cast<NodeId>(node);
-  std::array<std::uint8_t, 8> b{};
-  for (std::size_t i = 0; i < b.size() && i < frame.len; ++i) {
-    b[i] = frame.data[i];
+  // A short EMCY reads as if padded with zeros to its 8 bytes.
+  CanFrame b{};
+  b.len = kCanMaxLen;
+  for (std::size_t i = 0; i < kCanMaxLen && i < frame.len; ++i) {
+    b.data[i] = frame.data[i];
   }
-  msg.code = static_cast<std::uint16_t>(b[0] | (b[1] << 8U));
-  msg.error_register = b[2];
+  (void)can_get_le(b, 0, msg.code);
+  msg.error_register = b.data[2];
   for (std::size_t i = 0; i < msg.vendor.size(); ++i) {
-    msg.vendor[i] = b[3 + i];
+    msg.vendor[i] = b.data[3 + i];
   }
   return msg;
 }
@@ -25,8 +29,7 @@ CanFrame encode_emcy(const EmcyMessage& msg) noexcept {
   CanFrame frame{};
   frame.id = cob::kEmcy + msg.node;
   frame.len = 8;
-  frame.data[0] = static_cast<std::uint8_t>(msg.code & 0xFFU);
-  frame.data[1] = static_cast<std::uint8_t>(msg.code >> 8U);
+  (void)can_put_le(frame, 0, msg.code);
   frame.data[2] = msg.error_register;
   for (std::size_t i = 0; i < msg.vendor.size(); ++i) {
     frame.data[3 + i] = msg.vendor[i];

@@ -65,8 +65,8 @@ std::int32_t sign_extend(std::uint32_t value, int bits) noexcept {
 }
 
 DrivePdoLayout make_drive_pdo_layout(std::uint8_t node, bool control_status_cyclic,
-                                     int feedback_every_n_sync,
-                                     std::uint16_t status_event_timer_ms) noexcept {
+                                     int feedback_every_n_sync, std::uint16_t status_event_timer_ms,
+                                     bool control_status_first) noexcept {
   const PdoEntry target{od::kTargetPosition, 0, 32};
   const PdoEntry control{od::kControlword, 0, 16};
   const PdoEntry actual{od::kPositionActual, 0, 32};
@@ -75,16 +75,25 @@ DrivePdoLayout make_drive_pdo_layout(std::uint8_t node, bool control_status_cycl
   layout.control_status_cyclic = control_status_cyclic;
   layout.rpdo_cyclic.cob_id = cob::rpdo(1, node);
   layout.rpdo_cyclic.transmission_type = 1;
+  const bool first = control_status_cyclic && control_status_first;
+  if (first) {
+    layout.rpdo_cyclic.mapping.add(control);
+  }
   layout.rpdo_cyclic.mapping.add(target);
   layout.tpdo_cyclic.cob_id = cob::tpdo(1, node);
   layout.tpdo_cyclic.transmission_type = static_cast<std::uint8_t>(
       feedback_every_n_sync < 1 ? 1 : (feedback_every_n_sync > 240 ? 240 : feedback_every_n_sync));
+  if (first) {
+    layout.tpdo_cyclic.mapping.add(status);
+  }
   layout.tpdo_cyclic.mapping.add(actual);
   layout.rpdo_event.cob_id = cob::rpdo(2, node);
   layout.tpdo_event.cob_id = cob::tpdo(2, node);
   if (control_status_cyclic) {
-    layout.rpdo_cyclic.mapping.add(control);
-    layout.tpdo_cyclic.mapping.add(status);
+    if (!first) {
+      layout.rpdo_cyclic.mapping.add(control);
+      layout.tpdo_cyclic.mapping.add(status);
+    }
     layout.rpdo_event.cob_id |= pdo_comm::kCobIdInvalid;
     layout.tpdo_event.cob_id |= pdo_comm::kCobIdInvalid;
   } else {

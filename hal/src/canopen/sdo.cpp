@@ -1,5 +1,7 @@
 #include "teleop/hal/canopen/sdo.hpp"
 
+#include "teleop/hal/can_codec.hpp"
+
 namespace teleop::hal::canopen {
 
 const char* sdo_abort_message(std::uint32_t code) noexcept {
@@ -68,12 +70,9 @@ SdoMessage decode_sdo(const CanFrame& frame) noexcept {
     return msg;
   }
   const std::uint8_t cs = frame.data[0];
-  msg.index = static_cast<std::uint16_t>(frame.data[1] | (frame.data[2] << 8U));
+  (void)can_get_le(frame, 1, msg.index);
   msg.sub = frame.data[3];
-  msg.value = static_cast<std::uint32_t>(frame.data[4]) |
-              (static_cast<std::uint32_t>(frame.data[5]) << 8U) |
-              (static_cast<std::uint32_t>(frame.data[6]) << 16U) |
-              (static_cast<std::uint32_t>(frame.data[7]) << 24U);
+  (void)can_get_le(frame, 4, msg.value);
   const unsigned ccs = cs >> 5U;
   const bool expedited = (cs & 0x02U) != 0;
   const bool size_indicated = (cs & 0x01U) != 0;
@@ -153,13 +152,9 @@ CanFrame encode_sdo(std::uint32_t cob_id, const SdoMessage& msg) noexcept {
     value &= (1U << (8U * msg.size)) - 1U;
   }
   frame.data[0] = cs;
-  frame.data[1] = static_cast<std::uint8_t>(msg.index & 0xFFU);
-  frame.data[2] = static_cast<std::uint8_t>(msg.index >> 8U);
+  (void)can_put_le(frame, 1, msg.index);
   frame.data[3] = msg.sub;
-  frame.data[4] = static_cast<std::uint8_t>(value & 0xFFU);
-  frame.data[5] = static_cast<std::uint8_t>((value >> 8U) & 0xFFU);
-  frame.data[6] = static_cast<std::uint8_t>((value >> 16U) & 0xFFU);
-  frame.data[7] = static_cast<std::uint8_t>(value >> 24U);
+  (void)can_put_le(frame, 4, value);
   return frame;
 }
 

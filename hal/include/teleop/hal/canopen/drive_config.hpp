@@ -65,6 +65,10 @@ struct DriveSystemConfig {
   bool reset_nodes{true};                ///< configure() starts with NMT reset communication
   bool control_status_cyclic{
       false};  ///< controlword/statusword in the cyclic PDOs (default: event)
+  /// With control_status_cyclic: controlword first, then target position in the cyclic RPDO
+  /// (statusword, then position actual in the cyclic TPDO), for drives whose PDO mapping must put
+  /// them in that order (set in code; the daemon's YAML has no key for it).
+  bool control_status_first{false};
   std::uint16_t status_event_timer_ms{
       100};                ///< TPDO2 (statusword) event timer [ms] (0 = change only)
   int tpdo_miss_limit{2};  ///< consecutive missed position TPDOs before a fault

@@ -89,10 +89,10 @@ struct DrivePdoLayout {
 ///   (2 B, event 255), TPDO1 = 0x6064 (4 B, sync type `feedback_every_n_sync`), TPDO2 = 0x6041
 ///   (2 B, event 255 on change, plus the event timer `status_event_timer_ms`).
 /// - cyclic control/status: RPDO1 = 0x607A + 0x6040 (6 B), TPDO1 = 0x6064 + 0x6041 (6 B); PDO2s
-/// off.
+/// off. With `control_status_first` the order is 0x6040 + 0x607A and 0x6041 + 0x6064.
 DrivePdoLayout make_drive_pdo_layout(std::uint8_t node, bool control_status_cyclic,
-                                     int feedback_every_n_sync,
-                                     std::uint16_t status_event_timer_ms) noexcept;
+                                     int feedback_every_n_sync, std::uint16_t status_event_timer_ms,
+                                     bool control_status_first = false) noexcept;
 
 /// Smallest CAN FD payload length (0..8, 12, 16, 20, 24, 32, 48, 64) that holds `bytes` [bytes].
 std::uint8_t can_fd_length(int bytes) noexcept;
