@@ -5,6 +5,7 @@
 
 #include <vector>
 
+#include "teleop/hal/can_codec.hpp"
 #include "teleop/hal/canopen/cia402.hpp"
 #include "teleop/hal/sim/emulated_drive.hpp"
 
@@ -146,8 +147,7 @@ struct DirectDrive {
     teleop::hal::CanFrame f{};
     f.id = 0x205;
     f.len = 2;
-    f.data[0] = static_cast<std::uint8_t>(cw & 0xFF);
-    f.data[1] = static_cast<std::uint8_t>(cw >> 8);
+    (void)teleop::hal::can_put_le(f, 0, cw);
     drive.handle(f, now);
     advance(100'000);
   }
@@ -238,8 +238,7 @@ TEST(EmulatedDriveStateMachine, SlowPowerDownDelaysLeavingOperationEnabled) {
     teleop::hal::CanFrame f{};
     f.id = 0x205;
     f.len = 2;
-    f.data[0] = static_cast<std::uint8_t>(cw & 0xFF);
-    f.data[1] = static_cast<std::uint8_t>(cw >> 8);
+    (void)teleop::hal::can_put_le(f, 0, cw);
     drv.handle(f, now);
     advance(100'000);
   };

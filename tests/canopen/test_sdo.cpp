@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "sim_rig.hpp"
+#include "teleop/hal/can_codec.hpp"
 #include "teleop/hal/canopen/errors.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
 #include "teleop/hal/canopen/sdo_client.hpp"
@@ -142,7 +143,9 @@ TEST_F(SdoRig, PdoRemappingStandardProcedure) {
     if (f.id == 0x383) {
       seen = true;
       EXPECT_EQ(f.len, 6);
-      EXPECT_EQ(f.data[4] | (f.data[5] << 8), drives.drive(3)->statusword());
+      std::uint16_t status = 0;
+      EXPECT_TRUE(hal::can_get_le(f, 4, status));
+      EXPECT_EQ(status, drives.drive(3)->statusword());
     }
   }
   EXPECT_TRUE(seen);
