@@ -79,7 +79,7 @@ DriveSystem::Impl::Impl(DriveSystemConfig config, const ChannelMap& channels, Cl
         bus.fd_cob_id = cob::rpdo(1, d.node);
       }
       make_shared_fd_rpdo(d.layout, bus.fd_cob_id, slot, n);
-      d.fd_slot = slot++;
+      ++slot;
     }
     bus.fd_len = can_fd_length(4 * n);
   }

@@ -45,7 +45,6 @@ struct DriveRuntime {
   /// Where the cycle writes and reads its objects, computed from `layout` (the mapping the drive
   /// is configured with) when the drive system is built.
   DrivePdoOffsets pdo{};
-  int fd_slot{-1};  ///< CAN FD mode: 4-byte slot of this drive's target in the shared RPDO
   std::uint16_t controlword{0};
   std::uint16_t statusword{0};
   Cia402State state{Cia402State::kUnknown};
