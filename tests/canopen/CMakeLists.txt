@@ -14,6 +14,8 @@ teleop_add_test(NAME canopen_drive_system_test
                 DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
 teleop_add_test(NAME canopen_hil_judge_test SOURCES hil_track_judge_test.cpp hil_track_judge.cpp
                 DEPS ${canopen_deps} LABELS unit)
+teleop_add_test(NAME canopen_pdo_mapping_test SOURCES pdo_mapping_test.cpp
+                DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
 teleop_add_test(NAME canopen_emulated_bus_test SOURCES test_emulated_bus.cpp
                 DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
 
