@@ -1,66 +1,39 @@
-// Text names of the configuration enums.
+// Text names of the configuration enums (the tables are in config_names.hpp).
 #include "teleop/control/config_names.hpp"
 
-#include <initializer_list>
-
 namespace teleop::control {
-namespace {
-/// The value among `values` whose to_string() is `name` (each name is written once, in to_string).
-template <typename Enum>
-std::optional<Enum> from_name(std::string_view name, std::initializer_list<Enum> values) noexcept {
-  for (const Enum v : values) {
-    if (name == to_string(v)) {
-      return v;
-    }
-  }
-  return std::nullopt;
-}
-}  // namespace
 
 std::string_view to_string(FilterKind kind) noexcept {
-  switch (kind) {
-    case FilterKind::kNone:
-      return "none";
-    case FilterKind::kMovingAverage:
-      return "moving_average";
-    case FilterKind::kButterworth:
-      return "butterworth";
-    case FilterKind::kOneEuro:
-      return "one_euro";
-  }
-  return "unknown";
+  return to_name(kFilterKindNames, kind);
 }
 
 std::optional<FilterKind> filter_kind_from_string(std::string_view name) noexcept {
-  return from_name(name, {FilterKind::kNone, FilterKind::kMovingAverage, FilterKind::kButterworth,
-                          FilterKind::kOneEuro});
+  return from_name(kFilterKindNames, name);
 }
 
 std::string_view to_string(MasterVelocitySource source) noexcept {
-  return source == MasterVelocitySource::kMasterJacobian ? "master_jacobian"
-                                                         : "filtered_difference";
+  return to_name(kMasterVelocitySourceNames, source);
 }
 
 std::optional<MasterVelocitySource> master_velocity_source_from_string(
     std::string_view name) noexcept {
-  return from_name(
-      name, {MasterVelocitySource::kFilteredDifference, MasterVelocitySource::kMasterJacobian});
+  return from_name(kMasterVelocitySourceNames, name);
 }
 
 std::string_view to_string(FeedbackSource source) noexcept {
-  return source == FeedbackSource::kMeasured ? "measured" : "commanded";
+  return to_name(kFeedbackSourceNames, source);
 }
 
 std::optional<FeedbackSource> feedback_source_from_string(std::string_view name) noexcept {
-  return from_name(name, {FeedbackSource::kCommanded, FeedbackSource::kMeasured});
+  return from_name(kFeedbackSourceNames, name);
 }
 
 std::string_view to_string(JointType type) noexcept {
-  return type == JointType::kPrismatic ? "prismatic" : "revolute";
+  return to_name(kJointTypeNames, type);
 }
 
 std::optional<JointType> joint_type_from_string(std::string_view name) noexcept {
-  return from_name(name, {JointType::kRevolute, JointType::kPrismatic});
+  return from_name(kJointTypeNames, name);
 }
 
 }  // namespace teleop::control

@@ -93,9 +93,8 @@ void print_summary(const DaemonConfig& cfg, std::ostream& os) {
      << " drives" << (cfg.can.emulation.enabled ? ", emulated in-process" : "") << "\n";
   for (std::size_t i = 0; i < cfg.can.system.buses.size(); ++i) {
     const auto& b = cfg.can.system.buses[i];
-    os << "    " << b.name << ": "
-       << (cfg.can.bus_backends[i] == BusBackend::kMemory ? "memory " : "socketcan ")
-       << b.interface << " at " << b.bitrate_bps << " bit/s\n";
+    os << "    " << b.name << ": " << control::to_name(kBusBackendNames, cfg.can.bus_backends[i])
+       << " " << b.interface << " at " << b.bitrate_bps << " bit/s\n";
   }
   char line[200];
   std::snprintf(

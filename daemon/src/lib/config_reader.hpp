@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "teleop/control/enum_names.hpp"
 #include "teleop/daemon/config_error.hpp"
 
 namespace teleop::daemon::detail {
@@ -57,13 +58,6 @@ Range non_negative();
 /// [lo, hi]
 Range between(double lo, double hi);
 
-/// One allowed spelling of an enumerated value.
-template <typename E>
-struct EnumChoice {
-  const char* name;  ///< spelling in the file
-  E value;           ///< parsed value
-};
-
 /// Reads one YAML map. Create with the node, its dotted path and the context; call finish() at the
 /// end to report unknown keys.
 class MapReader {
@@ -98,9 +92,9 @@ class MapReader {
   bool read(const char* key, std::array<double, 3>& out, const Range& range = {},
             bool required = false);
 
-  /// Reads one of the allowed spellings when present.
+  /// Reads one of the spellings of `names` when present.
   template <typename E, std::size_t N>
-  bool read_enum(const char* key, E& out, const std::array<EnumChoice<E>, N>& choices,
+  bool read_enum(const char* key, E& out, const control::EnumNames<E, N>& names,
                  bool required = false) {
     std::string text;
     if (!read(key, text, required)) {
@@ -109,16 +103,12 @@ class MapReader {
     if (!has(key)) {
       return true;
     }
-    std::string allowed;
-    for (const auto& c : choices) {
-      if (text == c.name) {
-        out = c.value;
-        return true;
-      }
-      allowed += allowed.empty() ? "" : ", ";
-      allowed += c.name;
+    if (const std::optional<E> value = control::from_name(names, text)) {
+      out = *value;
+      return true;
     }
-    ctx_.error(child(key), path_of(key), "'" + text + "' is not allowed; allowed: " + allowed);
+    ctx_.error(child(key), path_of(key),
+               "'" + text + "' is not allowed; allowed: " + control::joined_names(names));
     return false;
   }
 

@@ -19,35 +19,6 @@ void parse_loop(MapReader& r, LoopConfig& out) {
 
 namespace {
 
-constexpr std::array<EnumChoice<hal::MasterBackend>, 3> kBackends{{
-    {"mock", hal::MasterBackend::kMock},
-    {"replay", hal::MasterBackend::kReplay},
-    {"openhaptics", hal::MasterBackend::kOpenHaptics},
-}};
-
-constexpr std::array<EnumChoice<hal::MockScenario>, 5> kScenarios{{
-    {"hold", hal::MockScenario::kHold},
-    {"line_x", hal::MockScenario::kLineX},
-    {"circle", hal::MockScenario::kCircle},
-    {"conical_pendulum", hal::MockScenario::kConicalPendulum},
-    {"figure_eight", hal::MockScenario::kFigureEight},
-}};
-
-constexpr std::array<EnumChoice<hal::MockFaultKind>, 5> kFaultKinds{{
-    {"stop", hal::MockFaultKind::kStopProducing},
-    {"nan", hal::MockFaultKind::kNan},
-    {"jump", hal::MockFaultKind::kJump},
-    {"device_error", hal::MockFaultKind::kDeviceError},
-    {"ramp", hal::MockFaultKind::kRamp},
-}};
-
-constexpr std::array<EnumChoice<hal::ProducerDrive>, 4> kDrives{{
-    {"auto", hal::ProducerDrive::kAuto},
-    {"thread", hal::ProducerDrive::kThread},
-    {"stepped", hal::ProducerDrive::kStepped},
-    {"sim_clock", hal::ProducerDrive::kSimClock},
-}};
-
 std::string index_path(const std::string& base, std::size_t i) {
   return base + "[" + std::to_string(i) + "]";
 }
@@ -87,8 +58,8 @@ void parse_tremor(MapReader& r, hal::TremorConfig& out) {
 }
 
 void parse_mock(MapReader& r, hal::MockMasterConfig& out) {
-  r.read_enum("scenario", out.scenario, kScenarios);
-  r.read_enum("drive", out.drive, kDrives);
+  r.read_enum("scenario", out.scenario, hal::kMockScenarioNames);
+  r.read_enum("drive", out.drive, hal::kProducerDriveNames);
   read_vector3(r, "centre_m", out.centre_m, between(-0.5, 0.5));
   r.read("amplitude_m", out.amplitude_m, between(0.0, 0.2));
   r.read("radius_m", out.radius_m, between(0.0, 0.2));
@@ -118,7 +89,7 @@ void parse_mock(MapReader& r, hal::MockMasterConfig& out) {
   for (std::size_t i = 0; i < faults.size(); ++i) {
     MapReader f(r.ctx(), faults[i], index_path(r.path_of("faults"), i));
     hal::MockFault fault;
-    f.read_enum("kind", fault.kind, kFaultKinds, true);
+    f.read_enum("kind", fault.kind, hal::kMockFaultKindNames, true);
     f.read("t_s", fault.t_s, non_negative(), true);
     f.read("duration_s", fault.duration_s, non_negative());
     read_vector3(f, "jump_m", fault.jump_m, between(-1.0, 1.0));
@@ -133,7 +104,7 @@ void parse_mock(MapReader& r, hal::MockMasterConfig& out) {
 
 void parse_master(MapReader& r, MasterSection& out) {
   hal::MasterConfig& m = out.hal;
-  r.read_enum("backend", m.backend, kBackends, true);
+  r.read_enum("backend", m.backend, hal::kMasterBackendNames, true);
   r.read("rate_hz", m.rate_hz, between(10.0, 10000.0));
   r.read("stale_age_ms", m.stale_age_ms, between(0.5, 1000.0));
   r.read("stale_fault_ms", out.stale_fault_ms, between(0.5, 10000.0));
@@ -148,7 +119,7 @@ void parse_master(MapReader& r, MasterSection& out) {
     MapReader rp(r.ctx(), r.child("replay"), r.path_of("replay"));
     rp.read("path", m.replay.path, true);
     rp.read("loop", m.replay.loop);
-    rp.read_enum("drive", m.replay.drive, kDrives);
+    rp.read_enum("drive", m.replay.drive, hal::kProducerDriveNames);
     rp.finish();
   } else if (m.backend == hal::MasterBackend::kReplay) {
     r.ctx().error(r.node(), r.path_of("replay"),
@@ -165,13 +136,7 @@ void parse_master(MapReader& r, MasterSection& out) {
 }
 
 void parse_filter(MapReader& r, FilterConfig& out) {
-  static constexpr std::array<EnumChoice<FilterType>, 4> kTypes{{
-      {"none", FilterType::kNone},
-      {"moving_average", FilterType::kMovingAverage},
-      {"butterworth", FilterType::kButterworth},
-      {"one_euro", FilterType::kOneEuro},
-  }};
-  r.read_enum("type", out.type, kTypes, true);
+  r.read_enum("type", out.type, kFilterTypeNames, true);
   // Parameters of other filter types are accepted (and ignored) so switching type is one line.
   r.read("order", out.order, between(1.0, 1000.0));
   r.read("cutoff_hz", out.cutoff_hz, Range{0.0, 400.0, true});
@@ -199,13 +164,9 @@ void parse_mapping(MapReader& r, MappingConfig& out) {
   r.read("lock_translation", out.lock_translation);
   r.read("lock_orientation", out.lock_orientation);
   if (r.has("clutch")) {
-    static constexpr std::array<EnumChoice<ClutchMode>, 2> kModes{{
-        {"hold", ClutchMode::kHold},
-        {"toggle", ClutchMode::kToggle},
-    }};
     MapReader c(r.ctx(), r.child("clutch"), r.path_of("clutch"));
     c.read("button", out.clutch_button, between(1.0, 2.0));
-    c.read_enum("mode", out.clutch_mode, kModes);
+    c.read_enum("mode", out.clutch_mode, kClutchModeNames);
     c.finish();
   }
   r.finish();

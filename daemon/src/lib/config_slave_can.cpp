@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "config_sections.hpp"
+#include "teleop/control/config_names.hpp"
 #include "teleop/daemon/config_loader.hpp"
 
 namespace teleop::daemon::detail {
@@ -65,21 +66,17 @@ void parse_transform(MapReader& parent, const char* key, control::Isometry3& out
 
 void parse_robot(MapReader& r, control::ChainDescription& out) {
   r.read("name", out.name, true);
-  static constexpr std::array<EnumChoice<int>, 1> kConventions{{{"standard_dh", 0}}};
+  static constexpr control::EnumNames<int, 1> kConventions{{{0, "standard_dh"}}};
   int convention = 0;
   r.read_enum("convention", convention, kConventions);
   parse_transform(r, "base", out.base);
   parse_transform(r, "tool", out.tool);
   out.joints.clear();
   const std::vector<YAML::Node> joints = read_sequence(r, "joints", true);
-  static constexpr std::array<EnumChoice<control::JointType>, 2> kTypes{{
-      {"revolute", control::JointType::kRevolute},
-      {"prismatic", control::JointType::kPrismatic},
-  }};
   for (std::size_t i = 0; i < joints.size(); ++i) {
     MapReader j(r.ctx(), joints[i], index_path(r.path_of("joints"), i));
     control::DhJoint jc;
-    j.read_enum("type", jc.type, kTypes, true);
+    j.read_enum("type", jc.type, control::kJointTypeNames, true);
     j.read("a_m", jc.a_m, between(-5.0, 5.0), true);
     j.read("alpha_rad", jc.alpha_rad, between(-7.0, 7.0), true);
     j.read("d_m", jc.d_m, between(-5.0, 5.0), true);
@@ -159,11 +156,7 @@ void parse_slave(MapReader& r, SlaveConfig& out, const std::string& base_dir) {
       }
     }
   }
-  static constexpr std::array<EnumChoice<FeedbackSource>, 2> kFeedback{{
-      {"commanded", FeedbackSource::kCommanded},
-      {"measured", FeedbackSource::kMeasured},
-  }};
-  r.read_enum("feedback", out.feedback, kFeedback);
+  r.read_enum("feedback", out.feedback, kFeedbackSourceNames);
   if (r.has("workspace")) {
     MapReader w(r.ctx(), r.child("workspace"), r.path_of("workspace"));
     w.read("min_m", out.workspace_min_m, between(-5.0, 5.0), true);
@@ -181,10 +174,6 @@ void parse_slave(MapReader& r, SlaveConfig& out, const std::string& base_dir) {
 }
 
 void parse_can(MapReader& r, CanConfig& out) {
-  static constexpr std::array<EnumChoice<BusBackend>, 2> kBusBackends{{
-      {"memory", BusBackend::kMemory},
-      {"socketcan", BusBackend::kSocketCan},
-  }};
   hal::canopen::DriveSystemConfig& sys = out.system;
   sys.buses.clear();
   out.bus_backends.clear();
@@ -197,7 +186,7 @@ void parse_can(MapReader& r, CanConfig& out) {
     BusBackend backend = BusBackend::kMemory;
     b.read("name", bc.name, true);
     b.read("interface", bc.interface, true);
-    b.read_enum("backend", backend, kBusBackends, true);
+    b.read_enum("backend", backend, kBusBackendNames, true);
     b.read("bitrate_bps", bc.bitrate_bps, between(10000.0, 1000000.0));
     b.read("sync", bc.sync);
     b.read("feedback_every_n_sync", bc.feedback_every_n_sync, between(1.0, 240.0));
@@ -278,14 +267,14 @@ void parse_safety(MapReader& r, SafetyConfig& out) {
 }
 
 void parse_logging(MapReader& r, LoggingConfig& out) {
-  static constexpr std::array<EnumChoice<int>, 6> kLevels{
-      {{"trace", 0}, {"debug", 1}, {"info", 2}, {"warn", 3}, {"error", 4}, {"off", 5}}};
+  static constexpr control::EnumNames<int, 6> kLevels{
+      {{0, "trace"}, {1, "debug"}, {2, "info"}, {3, "warn"}, {4, "error"}, {5, "off"}}};
   int level = 2;
   if (r.read_enum("level", level, kLevels) && r.has("level")) {
     out.level = kLevels.at(static_cast<std::size_t>(level)).name;
   }
-  static constexpr std::array<EnumChoice<int>, 3> kTargets{
-      {{"auto", 0}, {"journal", 1}, {"console", 2}}};
+  static constexpr control::EnumNames<int, 3> kTargets{
+      {{0, "auto"}, {1, "journal"}, {2, "console"}}};
   int target = 0;
   if (r.read_enum("target", target, kTargets) && r.has("target")) {
     out.target = kTargets.at(static_cast<std::size_t>(target)).name;

@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <vector>
 
+#include "teleop/control/enum_names.hpp"
 #include "teleop/daemon/recorder.hpp"
 
 namespace teleop::daemon {
@@ -149,24 +151,20 @@ std::string printable_text(std::string_view text, std::size_t max_bytes) {
   return out;
 }
 
+namespace {
+constexpr control::EnumNames<RequestKind, 7> kRequestKindNames{{
+    {RequestKind::kStatus, "status"},
+    {RequestKind::kEngage, "engage"},
+    {RequestKind::kDisengage, "disengage"},
+    {RequestKind::kFaultReset, "fault-reset"},
+    {RequestKind::kSetScale, "set-scale"},
+    {RequestKind::kRecordStart, "record-start"},
+    {RequestKind::kRecordStop, "record-stop"},
+}};
+}  // namespace
+
 std::string_view to_string(RequestKind kind) noexcept {
-  switch (kind) {
-    case RequestKind::kStatus:
-      return "status";
-    case RequestKind::kEngage:
-      return "engage";
-    case RequestKind::kDisengage:
-      return "disengage";
-    case RequestKind::kFaultReset:
-      return "fault-reset";
-    case RequestKind::kSetScale:
-      return "set-scale";
-    case RequestKind::kRecordStart:
-      return "record-start";
-    case RequestKind::kRecordStop:
-      return "record-stop";
-  }
-  return "unknown";
+  return control::to_name(kRequestKindNames, kind);
 }
 
 ControlRequest parse_control_request(std::string_view line) {
@@ -190,22 +188,12 @@ ControlRequest parse_control_request(std::string_view line) {
     throw ControlProtocolError("\"cmd\" must be a string");
   }
   const auto& name = cmd.get_ref<const std::string&>();
-  static constexpr std::array<RequestKind, 7> kAll{
-      RequestKind::kStatus,     RequestKind::kEngage,   RequestKind::kDisengage,
-      RequestKind::kFaultReset, RequestKind::kSetScale, RequestKind::kRecordStart,
-      RequestKind::kRecordStop};
-  bool found = false;
-  for (const auto kind : kAll) {
-    if (name == to_string(kind)) {
-      out.kind = kind;
-      found = true;
-    }
-  }
-  if (!found) {
+  const std::optional<RequestKind> kind = control::from_name(kRequestKindNames, name);
+  if (!kind) {
     throw ControlProtocolError("unknown command \"" + printable_text(name, 64) +
-                               "\"; allowed: status, engage, disengage, fault-reset, set-scale, "
-                               "record-start, record-stop");
+                               "\"; allowed: " + control::joined_names(kRequestKindNames));
   }
+  out.kind = *kind;
   check_keys(request, out.kind);
   if (out.kind == RequestKind::kSetScale) {
     const json& k = require(request, "k", "the motion scale, a number");

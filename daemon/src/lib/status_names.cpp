@@ -1,55 +1,47 @@
-// Names of the daemon states, control commands and results.
+// Names of the daemon states, control commands and results (status output, control socket).
+#include "teleop/control/enum_names.hpp"
 #include "teleop/daemon/control_command.hpp"
 #include "teleop/daemon/status_snapshot.hpp"
 
 namespace teleop::daemon {
+namespace {
+
+constexpr control::EnumNames<DaemonState, 8> kDaemonStateNames{{
+    {DaemonState::kInit, "init"},
+    {DaemonState::kConfiguringDrives, "configuring-drives"},
+    {DaemonState::kEnabling, "enabling"},
+    {DaemonState::kReady, "ready"},
+    {DaemonState::kFollowing, "following"},
+    {DaemonState::kFault, "fault"},
+    {DaemonState::kStopping, "stopping"},
+    {DaemonState::kStopped, "stopped"},
+}};
+
+constexpr control::EnumNames<CommandType, 4> kCommandTypeNames{{
+    {CommandType::kEngage, "engage"},
+    {CommandType::kDisengage, "disengage"},
+    {CommandType::kFaultReset, "fault-reset"},
+    {CommandType::kSetScale, "set-scale"},
+}};
+
+constexpr control::EnumNames<CommandResult, 3> kCommandResultNames{{
+    {CommandResult::kOk, "ok"},
+    {CommandResult::kRejected, "rejected"},
+    {CommandResult::kInvalidValue, "invalid-value"},
+}};
+
+}  // namespace
 
 std::string_view to_string(DaemonState state) noexcept {
-  switch (state) {
-    case DaemonState::kInit:
-      return "init";
-    case DaemonState::kConfiguringDrives:
-      return "configuring-drives";
-    case DaemonState::kEnabling:
-      return "enabling";
-    case DaemonState::kReady:
-      return "ready";
-    case DaemonState::kFollowing:
-      return "following";
-    case DaemonState::kFault:
-      return "fault";
-    case DaemonState::kStopping:
-      return "stopping";
-    case DaemonState::kStopped:
-      return "stopped";
-  }
-  return "unknown";
+  return control::to_name(kDaemonStateNames, state);
 }
 
 std::string_view to_string(CommandType type) noexcept {
-  switch (type) {
-    case CommandType::kEngage:
-      return "engage";
-    case CommandType::kDisengage:
-      return "disengage";
-    case CommandType::kFaultReset:
-      return "fault-reset";
-    case CommandType::kSetScale:
-      return "set-scale";
-  }
-  return "unknown";
+  return control::to_name(kCommandTypeNames, type);
 }
 
 std::string_view to_string(CommandResult result) noexcept {
-  switch (result) {
-    case CommandResult::kOk:
-      return "ok";
-    case CommandResult::kRejected:
-      return "rejected";
-    case CommandResult::kInvalidValue:
-      return "invalid-value";
-  }
-  return "unknown";
+  return control::to_name(kCommandResultNames, result);
 }
 
 }  // namespace teleop::daemon

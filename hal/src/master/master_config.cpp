@@ -1,84 +1,31 @@
+// Text names of the master configuration enums (the tables are in master_config.hpp).
 #include "teleop/hal/master_config.hpp"
 
-#include <array>
-#include <utility>
-
 namespace teleop::hal {
-namespace {
-
-template <typename E, std::size_t N>
-std::optional<E> lookup(const std::array<std::pair<std::string_view, E>, N>& table,
-                        std::string_view text) noexcept {
-  for (const auto& [name, value] : table) {
-    if (name == text) {
-      return value;
-    }
-  }
-  return std::nullopt;
-}
-
-template <typename E, std::size_t N>
-std::string_view name_of(const std::array<std::pair<std::string_view, E>, N>& table,
-                         E value) noexcept {
-  for (const auto& [name, v] : table) {
-    if (v == value) {
-      return name;
-    }
-  }
-  return "?";
-}
-
-constexpr std::array<std::pair<std::string_view, MasterBackend>, 3> kBackends{{
-    {"mock", MasterBackend::kMock},
-    {"replay", MasterBackend::kReplay},
-    {"openhaptics", MasterBackend::kOpenHaptics},
-}};
-constexpr std::array<std::pair<std::string_view, MockScenario>, 5> kScenarios{{
-    {"hold", MockScenario::kHold},
-    {"line_x", MockScenario::kLineX},
-    {"circle", MockScenario::kCircle},
-    {"conical_pendulum", MockScenario::kConicalPendulum},
-    {"figure_eight", MockScenario::kFigureEight},
-}};
-constexpr std::array<std::pair<std::string_view, ProducerDrive>, 4> kDrives{{
-    {"auto", ProducerDrive::kAuto},
-    {"thread", ProducerDrive::kThread},
-    {"stepped", ProducerDrive::kStepped},
-    {"sim_clock", ProducerDrive::kSimClock},
-}};
-constexpr std::array<std::pair<std::string_view, MockFaultKind>, 5> kFaults{{
-    {"stop", MockFaultKind::kStopProducing},
-    {"nan", MockFaultKind::kNan},
-    {"jump", MockFaultKind::kJump},
-    {"device_error", MockFaultKind::kDeviceError},
-    {"ramp", MockFaultKind::kRamp},
-}};
-
-}  // namespace
 
 std::optional<MasterBackend> parse_master_backend(std::string_view text) noexcept {
-  return lookup(kBackends, text);
+  return control::from_name(kMasterBackendNames, text);
 }
 std::optional<MockScenario> parse_mock_scenario(std::string_view text) noexcept {
-  return lookup(kScenarios, text);
+  return control::from_name(kMockScenarioNames, text);
 }
 std::optional<ProducerDrive> parse_producer_drive(std::string_view text) noexcept {
-  return lookup(kDrives, text);
+  return control::from_name(kProducerDriveNames, text);
 }
 std::optional<MockFaultKind> parse_mock_fault_kind(std::string_view text) noexcept {
-  return lookup(kFaults, text);
+  return control::from_name(kMockFaultKindNames, text);
 }
 std::string_view to_string(MasterBackend backend) noexcept {
-  return name_of(kBackends, backend);
+  return control::to_name(kMasterBackendNames, backend, "?");
 }
 std::string_view to_string(MockScenario scenario) noexcept {
-  return name_of(kScenarios, scenario);
+  return control::to_name(kMockScenarioNames, scenario, "?");
 }
 std::string_view to_string(ProducerDrive drive) noexcept {
-  return name_of(kDrives, drive);
+  return control::to_name(kProducerDriveNames, drive, "?");
 }
 std::string_view to_string(MockFaultKind kind) noexcept {
-  return name_of(kFaults, kind);
+  return control::to_name(kMockFaultKindNames, kind, "?");
 }
 
 }  // namespace teleop::hal

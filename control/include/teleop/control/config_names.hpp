@@ -7,10 +7,34 @@
 #include <string_view>
 
 #include "teleop/control/chain_description.hpp"
+#include "teleop/control/enum_names.hpp"
 #include "teleop/control/teleop_controller.hpp"
 #include "teleop/control/vector_filter.hpp"
 
 namespace teleop::control {
+
+/// YAML spellings of the filter kinds (`filters.*.type`).
+inline constexpr EnumNames<FilterKind, 4> kFilterKindNames{{
+    {FilterKind::kNone, "none"},
+    {FilterKind::kMovingAverage, "moving_average"},
+    {FilterKind::kButterworth, "butterworth"},
+    {FilterKind::kOneEuro, "one_euro"},
+}};
+/// Spellings of the master velocity sources.
+inline constexpr EnumNames<MasterVelocitySource, 2> kMasterVelocitySourceNames{{
+    {MasterVelocitySource::kFilteredDifference, "filtered_difference"},
+    {MasterVelocitySource::kMasterJacobian, "master_jacobian"},
+}};
+/// YAML spellings of the feedback sources (`slave.feedback`).
+inline constexpr EnumNames<FeedbackSource, 2> kFeedbackSourceNames{{
+    {FeedbackSource::kCommanded, "commanded"},
+    {FeedbackSource::kMeasured, "measured"},
+}};
+/// YAML spellings of the joint types (robot files, `joints[i].type`).
+inline constexpr EnumNames<JointType, 2> kJointTypeNames{{
+    {JointType::kRevolute, "revolute"},
+    {JointType::kPrismatic, "prismatic"},
+}};
 
 /// "none", "moving_average", "butterworth" or "one_euro".
 std::string_view to_string(FilterKind kind) noexcept;

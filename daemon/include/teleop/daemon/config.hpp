@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "teleop/control/chain_description.hpp"
+#include "teleop/control/enum_names.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
 #include "teleop/hal/master_config.hpp"
 
@@ -40,6 +41,13 @@ struct MasterSection {
 
 /// Filter types.
 enum class FilterType : std::uint8_t { kNone, kMovingAverage, kButterworth, kOneEuro };
+/// YAML spellings of the filter types (`filters.*.type`).
+inline constexpr control::EnumNames<FilterType, 4> kFilterTypeNames{{
+    {FilterType::kNone, "none"},
+    {FilterType::kMovingAverage, "moving_average"},
+    {FilterType::kButterworth, "butterworth"},
+    {FilterType::kOneEuro, "one_euro"},
+}};
 
 /// `filters.master:` / `filters.slave:`.
 struct FilterConfig {
@@ -56,6 +64,11 @@ enum class ClutchMode : std::uint8_t {
   kHold,    ///< engaged while the button is held
   kToggle,  ///< each press toggles
 };
+/// YAML spellings of the clutch modes (`mapping.clutch.mode`).
+inline constexpr control::EnumNames<ClutchMode, 2> kClutchModeNames{{
+    {ClutchMode::kHold, "hold"},
+    {ClutchMode::kToggle, "toggle"},
+}};
 
 /// `mapping:` master -> slave.
 struct MappingConfig {
@@ -72,6 +85,11 @@ struct MappingConfig {
 
 /// Which slave position the PD law uses.
 enum class FeedbackSource : std::uint8_t { kCommanded, kMeasured };
+/// YAML spellings of the feedback sources (`slave.feedback`).
+inline constexpr control::EnumNames<FeedbackSource, 2> kFeedbackSourceNames{{
+    {FeedbackSource::kCommanded, "commanded"},
+    {FeedbackSource::kMeasured, "measured"},
+}};
 
 /// `slave:`.
 struct SlaveConfig {
@@ -91,6 +109,11 @@ enum class BusBackend : std::uint8_t {
   kMemory,     ///< in-process in-memory bus (embedded default, tests)
   kSocketCan,  ///< kernel SocketCAN interface (can0, vcan0)
 };
+/// YAML spellings of the bus backends (`can.buses[i].backend`).
+inline constexpr control::EnumNames<BusBackend, 2> kBusBackendNames{{
+    {BusBackend::kMemory, "memory"},
+    {BusBackend::kSocketCan, "socketcan"},
+}};
 
 /// `can.emulation:` drives emulated in-process (embedded default).
 struct EmulationConfig {

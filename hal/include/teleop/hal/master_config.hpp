@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "teleop/control/enum_names.hpp"
 #include "teleop/control/omni_kinematics.hpp"
 #include "teleop/control/types.hpp"
 
@@ -115,13 +116,43 @@ struct MasterConfig {
   OpenHapticsConfig openhaptics;  ///< backend: openhaptics
 };
 
+/// YAML spellings of the backends (`master.backend`).
+inline constexpr control::EnumNames<MasterBackend, 3> kMasterBackendNames{{
+    {MasterBackend::kMock, "mock"},
+    {MasterBackend::kReplay, "replay"},
+    {MasterBackend::kOpenHaptics, "openhaptics"},
+}};
+/// YAML spellings of the mock scenarios (`master.mock.scenario`).
+inline constexpr control::EnumNames<MockScenario, 5> kMockScenarioNames{{
+    {MockScenario::kHold, "hold"},
+    {MockScenario::kLineX, "line_x"},
+    {MockScenario::kCircle, "circle"},
+    {MockScenario::kConicalPendulum, "conical_pendulum"},
+    {MockScenario::kFigureEight, "figure_eight"},
+}};
+/// YAML spellings of the producer drives (`master.mock.drive`, `master.replay.drive`).
+inline constexpr control::EnumNames<ProducerDrive, 4> kProducerDriveNames{{
+    {ProducerDrive::kAuto, "auto"},
+    {ProducerDrive::kThread, "thread"},
+    {ProducerDrive::kStepped, "stepped"},
+    {ProducerDrive::kSimClock, "sim_clock"},
+}};
+/// YAML spellings of the injected fault kinds (`master.mock.faults[i].kind`).
+inline constexpr control::EnumNames<MockFaultKind, 5> kMockFaultKindNames{{
+    {MockFaultKind::kStopProducing, "stop"},
+    {MockFaultKind::kNan, "nan"},
+    {MockFaultKind::kJump, "jump"},
+    {MockFaultKind::kDeviceError, "device_error"},
+    {MockFaultKind::kRamp, "ramp"},
+}};
+
 /// Parses "mock" / "replay" / "openhaptics".
 [[nodiscard]] std::optional<MasterBackend> parse_master_backend(std::string_view text) noexcept;
 /// Parses "hold" / "line_x" / "circle" / "conical_pendulum" / "figure_eight".
 [[nodiscard]] std::optional<MockScenario> parse_mock_scenario(std::string_view text) noexcept;
 /// Parses "auto" / "thread" / "stepped" / "sim_clock".
 [[nodiscard]] std::optional<ProducerDrive> parse_producer_drive(std::string_view text) noexcept;
-/// Parses "stop" / "nan" / "jump" / "device_error".
+/// Parses "stop" / "nan" / "jump" / "device_error" / "ramp".
 [[nodiscard]] std::optional<MockFaultKind> parse_mock_fault_kind(std::string_view text) noexcept;
 /// YAML spelling of a backend.
 [[nodiscard]] std::string_view to_string(MasterBackend backend) noexcept;
