@@ -45,30 +45,19 @@ namespace {
 using namespace teleop;
 using namespace teleop::daemon;
 
-Severity severity_of(const std::string& level) {
-  if (level == "trace" || level == "debug") {
-    return Severity::kDebug;
-  }
-  if (level == "warn" || level == "warning") {
-    return Severity::kWarning;
-  }
-  if (level == "error") {
-    return Severity::kError;
-  }
-  if (level == "off" || level == "critical") {
-    return Severity::kCritical;
-  }
-  return Severity::kInfo;
+/// --log-level accepts the spellings of logging.level.
+std::string check_log_level(const std::string& text) {
+  return control::from_name(kLogLevelNames, text)
+             ? std::string()
+             : text + " not in {" + control::joined_names(kLogLevelNames) + "}";
 }
 
 LogConfig log_config_of(const DaemonConfig& cfg) {
   LogConfig lc;
-  lc.level = severity_of(cfg.logging.level);
+  lc.level = cfg.logging.level;
   lc.rate_limit.burst = static_cast<std::uint32_t>(std::max(1, cfg.logging.rate_limit_per_s));
   lc.rate_limit.window_ns = cfg.logging.rate_limit_per_s > 0 ? 1'000'000'000 : 0;
-  lc.sink = cfg.logging.target == "journal"   ? LogSink::kJournal
-            : cfg.logging.target == "console" ? LogSink::kConsole
-                                              : LogSink::kAuto;
+  lc.sink = cfg.logging.target;
   return lc;
 }
 
@@ -333,7 +322,7 @@ int main(int argc, char** argv) {
   cli.add_flag("--sim-time", opt.sim_time,
                "run the same loop on a simulated clock, as fast as possible, deterministic");
   cli.add_option("--log-level", opt.log_level, "override logging.level")
-      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+      ->check(CLI::Validator(check_log_level, "LEVEL"));
   cli.set_version_flag("-V,--version", std::string("teleopd ") + TELEOP_VERSION);
   CLI11_PARSE(cli, argc, argv);
 
@@ -350,7 +339,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (!opt.log_level.empty()) {
-    cfg.logging.level = opt.log_level;
+    cfg.logging.level = control::from_name(kLogLevelNames, opt.log_level).value_or(Severity::kInfo);
   }
   if (opt.check_config) {
     print_summary(cfg, std::cout);

@@ -27,9 +27,9 @@ TEST(Config, BaseTextParsesToTheWrittenValues) {
   ASSERT_EQ(cfg.master.hal.mock.buttons.size(), 1U);
   EXPECT_DOUBLE_EQ(cfg.master.hal.mock.buttons[0].t_s, 0.5);
   EXPECT_EQ(cfg.master.hal.mock.buttons[0].buttons, 1U);
-  EXPECT_EQ(cfg.master_filter.type, FilterType::kMovingAverage);
-  EXPECT_EQ(cfg.master_filter.order, 15);
-  EXPECT_EQ(cfg.slave_filter.type, FilterType::kNone);
+  EXPECT_EQ(cfg.master_filter.kind, control::FilterKind::kMovingAverage);
+  EXPECT_EQ(cfg.master_filter.moving_average_order, 15);
+  EXPECT_EQ(cfg.slave_filter.kind, control::FilterKind::kNone);
   EXPECT_DOUBLE_EQ(cfg.mapping.k[0], 1.0);
   EXPECT_DOUBLE_EQ(cfg.mapping.k[2], 1.0);
   EXPECT_DOUBLE_EQ(cfg.mapping.kp, 0.3);

@@ -107,8 +107,8 @@ struct Key {
   std::vector<const char*> names{};
 };
 
-FilterType filter_type(double v) {
-  return static_cast<FilterType>(static_cast<int>(v));
+control::FilterKind filter_type(double v) {
+  return static_cast<control::FilterKind>(static_cast<int>(v));
 }
 
 const std::vector<Key>& keys() {
@@ -200,7 +200,7 @@ const std::vector<Key>& keys() {
        true,
        1,
        {0, 1, 2, 3},
-       [](DaemonConfig& c, double v) { c.master_filter.type = filter_type(v); },
+       [](DaemonConfig& c, double v) { c.master_filter.kind = filter_type(v); },
        {"none", "moving_average", "butterworth", "one_euro"}},
       {"morder",
        1,
@@ -209,7 +209,9 @@ const std::vector<Key>& keys() {
        true,
        15,
        {1, 15, 1000, 0, 1001},
-       [](DaemonConfig& c, double v) { c.master_filter.order = static_cast<int>(v); }},
+       [](DaemonConfig& c, double v) {
+         c.master_filter.moving_average_order = static_cast<int>(v);
+       }},
       {"mcut",
        0,
        400,
@@ -217,7 +219,7 @@ const std::vector<Key>& keys() {
        false,
        4,
        {4, 49, 50, 51, 74, 75, 76, 149, 150, 151, 400, 0, 401},
-       [](DaemonConfig& c, double v) { c.master_filter.cutoff_hz = v; }},
+       [](DaemonConfig& c, double v) { c.master_filter.butterworth_cutoff_hz = v; }},
       {"stype",
        0,
        3,
@@ -225,7 +227,7 @@ const std::vector<Key>& keys() {
        true,
        0,
        {0, 1, 2, 3},
-       [](DaemonConfig& c, double v) { c.slave_filter.type = filter_type(v); },
+       [](DaemonConfig& c, double v) { c.slave_filter.kind = filter_type(v); },
        {"none", "moving_average", "butterworth", "one_euro"}},
       {"scut",
        0,
@@ -234,7 +236,7 @@ const std::vector<Key>& keys() {
        false,
        4,
        {4, 49, 50, 51, 150, 151, 249, 250, 251, 400, 0, 401},
-       [](DaemonConfig& c, double v) { c.slave_filter.cutoff_hz = v; }},
+       [](DaemonConfig& c, double v) { c.slave_filter.butterworth_cutoff_hz = v; }},
       {"smin",
        0,
        400,
@@ -242,7 +244,7 @@ const std::vector<Key>& keys() {
        false,
        1,
        {0.01, 1, 400, 0, 401},
-       [](DaemonConfig& c, double v) { c.slave_filter.min_cutoff_hz = v; }},
+       [](DaemonConfig& c, double v) { c.slave_filter.one_euro_min_cutoff_hz = v; }},
       {"sbeta",
        0,
        kInf,
@@ -250,7 +252,7 @@ const std::vector<Key>& keys() {
        false,
        0,
        {0, 0.5, 100, -0.1},
-       [](DaemonConfig& c, double v) { c.slave_filter.beta = v; }},
+       [](DaemonConfig& c, double v) { c.slave_filter.one_euro_beta = v; }},
       {"k",
        0.01,
        100,

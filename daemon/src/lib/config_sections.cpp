@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 
+#include "teleop/control/config_names.hpp"
+
 namespace teleop::daemon::detail {
 
 void parse_loop(MapReader& r, LoopConfig& out) {
@@ -135,14 +137,14 @@ void parse_master(MapReader& r, MasterSection& out) {
   r.finish();
 }
 
-void parse_filter(MapReader& r, FilterConfig& out) {
-  r.read_enum("type", out.type, kFilterTypeNames, true);
+void parse_filter(MapReader& r, control::FilterConfig& out) {
+  r.read_enum("type", out.kind, control::kFilterKindNames, true);
   // Parameters of other filter types are accepted (and ignored) so switching type is one line.
-  r.read("order", out.order, between(1.0, 1000.0));
-  r.read("cutoff_hz", out.cutoff_hz, Range{0.0, 400.0, true});
-  r.read("min_cutoff_hz", out.min_cutoff_hz, Range{0.0, 400.0, true});
-  r.read("beta", out.beta, non_negative());
-  r.read("derivative_cutoff_hz", out.derivative_cutoff_hz, Range{0.0, 400.0, true});
+  r.read("order", out.moving_average_order, between(1.0, 1000.0));
+  r.read("cutoff_hz", out.butterworth_cutoff_hz, Range{0.0, 400.0, true});
+  r.read("min_cutoff_hz", out.one_euro_min_cutoff_hz, Range{0.0, 400.0, true});
+  r.read("beta", out.one_euro_beta, non_negative());
+  r.read("derivative_cutoff_hz", out.one_euro_d_cutoff_hz, Range{0.0, 400.0, true});
   r.finish();
 }
 

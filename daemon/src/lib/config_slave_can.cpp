@@ -156,7 +156,7 @@ void parse_slave(MapReader& r, SlaveConfig& out, const std::string& base_dir) {
       }
     }
   }
-  r.read_enum("feedback", out.feedback, kFeedbackSourceNames);
+  r.read_enum("feedback", out.feedback, control::kFeedbackSourceNames);
   if (r.has("workspace")) {
     MapReader w(r.ctx(), r.child("workspace"), r.path_of("workspace"));
     w.read("min_m", out.workspace_min_m, between(-5.0, 5.0), true);
@@ -267,18 +267,8 @@ void parse_safety(MapReader& r, SafetyConfig& out) {
 }
 
 void parse_logging(MapReader& r, LoggingConfig& out) {
-  static constexpr control::EnumNames<int, 6> kLevels{
-      {{0, "trace"}, {1, "debug"}, {2, "info"}, {3, "warn"}, {4, "error"}, {5, "off"}}};
-  int level = 2;
-  if (r.read_enum("level", level, kLevels) && r.has("level")) {
-    out.level = kLevels.at(static_cast<std::size_t>(level)).name;
-  }
-  static constexpr control::EnumNames<int, 3> kTargets{
-      {{0, "auto"}, {1, "journal"}, {2, "console"}}};
-  int target = 0;
-  if (r.read_enum("target", target, kTargets) && r.has("target")) {
-    out.target = kTargets.at(static_cast<std::size_t>(target)).name;
-  }
+  r.read_enum("level", out.level, kLogLevelNames);
+  r.read_enum("target", out.target, kLogSinkNames);
   r.read("rate_limit_per_s", out.rate_limit_per_s, between(0.0, 10000.0));
   r.finish();
 }

@@ -4,28 +4,9 @@
 
 namespace teleop::daemon {
 
-control::FilterConfig to_control_filter(const FilterConfig& filter, double rate_hz) {
-  control::FilterConfig out;
-  switch (filter.type) {
-    case FilterType::kNone:
-      out.kind = control::FilterKind::kNone;
-      break;
-    case FilterType::kMovingAverage:
-      out.kind = control::FilterKind::kMovingAverage;
-      break;
-    case FilterType::kButterworth:
-      out.kind = control::FilterKind::kButterworth;
-      break;
-    case FilterType::kOneEuro:
-      out.kind = control::FilterKind::kOneEuro;
-      break;
-  }
-  out.moving_average_order = filter.order;
-  out.butterworth_cutoff_hz = filter.cutoff_hz;
+control::FilterConfig to_control_filter(const control::FilterConfig& filter, double rate_hz) {
+  control::FilterConfig out = filter;
   out.sample_rate_hz = rate_hz;
-  out.one_euro_min_cutoff_hz = filter.min_cutoff_hz;
-  out.one_euro_beta = filter.beta;
-  out.one_euro_d_cutoff_hz = filter.derivative_cutoff_hz;
   return out;
 }
 
@@ -48,9 +29,7 @@ control::TeleopControllerConfig make_controller_config(const DaemonConfig& cfg) 
   c.orientation_gain = cfg.mapping.orientation_gain_per_s;
   c.lock_translation = cfg.mapping.lock_translation;
   c.lock_orientation = cfg.mapping.lock_orientation;
-  c.feedback = cfg.slave.feedback == FeedbackSource::kMeasured
-                   ? control::FeedbackSource::kMeasured
-                   : control::FeedbackSource::kCommanded;
+  c.feedback = cfg.slave.feedback;
   c.ik_damping_max = cfg.slave.ik_damping_max_m;
   c.manipulability_threshold = cfg.slave.ik_manipulability_threshold;
   c.max_increment = control::JointVector::Constant(cfg.slave.max_increment);

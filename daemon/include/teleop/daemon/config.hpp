@@ -10,6 +10,9 @@
 
 #include "teleop/control/chain_description.hpp"
 #include "teleop/control/enum_names.hpp"
+#include "teleop/control/teleop_controller.hpp"
+#include "teleop/control/vector_filter.hpp"
+#include "teleop/daemon/log_sink.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
 #include "teleop/hal/master_config.hpp"
 
@@ -39,25 +42,13 @@ struct MasterSection {
   double jump_threshold_m{0.01};  ///< sample-to-sample jump beyond this -> fault [m]
 };
 
-/// Filter types.
-enum class FilterType : std::uint8_t { kNone, kMovingAverage, kButterworth, kOneEuro };
-/// YAML spellings of the filter types (`filters.*.type`).
-inline constexpr control::EnumNames<FilterType, 4> kFilterTypeNames{{
-    {FilterType::kNone, "none"},
-    {FilterType::kMovingAverage, "moving_average"},
-    {FilterType::kButterworth, "butterworth"},
-    {FilterType::kOneEuro, "one_euro"},
-}};
-
-/// `filters.master:` / `filters.slave:`.
-struct FilterConfig {
-  FilterType type{FilterType::kNone};  ///< which filter
-  int order{15};                       ///< moving average order n (1..1000)
-  double cutoff_hz{4.0};               ///< Butterworth cutoff [Hz]
-  double min_cutoff_hz{1.0};           ///< One Euro minimum cutoff [Hz]
-  double beta{0.007};                  ///< One Euro speed coefficient [s/m]
-  double derivative_cutoff_hz{1.0};    ///< One Euro derivative cutoff [Hz]
-};
+/// Defaults of `filters.master:` / `filters.slave:`: control::FilterConfig's, with the One Euro
+/// beta the docs give (0.007). `sample_rate_hz` is the loop rate (make_controller_config sets it).
+[[nodiscard]] inline control::FilterConfig default_filter_config() noexcept {
+  control::FilterConfig f;
+  f.one_euro_beta = 0.007;
+  return f;
+}
 
 /// Clutch behaviour of the button.
 enum class ClutchMode : std::uint8_t {
@@ -83,20 +74,12 @@ struct MappingConfig {
   ClutchMode clutch_mode{ClutchMode::kHold};  ///< hold or toggle
 };
 
-/// Which slave position the PD law uses.
-enum class FeedbackSource : std::uint8_t { kCommanded, kMeasured };
-/// YAML spellings of the feedback sources (`slave.feedback`).
-inline constexpr control::EnumNames<FeedbackSource, 2> kFeedbackSourceNames{{
-    {FeedbackSource::kCommanded, "commanded"},
-    {FeedbackSource::kMeasured, "measured"},
-}};
-
 /// `slave:`.
 struct SlaveConfig {
   control::ChainDescription robot;   ///< kinematics and limits
   std::string robot_source;          ///< robot file path, or "inline"
   std::array<double, 6> home_rad{};  ///< start posture (emulated drives) [rad]/[m]
-  FeedbackSource feedback{FeedbackSource::kCommanded};      ///< Xs for the PD law
+  control::FeedbackSource feedback{control::FeedbackSource::kCommanded};  ///< PD law Xs
   std::array<double, 3> workspace_min_m{-1.0, -1.0, -1.0};  ///< tip box, base frame [m]
   std::array<double, 3> workspace_max_m{1.0, 1.0, 1.0};     ///< tip box, base frame [m]
   double ik_damping_max_m{0.02};                            ///< maximum DLS damping lambda [m]
@@ -142,9 +125,9 @@ struct SafetyConfig {
 
 /// `logging:`.
 struct LoggingConfig {
-  std::string level{"info"};   ///< trace, debug, info, warn, error
-  std::string target{"auto"};  ///< auto (journal under systemd), journal, console
-  int rate_limit_per_s{5};     ///< identical messages per second before suppression
+  Severity level{Severity::kInfo};  ///< minimum severity (kLogLevelNames)
+  LogSink target{LogSink::kAuto};   ///< auto (journal under systemd), journal, console
+  int rate_limit_per_s{5};          ///< identical messages per second before suppression
 };
 
 /// `recording:`.
@@ -163,18 +146,18 @@ struct ControlSocketConfig {
 
 /// The whole file.
 struct DaemonConfig {
-  std::string source_file;             ///< path it was loaded from
-  LoopConfig loop;                     ///< `loop:`
-  MasterSection master;                ///< `master:`
-  FilterConfig master_filter;          ///< `filters.master:`
-  FilterConfig slave_filter;           ///< `filters.slave:`
-  MappingConfig mapping;               ///< `mapping:`
-  SlaveConfig slave;                   ///< `slave:`
-  CanConfig can;                       ///< `can:`
-  SafetyConfig safety;                 ///< `safety:`
-  LoggingConfig logging;               ///< `logging:`
-  RecordingConfig recording;           ///< `recording:`
-  ControlSocketConfig control_socket;  ///< `control_socket:`
+  std::string source_file;                                       ///< path it was loaded from
+  LoopConfig loop;                                               ///< `loop:`
+  MasterSection master;                                          ///< `master:`
+  control::FilterConfig master_filter{default_filter_config()};  ///< `filters.master:`
+  control::FilterConfig slave_filter{default_filter_config()};   ///< `filters.slave:`
+  MappingConfig mapping;                                         ///< `mapping:`
+  SlaveConfig slave;                                             ///< `slave:`
+  CanConfig can;                                                 ///< `can:`
+  SafetyConfig safety;                                           ///< `safety:`
+  LoggingConfig logging;                                         ///< `logging:`
+  RecordingConfig recording;                                     ///< `recording:`
+  ControlSocketConfig control_socket;                            ///< `control_socket:`
 };
 
 }  // namespace teleop::daemon

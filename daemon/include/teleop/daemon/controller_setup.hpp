@@ -5,8 +5,8 @@
 
 namespace teleop::daemon {
 
-/// A filter section as the control library's FilterConfig at `rate_hz` [Hz].
-control::FilterConfig to_control_filter(const FilterConfig& filter, double rate_hz);
+/// `filter` with its sample rate set to the loop rate `rate_hz` [Hz].
+control::FilterConfig to_control_filter(const control::FilterConfig& filter, double rate_hz);
 
 /// Registration rotation from roll-pitch-yaw [deg] (R = Rz(yaw) Ry(pitch) Rx(roll)).
 control::Matrix3 registration_from_rpy_deg(const std::array<double, 3>& rpy_deg);

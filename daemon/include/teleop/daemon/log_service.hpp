@@ -12,6 +12,7 @@
 
 #include "teleop/daemon/event_queue.hpp"
 #include "teleop/daemon/log_rate_limiter.hpp"
+#include "teleop/daemon/log_sink.hpp"
 
 namespace spdlog {
 class logger;
@@ -24,13 +25,6 @@ class thread_pool;
 }  // namespace spdlog
 
 namespace teleop::daemon {
-
-/// Where log lines go.
-enum class LogSink : std::uint8_t {
-  kAuto = 0,     ///< journald if stderr is the journal (JOURNAL_STREAM matches), else console
-  kConsole = 1,  ///< stderr, with colours on a terminal
-  kJournal = 2,  ///< sd_journal_send
-};
 
 /// Logging settings (the `logging:` section of the YAML config).
 struct LogConfig {
