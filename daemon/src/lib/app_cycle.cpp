@@ -2,6 +2,7 @@
 // EventQueue, the status to a seqlock, telemetry to the sink's ring (tests count operator new).
 #include <cmath>
 
+#include "teleop/daemon/control_protocol.hpp"
 #include "teleop/daemon/teleop_app.hpp"
 
 namespace teleop::daemon {
@@ -221,7 +222,8 @@ void TeleopApp::handle_commands(hal::TimeNs now_ns) noexcept {
         }
         break;
       case CommandType::kSetScale:
-        if (!(cmd.value >= 0.01 && cmd.value <= 100.0) || !controller_->set_scale(cmd.value)) {
+        if (!(cmd.value >= kMinScale && cmd.value <= kMaxScale) ||
+            !controller_->set_scale(cmd.value)) {
           result = CommandResult::kInvalidValue;
           message = "k must be 0.01..100";
         } else {

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "teleop/daemon/config_keys.hpp"
+
 namespace teleop::daemon::detail {
 namespace {
 
@@ -76,6 +78,21 @@ bool parse_integer(const std::string& text, long long& out, bool allow_octal = f
   }
   out = v;
   return true;
+}
+
+/// `given` when the caller passed a range; else the range of `path` in the key table
+/// (config_keys.cpp), unbounded when the table has none.
+Range range_for(const std::string& path, const Range& given) {
+  const bool unbounded = std::isinf(given.min) && given.min < 0.0 && std::isinf(given.max) &&
+                         given.max > 0.0 && !given.min_exclusive;
+  if (!unbounded) {
+    return given;
+  }
+  const ConfigKey* key = find_config_key(path);
+  if (key == nullptr || !key->range) {
+    return given;
+  }
+  return Range{key->range->min, key->range->max, key->range->min_exclusive};
 }
 
 }  // namespace
@@ -199,7 +216,8 @@ bool MapReader::fetch_scalar(const char* key, bool required, YAML::Node& out) {
   return true;
 }
 
-bool MapReader::read(const char* key, double& out, const Range& range, bool required) {
+bool MapReader::read(const char* key, double& out, const Range& given, bool required) {
+  const Range range = range_for(path_of(key), given);
   YAML::Node n;
   if (!fetch_scalar(key, required, n)) {
     return false;
@@ -222,7 +240,8 @@ bool MapReader::read(const char* key, double& out, const Range& range, bool requ
   return true;
 }
 
-bool MapReader::read(const char* key, int& out, const Range& range, bool required) {
+bool MapReader::read(const char* key, int& out, const Range& given, bool required) {
+  const Range range = range_for(path_of(key), given);
   YAML::Node n;
   if (!fetch_scalar(key, required, n)) {
     return false;
@@ -247,7 +266,8 @@ bool MapReader::read(const char* key, int& out, const Range& range, bool require
   return true;
 }
 
-bool MapReader::read(const char* key, std::uint32_t& out, const Range& range, bool required) {
+bool MapReader::read(const char* key, std::uint32_t& out, const Range& given, bool required) {
+  const Range range = range_for(path_of(key), given);
   YAML::Node n;
   if (!fetch_scalar(key, required, n)) {
     return false;
@@ -308,8 +328,9 @@ bool MapReader::read(const char* key, std::string& out, bool required) {
   return true;
 }
 
-bool MapReader::read(const char* key, std::array<double, 3>& out, const Range& range,
+bool MapReader::read(const char* key, std::array<double, 3>& out, const Range& given,
                      bool required) {
+  const Range range = range_for(path_of(key), given);
   const YAML::Node n = child(key);
   if (!n.IsDefined()) {
     if (required) {

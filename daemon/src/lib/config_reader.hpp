@@ -78,7 +78,8 @@ class MapReader {
   /// The context.
   ConfigContext& ctx() noexcept { return ctx_; }
 
-  /// Reads a number when present; checks the range. Returns false on a problem (already recorded).
+  /// Reads a number when present; checks the range (when none is given: the key's range in the key
+  /// table, teleop/daemon/config_keys.hpp). Returns false on a problem (already recorded).
   bool read(const char* key, double& out, const Range& range = {}, bool required = false);
   /// Reads an integer when present; checks the range.
   bool read(const char* key, int& out, const Range& range = {}, bool required = false);

@@ -159,15 +159,15 @@ void parse_slave(MapReader& r, SlaveConfig& out, const std::string& base_dir) {
   r.read_enum("feedback", out.feedback, control::kFeedbackSourceNames);
   if (r.has("workspace")) {
     MapReader w(r.ctx(), r.child("workspace"), r.path_of("workspace"));
-    w.read("min_m", out.workspace_min_m, between(-5.0, 5.0), true);
-    w.read("max_m", out.workspace_max_m, between(-5.0, 5.0), true);
+    w.read("min_m", out.workspace_min_m, {}, true);
+    w.read("max_m", out.workspace_max_m, {}, true);
     w.finish();
   }
   if (r.has("ik")) {
     MapReader ik(r.ctx(), r.child("ik"), r.path_of("ik"));
-    ik.read("damping_max_m", out.ik_damping_max_m, between(0.0, 10.0));
-    ik.read("manipulability_threshold", out.ik_manipulability_threshold, between(0.0, 10.0));
-    ik.read("max_increment", out.max_increment, Range{0.0, 1.0, true});
+    ik.read("damping_max_m", out.ik_damping_max_m);
+    ik.read("manipulability_threshold", out.ik_manipulability_threshold);
+    ik.read("max_increment", out.max_increment);
     ik.finish();
   }
   r.finish();
@@ -178,7 +178,7 @@ void parse_can(MapReader& r, CanConfig& out) {
   sys.buses.clear();
   out.bus_backends.clear();
   double ceiling_percent = 80.0;
-  r.read("budget_ceiling_percent", ceiling_percent, Range{0.0, 100.0, true});
+  r.read("budget_ceiling_percent", ceiling_percent);
   const std::vector<YAML::Node> buses = read_sequence(r, "buses", true);
   for (std::size_t i = 0; i < buses.size(); ++i) {
     MapReader b(r.ctx(), buses[i], index_path(r.path_of("buses"), i));
@@ -187,13 +187,13 @@ void parse_can(MapReader& r, CanConfig& out) {
     b.read("name", bc.name, true);
     b.read("interface", bc.interface, true);
     b.read_enum("backend", backend, kBusBackendNames, true);
-    b.read("bitrate_bps", bc.bitrate_bps, between(10000.0, 1000000.0));
+    b.read("bitrate_bps", bc.bitrate_bps);
     b.read("sync", bc.sync);
-    b.read("feedback_every_n_sync", bc.feedback_every_n_sync, between(1.0, 240.0));
+    b.read("feedback_every_n_sync", bc.feedback_every_n_sync);
     b.read("fd", bc.fd);
-    b.read("fd_data_bitrate_bps", bc.fd_data_bitrate_bps, between(1000000.0, 8000000.0));
+    b.read("fd_data_bitrate_bps", bc.fd_data_bitrate_bps);
     double bus_ceiling = ceiling_percent;
-    b.read("budget_ceiling_percent", bus_ceiling, Range{0.0, 100.0, true});
+    b.read("budget_ceiling_percent", bus_ceiling);
     bc.budget_ceiling = bus_ceiling / 100.0;
     b.finish();
     sys.buses.push_back(bc);
@@ -208,75 +208,75 @@ void parse_can(MapReader& r, CanConfig& out) {
     dc.joint = static_cast<int>(i);
     int node_id = 1;
     d.read("name", dc.name);
-    d.read("joint", dc.joint, between(0.0, control::kSlaveJoints - 1.0));
+    d.read("joint", dc.joint);
     d.read("bus", dc.bus, true);
-    d.read("node_id", node_id, between(1.0, 127.0), true);
+    d.read("node_id", node_id, {}, true);
     dc.node_id = static_cast<std::uint8_t>(node_id);
-    d.read("counts_per_unit", dc.counts_per_unit, Range{0.0, 1e9, true}, true);
-    d.read("sign", dc.sign, between(-1.0, 1.0));
+    d.read("counts_per_unit", dc.counts_per_unit, {}, true);
+    d.read("sign", dc.sign);
     if (dc.sign == 0) {
       r.ctx().error(d.child("sign"), d.path_of("sign"), "'0' is not allowed; allowed: 1, -1");
     }
-    d.read("offset", dc.offset, between(-100.0, 100.0));
-    d.read("following_error_window", dc.following_error_window, between(0.0, 10.0));
+    d.read("offset", dc.offset);
+    d.read("following_error_window", dc.following_error_window);
     int fe_timeout = dc.following_error_timeout_ms;
-    d.read("following_error_timeout_ms", fe_timeout, between(0.0, 65535.0));
+    d.read("following_error_timeout_ms", fe_timeout);
     dc.following_error_timeout_ms = static_cast<std::uint16_t>(fe_timeout);
     d.finish();
     sys.drives.push_back(dc);
   }
-  auto read_u16 = [&](const char* key, std::uint16_t& field, double lo) {
+  auto read_u16 = [&](const char* key, std::uint16_t& field) {
     int v = field;
-    if (r.read(key, v, between(lo, 65535.0))) {
+    if (r.read(key, v)) {
       field = static_cast<std::uint16_t>(v);
     }
   };
   int master_node = sys.master_node_id;
-  if (r.read("master_node_id", master_node, between(1.0, 127.0))) {
+  if (r.read("master_node_id", master_node)) {
     sys.master_node_id = static_cast<std::uint8_t>(master_node);
   }
-  read_u16("master_heartbeat_ms", sys.master_heartbeat_ms, 0.0);
-  read_u16("drive_master_timeout_ms", sys.drive_master_timeout_ms, 0.0);
-  read_u16("drive_heartbeat_ms", sys.drive_heartbeat_ms, 1.0);
-  read_u16("heartbeat_timeout_ms", sys.heartbeat_timeout_ms, 1.0);
-  read_u16("sdo_timeout_ms", sys.sdo_timeout_ms, 1.0);
-  read_u16("enable_timeout_ms", sys.enable_timeout_ms, 1.0);
-  read_u16("boot_timeout_ms", sys.boot_timeout_ms, 1.0);
+  read_u16("master_heartbeat_ms", sys.master_heartbeat_ms);
+  read_u16("drive_master_timeout_ms", sys.drive_master_timeout_ms);
+  read_u16("drive_heartbeat_ms", sys.drive_heartbeat_ms);
+  read_u16("heartbeat_timeout_ms", sys.heartbeat_timeout_ms);
+  read_u16("sdo_timeout_ms", sys.sdo_timeout_ms);
+  read_u16("enable_timeout_ms", sys.enable_timeout_ms);
+  read_u16("boot_timeout_ms", sys.boot_timeout_ms);
   r.read("reset_nodes", sys.reset_nodes);
   r.read("control_status_cyclic", sys.control_status_cyclic);
-  read_u16("status_event_timer_ms", sys.status_event_timer_ms, 0.0);
-  r.read("tpdo_miss_limit", sys.tpdo_miss_limit, between(1.0, 1000.0));
+  read_u16("status_event_timer_ms", sys.status_event_timer_ms);
+  r.read("tpdo_miss_limit", sys.tpdo_miss_limit);
   if (r.has("emulation")) {
     MapReader e(r.ctx(), r.child("emulation"), r.path_of("emulation"));
     e.read("enabled", out.emulation.enabled);
-    e.read("delay_cycles", out.emulation.delay_cycles, between(0.0, 64.0));
-    e.read("lag_time_constant_s", out.emulation.lag_time_constant_s, between(0.0, 1.0));
-    e.read("max_velocity_rad_s", out.emulation.max_velocity_rad_s, Range{0.0, 1000.0, true});
+    e.read("delay_cycles", out.emulation.delay_cycles);
+    e.read("lag_time_constant_s", out.emulation.lag_time_constant_s);
+    e.read("max_velocity_rad_s", out.emulation.max_velocity_rad_s);
     e.finish();
   }
   r.finish();
 }
 
 void parse_safety(MapReader& r, SafetyConfig& out) {
-  r.read("max_joint_error_rad", out.max_joint_error_rad, Range{0.0, 10.0, true});
-  r.read("max_master_speed_m_s", out.max_master_speed_m_s, Range{0.0, 10.0, true});
-  r.read("master_speed_window_ms", out.master_speed_window_ms, between(1.0, 200.0));
-  r.read("max_tip_speed_m_s", out.max_tip_speed_m_s, Range{0.0, 5.0, true});
-  r.read("max_tracking_error_m", out.max_tracking_error_m, Range{0.0, 1.0, true});
+  r.read("max_joint_error_rad", out.max_joint_error_rad);
+  r.read("max_master_speed_m_s", out.max_master_speed_m_s);
+  r.read("master_speed_window_ms", out.master_speed_window_ms);
+  r.read("max_tip_speed_m_s", out.max_tip_speed_m_s);
+  r.read("max_tracking_error_m", out.max_tracking_error_m);
   r.finish();
 }
 
 void parse_logging(MapReader& r, LoggingConfig& out) {
   r.read_enum("level", out.level, kLogLevelNames);
   r.read_enum("target", out.target, kLogSinkNames);
-  r.read("rate_limit_per_s", out.rate_limit_per_s, between(0.0, 10000.0));
+  r.read("rate_limit_per_s", out.rate_limit_per_s);
   r.finish();
 }
 
 void parse_recording(MapReader& r, RecordingConfig& out) {
   r.read("enabled", out.enabled);
   r.read("path", out.path);
-  r.read("decimation", out.decimation, between(1.0, 10000.0));
+  r.read("decimation", out.decimation);
   if (out.enabled && out.path.empty()) {
     r.ctx().error(r.node(), r.path_of("path"), "recording is enabled but no 'path' is given");
   }
@@ -288,7 +288,7 @@ void parse_control_socket(MapReader& r, ControlSocketConfig& out) {
   r.read("path", out.path);
   // The socket engages the arm and sets k: nobody outside the daemon's user and group may
   // connect, and execute/setuid/setgid/sticky bits mean nothing on a socket (a typo).
-  if (r.read("mode", out.mode, between(0.0, 07777.0)) && (out.mode & ~0660U) != 0U) {
+  if (r.read("mode", out.mode) && (out.mode & ~0660U) != 0U) {
     std::array<char, 16> text{};
     (void)std::snprintf(text.data(), text.size(), "%#o", out.mode);
     r.ctx().error(r.child("mode"), r.path_of("mode"),
