@@ -19,6 +19,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/teleopctl.cpp)
   add_executable(teleopctl src/teleopctl.cpp)
-  target_link_libraries(teleopctl PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json teleop_warnings)
+  target_link_libraries(teleopctl PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json teleop_error
+                                          teleop_warnings)
   install(TARGETS teleopctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

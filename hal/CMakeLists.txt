@@ -8,11 +8,11 @@
 set(hal_include ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 teleop_add_library(NAME teleop_hal_io DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/io
-                   PUBLIC_INCLUDE ${hal_include})
+                   PUBLIC_INCLUDE ${hal_include} DEPS teleop_error)
 add_library(teleop::hal_io ALIAS teleop_hal_io)
 
 teleop_add_library(NAME teleop_hal_can DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/can
-                   PUBLIC_INCLUDE ${hal_include} DEPS Threads::Threads)
+                   PUBLIC_INCLUDE ${hal_include} DEPS teleop_error Threads::Threads)
 add_library(teleop::hal_can ALIAS teleop_hal_can)
 
 teleop_add_library(NAME teleop_hal_master DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/master

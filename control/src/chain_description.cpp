@@ -2,15 +2,16 @@
 #include "teleop/control/chain_description.hpp"
 
 #include <cmath>
-#include <stdexcept>
 #include <string>
+
+#include "teleop/control/parameter_error.hpp"
 
 namespace teleop::control {
 
 namespace {
 
 [[noreturn]] void fail(const std::string& what) {
-  throw std::invalid_argument("chain: " + what);
+  throw ParameterError("chain: " + what);
 }
 
 void check_transform(const Isometry3& t, const std::string& field) {

@@ -4,8 +4,9 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <cmath>
-#include <stdexcept>
 #include <string>
+
+#include "teleop/control/parameter_error.hpp"
 
 namespace teleop::control {
 
@@ -13,7 +14,7 @@ DampedLeastSquares::DampedLeastSquares(double damping_max, double manipulability
     : damping_max_(damping_max), threshold_(manipulability_threshold) {
   const std::vector<FieldIssue> issues = validate(damping_max, manipulability_threshold);
   if (!issues.empty()) {
-    throw std::invalid_argument(describe(issues));
+    throw ParameterError(describe(issues));
   }
 }
 

@@ -2,8 +2,8 @@
 #include "teleop/control/filter_rules.hpp"
 
 #include <cmath>
-#include <stdexcept>
 
+#include "teleop/control/parameter_error.hpp"
 #include "teleop/control/vector_filter.hpp"
 
 namespace teleop::control {
@@ -54,7 +54,7 @@ std::vector<FieldIssue> one_euro_issues(double min_cutoff_hz, double beta, doubl
 
 void throw_if_invalid(const std::string& what, const std::vector<FieldIssue>& issues) {
   if (!issues.empty()) {
-    throw std::invalid_argument(what + ": " + describe(issues));
+    throw ParameterError(what + ": " + describe(issues));
   }
 }
 

@@ -1,8 +1,9 @@
 #include "teleop/control/master_speed_monitor.hpp"
 
 #include <cmath>
-#include <stdexcept>
 #include <string>
+
+#include "teleop/control/parameter_error.hpp"
 
 namespace teleop::control {
 
@@ -10,7 +11,7 @@ MasterSpeedMonitor::MasterSpeedMonitor(std::int64_t window_ns, double limit_m_s)
     : window_ns_(window_ns), limit_m_s_(limit_m_s) {
   const std::vector<FieldIssue> issues = validate(window_ns, limit_m_s);
   if (!issues.empty()) {
-    throw std::invalid_argument(describe(issues));
+    throw ParameterError(describe(issues));
   }
 }
 

@@ -4,8 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 #include <string>
+
+#include "teleop/control/parameter_error.hpp"
 
 namespace teleop::control {
 
@@ -13,21 +14,19 @@ namespace {
 
 void validate(const ServoPlantParams& p) {
   if (p.delay_cycles < 0 || p.delay_cycles > JointServoPlant::kMaxDelayCycles) {
-    throw std::invalid_argument(
-        "ServoPlantParams.delay_cycles = " + std::to_string(p.delay_cycles) + " is outside 0.." +
-        std::to_string(JointServoPlant::kMaxDelayCycles));
+    throw ParameterError("ServoPlantParams.delay_cycles = " + std::to_string(p.delay_cycles) +
+                         " is outside 0.." + std::to_string(JointServoPlant::kMaxDelayCycles));
   }
   if (!std::isfinite(p.lag_time_constant_s) || p.lag_time_constant_s < 0.0) {
-    throw std::invalid_argument(
-        "ServoPlantParams.lag_time_constant_s must be finite and >= 0 [s], got " +
-        std::to_string(p.lag_time_constant_s));
+    throw ParameterError("ServoPlantParams.lag_time_constant_s must be finite and >= 0 [s], got " +
+                         std::to_string(p.lag_time_constant_s));
   }
   if (!std::isfinite(p.max_velocity) || p.max_velocity <= 0.0) {
-    throw std::invalid_argument("ServoPlantParams.max_velocity must be finite and > 0, got " +
-                                std::to_string(p.max_velocity));
+    throw ParameterError("ServoPlantParams.max_velocity must be finite and > 0, got " +
+                         std::to_string(p.max_velocity));
   }
   if (!std::isfinite(p.counts_per_unit) || p.counts_per_unit < 0.0) {
-    throw std::invalid_argument(
+    throw ParameterError(
         "ServoPlantParams.counts_per_unit must be finite and >= 0 (0 = no quantisation), got " +
         std::to_string(p.counts_per_unit));
   }
@@ -39,7 +38,7 @@ JointServoPlant::JointServoPlant(const ServoPlantParams& params, double initial_
     : params_(params) {
   validate(params_);
   if (!std::isfinite(initial_position)) {
-    throw std::invalid_argument("JointServoPlant initial_position must be finite");
+    throw ParameterError("JointServoPlant initial_position must be finite");
   }
   reset(initial_position);
 }

@@ -1,9 +1,9 @@
 // TeleopController construction: the rules of the configuration against the chain (validate(),
 // also used by the configuration loader) and the constructor that throws with them.
 #include <cmath>
-#include <stdexcept>
 #include <string>
 
+#include "teleop/control/parameter_error.hpp"
 #include "teleop/control/teleop_controller.hpp"
 
 namespace teleop::control {
@@ -139,7 +139,7 @@ const TeleopControllerConfig& validated(const ChainDescription& chain,
                                         const TeleopControllerConfig& config) {
   const std::vector<FieldIssue> issues = validate(chain, config);
   if (!issues.empty()) {
-    throw std::invalid_argument("teleop controller config: " + describe(issues));
+    throw ParameterError("teleop controller config: " + describe(issues));
   }
   return config;
 }

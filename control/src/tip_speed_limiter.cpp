@@ -1,15 +1,16 @@
 #include "teleop/control/tip_speed_limiter.hpp"
 
 #include <cmath>
-#include <stdexcept>
 #include <string>
+
+#include "teleop/control/parameter_error.hpp"
 
 namespace teleop::control {
 
 TipSpeedLimiter::TipSpeedLimiter(double max_speed_m_s) : max_speed_m_s_(max_speed_m_s) {
   const std::vector<FieldIssue> issues = validate(max_speed_m_s);
   if (!issues.empty()) {
-    throw std::invalid_argument(describe(issues));
+    throw ParameterError(describe(issues));
   }
 }
 

@@ -24,6 +24,8 @@
 #include <sstream>
 #include <string>
 
+#include "teleop/control/error.hpp"
+
 namespace teleop::tools {
 namespace {
 
@@ -33,8 +35,9 @@ constexpr const char* kDefaultSocket = "/run/teleopd/teleopd.sock";
 constexpr std::size_t kMaxReplyBytes = 1U << 20U;  // the daemon's own output bound
 
 /// Failure to reach the daemon (exit status 2).
-struct ConnectionError {
-  std::string message;
+class ConnectionError : public Error {
+ public:
+  using Error::Error;
 };
 
 /// Sends one request line and returns the reply line.
@@ -249,7 +252,7 @@ int run(int argc, char** argv) {
     reply_text =
         exchange(socket, request.dump(-1, ' ', false, json::error_handler_t::replace), timeout_ms);
   } catch (const ConnectionError& e) {
-    std::cerr << "teleopctl: " << e.message << "\n";
+    std::cerr << "teleopctl: " << e.what() << "\n";
     return 2;
   }
   std::ostringstream out;

@@ -9,6 +9,7 @@
 
 #include "alloc_counter.hpp"
 #include "teleop/hal/can_codec.hpp"
+#include "teleop/hal/can_error.hpp"
 
 namespace teleop::hal {
 namespace {
@@ -215,11 +216,11 @@ TEST(InMemoryBus, SendAndReceiveDoNotAllocate) {
 TEST(InMemoryBus, EndpointLimits) {
   SimClock clock;
   InMemoryBus bus(clock);
-  EXPECT_THROW((void)bus.add_endpoint(ep("zero", false, {}, 0)), std::invalid_argument);
+  EXPECT_THROW((void)bus.add_endpoint(ep("zero", false, {}, 0)), CanError);
   for (std::size_t i = 0; i < InMemoryBus::kMaxEndpoints; ++i) {
     (void)bus.add_endpoint(ep("e"));
   }
-  EXPECT_THROW((void)bus.add_endpoint(ep("one too many")), std::length_error);
+  EXPECT_THROW((void)bus.add_endpoint(ep("one too many")), CanError);
 }
 
 TEST(InMemoryBus, RealTimePollWaitTimesOutAndSeesFrames) {

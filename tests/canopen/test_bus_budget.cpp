@@ -120,7 +120,7 @@ TEST(BusBudget, OverBudgetConfigIsRefusedWithNumbersAndWaysOut) {
   try {
     co::DriveSystem system(cfg, none, clock);
     FAIL() << "an over-budget config was accepted";
-  } catch (const co::ConfigError& e) {
+  } catch (const co::DriveConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("budget exceeded"), std::string::npos) << e.what();
   }
 }

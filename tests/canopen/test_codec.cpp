@@ -175,7 +175,7 @@ TEST(DriveConfigValidation, RejectsWithNamedField) {
   EXPECT_NE(issues[0].message.find("bus 'bus7'"), std::string::npos) << issues[0].message;
   try {
     co::require_valid(cfg);
-    FAIL() << "expected ConfigError";
+    FAIL() << "expected DriveConfigError";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("drives[2].bus: drive 'j3' (joint 2): bus 'bus7'"),
               std::string::npos)

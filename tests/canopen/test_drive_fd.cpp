@@ -123,7 +123,7 @@ TEST(DriveFd, FdBusOnAClassicalChannelIsRefusedWithTheFix) {
   try {
     co::DriveSystem system(cfg, co::ChannelMap{{"bus0", &ch0}, {"bus1", &ch1}}, clock);
     FAIL() << "accepted an FD bus on a classical channel";
-  } catch (const co::ConfigError& e) {
+  } catch (const co::DriveConfigError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("bus 'bus0' has fd: true"), std::string::npos) << what;
     EXPECT_NE(what.find("mtu 72"), std::string::npos) << what;
@@ -136,7 +136,7 @@ TEST(DriveFd, FdNeedsEventDrivenControlAndStatusWords) {
   try {
     co::require_valid(cfg);
     FAIL() << "accepted fd with cyclic controlword";
-  } catch (const co::ConfigError& e) {
+  } catch (const co::DriveConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("control_status_cyclic: false"), std::string::npos)
         << e.what();
   }

@@ -12,6 +12,7 @@
 #include "closed_loop.hpp"
 #include "teleop/control/config_names.hpp"
 #include "teleop/control/joint_limits.hpp"
+#include "teleop/control/parameter_error.hpp"
 
 namespace teleop::control {
 namespace {
@@ -32,8 +33,8 @@ StepInput engaged_at(const Vector3& master, const JointVector& measured) {
 void expect_rejects(const TeleopControllerConfig& c, const std::string& field) {
   try {
     const TeleopController controller(robots::puma560_like(), c);
-    ADD_FAILURE() << "expected std::invalid_argument naming " << field;
-  } catch (const std::invalid_argument& e) {
+    ADD_FAILURE() << "expected ParameterError naming " << field;
+  } catch (const ParameterError& e) {
     EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
   }
 }

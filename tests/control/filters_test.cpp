@@ -12,6 +12,7 @@
 #include "teleop/control/butterworth_filter.hpp"
 #include "teleop/control/moving_average_filter.hpp"
 #include "teleop/control/one_euro_filter.hpp"
+#include "teleop/control/parameter_error.hpp"
 #include "teleop/control/vector_filter.hpp"
 
 namespace teleop::control {
@@ -131,7 +132,7 @@ TEST(MovingAverage, ResetAndOrder) {
   // A step of 4 moves the mean by 1 per sample.
   EXPECT_NEAR(ma.filter(Eigen::Vector2d(5.0, -2.0))[0], 2.0, 1e-15);
   EXPECT_NEAR(ma.filter(Eigen::Vector2d(5.0, -2.0))[0], 3.0, 1e-15);
-  EXPECT_THROW(MovingAverageFilter<1>{0}, std::invalid_argument);
+  EXPECT_THROW(MovingAverageFilter<1>{0}, ParameterError);
 }
 
 TEST(Butterworth, MinusThreeDecibelsAtCutoffAndTremorAttenuation) {
@@ -176,7 +177,7 @@ TEST(Butterworth, DcGroupDelayAndUnityDcGain) {
   for (int k = 0; k < 10; ++k) {
     EXPECT_NEAR(bw.filter(Eigen::Matrix<double, 1, 1>(2.5))[0], 2.5, 1e-12);
   }
-  EXPECT_THROW((ButterworthFilter<1>{600.0, kFs}), std::invalid_argument);
+  EXPECT_THROW((ButterworthFilter<1>{600.0, kFs}), ParameterError);
 }
 
 TEST(OneEuro, SmoothsAtRestAndFollowsAFastStep) {
@@ -229,10 +230,10 @@ TEST(VectorFilter, SelectsTheConfiguredKindAndValidates) {
   EXPECT_EQ(none.filter(Eigen::Vector2d(3.0, 1.0), kDt), Eigen::Vector2d(3.0, 1.0));
   c.kind = FilterKind::kButterworth;
   c.butterworth_cutoff_hz = -1.0;
-  EXPECT_THROW(VectorFilter<2>{c}, std::invalid_argument);
+  EXPECT_THROW(VectorFilter<2>{c}, ParameterError);
   c.kind = FilterKind::kOneEuro;
   c.one_euro_beta = -1.0;
-  EXPECT_THROW(VectorFilter<2>{c}, std::invalid_argument);
+  EXPECT_THROW(VectorFilter<2>{c}, ParameterError);
 }
 
 }  // namespace

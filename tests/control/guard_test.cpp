@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "teleop/control/master_speed_monitor.hpp"
+#include "teleop/control/parameter_error.hpp"
 #include "teleop/control/robots.hpp"
 #include "teleop/control/serial_chain.hpp"
 #include "teleop/control/teleop_controller.hpp"
@@ -94,10 +95,9 @@ TEST(MasterSpeedMonitor, MoreSamplesThanItKeepsAreJudgedOverTheLastOnes) {
 }
 
 TEST(MasterSpeedMonitor, RejectsABadWindowOrLimit) {
-  EXPECT_THROW(MasterSpeedMonitor(0, 1.0), std::invalid_argument);
-  EXPECT_THROW(MasterSpeedMonitor(kMs, 0.0), std::invalid_argument);
-  EXPECT_THROW(MasterSpeedMonitor(kMs, std::numeric_limits<double>::infinity()),
-               std::invalid_argument);
+  EXPECT_THROW(MasterSpeedMonitor(0, 1.0), ParameterError);
+  EXPECT_THROW(MasterSpeedMonitor(kMs, 0.0), ParameterError);
+  EXPECT_THROW(MasterSpeedMonitor(kMs, std::numeric_limits<double>::infinity()), ParameterError);
 }
 
 // puncture_arm: joint 6 is prismatic along the tool axis, so moving only it moves the tip by
@@ -148,7 +148,7 @@ TEST(TipSpeedLimiter, ZeroIsNoLimitAndNegativeIsRejected) {
   const JointVector before = dq;
   EXPECT_FALSE(TipSpeedLimiter(0.0).limit(chain, chain.forward(q).translation(), q, 1e-3, dq));
   EXPECT_EQ(dq, before);
-  EXPECT_THROW(TipSpeedLimiter(-1.0), std::invalid_argument);
+  EXPECT_THROW(TipSpeedLimiter(-1.0), ParameterError);
 }
 
 // In the controller: a master step that asks for ~5 mm in one cycle gives a commanded tip step of

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "kdl_chain.hpp"
+#include "teleop/control/parameter_error.hpp"
 #include "teleop/control/robots.hpp"
 #include "teleop/control/serial_chain.hpp"
 
@@ -154,20 +155,20 @@ TEST(Kinematics, RejectsBadDescriptionsNamingTheField) {
   d.joints[2].max_velocity = -1.0;
   try {
     const SerialChain chain(d);
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
+    FAIL() << "expected ParameterError";
+  } catch (const ParameterError& e) {
     EXPECT_NE(std::string(e.what()).find("joints[2].max_velocity"), std::string::npos) << e.what();
   }
   d = robots::puma560_like();
   d.joints.pop_back();
-  EXPECT_THROW(SerialChain{d}, std::invalid_argument);
+  EXPECT_THROW(SerialChain{d}, ParameterError);
   d = robots::puma560_like();
   d.convention = "modified_dh";
-  EXPECT_THROW(SerialChain{d}, std::invalid_argument);
+  EXPECT_THROW(SerialChain{d}, ParameterError);
   d = robots::puma560_like();
   d.joints[0].min = 1.0;
   d.joints[0].max = 0.5;
-  EXPECT_THROW(SerialChain{d}, std::invalid_argument);
+  EXPECT_THROW(SerialChain{d}, ParameterError);
 }
 
 TEST(Kinematics, XyzRpyUsesUrdfConvention) {

@@ -9,6 +9,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "teleop/control/parameter_error.hpp"
+
 namespace teleop::control {
 namespace {
 
@@ -115,19 +117,19 @@ TEST(ServoPlant, RejectsBadParametersNamingTheField) {
   p.delay_cycles = JointServoPlant::kMaxDelayCycles + 1;
   try {
     JointServoPlant plant(p);
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
+    FAIL() << "expected ParameterError";
+  } catch (const ParameterError& e) {
     EXPECT_NE(std::string(e.what()).find("delay_cycles"), std::string::npos);
   }
   p = ServoPlantParams{};
   p.max_velocity = 0.0;
-  EXPECT_THROW(JointServoPlant{p}, std::invalid_argument);
+  EXPECT_THROW(JointServoPlant{p}, ParameterError);
   p = ServoPlantParams{};
   p.lag_time_constant_s = -1.0;
-  EXPECT_THROW(JointServoPlant{p}, std::invalid_argument);
+  EXPECT_THROW(JointServoPlant{p}, ParameterError);
   p = ServoPlantParams{};
   p.counts_per_unit = std::nan("");
-  EXPECT_THROW(JointServoPlant{p}, std::invalid_argument);
+  EXPECT_THROW(JointServoPlant{p}, ParameterError);
 }
 
 }  // namespace

@@ -89,3 +89,6 @@ if(TARGET teleopd)
   teleop_check_config_rule(radius "s/radius_m: 0.03 /radius_m: 0.19 /"
                            "master.mock.radius_m: scenario 'conical_pendulum' reaches [(]0.19, 0, 0[)] m")
 endif()
+
+# Every exception type derives from teleop::Error; typical throw sites are caught as one.
+teleop_add_test(NAME error_base_test SOURCES error_base_test.cpp DEPS teleop_daemon LABELS unit)

@@ -39,7 +39,7 @@ void check_loaded(const td::DaemonConfig& c) {
   FUZZ_RANGE(c.master.stale_fault_ms, c.master.hal.stale_age_ms, 10000.0);
   FUZZ_CHECK(c.master.jump_threshold_m > 0.0 && c.master.jump_threshold_m <= 1.0,
              "master.jump_threshold_m in (0, 1]");
-  for (const td::FilterConfig* f : {&c.master_filter, &c.slave_filter}) {
+  for (const td::FilterSection* f : {&c.master_filter, &c.slave_filter}) {
     FUZZ_RANGE(f->order, 1, 1000);
     FUZZ_CHECK(f->cutoff_hz > 0.0 && f->cutoff_hz <= 400.0, "filter cutoff_hz in (0, 400]");
     FUZZ_CHECK(std::isfinite(f->beta) && f->beta >= 0.0, "filter beta finite, >= 0");

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "teleop/daemon/config_error.hpp"
 #include "teleop/daemon/event_queue.hpp"
 #include "teleop/daemon/log_rate_limiter.hpp"
 #include "teleop/daemon/log_service.hpp"
@@ -196,7 +197,7 @@ TEST(LogService, ParsesSeverityNamesAndRejectsOthers) {
   try {
     (void)parse_severity("verbose");
     FAIL() << "no exception";
-  } catch (const std::invalid_argument& e) {
+  } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("allowed: debug, info, warning, error, critical"),
               std::string::npos);
   }

@@ -31,7 +31,7 @@ void TeleopApp::publish(const CycleInfo& info, const hal::MasterSample& sample,
   const int n = std::min<int>(fb.joints, static_cast<int>(kMaxStatusDrives));
   for (int j = 0; j < n; ++j) {
     const auto ju = static_cast<std::size_t>(j);
-    DriveStatus& d = snapshot_.drives.at(ju);
+    DriveReport& d = snapshot_.drives.at(ju);
     const hal::canopen::DriveStatus& s = fb.drives.at(ju);
     d.statusword = s.statusword;
     d.enabled = s.state == hal::canopen::Cia402State::kOperationEnabled;

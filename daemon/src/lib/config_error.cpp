@@ -31,6 +31,6 @@ std::string ConfigIssue::to_string() const {
 }
 
 ConfigError::ConfigError(std::vector<ConfigIssue> issues)
-    : std::runtime_error(join(issues)), issues_(std::move(issues)) {}
+    : Error(join(issues)), issues_(std::move(issues)) {}
 
 }  // namespace teleop::daemon

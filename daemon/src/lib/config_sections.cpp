@@ -164,7 +164,7 @@ void parse_master(MapReader& r, MasterSection& out) {
   r.finish();
 }
 
-void parse_filter(MapReader& r, FilterConfig& out) {
+void parse_filter(MapReader& r, FilterSection& out) {
   static constexpr std::array<EnumChoice<FilterType>, 4> kTypes{{
       {"none", FilterType::kNone},
       {"moving_average", FilterType::kMovingAverage},

@@ -14,7 +14,7 @@ void parse_loop(MapReader& r, LoopConfig& out);
 /// Parses `master:`.
 void parse_master(MapReader& r, MasterSection& out);
 /// Parses `filters.master:` or `filters.slave:`.
-void parse_filter(MapReader& r, FilterConfig& out);
+void parse_filter(MapReader& r, FilterSection& out);
 /// Parses `mapping:`.
 void parse_mapping(MapReader& r, MappingConfig& out);
 /// Parses the joints of a robot model (file or inline); `source` is recorded.

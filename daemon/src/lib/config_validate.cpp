@@ -3,9 +3,9 @@
 // bus budget.
 #include <set>
 #include <sstream>
-#include <stdexcept>
 
 #include "config_sections.hpp"
+#include "teleop/control/parameter_error.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
 
 namespace teleop::daemon::detail {
@@ -119,7 +119,7 @@ void validate_slave(ConfigContext& ctx, const YAML::Node& root, const DaemonConf
   const char* robot_key = cfg.slave.robot_source == "inline" ? "robot" : "robot_file";
   try {
     control::validate(robot);
-  } catch (const std::invalid_argument& e) {
+  } catch (const control::ParameterError& e) {
     ctx.error(at(root, {"slave", robot_key}), std::string("slave.") + robot_key,
               std::string("robot model is not usable: ") + e.what());
     return;

@@ -234,7 +234,7 @@ ControlRequest parse_control_request(std::string_view line) {
 json status_to_json(const StatusSnapshot& s) {
   json drives = json::array();
   for (std::size_t i = 0; i < s.drive_count && i < kMaxStatusDrives; ++i) {
-    const DriveStatus& d = s.drives[i];
+    const DriveReport& d = s.drives[i];
     drives.push_back({{"node_id", d.node_id},
                       {"bus", d.bus},
                       {"state", std::string(fixed_text(d.state))},

@@ -4,7 +4,7 @@
 
 namespace teleop::daemon {
 
-control::FilterConfig to_control_filter(const FilterConfig& filter, double rate_hz) {
+control::FilterConfig to_control_filter(const FilterSection& filter, double rate_hz) {
   control::FilterConfig out;
   switch (filter.type) {
     case FilterType::kNone:
@@ -48,9 +48,7 @@ control::TeleopControllerConfig make_controller_config(const DaemonConfig& cfg) 
   c.orientation_gain = cfg.mapping.orientation_gain_per_s;
   c.lock_translation = cfg.mapping.lock_translation;
   c.lock_orientation = cfg.mapping.lock_orientation;
-  c.feedback = cfg.slave.feedback == FeedbackSource::kMeasured
-                   ? control::FeedbackSource::kMeasured
-                   : control::FeedbackSource::kCommanded;
+  c.feedback = cfg.slave.feedback;
   c.ik_damping_max = cfg.slave.ik_damping_max_m;
   c.manipulability_threshold = cfg.slave.ik_manipulability_threshold;
   c.max_increment = control::JointVector::Constant(cfg.slave.max_increment);

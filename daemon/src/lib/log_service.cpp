@@ -13,8 +13,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <stdexcept>
 #include <string_view>
+
+#include "teleop/daemon/config_error.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -103,8 +104,9 @@ Severity parse_severity(const std::string& text) {
   if (text == "critical") {
     return Severity::kCritical;
   }
-  throw std::invalid_argument("log level '" + text +
-                              "' unknown; allowed: debug, info, warning, error, critical");
+  throw ConfigError({ConfigIssue{
+      "", 0, 0, "",
+      "log level '" + text + "' unknown; allowed: debug, info, warning, error, critical"}});
 }
 
 std::string format_event(const EventRecord& event) {

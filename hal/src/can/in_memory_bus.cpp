@@ -4,10 +4,10 @@
 #include <bit>
 #include <cerrno>
 #include <ctime>
-#include <stdexcept>
 #include <utility>
 
 #include "teleop/hal/can_codec.hpp"
+#include "teleop/hal/can_error.hpp"
 
 namespace teleop::hal {
 namespace {
@@ -218,12 +218,13 @@ InMemoryBus::~InMemoryBus() = default;
 InMemoryEndpoint& InMemoryBus::add_endpoint(InMemoryEndpointConfig config) {
   const std::size_t n = endpoint_count_.load(std::memory_order_acquire);
   if (n >= kMaxEndpoints) {
-    throw std::length_error("InMemoryBus: more than 32 endpoints on one bus (endpoint '" +
-                            config.name + "')");
+    throw CanError(
+        CanErrorCode::kInvalidArgument, config.name, 0,
+        "InMemoryBus: more than 32 endpoints on one bus (endpoint '" + config.name + "')");
   }
   if (config.rx_capacity == 0) {
-    throw std::invalid_argument("InMemoryBus: endpoint '" + config.name +
-                                "' needs rx_capacity > 0");
+    throw CanError(CanErrorCode::kInvalidArgument, config.name, 0,
+                   "InMemoryBus: endpoint '" + config.name + "' needs rx_capacity > 0");
   }
   endpoints_[n] = std::make_unique<InMemoryEndpoint>(*this, std::move(config));
   InMemoryEndpoint& ep = *endpoints_[n];

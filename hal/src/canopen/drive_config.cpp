@@ -204,7 +204,7 @@ std::vector<control::FieldIssue> validate(const DriveSystemConfig& config) {
 void require_valid(const DriveSystemConfig& config) {
   const std::vector<control::FieldIssue> issues = validate(config);
   if (!issues.empty()) {
-    throw ConfigError("drive config: " + control::describe(issues));
+    throw DriveConfigError("drive config: " + control::describe(issues));
   }
 }
 

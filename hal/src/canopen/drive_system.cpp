@@ -16,7 +16,7 @@ DriveSystem::Impl::Impl(DriveSystemConfig config, const ChannelMap& channels, Cl
   require_valid(config_);
   const BudgetReport budget = compute_bus_budget(config_);
   if (!budget.ok) {
-    throw ConfigError("CAN bus budget exceeded:\n" + budget.message);
+    throw DriveConfigError("CAN bus budget exceeded:\n" + budget.message);
   }
   buses_.resize(config_.buses.size());
   for (std::size_t b = 0; b < config_.buses.size(); ++b) {
@@ -24,17 +24,17 @@ DriveSystem::Impl::Impl(DriveSystemConfig config, const ChannelMap& channels, Cl
     bus.config = &config_.buses[b];
     const auto it = channels.find(bus.config->name);
     if (it == channels.end() || it->second == nullptr) {
-      throw ConfigError("bus '" + bus.config->name + "' (interface " + bus.config->interface +
-                        ") has no open CAN channel");
+      throw DriveConfigError("bus '" + bus.config->name + "' (interface " + bus.config->interface +
+                             ") has no open CAN channel");
     }
     bus.channel = it->second;
     if (bus.config->fd && !bus.channel->fd_enabled()) {
-      throw ConfigError("bus '" + bus.config->name + "' has fd: true but its channel " +
-                        std::string(bus.channel->name()) +
-                        " is classical CAN: bring the interface up with CAN FD (`ip link set " +
-                        bus.config->interface +
-                        " type can bitrate <b> dbitrate <b> fd on`; vcan: `ip link set " +
-                        bus.config->interface + " mtu 72`) or set fd: false");
+      throw DriveConfigError(
+          "bus '" + bus.config->name + "' has fd: true but its channel " +
+          std::string(bus.channel->name()) +
+          " is classical CAN: bring the interface up with CAN FD (`ip link set " +
+          bus.config->interface + " type can bitrate <b> dbitrate <b> fd on`; vcan: `ip link set " +
+          bus.config->interface + " mtu 72`) or set fd: false");
     }
     bus.sdo = std::make_unique<SdoClient>(*bus.channel, clock_, *this,
                                           std::chrono::milliseconds(config_.sdo_timeout_ms),

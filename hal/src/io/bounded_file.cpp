@@ -52,7 +52,7 @@ const char* type_name(mode_t mode) {
 }  // namespace
 
 FileReadError::FileReadError(FileReadProblem problem, std::string path, const std::string& reason)
-    : std::runtime_error("'" + path + "': " + reason),
+    : Error("'" + path + "': " + reason),
       problem_(problem),
       path_(std::move(path)),
       reason_(reason) {}

@@ -21,7 +21,7 @@ class ButterworthFilter {
   using Vec = Eigen::Matrix<double, N, 1>;
 
   /// Cutoff `cutoff_hz` (0 < fc < fs/2) at sample rate `sample_rate_hz`; throws
-  /// std::invalid_argument naming the parameter.
+  /// ParameterError naming the parameter.
   ButterworthFilter(double cutoff_hz, double sample_rate_hz) {
     throw_if_invalid("butterworth filter", butterworth_issues(cutoff_hz, sample_rate_hz));
     const double k = std::tan(std::numbers::pi * cutoff_hz / sample_rate_hz);

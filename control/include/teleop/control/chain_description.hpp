@@ -45,7 +45,7 @@ struct ChainDescription {
 /// URDF convention R = Rz(yaw) * Ry(pitch) * Rx(roll) (the `base`/`tool` keys of the robot YAML).
 Isometry3 transform_from_xyz_rpy(const Vector3& xyz_m, const Vector3& rpy_rad) noexcept;
 
-/// Checks a description; throws std::invalid_argument naming the offending field
+/// Checks a description; throws ParameterError naming the offending field
 /// (e.g. "joints[2].max_velocity must be > 0").
 void validate(const ChainDescription& chain);
 

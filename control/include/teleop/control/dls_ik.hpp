@@ -22,7 +22,7 @@ struct DlsResult {
 class DampedLeastSquares {
  public:
   /// `damping_max` lambda_max >= 0 and `manipulability_threshold` w0 >= 0 (0 disables damping);
-  /// throws std::invalid_argument naming the bad value.
+  /// throws ParameterError naming the bad value.
   DampedLeastSquares(double damping_max, double manipulability_threshold);
 
   /// The constructor's rules (fields "ik_damping_max", "manipulability_threshold"); empty = ok.

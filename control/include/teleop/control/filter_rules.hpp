@@ -18,7 +18,7 @@ std::vector<FieldIssue> butterworth_issues(double cutoff_hz, double sample_rate_
 /// cutoff > 0 ("one_euro_d_cutoff_hz"), all finite.
 std::vector<FieldIssue> one_euro_issues(double min_cutoff_hz, double beta, double d_cutoff_hz);
 
-/// Throws std::invalid_argument "`what`: field: message; ..." when `issues` is not empty.
+/// Throws ParameterError "`what`: field: message; ..." when `issues` is not empty.
 void throw_if_invalid(const std::string& what, const std::vector<FieldIssue>& issues);
 
 }  // namespace teleop::control

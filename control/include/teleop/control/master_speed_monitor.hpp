@@ -20,7 +20,7 @@ class MasterSpeedMonitor {
   /// kCapacity / window) the speed is judged over the last kCapacity samples.
   static constexpr std::size_t kCapacity = 256;
 
-  /// `window_ns` [ns] > 0 and `limit_m_s` [m/s] > 0, both finite; throws std::invalid_argument
+  /// `window_ns` [ns] > 0 and `limit_m_s` [m/s] > 0, both finite; throws ParameterError
   /// naming the bad argument.
   MasterSpeedMonitor(std::int64_t window_ns, double limit_m_s);
 

@@ -20,7 +20,7 @@ class MovingAverageFilter {
   /// Value type.
   using Vec = Eigen::Matrix<double, N, 1>;
 
-  /// Order `n` >= 1 samples; throws std::invalid_argument otherwise.
+  /// Order `n` >= 1 samples; throws ParameterError otherwise.
   explicit MovingAverageFilter(int n) : ring_(check(n)) { reset(Vec::Zero()); }
 
   /// Fills the window with `value`: the output is `value` until new samples arrive.

@@ -18,7 +18,7 @@ class OneEuroFilter {
   /// Value type.
   using Vec = Eigen::Matrix<double, N, 1>;
 
-  /// `min_cutoff_hz` > 0, `beta` >= 0 [1/unit], `d_cutoff_hz` > 0; throws std::invalid_argument.
+  /// `min_cutoff_hz` > 0, `beta` >= 0 [1/unit], `d_cutoff_hz` > 0; throws ParameterError.
   OneEuroFilter(double min_cutoff_hz, double beta, double d_cutoff_hz)
       : min_cutoff_hz_(min_cutoff_hz), beta_(beta), d_cutoff_hz_(d_cutoff_hz) {
     throw_if_invalid("one_euro filter", one_euro_issues(min_cutoff_hz, beta, d_cutoff_hz));

@@ -13,7 +13,7 @@ namespace teleop::control {
 /// A kinematic chain ready for real-time evaluation.
 class SerialChain {
  public:
-  /// Validates and copies `description` (may allocate; throws std::invalid_argument).
+  /// Validates and copies `description` (may allocate; throws ParameterError).
   explicit SerialChain(const ChainDescription& description);
 
   /// Tip pose (base frame) for joint positions `q` [rad|m].

@@ -22,7 +22,7 @@ class JointServoPlant {
   /// Largest supported transport delay [cycles].
   static constexpr int kMaxDelayCycles = 64;
 
-  /// Builds a plant at rest at `initial_position` [unit]; throws std::invalid_argument on bad
+  /// Builds a plant at rest at `initial_position` [unit]; throws ParameterError on bad
   /// params.
   explicit JointServoPlant(const ServoPlantParams& params, double initial_position = 0.0);
 

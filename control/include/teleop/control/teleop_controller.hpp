@@ -1,7 +1,7 @@
 #pragma once
 // The master-slave controller: one step() per control cycle composing
 //   master filter -> mapping (eq. 4-9 + orientation) -> DLS IK (eq. 3) -> limits -> slave filter.
-// Construction may allocate and throws std::invalid_argument naming the bad field; reset(),
+// Construction may allocate and throws ParameterError naming the bad field; reset(),
 // set_scale() and step() are noexcept and allocation-free. See docs/control.md.
 #include <cstdint>
 #include <optional>
@@ -120,7 +120,7 @@ std::vector<FieldIssue> validate(const ChainDescription& chain,
 /// Jacobian + PD master-slave controller with clutch (increment control).
 class TeleopController {
  public:
-  /// Builds from a chain and a configuration; throws std::invalid_argument naming the bad field.
+  /// Builds from a chain and a configuration; throws ParameterError naming the bad field.
   TeleopController(const ChainDescription& chain, const TeleopControllerConfig& config);
 
   /// Sets the command to the measured joints (clamped into the position limits), disengaged; the

@@ -18,7 +18,7 @@ class TipSpeedLimiter {
   /// cycle: one pass normally suffices, the second corrects the curvature).
   static constexpr int kMaxIterations = 4;
 
-  /// `max_speed_m_s` [m/s]: finite and > 0, or 0 = no limit; throws std::invalid_argument.
+  /// `max_speed_m_s` [m/s]: finite and > 0, or 0 = no limit; throws ParameterError.
   explicit TipSpeedLimiter(double max_speed_m_s);
 
   /// The constructor's rule (field "max_tip_speed_m_s"); empty = ok.

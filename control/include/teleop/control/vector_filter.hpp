@@ -42,7 +42,7 @@ class VectorFilter {
   /// Value type.
   using Vec = Eigen::Matrix<double, N, 1>;
 
-  /// Builds the configured filter; throws std::invalid_argument naming the bad parameter.
+  /// Builds the configured filter; throws ParameterError naming the bad parameter.
   explicit VectorFilter(const FilterConfig& config) : kind_(config.kind) {
     throw_if_invalid("filter", validate(config));
     switch (config.kind) {

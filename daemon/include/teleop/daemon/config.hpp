@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "teleop/control/chain_description.hpp"
+#include "teleop/control/teleop_controller.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
 #include "teleop/hal/master_config.hpp"
 
@@ -41,8 +42,9 @@ struct MasterSection {
 /// Filter types.
 enum class FilterType : std::uint8_t { kNone, kMovingAverage, kButterworth, kOneEuro };
 
-/// `filters.master:` / `filters.slave:`.
-struct FilterConfig {
+/// `filters.master:` / `filters.slave:` (built into a control::FilterConfig by
+/// to_control_filter()).
+struct FilterSection {
   FilterType type{FilterType::kNone};  ///< which filter
   int order{15};                       ///< moving average order n (1..1000)
   double cutoff_hz{4.0};               ///< Butterworth cutoff [Hz]
@@ -70,8 +72,8 @@ struct MappingConfig {
   ClutchMode clutch_mode{ClutchMode::kHold};  ///< hold or toggle
 };
 
-/// Which slave position the PD law uses.
-enum class FeedbackSource : std::uint8_t { kCommanded, kMeasured };
+/// Which slave position the PD law uses: the controller's own enum (one type, not a copy).
+using control::FeedbackSource;
 
 /// `slave:`.
 struct SlaveConfig {
@@ -143,8 +145,8 @@ struct DaemonConfig {
   std::string source_file;             ///< path it was loaded from
   LoopConfig loop;                     ///< `loop:`
   MasterSection master;                ///< `master:`
-  FilterConfig master_filter;          ///< `filters.master:`
-  FilterConfig slave_filter;           ///< `filters.slave:`
+  FilterSection master_filter;         ///< `filters.master:`
+  FilterSection slave_filter;          ///< `filters.slave:`
   MappingConfig mapping;               ///< `mapping:`
   SlaveConfig slave;                   ///< `slave:`
   CanConfig can;                       ///< `can:`

@@ -2,9 +2,10 @@
 // Errors found in a teleopd configuration file: each names the key path, the place in the file
 // (line:column, 1-based), the offending value and what is allowed, so a field engineer can fix the
 // file without reading the source.
-#include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "teleop/control/error.hpp"
 
 namespace teleop::daemon {
 
@@ -21,7 +22,7 @@ struct ConfigIssue {
 };
 
 /// Thrown when a configuration cannot be used; carries every issue found (not only the first).
-class ConfigError : public std::runtime_error {
+class ConfigError : public Error {
  public:
   /// Builds the exception from a non-empty list of issues.
   explicit ConfigError(std::vector<ConfigIssue> issues);

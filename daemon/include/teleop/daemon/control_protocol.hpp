@@ -8,18 +8,18 @@
 // ControlProtocolError.
 #include <cstddef>
 #include <nlohmann/json.hpp>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 
+#include "teleop/control/error.hpp"
 #include "teleop/daemon/status_snapshot.hpp"
 
 namespace teleop::daemon {
 
 /// A request line that cannot be served (malformed JSON, unknown command, bad argument).
-class ControlProtocolError : public std::runtime_error {
+class ControlProtocolError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 /// What a request asks for.

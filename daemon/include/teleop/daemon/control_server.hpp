@@ -15,11 +15,11 @@
 #include <functional>
 #include <memory>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "teleop/control/error.hpp"
 #include "teleop/daemon/control_command.hpp"
 #include "teleop/daemon/control_protocol.hpp"
 #include "teleop/daemon/status_snapshot.hpp"
@@ -30,9 +30,9 @@ namespace teleop::daemon {
 class Recorder;
 
 /// The socket could not be set up (path too long, in use, permission ...).
-class ControlServerError : public std::runtime_error {
+class ControlServerError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 /// Control socket settings (the `control:` section of the config).

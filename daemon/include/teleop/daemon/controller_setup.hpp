@@ -6,7 +6,7 @@
 namespace teleop::daemon {
 
 /// A filter section as the control library's FilterConfig at `rate_hz` [Hz].
-control::FilterConfig to_control_filter(const FilterConfig& filter, double rate_hz);
+control::FilterConfig to_control_filter(const FilterSection& filter, double rate_hz);
 
 /// Registration rotation from roll-pitch-yaw [deg] (R = Rz(yaw) Ry(pitch) Rx(roll)).
 control::Matrix3 registration_from_rpy_deg(const std::array<double, 3>& rpy_deg);

@@ -52,8 +52,8 @@ struct LogStats {
 /// True when stderr is connected to the journal (JOURNAL_STREAM names stderr's device:inode).
 [[nodiscard]] bool stderr_is_journal() noexcept;
 
-/// Parses "debug|info|warning|warn|error|critical" (case-sensitive); throws std::invalid_argument
-/// naming the allowed values otherwise.
+/// Parses "debug|info|warning|warn|error|critical" (case-sensitive); throws ConfigError naming
+/// the allowed values otherwise.
 [[nodiscard]] Severity parse_severity(const std::string& text);
 
 /// Formats an event into its message text (without time stamp); never throws.

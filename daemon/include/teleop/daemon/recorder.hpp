@@ -9,20 +9,20 @@
 #include <cstdio>
 #include <memory>
 #include <mutex>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <thread>
 
+#include "teleop/control/error.hpp"
 #include "teleop/daemon/telemetry_record.hpp"
 #include "teleop/hal/spsc_ring.hpp"
 
 namespace teleop::daemon {
 
 /// A recording could not be started (bad path, permission, already recording, ...).
-class RecorderError : public std::runtime_error {
+class RecorderError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 /// Longest recording name accepted by Recorder::start_named() [bytes].

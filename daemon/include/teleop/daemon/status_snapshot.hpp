@@ -71,8 +71,8 @@ struct LoopStats {
   TimingStats compute{};       ///< compute time of one cycle [µs]
 };
 
-/// One drive as seen by the loop.
-struct DriveStatus {
+/// One drive as the loop reports it in the status snapshot (from hal::canopen::DriveStatus).
+struct DriveReport {
   std::uint8_t node_id{0};       ///< CANopen node id
   std::uint8_t bus{0};           ///< index of the bus in the configuration
   bool fault{false};             ///< drive reports fault (or EMCY / heartbeat lost)
@@ -105,7 +105,7 @@ struct StatusSnapshot {
   double master_speed_m_s{0.0};  ///< master speed over safety.master_speed_window_ms [m/s]
   std::uint64_t tip_speed_limited_cycles{0};           ///< cycles the tip speed clamp acted in
   std::uint8_t drive_count{0};                         ///< valid entries in `drives`
-  std::array<DriveStatus, kMaxStatusDrives> drives{};  ///< per-drive state
+  std::array<DriveReport, kMaxStatusDrives> drives{};  ///< per-drive state
   std::uint8_t bus_count{0};                           ///< valid entries in `buses`
   std::array<BusStatus, kMaxStatusBuses> buses{};      ///< per-bus load
   std::uint64_t command_ack_id{0};                     ///< id of the last ControlCommand processed

@@ -6,8 +6,9 @@
 // limits").
 #include <cstddef>
 #include <cstdint>
-#include <stdexcept>
 #include <string>
+
+#include "teleop/control/error.hpp"
 
 namespace teleop::hal {
 
@@ -22,7 +23,7 @@ enum class FileReadProblem : std::uint8_t {
 
 /// Thrown by read_bounded_file(). `reason()` is the message without the file name, e.g.
 /// "not a regular file (a FIFO); allowed: a regular file of at most 1048576 bytes (1 MiB)".
-class FileReadError : public std::runtime_error {
+class FileReadError : public Error {
  public:
   /// `path` as given by the caller; `reason` says what is wrong and what is allowed.
   FileReadError(FileReadProblem problem, std::string path, const std::string& reason);

@@ -2,9 +2,10 @@
 // Typed exception for CAN channel set-up failures (opening an interface), with an errno and a
 // message a field engineer can act on.
 #include <cstdint>
-#include <stdexcept>
 #include <string>
 #include <utility>
+
+#include "teleop/control/error.hpp"
 
 namespace teleop::hal {
 
@@ -20,14 +21,11 @@ enum class CanErrorCode : std::uint8_t {
 };
 
 /// Error opening or configuring a CAN channel.
-class CanError : public std::runtime_error {
+class CanError : public Error {
  public:
   /// `message` is the full text; `interface` the interface concerned; `sys_errno` 0 when none.
   CanError(CanErrorCode code, std::string interface, int sys_errno, const std::string& message)
-      : std::runtime_error(message),
-        code_(code),
-        interface_(std::move(interface)),
-        sys_errno_(sys_errno) {}
+      : Error(message), code_(code), interface_(std::move(interface)), sys_errno_(sys_errno) {}
 
   /// The kind of failure.
   [[nodiscard]] CanErrorCode code() const noexcept { return code_; }

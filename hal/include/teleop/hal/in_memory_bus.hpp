@@ -154,8 +154,8 @@ class InMemoryBus {
   InMemoryBus(InMemoryBus&&) = delete;
   InMemoryBus& operator=(InMemoryBus&&) = delete;
 
-  /// Adds an endpoint; throws std::length_error past kMaxEndpoints, std::invalid_argument on a
-  /// zero rx_capacity.
+  /// Adds an endpoint; throws CanError (kInvalidArgument) past kMaxEndpoints or on a zero
+  /// rx_capacity.
   InMemoryEndpoint& add_endpoint(InMemoryEndpointConfig config);
 
   /// Time [ns] a frame occupies this bus under its configuration (0 without timing).

@@ -77,7 +77,7 @@ struct DriveSystemConfig {
 /// compute_bus_budget).
 [[nodiscard]] std::vector<control::FieldIssue> validate(const DriveSystemConfig& config);
 
-/// Throws ConfigError "drive config: ..." with every issue of validate() when there are any.
+/// Throws DriveConfigError "drive config: ..." with every issue of validate() when there are any.
 void require_valid(const DriveSystemConfig& config);
 
 /// The shipped default: 6 revolute drives at 1 kHz on two 1 Mbit/s buses ("bus0" = can0 with nodes

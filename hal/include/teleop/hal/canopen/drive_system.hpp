@@ -72,7 +72,7 @@ struct CycleFeedback {
 };
 
 /// Master of the drive system. Construction validates the configuration and checks the bus budget
-/// (throws ConfigError with the budget message when over the ceiling).
+/// (throws DriveConfigError with the budget message when over the ceiling).
 class DriveSystem {
  public:
   /// `channels` must hold one channel per configured bus name; `clock` paces every wait.

@@ -1,21 +1,22 @@
 #pragma once
 // Typed exceptions of the CANopen layer. Every message names the bus, the node and what to check.
 #include <cstdint>
-#include <stdexcept>
 #include <string>
 
+#include "teleop/control/error.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
 
 namespace teleop::hal::canopen {
 
 /// Base of every error thrown by the CANopen master (non-real-time calls only).
-class CanopenError : public std::runtime_error {
+class CanopenError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
-/// The configuration is inconsistent (unknown bus, duplicate node id, over budget, ...).
-class ConfigError : public CanopenError {
+/// The drive system configuration is inconsistent (unknown bus, duplicate node id, over budget,
+/// ...).
+class DriveConfigError : public CanopenError {
  public:
   using CanopenError::CanopenError;
 };
