@@ -146,7 +146,7 @@ TEST(PdoOffsets, ControlFirstNeedsCyclicControl) {
   try {
     co::require_valid(cfg);
     FAIL() << "accepted control_status_first with event-driven controlword";
-  } catch (const co::ConfigError& e) {
+  } catch (const co::DriveConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("needs control_status_cyclic: true"), std::string::npos)
         << e.what();
   }

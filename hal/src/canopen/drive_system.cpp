@@ -96,8 +96,8 @@ void DriveSystem::Impl::compute_offsets(DriveRuntime& d) {
   const bool cyclic = d.layout.control_status_cyclic;
   auto require = [&](PdoField field, int size, const char* what) {
     if (field.size != size) {
-      throw ConfigError(who(d) + ": the PDO mapping has no " + std::to_string(8 * size) + "-bit " +
-                        what + " on a byte boundary");
+      throw DriveConfigError(who(d) + ": the PDO mapping has no " + std::to_string(8 * size) +
+                             "-bit " + what + " on a byte boundary");
     }
   };
   require(o.target, 4, "target position (0x607A) in RPDO1");
