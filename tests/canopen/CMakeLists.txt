@@ -2,21 +2,21 @@
 # per-cycle benchmark, and the HIL tests on vcan inside user-mode Linux.
 set(canopen_deps teleop_hal_canopen teleop_hal_sim teleop_hal_can teleop_control)
 
-teleop_add_test(NAME canopen_codec_test SOURCES test_codec.cpp test_cia402.cpp
+teleop_add_test(NAME canopen_codec_test SOURCES codec_test.cpp cia402_test.cpp
                 DEPS ${canopen_deps} LABELS unit)
-teleop_add_test(NAME canopen_budget_test SOURCES test_bus_budget.cpp
+teleop_add_test(NAME canopen_budget_test SOURCES bus_budget_test.cpp
                 DEPS ${canopen_deps} LABELS unit)
-teleop_add_test(NAME canopen_sdo_test SOURCES test_sdo.cpp
+teleop_add_test(NAME canopen_sdo_test SOURCES sdo_test.cpp
                 DEPS ${canopen_deps} LABELS unit)
 teleop_add_test(NAME canopen_drive_system_test
-                SOURCES test_drive_system.cpp test_drive_faults.cpp test_drive_fd.cpp
-                        test_drive_lifecycle.cpp test_drive_restart.cpp
+                SOURCES drive_system_test.cpp drive_faults_test.cpp drive_fd_test.cpp
+                        drive_lifecycle_test.cpp drive_restart_test.cpp
                 DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
 teleop_add_test(NAME canopen_hil_judge_test SOURCES hil_track_judge_test.cpp hil_track_judge.cpp
                 DEPS ${canopen_deps} LABELS unit)
 teleop_add_test(NAME canopen_pdo_mapping_test SOURCES pdo_mapping_test.cpp
                 DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
-teleop_add_test(NAME canopen_emulated_bus_test SOURCES test_emulated_bus.cpp
+teleop_add_test(NAME canopen_emulated_bus_test SOURCES emulated_bus_test.cpp
                 DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
 
 if(TELEOP_BUILD_BENCHMARKS)

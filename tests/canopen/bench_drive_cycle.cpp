@@ -6,12 +6,12 @@
 #include <chrono>
 #include <cmath>
 
-#include "sim_rig.hpp"
+#include "drive_rig.hpp"
 
 namespace {
 
 void bm_drive_cycle_six_drives(benchmark::State& state) {
-  teleop::test::SimRig rig(teleop::test::six_drive_config());
+  teleop::test::DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   std::array<double, 6> target{};
   for (std::size_t j = 0; j < 6; ++j) {
@@ -39,7 +39,7 @@ void bm_drive_cycle_six_drives(benchmark::State& state) {
 BENCHMARK(bm_drive_cycle_six_drives)->UseManualTime()->Unit(benchmark::kMicrosecond);
 
 void bm_write_commands_only(benchmark::State& state) {
-  teleop::test::SimRig rig(teleop::test::six_drive_config());
+  teleop::test::DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   std::array<double, 6> target{};
   for (std::size_t j = 0; j < 6; ++j) {

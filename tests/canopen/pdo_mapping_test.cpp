@@ -10,7 +10,7 @@
 #include <utility>
 
 #include "alloc_counter.hpp"
-#include "sim_rig.hpp"
+#include "drive_rig.hpp"
 #include "teleop/hal/can_codec.hpp"
 #include "teleop/hal/canopen/errors.hpp"
 #include "teleop/hal/canopen/pdo.hpp"
@@ -19,7 +19,7 @@
 
 namespace co = teleop::hal::canopen;
 using teleop::hal::CanFrame;
-using teleop::test::SimRig;
+using teleop::test::DriveRig;
 
 namespace {
 
@@ -153,7 +153,7 @@ TEST(PdoOffsets, ControlFirstNeedsCyclicControl) {
 }
 
 TEST(PdoMappingEndToEnd, ControlwordFirstMappingDrivesTheEmulator) {
-  SimRig rig(control_first_config());
+  DriveRig rig(control_first_config());
   rig.bring_up();
   // The drives were configured with controlword first, then target position (statusword first,
   // then position actual in the TPDO).
@@ -216,7 +216,7 @@ TEST(PdoMappingEndToEnd, ControlwordFirstMappingDrivesTheEmulator) {
 }
 
 TEST(PdoMappingEndToEnd, QuickStopGoesOutInTheControlwordFirstRpdo) {
-  SimRig rig(control_first_config());
+  DriveRig rig(control_first_config());
   rig.bring_up();
   (void)rig.next_cycle();
   rig.system->request_quick_stop();

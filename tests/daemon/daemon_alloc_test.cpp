@@ -6,14 +6,14 @@
 #include <memory>
 
 #include "alloc_counter.hpp"
-#include "sim_rig.hpp"
+#include "app_rig.hpp"
 
 namespace teleop::daemon {
 namespace {
 
 TEST(LoopAllocations, NoneAfterStartOverTenThousandCycles) {
   DaemonConfig cfg = test::default_config();
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   rig.start();
   rig.run(0.2);  // warm-up: first engagement edge pending at 0.5 s of mock time
   const std::uint64_t cycles_before = rig.app().timing().cycles;
@@ -30,7 +30,7 @@ TEST(LoopAllocations, NoneAfterStartOverTenThousandCycles) {
 TEST(LoopAllocations, NoneThroughAFaultAndItsHold) {
   DaemonConfig cfg = test::default_config();
   cfg.master.hal.mock.faults = {{hal::MockFaultKind::kJump, 2.0, 0.0, {0.05, 0.0, 0.0}, ""}};
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   rig.start();
   rig.run(0.2);
   teleop::test::AllocationScope scope;
@@ -44,7 +44,7 @@ TEST(LoopAllocations, NoneThroughTheTipClampAndAMasterSpeedFault) {
   DaemonConfig cfg = test::default_config();
   cfg.master.hal.mock.faults = {{hal::MockFaultKind::kRamp, 1.5, 0.03, {0.015, 0.0, 0.0}, ""},
                                 {hal::MockFaultKind::kRamp, 2.5, 0.1, {0.9, 0.0, 0.0}, ""}};
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   rig.start();
   rig.run(0.2);
   teleop::test::AllocationScope scope;

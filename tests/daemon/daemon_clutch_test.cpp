@@ -3,7 +3,7 @@
 // loop acknowledges with is the state after the command. Simulated time, the whole daemon.
 #include <gtest/gtest.h>
 
-#include "sim_rig.hpp"
+#include "app_rig.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -18,7 +18,7 @@ DaemonConfig press_release_press(ClutchMode mode) {
 
 /// Disengages at run time 1 s (button held), then checks what follows up to 5 s.
 void expect_disengage_wins_until_a_new_press(ClutchMode mode) {
-  test::SimRig rig(press_release_press(mode));
+  test::AppRig rig(press_release_press(mode));
   rig.start();
   rig.run(1.0);
   ASSERT_EQ(rig.app().state(), DaemonState::kFollowing);
@@ -67,7 +67,7 @@ TEST(ClutchAndSocket, DisengageWinsOverAHeldButtonInToggleMode) {
 
 TEST(ClutchAndSocket, DisengageWhenNotFollowingLeavesTheButtonAlone) {
   // Ready, button not yet pressed: a disengage changes nothing, and the press at 0.5 s engages.
-  test::SimRig rig(press_release_press(ClutchMode::kHold));
+  test::AppRig rig(press_release_press(ClutchMode::kHold));
   rig.start();
   ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{9, CommandType::kDisengage, 0.0}));
   rig.run(0.002);

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "sim_rig.hpp"
+#include "app_rig.hpp"
 #include "teleop/daemon/log_service.hpp"
 #include "teleop/hal/in_memory_bus.hpp"
 #include "teleop/hal/sim/emulated_bus.hpp"
@@ -23,7 +23,7 @@ DaemonConfig following_config() {
 }
 
 /// Runs to `until_s`, then checks the first fault: reason and time within [lo_s, hi_s] after start.
-void expect_fault(test::SimRig& rig, FaultReason reason, double lo_s, double hi_s) {
+void expect_fault(test::AppRig& rig, FaultReason reason, double lo_s, double hi_s) {
   const TelemetryRecord* f = rig.first_in(DaemonState::kFault);
   ASSERT_NE(f, nullptr) << "no fault; expected " << to_string(reason);
   EXPECT_EQ(rig.app().counters().last_fault_reason, reason)
@@ -48,7 +48,7 @@ void expect_fault(test::SimRig& rig, FaultReason reason, double lo_s, double hi_
 TEST(Faults, MasterNanWithinTwoCycles) {
   DaemonConfig cfg = following_config();
   cfg.master.hal.mock.faults = {{hal::MockFaultKind::kNan, 1.0, 0.0, {}, ""}};
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   rig.start();
   rig.run(1.5);
   // The mock's t = 0 is the master's start (before drive configuration), so the injection time
@@ -73,7 +73,7 @@ TEST(Faults, MasterNanWithinTwoCycles) {
 TEST(Faults, MasterJumpWithinTwoCycles) {
   DaemonConfig cfg = following_config();
   cfg.master.hal.mock.faults = {{hal::MockFaultKind::kJump, 1.0, 0.0, {0.05, 0.0, 0.0}, ""}};
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   rig.start();
   rig.run(1.5);
   const TelemetryRecord* jump = nullptr;
@@ -94,7 +94,7 @@ TEST(Faults, MasterJumpWithinTwoCycles) {
 TEST(Faults, MasterDeviceErrorWithinTwoCycles) {
   DaemonConfig cfg = following_config();
   cfg.master.hal.mock.faults = {{hal::MockFaultKind::kDeviceError, 1.0, 0.0, {}, "HD_COMM_ERROR"}};
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   rig.start();
   rig.run(1.5);
   const TelemetryRecord* f = rig.first_in(DaemonState::kFault);
@@ -105,7 +105,7 @@ TEST(Faults, MasterDeviceErrorWithinTwoCycles) {
 TEST(Faults, MasterStaleAfterStaleFaultTime) {
   DaemonConfig cfg = following_config();
   cfg.master.hal.mock.faults = {{hal::MockFaultKind::kStopProducing, 1.0, 0.0, {}, ""}};
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   rig.start();
   rig.run(1.5);
   // Last fresh cycle: the last record whose master sample advanced.
@@ -125,7 +125,7 @@ TEST(Faults, MasterStaleAfterStaleFaultTime) {
 }
 
 TEST(Faults, DriveFaultEmcyWithinTwoCycles) {
-  test::SimRig rig(following_config());
+  test::AppRig rig(following_config());
   rig.start();
   rig.at(1.0, [&rig] { rig.app().buses().emulated_drive(3)->inject_fault(0x2310); });
   rig.run(1.5);
@@ -137,7 +137,7 @@ TEST(Faults, DriveFaultEmcyWithinTwoCycles) {
 TEST(Faults, HeartbeatLossWithinTimeoutPlusOneCycle) {
   DaemonConfig cfg = following_config();
   cfg.can.system.tpdo_miss_limit = 1000;  // isolate the heartbeat consumer
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   rig.start();
   rig.at(1.0, [&rig] { rig.app().buses().emulated_drive(5)->set_mute(true); });
   rig.run(1.6);
@@ -166,7 +166,7 @@ TEST(Faults, HeartbeatLossWithinTimeoutPlusOneCycle) {
 }
 
 TEST(Faults, MissingFeedbackWithinMissLimit) {
-  test::SimRig rig(following_config());
+  test::AppRig rig(following_config());
   rig.start();
   rig.at(1.0, [&rig] { rig.app().buses().emulated_drive(2)->set_mute(true); });
   rig.run(1.5);
@@ -175,7 +175,7 @@ TEST(Faults, MissingFeedbackWithinMissLimit) {
 }
 
 TEST(Faults, BusOffWithinTwoCycles) {
-  test::SimRig rig(following_config());
+  test::AppRig rig(following_config());
   rig.start();
   hal::sim::EmulatedBus* bus = rig.app().buses().emulated(1);
   ASSERT_NE(bus, nullptr);
@@ -199,7 +199,7 @@ struct LateWake {
 };
 
 TEST(Faults, ConsecutiveOverrunsWithinOneCycleOfTheLimit) {
-  test::SimRig rig(following_config());
+  test::AppRig rig(following_config());
   rig.start();
   LateWake late{&rig.clock(), false};
   ASSERT_TRUE(rig.clock().add_advance_hook(&LateWake::hook, &late));
@@ -216,7 +216,7 @@ TEST(Faults, ConsecutiveOverrunsWithinOneCycleOfTheLimit) {
 TEST(Faults, ResetNeedsTheCommandAndAFreshClutchPress) {
   DaemonConfig cfg = following_config();
   cfg.master.hal.mock.faults = {{hal::MockFaultKind::kNan, 1.0, 0.01, {}, ""}};
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   rig.start();
   rig.run(1.3);
   ASSERT_EQ(rig.app().state(), DaemonState::kFault);
@@ -238,7 +238,7 @@ TEST(Faults, ResetNeedsTheCommandAndAFreshClutchPress) {
 }
 
 TEST(Faults, ResetIsRejectedOutsideFault) {
-  test::SimRig rig(following_config());
+  test::AppRig rig(following_config());
   rig.start();
   ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{7, CommandType::kFaultReset, 0.0}));
   rig.run(0.2);
@@ -257,7 +257,7 @@ namespace {
 TEST(Clutch, HeldBeforeTheDrivesAreEnabledDoesNotEngage) {
   DaemonConfig cfg = test::default_config();
   cfg.master.hal.mock.buttons = {{0.0, 1}};  // pressed from the master's first sample on
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   rig.start();
   rig.run(1.0);
   EXPECT_EQ(rig.app().counters().engagements, 0U);

@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <string>
 
-#include "sim_rig.hpp"
+#include "app_rig.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -27,7 +27,7 @@ control::Vector3 vec(const std::array<double, 3>& a) {
   return {a[0], a[1], a[2]};
 }
 
-SlaveMotion motion_after(test::SimRig& rig, const TelemetryRecord& from) {
+SlaveMotion motion_after(test::AppRig& rig, const TelemetryRecord& from) {
   SlaveMotion m;
   const control::Vector3 start = vec(from.slave_cmd_m);
   control::Vector3 prev = start;
@@ -48,7 +48,7 @@ SlaveMotion motion_after(test::SimRig& rig, const TelemetryRecord& from) {
 }
 
 /// The first record whose raw master sample moved more than `step_m` from the previous one.
-const TelemetryRecord* first_step(test::SimRig& rig, double step_m) {
+const TelemetryRecord* first_step(test::AppRig& rig, double step_m) {
   const TelemetryRecord* prev = nullptr;
   for (const auto& r : rig.sink().records) {
     if (prev != nullptr && (vec(r.master_raw_m) - vec(prev->master_raw_m)).norm() > step_m) {
@@ -72,7 +72,7 @@ DaemonConfig following_config(std::vector<hal::MockFault> faults) {
 TEST(Guard, RampUnderTheJumpThresholdFaultsOnMasterSpeed) {
   const DaemonConfig cfg =
       following_config({{hal::MockFaultKind::kRamp, 1.0, 0.1, {0.9, 0.0, 0.0}, ""}});
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   rig.start();
   rig.run(1.5);
   const TelemetryRecord* before = first_step(rig, 0.005);
@@ -99,7 +99,7 @@ TEST(Guard, RampUnderTheJumpThresholdFaultsOnMasterSpeed) {
 TEST(Guard, FastButLegalMotionIsClampedNotFaulted) {
   const DaemonConfig cfg =
       following_config({{hal::MockFaultKind::kRamp, 1.0, 0.03, {0.015, 0.0, 0.0}, ""}});
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   rig.start();
   rig.run(1.5);
   const TelemetryRecord* before = first_step(rig, 0.0003);
@@ -126,7 +126,7 @@ TEST(Guard, TrackingErrorFaultsInTheCycleItExceedsTheBound) {
   DaemonConfig cfg =
       following_config({{hal::MockFaultKind::kRamp, 1.0, 0.03, {0.015, 0.0, 0.0}, ""}});
   cfg.safety.max_tracking_error_m = 0.002;
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   rig.start();
   rig.run(1.5);
   const auto& recs = rig.sink().records;
@@ -159,7 +159,7 @@ TEST(Guard, MeasuredTrackingErrorFaultsInTheCycleItExceedsTheBound) {
   DaemonConfig cfg =
       following_config({{hal::MockFaultKind::kRamp, 1.0, 0.5, {0.0, 0.0, 0.05}, ""}});
   cfg.safety.max_tracking_error_m = 0.002;
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   rig.start();
   rig.at(0.8, [&rig] { rig.app().buses().emulated_drive(2)->set_stalled(true); });
   rig.run(2.0);

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <numbers>
 
-#include "sim_rig.hpp"
+#include "app_rig.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -37,7 +37,7 @@ TEST_P(PaperMotion, TracksWithinTheControlIssueBounds) {
   mock.frequency_hz = m.frequency_hz;
   mock.buttons = {{0.5, 1}};  // engage at 0.5 s, follow to the end
   cfg.mapping.k = {m.k, m.k, m.k};
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   rig.start();
   rig.run(6.0);
   const TrackingStats& t = rig.app().tracking();
@@ -78,7 +78,7 @@ INSTANTIATE_TEST_SUITE_P(
         Motion{"conical pendulum", hal::MockScenario::kConicalPendulum, 0.03, 0.5, 5.0}));
 
 TEST(DefaultConfig, TenSecondsWithOneClutchStroke) {
-  test::SimRig rig(test::default_config());
+  test::AppRig rig(test::default_config());
   rig.start();
   EXPECT_EQ(rig.app().state(), DaemonState::kReady);
   rig.run(10.0);
@@ -122,8 +122,8 @@ TEST(DefaultConfig, CanFdOnBothBusesTracksTheSameWithLessBusLoad) {
   for (auto& b : fd.can.system.buses) {
     b.fd = true;
   }
-  test::SimRig a(classic);
-  test::SimRig b(fd);
+  test::AppRig a(classic);
+  test::AppRig b(fd);
   a.start();
   b.start();
   a.run(4.0);
@@ -142,7 +142,7 @@ TEST(DefaultConfig, SimulationIsDeterministic) {
   double a = 0.0;
   double b = 0.0;
   for (double* out : {&a, &b}) {
-    test::SimRig rig(test::default_config());
+    test::AppRig rig(test::default_config());
     rig.start();
     rig.run(2.0);
     *out = rig.app().tracking().measured_sum_sq;

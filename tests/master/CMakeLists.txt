@@ -1,15 +1,15 @@
 # Master HAL tests (issue 4) and the Omni kinematic model (issue 3, control/).
-teleop_add_test(NAME test_omni_kinematics SOURCES test_omni_kinematics.cpp
+teleop_add_test(NAME omni_kinematics_test SOURCES omni_kinematics_test.cpp
                 DEPS teleop_control LABELS unit ALLOC_COUNTER)
 
-teleop_add_test(NAME test_master_seqlock SOURCES test_master_seqlock.cpp
+teleop_add_test(NAME master_seqlock_test SOURCES master_seqlock_test.cpp
                 DEPS teleop_hal_master LABELS unit TIMEOUT 120)
 
-teleop_add_test(NAME test_mock_master
-                SOURCES test_mock_master.cpp test_mock_scenarios.cpp test_mock_faults.cpp
+teleop_add_test(NAME mock_master_test
+                SOURCES mock_master_test.cpp mock_scenarios_test.cpp mock_faults_test.cpp
                 DEPS teleop_hal_master LABELS unit ALLOC_COUNTER)
 
-teleop_add_test(NAME test_replay_master SOURCES test_replay_master.cpp
+teleop_add_test(NAME replay_master_test SOURCES replay_master_test.cpp
                 DEPS teleop_hal_master LABELS unit)
 
 # The OpenHaptics backend's own source, built against the project's HD API stand-in.
@@ -20,9 +20,9 @@ target_include_directories(teleop_hal_openhaptics_standin SYSTEM PUBLIC
 target_link_libraries(teleop_hal_openhaptics_standin PUBLIC teleop_control teleop_hal_can
                       PRIVATE teleop_warnings)
 target_include_directories(teleop_hal_openhaptics_standin PUBLIC ${CMAKE_SOURCE_DIR}/hal/include)
-teleop_add_test(NAME test_openhaptics_master SOURCES test_openhaptics_master.cpp
+teleop_add_test(NAME openhaptics_master_test SOURCES openhaptics_master_test.cpp
                 DEPS teleop_hal_openhaptics_standin LABELS unit ALLOC_COUNTER)
 
-teleop_add_test(NAME test_probe_stats SOURCES test_probe_stats.cpp DEPS teleop_hal_master
+teleop_add_test(NAME probe_stats_test SOURCES probe_stats_test.cpp DEPS teleop_hal_master
                 LABELS unit)
-target_include_directories(test_probe_stats PRIVATE ${CMAKE_SOURCE_DIR}/tools/master_probe)
+target_include_directories(probe_stats_test PRIVATE ${CMAKE_SOURCE_DIR}/tools/master_probe)

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "../daemon/sim_rig.hpp"
+#include "../daemon/app_rig.hpp"
 #include "notify_socket.hpp"
 #include "teleop/daemon/rt_setup.hpp"
 #include "teleop/daemon/service_phase.hpp"
@@ -183,7 +183,7 @@ TEST(TeleopAppServiceSteps, FaultResetAndShutdownReportEachStep) {
   DaemonConfig cfg = test::default_config();
   cfg.master.hal.mock.buttons = {{0.5, 1}};
   cfg.master.hal.mock.faults = {{hal::MockFaultKind::kNan, 1.0, 0.01, {}, ""}};
-  test::SimRig rig(cfg);
+  test::AppRig rig(cfg);
   RecordingListener listener;
   rig.app().set_service_listener(&listener);
   rig.start();

@@ -1,5 +1,7 @@
 // Replay backend: round trip (mock -> CSV -> replay), recorded timing, looping, the recorder's
 // column names, and malformed files with line numbers.
+#include "teleop/hal/replay_master.hpp"
+
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -15,7 +17,6 @@
 #include "mock_helpers.hpp"
 #include "teleop/control/omni_kinematics.hpp"
 #include "teleop/hal/master_error.hpp"
-#include "teleop/hal/replay_master.hpp"
 
 namespace {
 

@@ -3,16 +3,16 @@
 
 #include <cmath>
 
-#include "sim_rig.hpp"
+#include "drive_rig.hpp"
 
 namespace co = teleop::hal::canopen;
 using co::FaultKind;
-using teleop::test::SimRig;
+using teleop::test::DriveRig;
 
 namespace {
 /// Runs cycles holding the commanded positions until `kind` shows up (or `max_cycles`); returns
 /// the cycle index it appeared in (-1 = never) and stores the fault.
-int run_until(SimRig& rig, FaultKind kind, int max_cycles, co::DriveFault* out = nullptr,
+int run_until(DriveRig& rig, FaultKind kind, int max_cycles, co::DriveFault* out = nullptr,
               const std::function<void(int, std::array<double, 6>&)>& shape = {}) {
   std::array<double, 6> target{};
   for (std::size_t j = 0; j < 6; ++j) {
@@ -38,7 +38,7 @@ int run_until(SimRig& rig, FaultKind kind, int max_cycles, co::DriveFault* out =
 }  // namespace
 
 TEST(DriveFaults, HeartbeatLossDetectedWithinTimeoutPlusOneCycle) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   (void)run_until(rig, FaultKind::kEmcy, 300);  // run a while: heartbeats flow
   rig.drives.drive(5)->set_mute(true);
@@ -56,7 +56,7 @@ TEST(DriveFaults, HeartbeatLossDetectedWithinTimeoutPlusOneCycle) {
 }
 
 TEST(DriveFaults, MutedDriveAlsoMissesTpdos) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   (void)run_until(rig, FaultKind::kEmcy, 10);
   rig.drives.drive(2)->set_mute(true);
@@ -67,7 +67,7 @@ TEST(DriveFaults, MutedDriveAlsoMissesTpdos) {
 }
 
 TEST(DriveFaults, DroppedTpdoEveryThirdIsToleratedBelowTheLimit) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   rig.drives.drive(1)->set_drop_every_nth_tpdo(3);
   EXPECT_EQ(run_until(rig, FaultKind::kMissedTpdo, 100), -1);  // single losses, limit 2
@@ -76,7 +76,7 @@ TEST(DriveFaults, DroppedTpdoEveryThirdIsToleratedBelowTheLimit) {
 }
 
 TEST(DriveFaults, InjectedEmcyIsDecodedAndTheDriveFaults) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   (void)run_until(rig, FaultKind::kEmcy, 5);
   rig.drives.drive(4)->inject_fault(0x2310);
@@ -107,7 +107,7 @@ TEST(DriveFaults, InjectedEmcyIsDecodedAndTheDriveFaults) {
 }
 
 TEST(DriveFaults, FollowingErrorFromAStalledMotor) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   rig.drives.drive(3)->set_stalled(true);
   co::DriveFault fault{};
@@ -121,7 +121,7 @@ TEST(DriveFaults, FollowingErrorFromAStalledMotor) {
 }
 
 TEST(DriveFaults, MasterSilentMakesDrivesQuickStopWithEmcy8130) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   // Monitoring starts with the first master heartbeat each drive receives (CiA 301): cycle first.
   (void)run_until(rig, FaultKind::kEmcy, 100);
@@ -142,7 +142,7 @@ TEST(DriveFaults, MasterSilentMakesDrivesQuickStopWithEmcy8130) {
 }
 
 TEST(DriveFaults, BusOffAndErrorPassiveAreReported) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   rig.master_endpoints[1]->force_bus_state(teleop::hal::BusState::kErrorPassive);
   co::DriveFault fault{};
@@ -155,7 +155,7 @@ TEST(DriveFaults, BusOffAndErrorPassiveAreReported) {
 }
 
 TEST(DriveFaults, WrongTpdoLengthIsAPdoLengthFault) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   rig.drives.drive(6)->set_tpdo_wrong_length(true);
   co::DriveFault fault{};
@@ -164,7 +164,7 @@ TEST(DriveFaults, WrongTpdoLengthIsAPdoLengthFault) {
 }
 
 TEST(DriveFaults, WrongRpdoLengthMakesTheDriveSendEmcy8210Or8220) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   teleop::hal::CanFrame f{};
   f.id = 0x201;
@@ -182,7 +182,7 @@ TEST(DriveFaults, WrongRpdoLengthMakesTheDriveSendEmcy8210Or8220) {
 }
 
 TEST(DriveFaults, NonFiniteAndOutOfLimitTargetsAreCheckedBeforeSending) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   std::array<double, 6> target{};
   (void)rig.next_cycle();

@@ -1,12 +1,13 @@
 // CiA 402 state machine: statusword table (docs/reference.md#cia-402-controlword-and-statusword),
 // controlword commands, every transition of the drive side (pure function and the emulated drive),
 // fault-reset edge and quick stop.
+#include "teleop/hal/canopen/cia402.hpp"
+
 #include <gtest/gtest.h>
 
 #include <vector>
 
 #include "teleop/hal/can_codec.hpp"
-#include "teleop/hal/canopen/cia402.hpp"
 #include "teleop/hal/sim/emulated_drive.hpp"
 
 namespace co = teleop::hal::canopen;

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "sim_rig.hpp"
+#include "drive_rig.hpp"
 #include "teleop/hal/canopen/errors.hpp"
 
 namespace co = teleop::hal::canopen;
@@ -17,7 +17,7 @@ using co::FaultKind;
 using co::ServicePhase;
 using co::StopOutcome;
 using teleop::hal::TimeNs;
-using teleop::test::SimRig;
+using teleop::test::DriveRig;
 
 namespace {
 constexpr TimeNs kMs = 1'000'000;
@@ -31,10 +31,10 @@ struct Seen {
 };
 
 /// A rig whose service sink records every fault with the time it arrived.
-struct LifecycleRig : SimRig {
+struct LifecycleRig : DriveRig {
   std::vector<Seen> seen;
   explicit LifecycleRig(co::DriveSystemConfig cfg = teleop::test::six_drive_config())
-      : SimRig(std::move(cfg)) {
+      : DriveRig(std::move(cfg)) {
     system->set_service_fault_sink(
         [this](ServicePhase phase, const co::DriveFault& f, const std::string& text) {
           seen.push_back({phase, f, text, clock.now_ns()});

@@ -1,8 +1,9 @@
 // Bus budget against the exact bit counts of docs/reference.md#can-frame-bit-counts and
 // #can-bus-load.
+#include "teleop/hal/canopen/bus_budget.hpp"
+
 #include <gtest/gtest.h>
 
-#include "teleop/hal/canopen/bus_budget.hpp"
 #include "teleop/hal/canopen/drive_system.hpp"
 #include "teleop/hal/canopen/errors.hpp"
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "sim_rig.hpp"
+#include "drive_rig.hpp"
 #include "teleop/hal/canopen/errors.hpp"
 
 namespace co = teleop::hal::canopen;

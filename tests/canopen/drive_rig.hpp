@@ -22,7 +22,7 @@ inline hal::InMemoryEndpointConfig endpoint_config(std::string name, bool fd = f
 }
 
 /// Drive system + emulator on SimClock.
-struct SimRig {
+struct DriveRig {
   hal::SimClock clock{1'000'000'000};
   hal::canopen::DriveSystemConfig config;
   std::vector<std::unique_ptr<hal::InMemoryBus>> buses;
@@ -33,7 +33,7 @@ struct SimRig {
   hal::TimeNs next_cycle_ns{0};
 
   /// Builds buses and emulated drives for `cfg` (interfaces are renamed "mem<i>").
-  explicit SimRig(hal::canopen::DriveSystemConfig cfg, const hal::sim::MotorParams& motor = {})
+  explicit DriveRig(hal::canopen::DriveSystemConfig cfg, const hal::sim::MotorParams& motor = {})
       : config(std::move(cfg)) {
     hal::canopen::ChannelMap map;
     for (std::size_t b = 0; b < config.buses.size(); ++b) {
@@ -54,9 +54,9 @@ struct SimRig {
     (void)drives.attach(clock);
     system = std::make_unique<hal::canopen::DriveSystem>(config, map, clock);
   }
-  ~SimRig() { drives.stop(); }
-  SimRig(const SimRig&) = delete;
-  SimRig& operator=(const SimRig&) = delete;
+  ~DriveRig() { drives.stop(); }
+  DriveRig(const DriveRig&) = delete;
+  DriveRig& operator=(const DriveRig&) = delete;
 
   /// configure() + enable(), then aligns the cycle grid.
   void bring_up() {

@@ -1,6 +1,8 @@
 // The emulated CAN backend: make_can_channel() opens an EmulatedBus whose drives answer the master
 // with nobody stepping them, on a SimClock (its advance hook) and on the real clock (the channel
 // itself, no thread).
+#include "teleop/hal/sim/emulated_bus.hpp"
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -15,7 +17,6 @@
 #include "teleop/hal/canopen/protocol.hpp"
 #include "teleop/hal/clock.hpp"
 #include "teleop/hal/sim/can_backend.hpp"
-#include "teleop/hal/sim/emulated_bus.hpp"
 
 namespace teleop {
 namespace {

@@ -5,14 +5,14 @@
 #include <cstdint>
 #include <string>
 
-#include "sim_rig.hpp"
+#include "drive_rig.hpp"
 #include "teleop/hal/can_codec.hpp"
 #include "teleop/hal/canopen/errors.hpp"
 #include "teleop/hal/canopen/pdo.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
 
 namespace co = teleop::hal::canopen;
-using teleop::test::SimRig;
+using teleop::test::DriveRig;
 
 namespace {
 
@@ -41,7 +41,7 @@ TEST(DriveFd, FdLengthsFollowTheDlcTable) {
 }
 
 TEST(DriveFd, EveryDriveMapsItsOwnSlotAndDummiesElsewhere) {
-  SimRig rig(fd_on_bus0());
+  DriveRig rig(fd_on_bus0());
   rig.bring_up();
   // Bus 0 (FD): nodes 1-3 consume RPDO 0x201; drive k maps 0x607A at slot k, UNSIGNED32 dummies
   // at the other two slots. Bus 1 (classical) keeps one RPDO per drive.
@@ -60,7 +60,7 @@ TEST(DriveFd, EveryDriveMapsItsOwnSlotAndDummiesElsewhere) {
 }
 
 TEST(DriveFd, OneFdFramePerCycleCarriesTheBusTargetsAndEachDriveFollowsItsOwn) {
-  SimRig rig(fd_on_bus0());
+  DriveRig rig(fd_on_bus0());
   rig.bring_up();
   std::array<double, 6> target{};
   for (std::size_t j = 0; j < 6; ++j) {

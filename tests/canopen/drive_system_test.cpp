@@ -8,15 +8,15 @@
 #include <numbers>
 
 #include "alloc_counter.hpp"
-#include "sim_rig.hpp"
+#include "drive_rig.hpp"
 #include "teleop/hal/canopen/errors.hpp"
 
 namespace co = teleop::hal::canopen;
 using co::Cia402State;
-using teleop::test::SimRig;
+using teleop::test::DriveRig;
 
 TEST(DriveSystem, ConfigureRemapsPdosAndSetsTimingObjects) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.system->configure();
   for (int node = 1; node <= 6; ++node) {
     auto* d = rig.drives.drive(static_cast<co::NodeId>(node));
@@ -52,7 +52,7 @@ TEST(DriveSystem, ConfigureRemapsPdosAndSetsTimingObjects) {
 TEST(DriveSystem, EnableTargetsEqualActualSoNothingJumps) {
   teleop::hal::sim::MotorParams motor{};
   motor.initial_position = 123456;  // drives start away from zero
-  SimRig rig(teleop::test::six_drive_config(), motor);
+  DriveRig rig(teleop::test::six_drive_config(), motor);
   rig.bring_up();
   for (int j = 0; j < 6; ++j) {
     EXPECT_NEAR(rig.system->commanded_positions()[static_cast<std::size_t>(j)],
@@ -75,7 +75,7 @@ TEST(DriveSystem, EnableTargetsEqualActualSoNothingJumps) {
 }
 
 TEST(DriveSystem, CspTracksASinePerJointWithinThePlantLag) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   const double dt = 0.001;
   std::array<double, 6> target{};
@@ -111,7 +111,7 @@ TEST(DriveSystem, SignOffsetAndCountsMapJointToDrive) {
   auto cfg = teleop::test::six_drive_config();
   cfg.drives[2].sign = -1;
   cfg.drives[2].offset = 0.5;
-  SimRig rig(cfg);
+  DriveRig rig(cfg);
   rig.bring_up();
   std::array<double, 6> target{};
   for (std::size_t j = 0; j < 6; ++j) {
@@ -129,7 +129,7 @@ TEST(DriveSystem, SignOffsetAndCountsMapJointToDrive) {
 }
 
 TEST(DriveSystem, DisableQuickStopAndFaultResetServices) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   rig.system->disable();
   for (int n = 1; n <= 6; ++n) {
@@ -152,7 +152,7 @@ TEST(DriveSystem, DisableQuickStopAndFaultResetServices) {
 TEST(DriveSystem, DisableAfterQuickStopDeEnergisesEveryDrive) {
   // The daemon's shutdown order: quick stop, then disable. From quick stop active "shutdown" is no
   // CiA 402 transition; the drives must still end de-energised (switch on disabled).
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   rig.system->quick_stop();
   rig.system->disable();
@@ -163,7 +163,7 @@ TEST(DriveSystem, DisableAfterQuickStopDeEnergisesEveryDrive) {
 }
 
 TEST(DriveSystem, EnableRecoversADriveThatStartsInFault) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.system->configure();
   rig.drives.drive(2)->inject_fault(0x4210);
   rig.clock.advance_ns(1'000'000);
@@ -172,7 +172,7 @@ TEST(DriveSystem, EnableRecoversADriveThatStartsInFault) {
 }
 
 TEST(DriveSystem, EnableTimesOutWithTheDriveNamed) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.system->configure();
   rig.drives.drive(5)->set_mute(true);
   try {
@@ -186,7 +186,7 @@ TEST(DriveSystem, EnableTimesOutWithTheDriveNamed) {
 TEST(DriveSystem, BootTimeoutNamesTheMissingDrive) {
   auto cfg = teleop::test::six_drive_config();
   cfg.boot_timeout_ms = 100;
-  SimRig rig(cfg);
+  DriveRig rig(cfg);
   rig.drives.drive(6)->set_mute(true);
   try {
     rig.system->configure();
@@ -207,7 +207,7 @@ TEST(DriveSystem, BootTimeoutNamesTheMissingDrive) {
 void expect_boot_timeout_despite_stale_boot_ups(int junk) {
   auto cfg = teleop::test::six_drive_config();
   cfg.boot_timeout_ms = 100;
-  SimRig rig(cfg);
+  DriveRig rig(cfg);
   std::size_t bus = 0;  // the bus drive 6 is on
   for (std::size_t b = 0; b < cfg.buses.size(); ++b) {
     if (cfg.buses[b].name == cfg.drives[5].bus) {
@@ -256,7 +256,7 @@ TEST(DriveSystem, StaleBootUpBehindABacklogIsRecognisedByItsStamp) {
 }
 
 TEST(DriveSystem, ConfigureAfterStaleBootUpsWaitsForTheRealOnes) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.clock.advance_ns(10'000'000);  // power-on boot-ups queued, unread
   const teleop::hal::TimeNs reset_at = rig.clock.now_ns();
   rig.system->configure();
@@ -270,7 +270,7 @@ TEST(DriveSystem, ConfigureAfterStaleBootUpsWaitsForTheRealOnes) {
 }
 
 TEST(DriveSystem, CycleIsAllocationFree) {
-  SimRig rig(teleop::test::six_drive_config());
+  DriveRig rig(teleop::test::six_drive_config());
   rig.bring_up();
   std::array<double, 6> target{};
   std::uint64_t allocations = 0;

@@ -2,7 +2,7 @@
 // the timeout, and PDO remapping with the standard procedure.
 #include <gtest/gtest.h>
 
-#include "sim_rig.hpp"
+#include "drive_rig.hpp"
 #include "teleop/hal/can_codec.hpp"
 #include "teleop/hal/canopen/errors.hpp"
 #include "teleop/hal/canopen/protocol.hpp"

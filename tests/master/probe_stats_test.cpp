@@ -1,10 +1,10 @@
 // teleop-master-probe statistics: mean rate, interval jitter, missed samples and stale polls from
 // the (sequence, timestamp) pairs a poller sees.
+#include "probe_stats.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include "probe_stats.hpp"
 
 namespace {
 

@@ -1,6 +1,8 @@
 // The OpenHaptics backend's source built against the project's HD API stand-in: units and frames,
 // the vendor scheme (calls, order, priority, frames), init failure message, comm error mid-run,
 // scheduler stopping -> stale, force output, allocation-free reads.
+#include "teleop/hal/openhaptics_master.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,7 +15,6 @@
 #include "alloc_counter.hpp"
 #include "hd_standin_control.hpp"
 #include "teleop/hal/master_error.hpp"
-#include "teleop/hal/openhaptics_master.hpp"
 
 namespace {
 

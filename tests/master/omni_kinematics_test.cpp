@@ -1,5 +1,7 @@
 // Omni kinematic model: closed forms, the Jacobian against central finite differences, IK and
 // gimbal round trips, the HD joint convention.
+#include "teleop/control/omni_kinematics.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,7 +9,6 @@
 #include <random>
 
 #include "alloc_counter.hpp"
-#include "teleop/control/omni_kinematics.hpp"
 
 namespace {
 

@@ -32,16 +32,16 @@ inline DaemonConfig default_config() {
 }
 
 /// App + clock + events + sink, with timed actions.
-class SimRig {
+class AppRig {
  public:
-  explicit SimRig(DaemonConfig cfg) : cfg_(std::move(cfg)), clock_(1'000'000'000) {
+  explicit AppRig(DaemonConfig cfg) : cfg_(std::move(cfg)), clock_(1'000'000'000) {
     app_ = std::make_unique<TeleopApp>(cfg_, clock_, events_);
     app_->set_telemetry_sink(&sink_);
-    EXPECT_TRUE(clock_.add_advance_hook(&SimRig::hook, this));
+    EXPECT_TRUE(clock_.add_advance_hook(&AppRig::hook, this));
   }
-  ~SimRig() { clock_.remove_advance_hooks(this); }
-  SimRig(const SimRig&) = delete;
-  SimRig& operator=(const SimRig&) = delete;
+  ~AppRig() { clock_.remove_advance_hooks(this); }
+  AppRig(const AppRig&) = delete;
+  AppRig& operator=(const AppRig&) = delete;
 
   /// Starts the app (configure + enable); the run's t = 0 is the first cycle after this.
   void start() {
@@ -82,7 +82,7 @@ class SimRig {
     bool done;
   };
   static void hook(void* self, hal::TimeNs now_ns) {
-    auto* rig = static_cast<SimRig*>(self);
+    auto* rig = static_cast<AppRig*>(self);
     for (Action& a : rig->actions_) {
       if (!a.done && now_ns >= a.at_ns) {
         a.done = true;
