@@ -131,7 +131,8 @@ class DriveSystem::Impl final : public FramePump {
   void send_controlword(DriveRuntime& d, std::uint16_t cw);
   void refresh_status(DriveRuntime& d);
   void configure_drive(DriveRuntime& d);
-  /// Computes d.pdo from d.layout; throws DriveConfigError when a PDO lacks an object the cycle needs.
+  /// Computes d.pdo from d.layout; throws DriveConfigError when a PDO lacks an object the cycle
+  /// needs.
   void compute_offsets(DriveRuntime& d);
   void remap_pdo(DriveRuntime& d, std::uint16_t comm_index, std::uint16_t map_index,
                  const PdoConfig& pdo, bool tpdo);
