@@ -16,6 +16,7 @@ teleop_add_test(NAME daemon_tracking_test SOURCES daemon_tracking_test.cpp
 target_compile_definitions(daemon_tracking_test PRIVATE ${daemon_test_defs})
 
 teleop_add_test(NAME daemon_fault_test SOURCES daemon_fault_test.cpp daemon_clutch_test.cpp
+                daemon_service_fault_test.cpp
                 DEPS teleop_daemon LABELS integration TIMEOUT 600)
 target_compile_definitions(daemon_fault_test PRIVATE ${daemon_test_defs})
 
