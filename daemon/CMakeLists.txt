@@ -1,4 +1,12 @@
 # daemon/: the 1 kHz loop, state machine, config, logging, systemd, control socket, recording.
+# One library; its sources (src/lib, globbed recursively) are grouped by concern:
+#   src/lib/app/      - TeleopApp: start-up, the cycle, published status, controller and bus set-up,
+#                       state machine, event and status names
+#   src/lib/config/   - the YAML configuration: key table, reader, sections, validation, errors
+#   src/lib/loop/     - the real-time loop: periodic loop, thread set-up, timing histogram, signals
+#   src/lib/services/ - non-real-time services: control socket and protocol, logging, recording,
+#                       systemd notifier and watchdog, service steps and their supervision
+# Public headers stay in include/teleop/daemon/.
 teleop_add_library(NAME teleop_daemon DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/lib
                    PUBLIC_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/include
                    DEPS teleop_control teleop_hal yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json
