@@ -34,7 +34,7 @@
 #include "teleop/daemon/systemd_watchdog.hpp"
 #include "teleop/daemon/teleop_app.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
-#include "teleop/hal/clock.hpp"
+#include "teleop/hal/core/clock.hpp"
 
 #ifndef TELEOP_VERSION
 #define TELEOP_VERSION "0.0.0"

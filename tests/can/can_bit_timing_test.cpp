@@ -1,6 +1,6 @@
 // Bit-time arithmetic against docs/reference.md#can-frame-bit-counts and against an independent
 // bit-level frame encoder (real CRC-15 and real bit stuffing).
-#include "teleop/hal/can_bit_timing.hpp"
+#include "teleop/hal/can/can_bit_timing.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Frame helpers: DLC table (ISO 11898-1), validation, filters, little-endian packing.
-#include "teleop/hal/can_codec.hpp"
+#include "teleop/hal/can/can_codec.hpp"
 
 #include <gtest/gtest.h>
 

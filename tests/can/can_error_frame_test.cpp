@@ -1,5 +1,5 @@
 // Error-frame decoding against the kernel's <linux/can/error.h> constants, and errno mapping.
-#include "teleop/hal/can_error_frame.hpp"
+#include "teleop/hal/can/can_error_frame.hpp"
 
 #include <gtest/gtest.h>
 #include <linux/can.h>

@@ -1,6 +1,6 @@
 // InMemoryBus semantics: delivery to other endpoints only, filters, FD, ordering, overflow,
 // faults, allocation-free send/receive.
-#include "teleop/hal/in_memory_bus.hpp"
+#include "teleop/hal/can/in_memory_bus.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include <cstdint>
 
 #include "alloc_counter.hpp"
-#include "teleop/hal/can_codec.hpp"
-#include "teleop/hal/can_error.hpp"
+#include "teleop/hal/can/can_codec.hpp"
+#include "teleop/hal/can/can_error.hpp"
 
 namespace teleop::hal {
 namespace {

@@ -6,8 +6,8 @@
 #include <chrono>
 #include <cstdint>
 
-#include "teleop/hal/can_codec.hpp"
-#include "teleop/hal/in_memory_bus.hpp"
+#include "teleop/hal/can/can_codec.hpp"
+#include "teleop/hal/can/in_memory_bus.hpp"
 
 namespace teleop::hal {
 namespace {

@@ -1,7 +1,7 @@
 // ReceiveStampConverter on scripted clocks: kernel stamps (CLOCK_REALTIME) become CLOCK_MONOTONIC
 // stamps with the offset error bounded even when the offset measurement is interrupted between
 // its clock reads (a preemption; inside user-mode Linux every clock read is a system call).
-#include "teleop/hal/receive_stamp_converter.hpp"
+#include "teleop/hal/can/receive_stamp_converter.hpp"
 
 #include <gtest/gtest.h>
 

@@ -12,7 +12,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "teleop/hal/socketcan_channel.hpp"
+#include "teleop/hal/can/socketcan_channel.hpp"
 
 namespace teleop::hal {
 namespace {

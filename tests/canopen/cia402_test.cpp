@@ -7,7 +7,7 @@
 
 #include <vector>
 
-#include "teleop/hal/can_codec.hpp"
+#include "teleop/hal/can/can_codec.hpp"
 #include "teleop/hal/sim/emulated_drive.hpp"
 
 namespace co = teleop::hal::canopen;

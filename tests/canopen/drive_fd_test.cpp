@@ -6,7 +6,7 @@
 #include <string>
 
 #include "drive_rig.hpp"
-#include "teleop/hal/can_codec.hpp"
+#include "teleop/hal/can/can_codec.hpp"
 #include "teleop/hal/canopen/errors.hpp"
 #include "teleop/hal/canopen/pdo.hpp"
 #include "teleop/hal/canopen/protocol.hpp"

@@ -6,9 +6,9 @@
 #include <memory>
 #include <vector>
 
+#include "teleop/hal/can/in_memory_bus.hpp"
 #include "teleop/hal/canopen/drive_system.hpp"
-#include "teleop/hal/clock.hpp"
-#include "teleop/hal/in_memory_bus.hpp"
+#include "teleop/hal/core/clock.hpp"
 #include "teleop/hal/sim/emulated_drive_set.hpp"
 
 namespace teleop::test {

@@ -15,7 +15,7 @@
 #include "teleop/hal/canopen/drive_config.hpp"
 #include "teleop/hal/canopen/drive_system.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
-#include "teleop/hal/clock.hpp"
+#include "teleop/hal/core/clock.hpp"
 #include "teleop/hal/sim/can_backend.hpp"
 
 namespace teleop {

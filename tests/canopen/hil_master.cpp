@@ -34,12 +34,12 @@
 #include <vector>
 
 #include "hil_track_judge.hpp"
-#include "teleop/hal/can_bit_timing.hpp"
+#include "teleop/hal/can/can_bit_timing.hpp"
+#include "teleop/hal/can/socketcan_channel.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
 #include "teleop/hal/canopen/drive_system.hpp"
 #include "teleop/hal/canopen/pdo.hpp"
-#include "teleop/hal/clock.hpp"
-#include "teleop/hal/socketcan_channel.hpp"
+#include "teleop/hal/core/clock.hpp"
 
 namespace co = teleop::hal::canopen;
 using teleop::hal::TimeNs;

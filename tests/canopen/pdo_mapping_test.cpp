@@ -11,7 +11,7 @@
 
 #include "alloc_counter.hpp"
 #include "drive_rig.hpp"
-#include "teleop/hal/can_codec.hpp"
+#include "teleop/hal/can/can_codec.hpp"
 #include "teleop/hal/canopen/errors.hpp"
 #include "teleop/hal/canopen/pdo.hpp"
 #include "teleop/hal/canopen/pdo_offsets.hpp"

@@ -3,12 +3,12 @@
 #include <gtest/gtest.h>
 
 #include "drive_rig.hpp"
-#include "teleop/hal/can_codec.hpp"
+#include "teleop/hal/can/can_codec.hpp"
+#include "teleop/hal/can/in_memory_bus.hpp"
 #include "teleop/hal/canopen/errors.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
 #include "teleop/hal/canopen/sdo_client.hpp"
-#include "teleop/hal/clock.hpp"
-#include "teleop/hal/in_memory_bus.hpp"
+#include "teleop/hal/core/clock.hpp"
 #include "teleop/hal/sim/emulated_drive_set.hpp"
 
 namespace co = teleop::hal::canopen;

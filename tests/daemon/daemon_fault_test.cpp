@@ -7,7 +7,7 @@
 
 #include "app_rig.hpp"
 #include "teleop/daemon/log_service.hpp"
-#include "teleop/hal/in_memory_bus.hpp"
+#include "teleop/hal/can/in_memory_bus.hpp"
 #include "teleop/hal/sim/emulated_bus.hpp"
 
 namespace teleop::daemon {

@@ -18,13 +18,13 @@
 #include "teleop/daemon/control_server.hpp"
 #include "teleop/daemon/log_service.hpp"
 #include "teleop/daemon/recorder.hpp"
-#include "teleop/hal/bounded_file.hpp"
-#include "teleop/hal/can_error.hpp"
+#include "teleop/hal/can/can_error.hpp"
+#include "teleop/hal/can/in_memory_bus.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
 #include "teleop/hal/canopen/errors.hpp"
-#include "teleop/hal/clock.hpp"
-#include "teleop/hal/in_memory_bus.hpp"
-#include "teleop/hal/master_error.hpp"
+#include "teleop/hal/core/clock.hpp"
+#include "teleop/hal/io/bounded_file.hpp"
+#include "teleop/hal/master/master_error.hpp"
 #include "test_configs.hpp"
 
 namespace teleop {

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <span>
 
-#include "teleop/hal/can_frame.hpp"
+#include "teleop/hal/can/can_frame.hpp"
 
 namespace teleop::fuzz {
 

@@ -13,7 +13,7 @@
 
 #include "frame_reader.hpp"
 #include "fuzz_check.hpp"
-#include "teleop/hal/can_error_frame.hpp"
+#include "teleop/hal/can/can_error_frame.hpp"
 #include "teleop/hal/canopen/emcy.hpp"
 #include "teleop/hal/canopen/pdo.hpp"
 #include "teleop/hal/canopen/protocol.hpp"

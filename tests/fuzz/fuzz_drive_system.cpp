@@ -25,11 +25,11 @@
 
 #include "frame_reader.hpp"
 #include "fuzz_check.hpp"
+#include "teleop/hal/can/in_memory_bus.hpp"
 #include "teleop/hal/canopen/drive_system.hpp"
 #include "teleop/hal/canopen/emcy.hpp"
 #include "teleop/hal/canopen/errors.hpp"
-#include "teleop/hal/clock.hpp"
-#include "teleop/hal/in_memory_bus.hpp"
+#include "teleop/hal/core/clock.hpp"
 #include "teleop/hal/sim/emulated_drive_set.hpp"
 
 namespace {

@@ -19,9 +19,9 @@
 #include <vector>
 
 #include "fuzz_check.hpp"
-#include "teleop/hal/clock.hpp"
-#include "teleop/hal/master_error.hpp"
-#include "teleop/hal/replay_master.hpp"
+#include "teleop/hal/core/clock.hpp"
+#include "teleop/hal/master/master_error.hpp"
+#include "teleop/hal/master/replay_master.hpp"
 
 namespace {
 

@@ -11,9 +11,9 @@
 #include <thread>
 #include <vector>
 
-#include "teleop/hal/can_codec.hpp"
-#include "teleop/hal/in_memory_bus.hpp"
-#include "teleop/hal/socketcan_channel.hpp"
+#include "teleop/hal/can/can_codec.hpp"
+#include "teleop/hal/can/in_memory_bus.hpp"
+#include "teleop/hal/can/socketcan_channel.hpp"
 
 namespace teleop::hal {
 namespace {

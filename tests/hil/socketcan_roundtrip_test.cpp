@@ -17,8 +17,8 @@
 #include <string>
 
 #include "alloc_counter.hpp"
-#include "teleop/hal/can_codec.hpp"
-#include "teleop/hal/socketcan_channel.hpp"
+#include "teleop/hal/can/can_codec.hpp"
+#include "teleop/hal/can/socketcan_channel.hpp"
 
 namespace teleop::hal {
 namespace {

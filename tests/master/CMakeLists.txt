@@ -17,7 +17,7 @@ add_library(teleop_hal_openhaptics_standin STATIC ${TELEOP_OPENHAPTICS_SOURCES}
             hd_standin/hd_standin.cpp)
 target_include_directories(teleop_hal_openhaptics_standin SYSTEM PUBLIC
                            ${CMAKE_CURRENT_SOURCE_DIR}/hd_standin)
-target_link_libraries(teleop_hal_openhaptics_standin PUBLIC teleop_control teleop_hal_can
+target_link_libraries(teleop_hal_openhaptics_standin PUBLIC teleop_control teleop_hal_core
                       PRIVATE teleop_warnings)
 target_include_directories(teleop_hal_openhaptics_standin PUBLIC ${CMAKE_SOURCE_DIR}/hal/include)
 teleop_add_test(NAME openhaptics_master_test SOURCES openhaptics_master_test.cpp

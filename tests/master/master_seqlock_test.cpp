@@ -17,8 +17,8 @@
 #include <thread>
 #include <vector>
 
-#include "teleop/hal/master_channel.hpp"
-#include "teleop/hal/seqlock.hpp"
+#include "teleop/hal/core/seqlock.hpp"
+#include "teleop/hal/master/master_channel.hpp"
 
 namespace {
 

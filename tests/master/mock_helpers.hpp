@@ -4,8 +4,8 @@
 #include <numbers>
 #include <vector>
 
-#include "teleop/hal/clock.hpp"
-#include "teleop/hal/mock_master.hpp"
+#include "teleop/hal/core/clock.hpp"
+#include "teleop/hal/master/mock_master.hpp"
 
 namespace teleop::test {
 

@@ -9,8 +9,8 @@
 
 #include "alloc_counter.hpp"
 #include "mock_helpers.hpp"
-#include "teleop/hal/master_error.hpp"
-#include "teleop/hal/master_factory.hpp"
+#include "teleop/hal/master/master_error.hpp"
+#include "teleop/hal/master/master_factory.hpp"
 
 namespace {
 

@@ -1,7 +1,7 @@
 // The OpenHaptics backend's source built against the project's HD API stand-in: units and frames,
 // the vendor scheme (calls, order, priority, frames), init failure message, comm error mid-run,
 // scheduler stopping -> stale, force output, allocation-free reads.
-#include "teleop/hal/openhaptics_master.hpp"
+#include "teleop/hal/master/openhaptics_master.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +14,7 @@
 
 #include "alloc_counter.hpp"
 #include "hd_standin_control.hpp"
-#include "teleop/hal/master_error.hpp"
+#include "teleop/hal/master/master_error.hpp"
 
 namespace {
 

@@ -1,6 +1,6 @@
 // Replay backend: round trip (mock -> CSV -> replay), recorded timing, looping, the recorder's
 // column names, and malformed files with line numbers.
-#include "teleop/hal/replay_master.hpp"
+#include "teleop/hal/master/replay_master.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -16,7 +16,7 @@
 
 #include "mock_helpers.hpp"
 #include "teleop/control/omni_kinematics.hpp"
-#include "teleop/hal/master_error.hpp"
+#include "teleop/hal/master/master_error.hpp"
 
 namespace {
 

@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
-#include "teleop/hal/clock.hpp"
+#include "teleop/hal/can/socketcan_channel.hpp"
+#include "teleop/hal/core/clock.hpp"
 #include "teleop/hal/sim/drive_simulator.hpp"
-#include "teleop/hal/socketcan_channel.hpp"
 
 namespace {
 

@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "probe_stats.hpp"
-#include "teleop/hal/master_error.hpp"
-#include "teleop/hal/master_factory.hpp"
-#include "teleop/hal/replay_master.hpp"
+#include "teleop/hal/master/master_error.hpp"
+#include "teleop/hal/master/master_factory.hpp"
+#include "teleop/hal/master/replay_master.hpp"
 
 namespace teleop::tools {
 namespace {

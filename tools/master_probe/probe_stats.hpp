@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "teleop/hal/master_sample.hpp"
+#include "teleop/hal/master/master_sample.hpp"
 
 namespace teleop::tools {
 

@@ -1,4 +1,4 @@
-#include "teleop/hal/can_error_frame.hpp"
+#include "teleop/hal/can/can_error_frame.hpp"
 
 #include <linux/can.h>
 #include <linux/can/error.h>

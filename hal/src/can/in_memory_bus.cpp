@@ -1,4 +1,4 @@
-#include "teleop/hal/in_memory_bus.hpp"
+#include "teleop/hal/can/in_memory_bus.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -6,8 +6,8 @@
 #include <ctime>
 #include <utility>
 
-#include "teleop/hal/can_codec.hpp"
-#include "teleop/hal/can_error.hpp"
+#include "teleop/hal/can/can_codec.hpp"
+#include "teleop/hal/can/can_error.hpp"
 
 namespace teleop::hal {
 namespace {

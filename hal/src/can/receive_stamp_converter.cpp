@@ -1,4 +1,4 @@
-#include "teleop/hal/receive_stamp_converter.hpp"
+#include "teleop/hal/can/receive_stamp_converter.hpp"
 
 #include <algorithm>
 #include <ctime>

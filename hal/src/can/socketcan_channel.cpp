@@ -1,4 +1,4 @@
-#include "teleop/hal/socketcan_channel.hpp"
+#include "teleop/hal/can/socketcan_channel.hpp"
 
 #include <linux/can.h>
 #include <linux/can/error.h>
@@ -16,8 +16,8 @@
 #include <cstring>
 #include <ctime>
 
-#include "teleop/hal/can_codec.hpp"
-#include "teleop/hal/can_error_frame.hpp"
+#include "teleop/hal/can/can_codec.hpp"
+#include "teleop/hal/can/can_error_frame.hpp"
 
 namespace teleop::hal {
 namespace {

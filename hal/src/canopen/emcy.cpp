@@ -1,6 +1,6 @@
 #include "teleop/hal/canopen/emcy.hpp"
 
-#include "teleop/hal/can_codec.hpp"
+#include "teleop/hal/can/can_codec.hpp"
 
 namespace teleop::hal::canopen {
 

@@ -1,6 +1,6 @@
 #include "teleop/hal/canopen/pdo_offsets.hpp"
 
-#include "teleop/hal/can_codec.hpp"
+#include "teleop/hal/can/can_codec.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
 
 namespace teleop::hal::canopen {

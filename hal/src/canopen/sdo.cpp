@@ -1,6 +1,6 @@
 #include "teleop/hal/canopen/sdo.hpp"
 
-#include "teleop/hal/can_codec.hpp"
+#include "teleop/hal/can/can_codec.hpp"
 
 namespace teleop::hal::canopen {
 

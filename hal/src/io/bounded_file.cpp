@@ -1,4 +1,4 @@
-#include "teleop/hal/bounded_file.hpp"
+#include "teleop/hal/io/bounded_file.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>

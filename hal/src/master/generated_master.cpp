@@ -1,10 +1,10 @@
-#include "teleop/hal/generated_master.hpp"
+#include "teleop/hal/master/generated_master.hpp"
 
 #include <cmath>
 #include <string>
 #include <system_error>
 
-#include "teleop/hal/master_error.hpp"
+#include "teleop/hal/master/master_error.hpp"
 
 namespace teleop::hal {
 

@@ -1,5 +1,5 @@
 // Text names of the master configuration enums (the tables are in master_config.hpp).
-#include "teleop/hal/master_config.hpp"
+#include "teleop/hal/master/master_config.hpp"
 
 namespace teleop::hal {
 

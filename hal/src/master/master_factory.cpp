@@ -1,10 +1,10 @@
-#include "teleop/hal/master_factory.hpp"
+#include "teleop/hal/master/master_factory.hpp"
 
-#include "teleop/hal/master_error.hpp"
-#include "teleop/hal/mock_master.hpp"
-#include "teleop/hal/replay_master.hpp"
+#include "teleop/hal/master/master_error.hpp"
+#include "teleop/hal/master/mock_master.hpp"
+#include "teleop/hal/master/replay_master.hpp"
 #ifdef TELEOP_HAVE_OPENHAPTICS
-#include "teleop/hal/openhaptics_master.hpp"
+#include "teleop/hal/master/openhaptics_master.hpp"
 #endif
 
 namespace teleop::hal {

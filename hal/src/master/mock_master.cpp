@@ -1,4 +1,4 @@
-#include "teleop/hal/mock_master.hpp"
+#include "teleop/hal/master/mock_master.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string>
 
-#include "teleop/hal/master_error.hpp"
+#include "teleop/hal/master/master_error.hpp"
 
 namespace teleop::hal {
 namespace {

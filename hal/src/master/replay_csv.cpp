@@ -13,8 +13,8 @@
 #include <utility>
 #include <vector>
 
-#include "teleop/hal/master_error.hpp"
-#include "teleop/hal/replay_master.hpp"
+#include "teleop/hal/master/master_error.hpp"
+#include "teleop/hal/master/replay_master.hpp"
 
 namespace teleop::hal {
 namespace {

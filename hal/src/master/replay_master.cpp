@@ -1,9 +1,9 @@
-#include "teleop/hal/replay_master.hpp"
+#include "teleop/hal/master/replay_master.hpp"
 
 #include <string>
 
-#include "teleop/hal/bounded_file.hpp"
-#include "teleop/hal/master_error.hpp"
+#include "teleop/hal/io/bounded_file.hpp"
+#include "teleop/hal/master/master_error.hpp"
 
 namespace teleop::hal {
 

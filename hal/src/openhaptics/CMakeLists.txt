@@ -39,7 +39,7 @@ message(STATUS "OpenHaptics backend: ${OPENHAPTICS_HD_LIBRARY}")
 add_library(teleop_hal_openhaptics STATIC ${TELEOP_OPENHAPTICS_SOURCES})
 target_include_directories(teleop_hal_openhaptics PUBLIC $<BUILD_INTERFACE:${hal_include}>)
 target_include_directories(teleop_hal_openhaptics SYSTEM PRIVATE ${OPENHAPTICS_INCLUDE_DIR})
-target_link_libraries(teleop_hal_openhaptics PUBLIC teleop_control teleop_hal_can
+target_link_libraries(teleop_hal_openhaptics PUBLIC teleop_control teleop_hal_core
                       ${OPENHAPTICS_HD_LIBRARY} PRIVATE teleop_warnings)
 target_link_libraries(teleop_hal_master PUBLIC teleop_hal_openhaptics)
 target_compile_definitions(teleop_hal_master PRIVATE TELEOP_HAVE_OPENHAPTICS=1)

@@ -1,7 +1,7 @@
 // OpenHaptics backend: the vendor's scheme (docs/reference.md#openhaptics-hd-api). Built against
 // the real SDK or, in the tests, against the project's stand-in of the HD API
 // (tests/master/hd_standin).
-#include "teleop/hal/openhaptics_master.hpp"
+#include "teleop/hal/master/openhaptics_master.hpp"
 
 #include <HD/hd.h>
 
@@ -11,8 +11,8 @@
 #include <cstdio>
 #include <string>
 
-#include "teleop/hal/master_channel.hpp"
-#include "teleop/hal/master_error.hpp"
+#include "teleop/hal/master/master_channel.hpp"
+#include "teleop/hal/master/master_error.hpp"
 
 namespace teleop::hal {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <cstddef>
 
-#include "teleop/hal/socketcan_channel.hpp"
+#include "teleop/hal/can/socketcan_channel.hpp"
 
 namespace teleop::hal::sim {
 

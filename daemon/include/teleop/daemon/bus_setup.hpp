@@ -9,7 +9,7 @@
 
 #include "teleop/daemon/config.hpp"
 #include "teleop/hal/canopen/drive_system.hpp"
-#include "teleop/hal/clock.hpp"
+#include "teleop/hal/core/clock.hpp"
 #include "teleop/hal/sim/can_backend.hpp"
 
 namespace teleop::daemon {

@@ -14,7 +14,7 @@
 #include "teleop/control/vector_filter.hpp"
 #include "teleop/daemon/log_sink.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
-#include "teleop/hal/master_config.hpp"
+#include "teleop/hal/master/master_config.hpp"
 
 namespace teleop::daemon {
 

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "teleop/hal/spsc_ring.hpp"
+#include "teleop/hal/core/spsc_ring.hpp"
 
 namespace teleop::daemon {
 

@@ -23,7 +23,7 @@
 #include "teleop/daemon/control_command.hpp"
 #include "teleop/daemon/control_protocol.hpp"
 #include "teleop/daemon/status_snapshot.hpp"
-#include "teleop/hal/seqlock.hpp"
+#include "teleop/hal/core/seqlock.hpp"
 
 namespace teleop::daemon {
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 
 #include "teleop/daemon/event_record.hpp"
-#include "teleop/hal/spsc_ring.hpp"
+#include "teleop/hal/core/spsc_ring.hpp"
 
 namespace teleop::daemon {
 

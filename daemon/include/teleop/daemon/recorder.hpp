@@ -15,7 +15,7 @@
 
 #include "teleop/control/error.hpp"
 #include "teleop/daemon/telemetry_record.hpp"
-#include "teleop/hal/spsc_ring.hpp"
+#include "teleop/hal/core/spsc_ring.hpp"
 
 namespace teleop::daemon {
 

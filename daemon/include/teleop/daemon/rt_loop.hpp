@@ -7,7 +7,7 @@
 
 #include "teleop/daemon/status_snapshot.hpp"
 #include "teleop/daemon/timing_histogram.hpp"
-#include "teleop/hal/clock.hpp"
+#include "teleop/hal/core/clock.hpp"
 
 namespace teleop::daemon {
 

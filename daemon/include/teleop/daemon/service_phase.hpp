@@ -10,7 +10,7 @@
 #include <string>
 
 #include "teleop/daemon/config.hpp"
-#include "teleop/hal/clock.hpp"
+#include "teleop/hal/core/clock.hpp"
 
 namespace teleop::daemon {
 

@@ -27,8 +27,8 @@
 #include "teleop/daemon/status_snapshot.hpp"
 #include "teleop/daemon/telemetry_record.hpp"
 #include "teleop/hal/canopen/drive_system.hpp"
-#include "teleop/hal/master_device.hpp"
-#include "teleop/hal/seqlock.hpp"
+#include "teleop/hal/core/seqlock.hpp"
+#include "teleop/hal/master/master_device.hpp"
 
 namespace teleop::daemon {
 

@@ -8,7 +8,7 @@
 
 #include "teleop/daemon/controller_setup.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
-#include "teleop/hal/master_factory.hpp"
+#include "teleop/hal/master/master_factory.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -13,8 +13,8 @@
 #include "teleop/control/teleop_controller.hpp"
 #include "teleop/daemon/controller_setup.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
-#include "teleop/hal/generated_master.hpp"
-#include "teleop/hal/mock_master.hpp"
+#include "teleop/hal/master/generated_master.hpp"
+#include "teleop/hal/master/mock_master.hpp"
 
 namespace teleop::daemon::detail {
 namespace {

@@ -8,7 +8,7 @@
 #include "config_reader.hpp"
 #include "config_sections.hpp"
 #include "config_yaml.hpp"
-#include "teleop/hal/bounded_file.hpp"
+#include "teleop/hal/io/bounded_file.hpp"
 
 namespace teleop::daemon {
 namespace {

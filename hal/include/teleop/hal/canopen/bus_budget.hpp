@@ -5,12 +5,12 @@
 #include <string>
 #include <vector>
 
-#include "teleop/hal/can_bit_timing.hpp"
+#include "teleop/hal/can/can_bit_timing.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
 
 namespace teleop::hal::canopen {
 
-// Frame bit counts come from teleop/hal/can_bit_timing.hpp (can_frame_bits, can_fd_frame_bits).
+// Frame bit counts come from teleop/hal/can/can_bit_timing.hpp (can_frame_bits, can_fd_frame_bits).
 
 /// Budget of one bus.
 struct BusBudget {

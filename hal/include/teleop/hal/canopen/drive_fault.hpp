@@ -3,7 +3,7 @@
 #include <array>
 #include <cstdint>
 
-#include "teleop/hal/clock.hpp"
+#include "teleop/hal/core/clock.hpp"
 
 namespace teleop::hal::canopen {
 

@@ -25,13 +25,13 @@
 #include <string>
 
 #include "teleop/control/types.hpp"
-#include "teleop/hal/can_channel.hpp"
+#include "teleop/hal/can/can_channel.hpp"
 #include "teleop/hal/canopen/cia402.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
 #include "teleop/hal/canopen/drive_fault.hpp"
 #include "teleop/hal/canopen/drive_service.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
-#include "teleop/hal/clock.hpp"
+#include "teleop/hal/core/clock.hpp"
 
 namespace teleop::hal::canopen {
 

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <optional>
 
-#include "teleop/hal/can_frame.hpp"
+#include "teleop/hal/can/can_frame.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
 
 namespace teleop::hal::canopen {

@@ -4,7 +4,7 @@
 // decodes by the mapping instead of fixed positions. Allocation-free, usable in the 1 kHz loop.
 #include <cstdint>
 
-#include "teleop/hal/can_frame.hpp"
+#include "teleop/hal/can/can_frame.hpp"
 #include "teleop/hal/canopen/pdo.hpp"
 
 namespace teleop::hal::canopen {

@@ -5,10 +5,10 @@
 #include <chrono>
 #include <cstdint>
 
-#include "teleop/hal/can_channel.hpp"
+#include "teleop/hal/can/can_channel.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
 #include "teleop/hal/canopen/sdo.hpp"
-#include "teleop/hal/clock.hpp"
+#include "teleop/hal/core/clock.hpp"
 
 namespace teleop::hal::canopen {
 

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "teleop/hal/can_channel.hpp"
+#include "teleop/hal/can/can_channel.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
-#include "teleop/hal/clock.hpp"
+#include "teleop/hal/core/clock.hpp"
 #include "teleop/hal/sim/emulated_bus.hpp"
 #include "teleop/hal/sim/emulated_drive.hpp"
 

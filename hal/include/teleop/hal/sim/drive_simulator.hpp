@@ -8,7 +8,7 @@
 #include <memory>
 #include <vector>
 
-#include "teleop/hal/can_channel.hpp"
+#include "teleop/hal/can/can_channel.hpp"
 #include "teleop/hal/sim/emulated_drive.hpp"
 
 namespace teleop::hal::sim {

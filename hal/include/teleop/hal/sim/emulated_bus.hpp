@@ -27,11 +27,11 @@
 #include <string_view>
 #include <vector>
 
-#include "teleop/hal/can_bit_timing.hpp"
-#include "teleop/hal/can_channel.hpp"
+#include "teleop/hal/can/can_bit_timing.hpp"
+#include "teleop/hal/can/can_channel.hpp"
+#include "teleop/hal/can/in_memory_bus.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
-#include "teleop/hal/clock.hpp"
-#include "teleop/hal/in_memory_bus.hpp"
+#include "teleop/hal/core/clock.hpp"
 #include "teleop/hal/sim/drive_simulator.hpp"
 #include "teleop/hal/sim/emulated_drive.hpp"
 

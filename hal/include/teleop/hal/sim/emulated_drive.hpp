@@ -13,7 +13,7 @@
 #include <optional>
 
 #include "teleop/control/servo_plant.hpp"
-#include "teleop/hal/can_channel.hpp"
+#include "teleop/hal/can/can_channel.hpp"
 #include "teleop/hal/canopen/cia402.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
 #include "teleop/hal/sim/object_dictionary.hpp"

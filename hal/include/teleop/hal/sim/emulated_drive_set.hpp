@@ -5,9 +5,9 @@
 #include <memory>
 #include <vector>
 
-#include "teleop/hal/can_channel.hpp"
+#include "teleop/hal/can/can_channel.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
-#include "teleop/hal/clock.hpp"
+#include "teleop/hal/core/clock.hpp"
 #include "teleop/hal/sim/drive_simulator.hpp"
 
 namespace teleop::hal::sim {

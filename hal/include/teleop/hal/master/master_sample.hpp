@@ -7,7 +7,7 @@
 #include <type_traits>
 
 #include "teleop/control/types.hpp"
-#include "teleop/hal/clock.hpp"
+#include "teleop/hal/core/clock.hpp"
 
 namespace teleop::hal {
 

@@ -18,7 +18,7 @@
 // Real-time safe: no allocation, no locks; one thread at a time.
 #include <cstdint>
 
-#include "teleop/hal/clock.hpp"
+#include "teleop/hal/core/clock.hpp"
 
 namespace teleop::hal {
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "teleop/control/omni_kinematics.hpp"
-#include "teleop/hal/generated_master.hpp"
+#include "teleop/hal/master/generated_master.hpp"
 
 namespace teleop::hal {
 

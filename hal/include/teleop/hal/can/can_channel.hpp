@@ -9,7 +9,7 @@
 #include <span>
 #include <string_view>
 
-#include "teleop/hal/can_frame.hpp"
+#include "teleop/hal/can/can_frame.hpp"
 
 namespace teleop::hal {
 

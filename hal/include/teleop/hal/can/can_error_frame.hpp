@@ -3,7 +3,7 @@
 #include <array>
 #include <cstdint>
 
-#include "teleop/hal/can_channel.hpp"
+#include "teleop/hal/can/can_channel.hpp"
 
 namespace teleop::hal {
 

@@ -3,8 +3,8 @@
 // stop -> close. Backends: mock (embedded default), replay (CSV), openhaptics (vendor SDK).
 #include <string>
 
-#include "teleop/hal/master_error.hpp"
-#include "teleop/hal/master_sample.hpp"
+#include "teleop/hal/master/master_error.hpp"
+#include "teleop/hal/master/master_sample.hpp"
 
 namespace teleop::hal {
 

@@ -7,10 +7,10 @@
 #include <vector>
 
 #include "teleop/control/field_issue.hpp"
-#include "teleop/hal/clock.hpp"
-#include "teleop/hal/master_channel.hpp"
-#include "teleop/hal/master_config.hpp"
-#include "teleop/hal/master_device.hpp"
+#include "teleop/hal/core/clock.hpp"
+#include "teleop/hal/master/master_channel.hpp"
+#include "teleop/hal/master/master_config.hpp"
+#include "teleop/hal/master/master_device.hpp"
 
 namespace teleop::hal {
 

@@ -22,7 +22,7 @@
 //   arbitration part (extended: 36 dynamic arbitration bits -> 8).
 #include <cstdint>
 
-#include "teleop/hal/can_frame.hpp"
+#include "teleop/hal/can/can_frame.hpp"
 
 namespace teleop::hal {
 

@@ -32,10 +32,10 @@
 #include <string>
 #include <vector>
 
-#include "teleop/hal/can_bit_timing.hpp"
-#include "teleop/hal/can_channel.hpp"
-#include "teleop/hal/can_channel_status.hpp"
-#include "teleop/hal/clock.hpp"
+#include "teleop/hal/can/can_bit_timing.hpp"
+#include "teleop/hal/can/can_channel.hpp"
+#include "teleop/hal/can/can_channel_status.hpp"
+#include "teleop/hal/core/clock.hpp"
 
 namespace teleop::hal {
 

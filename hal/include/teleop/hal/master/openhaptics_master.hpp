@@ -4,9 +4,9 @@
 // the tests against the project's stand-in of the HD API. The vendor header is not included here.
 #include <memory>
 
-#include "teleop/hal/clock.hpp"
-#include "teleop/hal/master_config.hpp"
-#include "teleop/hal/master_device.hpp"
+#include "teleop/hal/core/clock.hpp"
+#include "teleop/hal/master/master_config.hpp"
+#include "teleop/hal/master/master_device.hpp"
 
 namespace teleop::hal {
 

@@ -22,10 +22,10 @@
 #include <string>
 #include <vector>
 
-#include "teleop/hal/can_channel.hpp"
-#include "teleop/hal/can_channel_status.hpp"
-#include "teleop/hal/can_error.hpp"
-#include "teleop/hal/receive_stamp_converter.hpp"
+#include "teleop/hal/can/can_channel.hpp"
+#include "teleop/hal/can/can_channel_status.hpp"
+#include "teleop/hal/can/can_error.hpp"
+#include "teleop/hal/can/receive_stamp_converter.hpp"
 
 namespace teleop::hal {
 

@@ -5,7 +5,7 @@
 #include <atomic>
 #include <cstdint>
 
-#include "teleop/hal/can_channel.hpp"
+#include "teleop/hal/can/can_channel.hpp"
 
 namespace teleop::hal {
 

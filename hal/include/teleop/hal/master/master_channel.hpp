@@ -7,8 +7,8 @@
 #include <cstring>
 #include <string_view>
 
-#include "teleop/hal/master_sample.hpp"
-#include "teleop/hal/seqlock.hpp"
+#include "teleop/hal/core/seqlock.hpp"
+#include "teleop/hal/master/master_sample.hpp"
 
 namespace teleop::hal {
 

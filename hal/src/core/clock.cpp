@@ -1,4 +1,4 @@
-#include "teleop/hal/clock.hpp"
+#include "teleop/hal/core/clock.hpp"
 
 #include <cerrno>
 #include <ctime>

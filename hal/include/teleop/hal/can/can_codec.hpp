@@ -6,8 +6,8 @@
 #include <initializer_list>
 #include <type_traits>
 
-#include "teleop/hal/can_channel.hpp"
-#include "teleop/hal/can_frame.hpp"
+#include "teleop/hal/can/can_channel.hpp"
+#include "teleop/hal/can/can_frame.hpp"
 
 namespace teleop::hal {
 

@@ -2,9 +2,9 @@
 // Creates the configured master backend.
 #include <memory>
 
-#include "teleop/hal/clock.hpp"
-#include "teleop/hal/master_config.hpp"
-#include "teleop/hal/master_device.hpp"
+#include "teleop/hal/core/clock.hpp"
+#include "teleop/hal/master/master_config.hpp"
+#include "teleop/hal/master/master_device.hpp"
 
 namespace teleop::hal {
 
