@@ -15,6 +15,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   add_executable(teleopd src/main.cpp)
   target_link_libraries(teleopd PRIVATE teleop_daemon CLI11::CLI11 teleop_warnings)
   target_compile_definitions(teleopd PRIVATE TELEOP_VERSION="${PROJECT_VERSION}")
+  # CLI11's inlined string code trips GCC 12's -Wnull-dereference (a false positive in the header).
+  set_source_files_properties(src/main.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
   install(TARGETS teleopd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/teleopctl.cpp)

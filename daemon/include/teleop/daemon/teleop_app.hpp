@@ -155,6 +155,10 @@ class TeleopApp final : public CycleHandler {
   std::unique_ptr<hal::MasterDevice> master_;
   std::unique_ptr<BusSet> buses_;
   std::unique_ptr<hal::canopen::DriveSystem> drives_;
+  /// The two sides of drives_, kept apart by type: the cycle (app_cycle.cpp) holds only the
+  /// real-time interface, the service steps (start, fault reset, shutdown) only the blocking one.
+  hal::canopen::DriveCycle* rt_drives_{nullptr};
+  hal::canopen::DriveServices* drive_services_{nullptr};
   std::unique_ptr<control::TeleopController> controller_;
   std::unique_ptr<control::VectorFilter<3>> record_filter_;  // master filter copy, for telemetry
   bool record_filter_primed_{false};

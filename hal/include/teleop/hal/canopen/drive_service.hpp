@@ -55,4 +55,36 @@ struct StopReport {
   [[nodiscard]] bool all_done() const noexcept { return done == joints; }
 };
 
+/// The drive layer's blocking services (implemented by DriveSystem): each waits for the drives'
+/// answers on the Clock, throws CanopenError subclasses (the stops return a StopReport instead) and
+/// hands every fault it sees to the service fault sink at once. Never called from the SCHED_FIFO
+/// loop: the daemon runs them between cycles at normal priority (ServiceSupervision), so the drive
+/// peers and the SDO replies a service waits for are not starved. The real-time side is DriveCycle.
+class DriveServices {
+ public:
+  DriveServices() = default;
+  DriveServices(const DriveServices&) = delete;
+  DriveServices& operator=(const DriveServices&) = delete;
+  DriveServices(DriveServices&&) = delete;
+  DriveServices& operator=(DriveServices&&) = delete;
+
+  /// NMT reset, SDO configuration, NMT start (DriveSystem::configure()).
+  virtual void configure() = 0;
+  /// CiA 402 transitions to operation enabled, target := actual first.
+  virtual void enable() = 0;
+  /// Shutdown of every energised drive, waiting for confirmation; never throws on a drive's answer.
+  virtual StopReport disable() = 0;
+  /// Quick stop of every energised drive, waiting for confirmation; never throws on an answer.
+  virtual StopReport quick_stop() = 0;
+  /// Fault reset of every drive in fault, waiting for switch on disabled.
+  virtual void fault_reset() = 0;
+  /// Installs the sink that receives each fault a service sees, at once (empty = none).
+  virtual void set_service_fault_sink(ServiceFaultSink sink) = 0;
+  /// Faults seen by the last service call (valid until the next one starts).
+  [[nodiscard]] virtual const FaultList& last_service_faults() const noexcept = 0;
+
+ protected:
+  ~DriveServices() = default;
+};
+
 }  // namespace teleop::hal::canopen

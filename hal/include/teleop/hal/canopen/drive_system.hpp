@@ -1,13 +1,15 @@
 #pragma once
 // The drive system: N CiA 402 drives in CSP on one or more CAN buses, seen as a joint vector.
 //
-// Non-real-time services (blocking on the Clock, throwing CanopenError subclasses): configure(),
-// enable(), disable(), quick_stop(), fault_reset(). They wait by sleeping (1 ms steps on the
+// It implements both sides of the drive layer: DriveServices (drive_service.hpp), the
+// non-real-time services (blocking on the Clock, throwing CanopenError subclasses): configure(),
+// enable(), disable(), quick_stop(), fault_reset(); and DriveCycle (drive_cycle.hpp), the
+// real-time interface the loop holds. They wait by sleeping (1 ms steps on the
 // Clock, never spinning), keep the master heartbeat going and hand every fault they see to the
 // service fault sink at once; a fault that makes the service fail is also in its exception text.
 // Nothing seen during a service is left for read_feedback(). Real-time safe (no allocation, no
 // lock, no blocking, no SDO): read_feedback() and write_commands(), called once per cycle in that
-// order.
+// order, and request_quick_stop().
 //
 // Threads: the object is not thread-safe; every call may come from any thread, one at a time (a
 // service must not overlap the cycle). The services need no real-time priority: call them from a
@@ -28,6 +30,8 @@
 #include "teleop/hal/can_channel.hpp"
 #include "teleop/hal/canopen/cia402.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
+#include "teleop/hal/canopen/drive_cycle.hpp"
+#include "teleop/hal/canopen/drive_feedback.hpp"
 #include "teleop/hal/canopen/drive_fault.hpp"
 #include "teleop/hal/canopen/drive_service.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
@@ -35,45 +39,14 @@
 
 namespace teleop::hal::canopen {
 
-/// Largest number of drives (joints) of one drive system.
-inline constexpr int kMaxDrives = 16;
-/// Largest number of buses of one drive system.
-inline constexpr int kMaxBuses = 4;
 static_assert(std::tuple_size_v<decltype(StopReport::outcome)> == kMaxDrives);
 
 /// Channels by bus name (BusConfig::name → channel). The channels must outlive the DriveSystem.
 using ChannelMap = std::map<std::string, CanChannel*, std::less<>>;
 
-/// Per-drive state as seen by the master in the current cycle (indexed by joint).
-struct DriveStatus {
-  Cia402State state{Cia402State::kUnknown};  ///< decoded from the last statusword
-  std::uint16_t statusword{0};               ///< last statusword
-  NmtState nmt{NmtState::kUnknown};          ///< last heartbeat state
-  bool heartbeat_ok{false};                  ///< heartbeat seen within the timeout
-  bool feedback_fresh{false};                ///< position TPDO received this cycle
-  int missed_tpdo{0};                        ///< consecutive expected TPDOs not received
-  std::int32_t position_counts{0};           ///< last 0x6064 [counts]
-  std::int32_t target_counts{0};             ///< last commanded 0x607A [counts]
-  TimeNs last_heartbeat_ns{0};  ///< receive time of the last heartbeat [ns] (Clock time)
-};
-
-/// Result of read_feedback(): one cycle's measurement.
-struct CycleFeedback {
-  int joints{0};                                 ///< number of joints (drives)
-  std::array<double, kMaxDrives> positions{};    ///< measured joint positions [rad or m]
-  std::array<DriveStatus, kMaxDrives> drives{};  ///< status per joint
-  FaultList faults;                              ///< faults detected since the previous call
-  bool all_operation_enabled{false};             ///< every drive reports operation enabled
-  TimeNs time_ns{0};                             ///< time of the read [ns]
-  std::uint64_t cycle{0};                        ///< number of SYNCs sent so far
-
-  /// Measured positions as the slave joint vector (first 6 joints).
-  [[nodiscard]] control::JointVector joint_vector() const noexcept;
-};
-
 /// Master of the drive system. Construction validates the configuration and checks the bus budget
 /// (throws DriveConfigError with the budget message when over the ceiling).
-class DriveSystem {
+class DriveSystem final : public DriveCycle, public DriveServices {
  public:
   /// `channels` must hold one channel per configured bus name; `clock` paces every wait.
   DriveSystem(DriveSystemConfig config, const ChannelMap& channels, Clock& clock);
@@ -86,47 +59,47 @@ class DriveSystem {
   /// then NMT start, confirmed by an operational heartbeat or a PDO from each drive within
   /// heartbeat_timeout_ms. Throws SdoError / DriveStateError / BusError with the drive named; a
   /// drive that stays pre-operational fails with the node-state fault (state seen, expected).
-  void configure();
+  void configure() override;
   /// Drives every drive to operation enabled, one confirmed transition at a time (fault reset
   /// first when in fault at the start), after writing target := actual. Throws DriveStateError on
   /// timeout, and at once on a fault seen meanwhile (fault_stops_service()) or a lost heartbeat.
-  void enable();
+  void enable() override;
   /// Shutdown (→ ready to switch on; from quick stop active: disable voltage) on every energised
   /// drive; waits up to enable_timeout_ms in all for confirmation. Never throws on a drive's
   /// answer: the report says which drives are disabled, in fault, not responding or never started.
-  StopReport disable();
+  StopReport disable() override;
   /// Quick stop on every energised drive; waits up to enable_timeout_ms in all until each reports
   /// quick stop active or switch on disabled. Report as for disable().
-  StopReport quick_stop();
+  StopReport quick_stop() override;
   /// Fault reset (rising edge of controlword bit 7) on every drive in fault; waits for switch on
   /// disabled. Throws DriveStateError on timeout, and at once on a new fault seen meanwhile.
-  void fault_reset();
+  void fault_reset() override;
 
   /// Installs the sink that receives each fault a service sees, at once (empty = none; the faults
   /// are still in last_service_faults()).
-  void set_service_fault_sink(ServiceFaultSink sink);
+  void set_service_fault_sink(ServiceFaultSink sink) override;
   /// Faults seen by the last service call (valid until the next one starts).
-  [[nodiscard]] const FaultList& last_service_faults() const noexcept;
+  [[nodiscard]] const FaultList& last_service_faults() const noexcept override;
 
   /// RT: drains every bus (TPDOs, statuswords, EMCY, heartbeats, error state), checks timeouts and
   /// returns this cycle's feedback and faults (valid until the next call).
-  const CycleFeedback& read_feedback() noexcept;
+  const CycleFeedback& read_feedback() noexcept override;
   /// RT: checks and converts `joint_targets` [rad or m] (size = joints), sends one RPDO per drive,
   /// then SYNC on each bus, and the master heartbeat when due. Returns the number of faults it
   /// queued (reported by the next read_feedback, also listed in last_write_faults()).
-  int write_commands(std::span<const double> joint_targets) noexcept;
+  int write_commands(std::span<const double> joint_targets) noexcept override;
   /// RT: same for a 6-joint vector.
-  int write_commands(const control::JointVector& joint_targets) noexcept;
+  int write_commands(const control::JointVector& joint_targets) noexcept override;
   /// RT: sends the quick-stop controlword to every drive now (no wait); the drives hold.
-  void request_quick_stop() noexcept;
+  void request_quick_stop() noexcept override;
 
   /// Last commanded (absolute) joint targets [rad or m]; after enable() they equal the measured
   /// positions, so the daemon starts its increments from here and nothing jumps.
-  [[nodiscard]] std::span<const double> commanded_positions() const noexcept;
+  [[nodiscard]] std::span<const double> commanded_positions() const noexcept override;
   /// Faults queued by the last write_commands().
   [[nodiscard]] const FaultList& last_write_faults() const noexcept;
   /// Number of joints.
-  [[nodiscard]] int joints() const noexcept;
+  [[nodiscard]] int joints() const noexcept override;
   /// Configuration in use.
   [[nodiscard]] const DriveSystemConfig& config() const noexcept;
   /// Human-readable one-line description of a fault (non-RT: allocates), naming joint/bus/node.

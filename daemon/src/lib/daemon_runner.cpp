@@ -1,0 +1,252 @@
+// DaemonRunner: teleopd's process wiring (see daemon_runner.hpp).
+#include "teleop/daemon/daemon_runner.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <memory>
+#include <string>
+#include <thread>
+#include <utility>
+
+#include "teleop/daemon/control_server.hpp"
+#include "teleop/daemon/log_service.hpp"
+#include "teleop/daemon/recorder.hpp"
+#include "teleop/daemon/rt_setup.hpp"
+#include "teleop/daemon/service_phase.hpp"
+#include "teleop/daemon/service_supervision.hpp"
+#include "teleop/daemon/stop_signals.hpp"
+#include "teleop/daemon/systemd_notifier.hpp"
+#include "teleop/daemon/systemd_watchdog.hpp"
+#include "teleop/daemon/teleop_app.hpp"
+#include "teleop/hal/clock.hpp"
+
+namespace teleop::daemon {
+namespace {
+
+LogConfig log_config_of(const DaemonConfig& cfg) {
+  LogConfig lc;
+  lc.level = cfg.logging.level;
+  lc.rate_limit.burst = static_cast<std::uint32_t>(std::max(1, cfg.logging.rate_limit_per_s));
+  lc.rate_limit.window_ns = cfg.logging.rate_limit_per_s > 0 ? 1'000'000'000 : 0;
+  lc.sink = cfg.logging.target;
+  return lc;
+}
+
+/// Prints the end-of-run summary (the demo reads these lines).
+void print_run_summary(const TeleopApp& app, const DaemonConfig& cfg, std::ostream& os) {
+  const LoopStats s = app.timing().summary();
+  const TrackingStats& tr = app.tracking();
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "summary: following %.3f s; tracking error (measured) rms %.4f mm max %.4f mm; "
+                "(command) rms %.5f mm max %.5f mm\n",
+                static_cast<double>(tr.samples) * s.period_us * 1e-6, tr.measured_rms() * 1e3,
+                tr.measured_max * 1e3, tr.command_rms() * 1e3, tr.command_max * 1e3);
+  os << line;
+  std::snprintf(line, sizeof(line),
+                "summary: loop %llu cycles; wake-up latency p50 %.1f us p99 %.1f us max %.1f us; "
+                "compute p50 %.1f us p99 %.1f us max %.1f us; overruns %llu\n",
+                static_cast<unsigned long long>(s.cycles), s.wake_latency.p50_us,
+                s.wake_latency.p99_us, s.wake_latency.max_us, s.compute.p50_us, s.compute.p99_us,
+                s.compute.max_us, static_cast<unsigned long long>(s.overruns));
+  os << line;
+  os << "summary: bus load";
+  for (std::size_t i = 0; i < cfg.can.system.buses.size(); ++i) {
+    std::snprintf(line, sizeof(line), " %s %.1f %%", cfg.can.system.buses[i].interface.c_str(),
+                  app.bus_load_percent(i));
+    os << line;
+  }
+  os << "\n";
+  const AppCounters& c = app.counters();
+  os << "summary: engagements " << c.engagements << ", faults " << c.faults << ", limited cycles "
+     << c.limited_cycles << ", near-singular cycles " << c.near_singular_cycles
+     << ", tip-speed-limited cycles " << c.tip_speed_limited_cycles << ", final state "
+     << to_string(app.state()) << "\n";
+}
+
+/// The application's non-RT messages go to the journal/console logger at their severity.
+void route_messages(TeleopApp& app, spdlog::logger& logger) {
+  app.set_message_sink([&logger](Severity severity, const std::string& text) {
+    switch (severity) {
+      case Severity::kDebug:
+        logger.debug("{}", text);
+        break;
+      case Severity::kInfo:
+        logger.info("{}", text);
+        break;
+      case Severity::kWarning:
+        logger.warn("{}", text);
+        break;
+      case Severity::kError:
+        logger.error("{}", text);
+        break;
+      case Severity::kCritical:
+        logger.critical("{}", text);
+        break;
+    }
+  });
+}
+
+/// Hands the loop's telemetry to the recorder only while it records.
+class RecorderSink final : public TelemetrySink {
+ public:
+  explicit RecorderSink(Recorder& recorder) : recorder_(recorder) {}
+  void push(const TelemetryRecord& record) noexcept override {
+    if (recorder_.active()) {
+      (void)recorder_.push(record);
+    }
+  }
+
+ private:
+  Recorder& recorder_;
+};
+
+/// The control socket, or null when it cannot be opened: not safety-relevant, the daemon runs
+/// without it (teleopctl will not connect) and says why.
+std::unique_ptr<ControlServer> open_control_socket(const DaemonConfig& cfg, TeleopApp& app,
+                                                   Recorder& recorder, spdlog::logger& logger) {
+  ControlServerConfig sc;
+  sc.socket_path = cfg.control_socket.path;
+  sc.mode = static_cast<mode_t>(cfg.control_socket.mode);
+  auto server = std::make_unique<ControlServer>(sc, app.commands(), app.status(), &recorder);
+  try {
+    server->start();
+    logger.info("control socket {}", sc.socket_path);
+  } catch (const std::exception& e) {
+    logger.error("control socket not available: {}", e.what());
+    return nullptr;
+  }
+  return server;
+}
+
+}  // namespace
+
+DaemonRunner::DaemonRunner(const DaemonConfig& cfg, RunOptions options, std::ostream& out,
+                           std::ostream& err)
+    : cfg_(cfg), options_(std::move(options)), out_(out), err_(err) {}
+
+int DaemonRunner::run() {
+  LogService log(log_config_of(cfg_));
+  log.start();
+  auto& logger = log.logger();
+  SystemdNotifier notifier;
+  std::unique_ptr<hal::Clock> clock;
+  if (options_.sim_time) {
+    clock = std::make_unique<hal::SimClock>(1'000'000'000);
+  } else {
+    clock = std::make_unique<hal::MonotonicClock>();
+  }
+  int exit_code = 0;
+  std::unique_ptr<TeleopApp> app;
+  try {
+    app = std::make_unique<TeleopApp>(cfg_, *clock, log.events());
+  } catch (const std::exception& e) {
+    err_ << "teleopd: cannot start: " << e.what() << "\n";
+    log.stop();
+    return 1;
+  }
+  route_messages(*app, logger);
+  RecorderConfig recorder_config;
+  recorder_config.decimation = cfg_.recording.decimation;
+  Recorder recorder(recorder_config);
+  RecorderSink sink(recorder);
+  app->set_telemetry_sink(&sink);
+  const std::string record_file = !options_.record.empty()     ? options_.record
+                                  : cfg_.recording.enabled ? cfg_.recording.path
+                                                          : std::string();
+  if (!record_file.empty()) {
+    try {
+      logger.info("recording to {}", recorder.start(record_file));
+    } catch (const std::exception& e) {
+      logger.error("cannot record: {}", e.what());
+    }
+  }
+  std::unique_ptr<ControlServer> server;
+  if (cfg_.control_socket.enabled && !options_.sim_time) {
+    server = open_control_socket(cfg_, *app, recorder, logger);
+  }
+  const hal::MonotonicClock service_clock;
+  ServiceProgress progress(options_.sim_time ? *clock : static_cast<const hal::Clock&>(service_clock));
+  ServiceSupervision supervision(cfg_, notifier, progress,
+                                 [&logger](const std::string& w) { logger.warn("{}", w); });
+  app->set_service_listener(&supervision);
+  WatchdogSupervisor watchdog(notifier, app->cycle_counter(), [&app]() {
+    const StatusSnapshot s = app->status().load();
+    return std::string(to_string(s.state)) +
+           (fixed_text(s.reason).empty() ? "" : ": " + std::string(fixed_text(s.reason)));
+  });
+  watchdog.set_service_progress(&progress);
+
+  // Runs on the loop thread (or the main thread with --sim-time). The service steps (start-up,
+  // fault reset, shutdown) run at normal priority, the cycle at SCHED_FIFO (ServiceSupervision).
+  auto body = [&]() {
+    supervision.begin_step(ServiceStep::kStartUp);
+    try {
+      app->start();
+    } catch (const std::exception& e) {
+      err_ << "teleopd: start-up failed: " << e.what() << "\n";
+      exit_code = 1;
+      supervision.begin_stop("start-up failed, stopping the drives that started");
+      app->shutdown();
+      supervision.begin_step(ServiceStep::kExit);
+      return;
+    }
+    supervision.end_steps();
+    notifier.ready("ready: drives enabled");
+    watchdog.start();
+    app->run(stop_flag(), options_.duration_s);
+    exit_code = report_stop_signal(logger);
+    // The stop begins: STOPPING=1 at once; the supervisor keeps the watchdog fed through every
+    // shutdown step within its bound (systemd re-arms its watchdog on each WATCHDOG=1, also
+    // after SIGTERM), and EXTEND_TIMEOUT_USEC= covers a bound beyond TimeoutStopSec=.
+    supervision.begin_stop(stop_flag().load(std::memory_order_acquire) ? "signal received"
+                                                                       : "run time over");
+    app->shutdown();
+    supervision.begin_step(ServiceStep::kExit);
+  };
+
+  if (options_.sim_time) {
+    body();
+  } else {
+    std::thread loop_thread([&]() {
+      const RtSetupResult rt = apply_realtime(cfg_.loop);
+      for (const std::string& w : rt.warnings) {
+        logger.warn("real-time: {}", w);
+      }
+      if (!rt.complete() && cfg_.loop.require_realtime) {
+        logger.critical("loop.require_realtime is set and real-time set-up failed; not starting");
+        err_ << "teleopd: real-time set-up failed and loop.require_realtime is set\n";
+        exit_code = 1;
+        return;
+      }
+      if (rt.sched_fifo) {
+        supervision.use_realtime();
+        watchdog.set_fifo_priority(std::min(cfg_.loop.priority + 1, 99));
+      }
+      body();
+    });
+    loop_thread.join();
+  }
+  watchdog.stop();
+  if (server) {
+    server->stop();
+  }
+  if (recorder.active()) {
+    const RecorderStatus rs = recorder.stop();
+    out_ << "recording: " << rs.path << " (" << rs.rows_written << " rows, " << rs.dropped
+              << " dropped)\n";
+  }
+  print_run_summary(*app, cfg_, out_);
+  const WatchdogStats ws = watchdog.stats();
+  out_ << "summary: watchdog: " << ws.pets << " pets (" << ws.shutdown_pets
+            << " fed during the stop, " << ws.service_pets - ws.shutdown_pets
+            << " during fault resets), " << ws.stalls << " stalled checks\n";
+  app.reset();
+  log.stop();
+  return exit_code;
+}
+
+}  // namespace teleop::daemon
