@@ -126,11 +126,14 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   if (!in.engaged) {
     engaged_ = false;
     prev_master_filtered_ = pm;
-    return hold(false);
+    StepOutput held = hold(false);
+    held.master_filtered = pm;
+    return held;
   }
 
   StepOutput out;
   out.flags.engaged = true;
+  out.master_filtered = pm;
 
   Isometry3 x_cmd;
   Matrix6 jac;
@@ -203,7 +206,9 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   out.flags.tip_speed_limited = tip_limiter_.limit(chain_, x_cmd.translation(), q_int_, dt, dq);
   const JointVector q_next = q_int_ + dq;
   if (!q_next.allFinite()) {
-    return hold(true);
+    StepOutput held = hold(true);
+    held.master_filtered = pm;
+    return held;
   }
   q_int_ = q_next;
 

@@ -20,8 +20,8 @@ teleop_add_test(NAME daemon_fault_test SOURCES daemon_fault_test.cpp daemon_clut
                 DEPS teleop_daemon LABELS integration TIMEOUT 600)
 target_compile_definitions(daemon_fault_test PRIVATE ${daemon_test_defs})
 
-# DaemonRunner (main's wiring) in simulated time.
-teleop_add_test(NAME daemon_runner_test SOURCES daemon_runner_test.cpp
+# DaemonRunner (main's wiring) in simulated time; the recorded filtered master column.
+teleop_add_test(NAME daemon_runner_test SOURCES daemon_runner_test.cpp daemon_record_filter_test.cpp
                 DEPS teleop_daemon LABELS integration TIMEOUT 300)
 target_compile_definitions(daemon_runner_test PRIVATE ${daemon_test_defs})
 

@@ -277,6 +277,7 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
     log_transition(t, now);
   }
 
+  stepped_this_cycle_ = false;
   if (sm_.operational()) {
     // A short stale gap while following holds the command (the controller keeps its anchors).
     const bool hold = sm_.following() && !master_ok;
@@ -290,6 +291,7 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
       in.measured_joints = measured_;
       in.dt_s = static_cast<double>(info.dt_ns) * 1e-9;
       last_output_ = controller_->step(in);
+      stepped_this_cycle_ = true;
       const control::JointVector& candidate = last_output_.joint_command;
       const auto& lim = controller_->limits();
       const bool in_limits = (candidate.array() >= lim.position_min.array() - 1e-9).all() &&

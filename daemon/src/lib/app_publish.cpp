@@ -71,14 +71,10 @@ void TeleopApp::record(const CycleInfo& info, const hal::MasterSample& sample,
   r.master_buttons = sample.buttons;
   r.scale_k = scale_k_;
   r.master_raw_m = sample.position_m;
-  // The controller's filter is internal: a copy of the same filter runs here, for the record.
-  const control::Vector3 raw = sample.position();
-  if (raw.allFinite()) {
-    if (!record_filter_primed_) {
-      record_filter_->reset(raw);
-      record_filter_primed_ = true;
-    }
-    const control::Vector3 f = record_filter_->filter(raw, static_cast<double>(info.dt_ns) * 1e-9);
+  // The master position the controller's filter gave this cycle (StepOutput), NaN in a cycle the
+  // controller did not step (not operational, or holding through a stale gap).
+  if (stepped_this_cycle_) {
+    const control::Vector3& f = last_output_.master_filtered;
     r.master_filt_m = {f.x(), f.y(), f.z()};
   } else {
     r.master_filt_m = {kNan, kNan, kNan};

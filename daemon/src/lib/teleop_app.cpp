@@ -55,8 +55,6 @@ TeleopApp::TeleopApp(const DaemonConfig& cfg, hal::Clock& clock, EventQueue& eve
   });
   controller_ =
       std::make_unique<control::TeleopController>(cfg.slave.robot, make_controller_config(cfg));
-  record_filter_ = std::make_unique<control::VectorFilter<3>>(
-      to_control_filter(cfg.master_filter, cfg.loop.rate_hz));
   scale_k_ = cfg.mapping.k[0];
   const hal::canopen::BudgetReport budget = hal::canopen::compute_bus_budget(cfg.can.system);
   for (const auto& b : budget.buses) {

@@ -4,6 +4,7 @@
 // Construction may allocate and throws ParameterError naming the bad field; reset(),
 // set_scale() and step() are noexcept and allocation-free. See docs/control.md.
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -108,6 +109,9 @@ struct StepOutput {
   double manipulability{0.0};  ///< |det J| at the command [m^3]
   double damping{0.0};         ///< DLS lambda used
   StepFlags flags{};           ///< see StepFlags
+  /// The master position after the master (tremor) filter, as this step used it [m, master
+  /// frame]; NaN when the step did not run the filter (input invalid).
+  Vector3 master_filtered{Vector3::Constant(std::numeric_limits<double>::quiet_NaN())};
 };
 
 /// Every rule the TeleopController constructor enforces on `config` with `chain` (which must itself

@@ -160,8 +160,7 @@ class TeleopApp final : public CycleHandler {
   hal::canopen::DriveCycle* rt_drives_{nullptr};
   hal::canopen::DriveServices* drive_services_{nullptr};
   std::unique_ptr<control::TeleopController> controller_;
-  std::unique_ptr<control::VectorFilter<3>> record_filter_;  // master filter copy, for telemetry
-  bool record_filter_primed_{false};
+  bool stepped_this_cycle_{false};  ///< the controller stepped in this cycle (last_output_ is new)
   StateMachine sm_;
   RtLoop loop_;
   hal::Seqlock<StatusSnapshot> status_;
