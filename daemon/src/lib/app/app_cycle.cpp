@@ -73,7 +73,7 @@ void TeleopApp::enter_fault(FaultReason reason, hal::TimeNs now_ns, const char* 
   if (!t.changed) {
     return;
   }
-  drives_->request_quick_stop();
+  rt_drives_->request_quick_stop();
   ++counters_.faults;
   counters_.last_fault_ns = now_ns;
   counters_.last_fault_cycle = cycle_;
@@ -245,7 +245,7 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
   const hal::TimeNs now = info.wake_ns;
   master_->poll(now);  // a stepped mock/replay produces here; other backends ignore it
   const hal::MasterSample sample = master_->latest(now);
-  const hal::canopen::CycleFeedback& fb = drives_->read_feedback();
+  const hal::canopen::CycleFeedback& fb = rt_drives_->read_feedback();
   measured_ = fb.joint_vector();
   check_drive_faults(fb);
   if (cfg_.loop.overrun_fault_after > 0 &&
@@ -277,6 +277,7 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
     log_transition(t, now);
   }
 
+  stepped_this_cycle_ = false;
   if (sm_.operational()) {
     // A short stale gap while following holds the command (the controller keeps its anchors).
     const bool hold = sm_.following() && !master_ok;
@@ -290,6 +291,7 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
       in.measured_joints = measured_;
       in.dt_s = static_cast<double>(info.dt_ns) * 1e-9;
       last_output_ = controller_->step(in);
+      stepped_this_cycle_ = true;
       const control::JointVector& candidate = last_output_.joint_command;
       const auto& lim = controller_->limits();
       const bool in_limits = (candidate.array() >= lim.position_min.array() - 1e-9).all() &&
@@ -307,7 +309,7 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
       }
     }
   }
-  drives_->write_commands(command_);
+  rt_drives_->write_commands(command_);
 
   // Tracking: reference = commanded tip + slave-space error (the master motion mapped by 1/k).
   // The feedback read this cycle is the position each drive sampled at the previous SYNC (CiA 301
