@@ -2,7 +2,7 @@
 # per-cycle benchmark, and the HIL tests on vcan inside user-mode Linux.
 set(canopen_deps teleop_hal_canopen teleop_hal_sim teleop_hal_can teleop_control)
 
-teleop_add_test(NAME canopen_codec_test SOURCES codec_test.cpp cia402_test.cpp
+teleop_add_test(NAME canopen_codec_test SOURCES codec_test.cpp cia402_test.cpp names_test.cpp
                 DEPS ${canopen_deps} LABELS unit)
 teleop_add_test(NAME canopen_budget_test SOURCES bus_budget_test.cpp
                 DEPS ${canopen_deps} LABELS unit)

@@ -32,27 +32,10 @@ Cia402State decode_statusword(std::uint16_t statusword) noexcept {
 }
 
 const char* cia402_state_name(Cia402State state) noexcept {
-  switch (state) {
-    case Cia402State::kNotReadyToSwitchOn:
-      return "not ready to switch on";
-    case Cia402State::kSwitchOnDisabled:
-      return "switch on disabled";
-    case Cia402State::kReadyToSwitchOn:
-      return "ready to switch on";
-    case Cia402State::kSwitchedOn:
-      return "switched on";
-    case Cia402State::kOperationEnabled:
-      return "operation enabled";
-    case Cia402State::kQuickStopActive:
-      return "quick stop active";
-    case Cia402State::kFaultReactionActive:
-      return "fault reaction active";
-    case Cia402State::kFault:
-      return "fault";
-    case Cia402State::kUnknown:
-      break;
-  }
-  return "unknown (statusword matches no CiA 402 state)";
+  // A value outside the enum reads as kUnknown; every name is a literal, so NUL-terminated.
+  constexpr std::string_view kUnknownName =
+      control::to_name(kCia402StateNames, Cia402State::kUnknown);
+  return control::to_name(kCia402StateNames, state, kUnknownName).data();
 }
 
 std::uint16_t statusword::for_state(Cia402State state) noexcept {

@@ -11,34 +11,13 @@
 
 namespace teleop::hal::canopen {
 
+// The names are string literals, so each view's data() ends in a NUL.
 const char* service_phase_name(ServicePhase phase) noexcept {
-  switch (phase) {
-    case ServicePhase::kConfigure:
-      return "configure";
-    case ServicePhase::kEnable:
-      return "enable";
-    case ServicePhase::kQuickStop:
-      return "quick stop";
-    case ServicePhase::kDisable:
-      return "disable";
-    case ServicePhase::kFaultReset:
-      return "fault reset";
-  }
-  return "service";
+  return control::to_name(kServicePhaseNames, phase, "service").data();
 }
 
 const char* stop_outcome_name(StopOutcome outcome) noexcept {
-  switch (outcome) {
-    case StopOutcome::kDone:
-      return "done";
-    case StopOutcome::kInFault:
-      return "in fault";
-    case StopOutcome::kNoResponse:
-      return "not responding";
-    case StopOutcome::kNotStarted:
-      return "not started";
-  }
-  return "unknown";
+  return control::to_name(kStopOutcomeNames, outcome).data();
 }
 
 bool fault_stops_service(const DriveFault& fault) noexcept {

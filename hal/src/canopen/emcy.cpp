@@ -1,5 +1,6 @@
 #include "teleop/hal/canopen/emcy.hpp"
 
+#include "teleop/control/enum_names.hpp"
 #include "teleop/hal/can_codec.hpp"
 
 namespace teleop::hal::canopen {
@@ -37,56 +38,42 @@ CanFrame encode_emcy(const EmcyMessage& msg) noexcept {
   return frame;
 }
 
+namespace {
+
+/// The EMCY codes named one by one (docs/reference.md#cia-301-emcy); others are named by their
+/// class (the high byte) below.
+constexpr control::EnumNames<std::uint16_t, 23> kEmcyCodeNames{{
+    {emcy_code::kErrorReset, "error reset or no error"},
+    {emcy_code::kGeneric, "generic error"},
+    {emcy_code::kOverCurrent, "continuous over-current"},
+    {0x2320, "short circuit or earth leakage"},
+    {emcy_code::kOverVoltage, "DC link over-voltage"},
+    {emcy_code::kUnderVoltage, "DC link under-voltage"},
+    {emcy_code::kOverTemperature, "excess temperature device"},
+    {0x4310, "excess temperature drive"},
+    {0x5530, "EEPROM / data storage error"},
+    {0x6100, "internal software error"},
+    {0x7305, "incremental sensor 1 fault"},
+    {0x7500, "communication error"},
+    {emcy_code::kCanOverrun, "CAN overrun (objects lost)"},
+    {emcy_code::kCanErrorPassive, "CAN in error passive mode"},
+    {emcy_code::kHeartbeat, "life guard or heartbeat error"},
+    {emcy_code::kBusOffRecovered, "recovered from bus-off"},
+    {0x8150, "CAN-ID collision"},
+    {emcy_code::kPdoTooShort, "PDO not processed due to length error"},
+    {emcy_code::kPdoTooLong, "PDO length exceeded"},
+    {0x8240, "unexpected SYNC data length"},
+    {emcy_code::kRpdoTimeout, "RPDO timeout"},
+    {emcy_code::kFollowingError, "following error"},
+    {0x8612, "reference limit"},
+}};
+
+}  // namespace
+
 const char* emcy_code_name(std::uint16_t code) noexcept {
-  switch (code) {
-    case emcy_code::kErrorReset:
-      return "error reset or no error";
-    case emcy_code::kGeneric:
-      return "generic error";
-    case emcy_code::kOverCurrent:
-      return "continuous over-current";
-    case 0x2320:
-      return "short circuit or earth leakage";
-    case emcy_code::kOverVoltage:
-      return "DC link over-voltage";
-    case emcy_code::kUnderVoltage:
-      return "DC link under-voltage";
-    case emcy_code::kOverTemperature:
-      return "excess temperature device";
-    case 0x4310:
-      return "excess temperature drive";
-    case 0x5530:
-      return "EEPROM / data storage error";
-    case 0x6100:
-      return "internal software error";
-    case 0x7305:
-      return "incremental sensor 1 fault";
-    case 0x7500:
-      return "communication error";
-    case emcy_code::kCanOverrun:
-      return "CAN overrun (objects lost)";
-    case emcy_code::kCanErrorPassive:
-      return "CAN in error passive mode";
-    case emcy_code::kHeartbeat:
-      return "life guard or heartbeat error";
-    case emcy_code::kBusOffRecovered:
-      return "recovered from bus-off";
-    case 0x8150:
-      return "CAN-ID collision";
-    case emcy_code::kPdoTooShort:
-      return "PDO not processed due to length error";
-    case emcy_code::kPdoTooLong:
-      return "PDO length exceeded";
-    case 0x8240:
-      return "unexpected SYNC data length";
-    case emcy_code::kRpdoTimeout:
-      return "RPDO timeout";
-    case emcy_code::kFollowingError:
-      return "following error";
-    case 0x8612:
-      return "reference limit";
-    default:
-      break;
+  const std::string_view name = control::to_name(kEmcyCodeNames, code, {});
+  if (!name.empty()) {
+    return name.data();  // a literal: NUL-terminated
   }
   switch (code >> 8U) {
     case 0x00:

@@ -3,19 +3,7 @@
 namespace teleop::hal::canopen {
 
 const char* nmt_state_name(NmtState state) noexcept {
-  switch (state) {
-    case NmtState::kBootUp:
-      return "boot-up";
-    case NmtState::kStopped:
-      return "stopped";
-    case NmtState::kOperational:
-      return "operational";
-    case NmtState::kPreOperational:
-      return "pre-operational";
-    case NmtState::kUnknown:
-      break;
-  }
-  return "unknown";
+  return control::to_name(kNmtStateNames, state).data();  // a literal: NUL-terminated
 }
 
 }  // namespace teleop::hal::canopen

@@ -1,67 +1,47 @@
 #include "teleop/hal/canopen/sdo.hpp"
 
+#include "teleop/control/enum_names.hpp"
 #include "teleop/hal/can_codec.hpp"
 
 namespace teleop::hal::canopen {
 
+namespace {
+
+/// Abort codes and their texts (docs/reference.md#cia-301-sdo-expedited-transfer).
+constexpr control::EnumNames<std::uint32_t, 26> kSdoAbortMessages{{
+    {sdo_abort::kToggleBit, "toggle bit not alternated"},
+    {sdo_abort::kTimeout, "SDO protocol timed out (no reply from the node)"},
+    {sdo_abort::kBadCommand, "client/server command specifier not valid or unknown"},
+    {0x05040005, "out of memory"},
+    {sdo_abort::kUnsupportedAccess, "unsupported access to an object"},
+    {sdo_abort::kWriteOnly, "attempt to read a write-only object"},
+    {sdo_abort::kReadOnly, "attempt to write a read-only object"},
+    {sdo_abort::kNoObject, "object does not exist in the object dictionary"},
+    {sdo_abort::kNotMappable, "object cannot be mapped to the PDO"},
+    {sdo_abort::kMappingTooLong, "number and length of mapped objects would exceed the PDO length"},
+    {sdo_abort::kIncompatible, "general parameter incompatibility"},
+    {0x06040047, "general internal incompatibility in the device"},
+    {sdo_abort::kHardware, "access failed due to a hardware error"},
+    {sdo_abort::kTypeMismatch,
+     "data type does not match, length of service parameter does not match"},
+    {sdo_abort::kTooLong, "data type does not match, length of service parameter too high"},
+    {sdo_abort::kTooShort, "data type does not match, length of service parameter too low"},
+    {sdo_abort::kNoSubIndex, "sub-index does not exist"},
+    {sdo_abort::kInvalidValue, "invalid value for parameter (value range exceeded)"},
+    {sdo_abort::kValueTooHigh, "value of parameter written too high"},
+    {sdo_abort::kValueTooLow, "value of parameter written too low"},
+    {0x06090036, "maximum value is less than minimum value"},
+    {sdo_abort::kGeneral, "general error"},
+    {sdo_abort::kCannotTransfer, "data cannot be transferred or stored to the application"},
+    {sdo_abort::kLocalControl, "data cannot be transferred because of local control"},
+    {sdo_abort::kDeviceState, "data cannot be transferred because of the present device state"},
+    {0x08000023, "object dictionary not present"},
+}};
+
+}  // namespace
+
 const char* sdo_abort_message(std::uint32_t code) noexcept {
-  switch (code) {
-    case sdo_abort::kToggleBit:
-      return "toggle bit not alternated";
-    case sdo_abort::kTimeout:
-      return "SDO protocol timed out (no reply from the node)";
-    case sdo_abort::kBadCommand:
-      return "client/server command specifier not valid or unknown";
-    case 0x05040005:
-      return "out of memory";
-    case sdo_abort::kUnsupportedAccess:
-      return "unsupported access to an object";
-    case sdo_abort::kWriteOnly:
-      return "attempt to read a write-only object";
-    case sdo_abort::kReadOnly:
-      return "attempt to write a read-only object";
-    case sdo_abort::kNoObject:
-      return "object does not exist in the object dictionary";
-    case sdo_abort::kNotMappable:
-      return "object cannot be mapped to the PDO";
-    case sdo_abort::kMappingTooLong:
-      return "number and length of mapped objects would exceed the PDO length";
-    case sdo_abort::kIncompatible:
-      return "general parameter incompatibility";
-    case 0x06040047:
-      return "general internal incompatibility in the device";
-    case sdo_abort::kHardware:
-      return "access failed due to a hardware error";
-    case sdo_abort::kTypeMismatch:
-      return "data type does not match, length of service parameter does not match";
-    case sdo_abort::kTooLong:
-      return "data type does not match, length of service parameter too high";
-    case sdo_abort::kTooShort:
-      return "data type does not match, length of service parameter too low";
-    case sdo_abort::kNoSubIndex:
-      return "sub-index does not exist";
-    case sdo_abort::kInvalidValue:
-      return "invalid value for parameter (value range exceeded)";
-    case sdo_abort::kValueTooHigh:
-      return "value of parameter written too high";
-    case sdo_abort::kValueTooLow:
-      return "value of parameter written too low";
-    case 0x06090036:
-      return "maximum value is less than minimum value";
-    case sdo_abort::kGeneral:
-      return "general error";
-    case sdo_abort::kCannotTransfer:
-      return "data cannot be transferred or stored to the application";
-    case sdo_abort::kLocalControl:
-      return "data cannot be transferred because of local control";
-    case sdo_abort::kDeviceState:
-      return "data cannot be transferred because of the present device state";
-    case 0x08000023:
-      return "object dictionary not present";
-    default:
-      break;
-  }
-  return "unknown abort code";
+  return control::to_name(kSdoAbortMessages, code, "unknown abort code").data();  // a literal
 }
 
 SdoMessage decode_sdo(const CanFrame& frame) noexcept {

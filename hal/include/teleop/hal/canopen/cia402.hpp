@@ -3,6 +3,8 @@
 // docs/reference.md#cia-402-state-machine and #cia-402-controlword-and-statusword).
 #include <cstdint>
 
+#include "teleop/control/enum_names.hpp"
+
 namespace teleop::hal::canopen {
 
 /// States of the CiA 402 power state machine.
@@ -22,7 +24,20 @@ enum class Cia402State : std::uint8_t {
 /// docs/reference.md#cia-402-controlword-and-statusword).
 Cia402State decode_statusword(std::uint16_t statusword) noexcept;
 
-/// Name of a state ("operation enabled", ...). Static string.
+/// Names of the states (CiA 402 spelling, lower case; fault and status texts).
+inline constexpr control::EnumNames<Cia402State, 9> kCia402StateNames{{
+    {Cia402State::kNotReadyToSwitchOn, "not ready to switch on"},
+    {Cia402State::kSwitchOnDisabled, "switch on disabled"},
+    {Cia402State::kReadyToSwitchOn, "ready to switch on"},
+    {Cia402State::kSwitchedOn, "switched on"},
+    {Cia402State::kOperationEnabled, "operation enabled"},
+    {Cia402State::kQuickStopActive, "quick stop active"},
+    {Cia402State::kFaultReactionActive, "fault reaction active"},
+    {Cia402State::kFault, "fault"},
+    {Cia402State::kUnknown, "unknown (statusword matches no CiA 402 state)"},
+}};
+
+/// Name of a state ("operation enabled", ...; kCia402StateNames). Static string.
 const char* cia402_state_name(Cia402State state) noexcept;
 
 /// Statusword bits.

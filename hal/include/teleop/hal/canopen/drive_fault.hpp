@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdint>
 
+#include "teleop/control/enum_names.hpp"
 #include "teleop/hal/clock.hpp"
 
 namespace teleop::hal::canopen {
@@ -26,7 +27,27 @@ enum class FaultKind : std::uint8_t {
   kCommandLimited,        ///< a joint target was outside the joint limits: clamped
 };
 
-/// Name of a fault kind ("heartbeat timeout"). Static string.
+/// Names of the fault kinds (DriveFault::name, log lines).
+inline constexpr control::EnumNames<FaultKind, 15> kFaultKindNames{{
+    {FaultKind::kTxQueueFull, "CAN transmit queue full"},
+    {FaultKind::kSendFailed, "CAN send failed"},
+    {FaultKind::kMissedTpdo, "missed position feedback (TPDO)"},
+    {FaultKind::kHeartbeatTimeout, "heartbeat timeout"},
+    {FaultKind::kNodeStateChanged, "drive NMT state changed"},
+    {FaultKind::kEmcy, "emergency (EMCY)"},
+    {FaultKind::kDriveFault, "drive in fault"},
+    {FaultKind::kLeftOperationEnabled, "drive left operation enabled"},
+    {FaultKind::kFollowingError, "following error"},
+    {FaultKind::kBusOff, "bus-off"},
+    {FaultKind::kErrorPassive, "error passive"},
+    {FaultKind::kBusError, "CAN bus error"},
+    {FaultKind::kPdoLength, "PDO length mismatch"},
+    {FaultKind::kInvalidCommand, "non-finite joint target"},
+    {FaultKind::kCommandLimited, "joint target outside limits (clamped)"},
+}};
+
+/// Name of a fault kind ("heartbeat timeout"; kFaultKindNames, "unknown fault" for a value not
+/// listed). Static string.
 const char* fault_kind_name(FaultKind kind) noexcept;
 
 /// One fault event.

@@ -6,6 +6,7 @@
 #include <functional>
 #include <string>
 
+#include "teleop/control/enum_names.hpp"
 #include "teleop/hal/canopen/drive_fault.hpp"
 
 namespace teleop::hal::canopen {
@@ -19,7 +20,16 @@ enum class ServicePhase : std::uint8_t {
   kFaultReset,  ///< fault_reset()
 };
 
-/// Name of a service phase ("configure", "enable", "quick stop", "disable", "fault reset").
+/// Names of the service phases (log lines, the daemon's "drive fault during <phase>").
+inline constexpr control::EnumNames<ServicePhase, 5> kServicePhaseNames{{
+    {ServicePhase::kConfigure, "configure"},
+    {ServicePhase::kEnable, "enable"},
+    {ServicePhase::kQuickStop, "quick stop"},
+    {ServicePhase::kDisable, "disable"},
+    {ServicePhase::kFaultReset, "fault reset"},
+}};
+
+/// Name of a service phase (kServicePhaseNames; "service" for a value not listed). Static string.
 const char* service_phase_name(ServicePhase phase) noexcept;
 
 /// Receives every fault the moment a blocking service sees it (on the thread that called the
@@ -40,7 +50,15 @@ enum class StopOutcome : std::uint8_t {
   kNotStarted,  ///< never energised since configure() (e.g. start-up failed before it): not sent
 };
 
-/// Name of a stop outcome ("done", "in fault", "not responding", "not started").
+/// Names of the stop outcomes (the daemon's shutdown report).
+inline constexpr control::EnumNames<StopOutcome, 4> kStopOutcomeNames{{
+    {StopOutcome::kDone, "done"},
+    {StopOutcome::kInFault, "in fault"},
+    {StopOutcome::kNoResponse, "not responding"},
+    {StopOutcome::kNotStarted, "not started"},
+}};
+
+/// Name of a stop outcome (kStopOutcomeNames; "unknown" for a value not listed). Static string.
 const char* stop_outcome_name(StopOutcome outcome) noexcept;
 
 /// Result of quick_stop() / disable(): one outcome per drive, and the counts.

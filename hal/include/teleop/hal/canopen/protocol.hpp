@@ -3,6 +3,8 @@
 // (docs/reference.md: CiA 301 COB-IDs, NMT, heartbeat, SYNC, PDO; CiA 402 objects).
 #include <cstdint>
 
+#include "teleop/control/enum_names.hpp"
+
 namespace teleop::hal::canopen {
 
 /// A CANopen node id (1..127).
@@ -59,7 +61,16 @@ enum class NmtState : std::uint8_t {
   kUnknown = 0xFF,         ///< nothing heard yet (not on the wire)
 };
 
-/// Name of an NMT state ("operational", ...).
+/// Names of the NMT states (fault texts).
+inline constexpr control::EnumNames<NmtState, 5> kNmtStateNames{{
+    {NmtState::kBootUp, "boot-up"},
+    {NmtState::kStopped, "stopped"},
+    {NmtState::kOperational, "operational"},
+    {NmtState::kPreOperational, "pre-operational"},
+    {NmtState::kUnknown, "unknown"},
+}};
+
+/// Name of an NMT state (kNmtStateNames; "unknown" for a value not listed). Static string.
 const char* nmt_state_name(NmtState state) noexcept;
 
 /// Object dictionary indices used by this master.
