@@ -8,7 +8,7 @@ teleop_add_test(NAME daemon_config_test
 target_compile_definitions(daemon_config_test PRIVATE ${daemon_test_defs})
 
 teleop_add_test(NAME daemon_state_machine_test
-                SOURCES state_machine_test.cpp timing_test.cpp
+                SOURCES state_machine_test.cpp timing_test.cpp names_test.cpp
                 DEPS teleop_daemon LABELS unit)
 
 teleop_add_test(NAME daemon_tracking_test SOURCES daemon_tracking_test.cpp

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "probe_stats.hpp"
+#include "teleop/control/enum_names.hpp"
 #include "teleop/hal/master_error.hpp"
 #include "teleop/hal/master_factory.hpp"
 #include "teleop/hal/replay_master.hpp"
@@ -15,18 +16,15 @@
 namespace teleop::tools {
 namespace {
 
+constexpr control::EnumNames<hal::MasterStatus, 4> kStatusNames{{
+    {hal::MasterStatus::kOk, "ok"},
+    {hal::MasterStatus::kStale, "stale"},
+    {hal::MasterStatus::kError, "error"},
+    {hal::MasterStatus::kNotStarted, "not-started"},
+}};
+
 const char* status_name(hal::MasterStatus s) {
-  switch (s) {
-    case hal::MasterStatus::kOk:
-      return "ok";
-    case hal::MasterStatus::kStale:
-      return "stale";
-    case hal::MasterStatus::kError:
-      return "error";
-    case hal::MasterStatus::kNotStarted:
-      return "not-started";
-  }
-  return "?";
+  return control::to_name(kStatusNames, s, "?").data();  // a literal: NUL-terminated
 }
 
 struct Options {

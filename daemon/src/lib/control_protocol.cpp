@@ -154,10 +154,10 @@ std::string printable_text(std::string_view text, std::size_t max_bytes) {
 namespace {
 constexpr control::EnumNames<RequestKind, 7> kRequestKindNames{{
     {RequestKind::kStatus, "status"},
-    {RequestKind::kEngage, "engage"},
-    {RequestKind::kDisengage, "disengage"},
-    {RequestKind::kFaultReset, "fault-reset"},
-    {RequestKind::kSetScale, "set-scale"},
+    {RequestKind::kEngage, command_name::kEngage},
+    {RequestKind::kDisengage, command_name::kDisengage},
+    {RequestKind::kFaultReset, command_name::kFaultReset},
+    {RequestKind::kSetScale, command_name::kSetScale},
     {RequestKind::kRecordStart, "record-start"},
     {RequestKind::kRecordStop, "record-stop"},
 }};

@@ -4,26 +4,26 @@
 #include <cstdio>
 #include <utility>
 
+#include "teleop/control/enum_names.hpp"
+
 namespace teleop::daemon {
 
+namespace {
+
+constexpr control::EnumNames<ServiceStep, 7> kServiceStepNames{{
+    {ServiceStep::kNone, "none"},
+    {ServiceStep::kStartUp, "start-up"},
+    {ServiceStep::kFaultReset, "fault reset"},
+    {ServiceStep::kQuickStop, "quick stop"},
+    {ServiceStep::kDisable, "disable"},
+    {ServiceStep::kMasterStop, "master stop"},
+    {ServiceStep::kExit, "exit"},
+}};
+
+}  // namespace
+
 const char* to_string(ServiceStep step) noexcept {
-  switch (step) {
-    case ServiceStep::kNone:
-      return "none";
-    case ServiceStep::kStartUp:
-      return "start-up";
-    case ServiceStep::kFaultReset:
-      return "fault reset";
-    case ServiceStep::kQuickStop:
-      return "quick stop";
-    case ServiceStep::kDisable:
-      return "disable";
-    case ServiceStep::kMasterStop:
-      return "master stop";
-    case ServiceStep::kExit:
-      return "exit";
-  }
-  return "?";
+  return control::to_name(kServiceStepNames, step, "?").data();  // a literal: NUL-terminated
 }
 
 std::int64_t step_bound_ms(const DaemonConfig& cfg, ServiceStep step) noexcept {

@@ -1,47 +1,36 @@
 #include "teleop/daemon/state_machine.hpp"
 
+#include "teleop/control/enum_names.hpp"
+
 namespace teleop::daemon {
 
+namespace {
+
+constexpr control::EnumNames<FaultReason, 18> kFaultReasonNames{{
+    {FaultReason::kNone, "none"},
+    {FaultReason::kMasterStale, "master stale"},
+    {FaultReason::kMasterInvalid, "master sample not finite"},
+    {FaultReason::kMasterJump, "master jump"},
+    {FaultReason::kMasterError, "master device error"},
+    {FaultReason::kDriveFault, "drive fault"},
+    {FaultReason::kFollowingError, "following error"},
+    {FaultReason::kHeartbeatLost, "heartbeat lost"},
+    {FaultReason::kFeedbackLost, "drive feedback lost"},
+    {FaultReason::kBusOff, "bus-off"},
+    {FaultReason::kBusError, "bus error"},
+    {FaultReason::kOverrun, "loop overruns"},
+    {FaultReason::kCommandInvalid, "invalid joint command"},
+    {FaultReason::kJointError, "joint tracking error"},
+    {FaultReason::kStartupFailed, "drive start-up failed"},
+    {FaultReason::kOperatorRequest, "operator request"},
+    {FaultReason::kMasterSpeed, "master too fast"},
+    {FaultReason::kTrackingError, "cartesian tracking error"},
+}};
+
+}  // namespace
+
 std::string_view to_string(FaultReason reason) noexcept {
-  switch (reason) {
-    case FaultReason::kNone:
-      return "none";
-    case FaultReason::kMasterStale:
-      return "master stale";
-    case FaultReason::kMasterInvalid:
-      return "master sample not finite";
-    case FaultReason::kMasterJump:
-      return "master jump";
-    case FaultReason::kMasterError:
-      return "master device error";
-    case FaultReason::kDriveFault:
-      return "drive fault";
-    case FaultReason::kFollowingError:
-      return "following error";
-    case FaultReason::kHeartbeatLost:
-      return "heartbeat lost";
-    case FaultReason::kFeedbackLost:
-      return "drive feedback lost";
-    case FaultReason::kBusOff:
-      return "bus-off";
-    case FaultReason::kBusError:
-      return "bus error";
-    case FaultReason::kOverrun:
-      return "loop overruns";
-    case FaultReason::kCommandInvalid:
-      return "invalid joint command";
-    case FaultReason::kJointError:
-      return "joint tracking error";
-    case FaultReason::kStartupFailed:
-      return "drive start-up failed";
-    case FaultReason::kOperatorRequest:
-      return "operator request";
-    case FaultReason::kMasterSpeed:
-      return "master too fast";
-    case FaultReason::kTrackingError:
-      return "cartesian tracking error";
-  }
-  return "unknown";
+  return control::to_name(kFaultReasonNames, reason);
 }
 
 Transition StateMachine::go(DaemonState to, FaultReason reason) noexcept {

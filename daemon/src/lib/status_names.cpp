@@ -18,10 +18,10 @@ constexpr control::EnumNames<DaemonState, 8> kDaemonStateNames{{
 }};
 
 constexpr control::EnumNames<CommandType, 4> kCommandTypeNames{{
-    {CommandType::kEngage, "engage"},
-    {CommandType::kDisengage, "disengage"},
-    {CommandType::kFaultReset, "fault-reset"},
-    {CommandType::kSetScale, "set-scale"},
+    {CommandType::kEngage, command_name::kEngage},
+    {CommandType::kDisengage, command_name::kDisengage},
+    {CommandType::kFaultReset, command_name::kFaultReset},
+    {CommandType::kSetScale, command_name::kSetScale},
 }};
 
 constexpr control::EnumNames<CommandResult, 3> kCommandResultNames{{

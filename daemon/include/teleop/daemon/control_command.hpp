@@ -23,6 +23,15 @@ enum class CommandResult : std::uint8_t {
   kInvalidValue = 2,  ///< value out of range
 };
 
+/// Wire names of the commands, written once: to_string(CommandType) and the control protocol's
+/// request names (RequestKind, control_protocol.hpp) both take them from here.
+namespace command_name {
+inline constexpr std::string_view kEngage = "engage";           ///< CommandType::kEngage
+inline constexpr std::string_view kDisengage = "disengage";     ///< CommandType::kDisengage
+inline constexpr std::string_view kFaultReset = "fault-reset";  ///< CommandType::kFaultReset
+inline constexpr std::string_view kSetScale = "set-scale";      ///< CommandType::kSetScale
+}  // namespace command_name
+
 /// Lower-case wire name of a command ("engage", "set-scale", ...).
 [[nodiscard]] std::string_view to_string(CommandType type) noexcept;
 /// Lower-case name of a result ("ok", "rejected", "invalid-value").
