@@ -1,6 +1,7 @@
 // A `disengage` command against a held clutch button (docs/operation.md, "Clutch and the control
 // socket"): the command wins until the button is released and pressed again, and the state the
-// loop acknowledges with is the state after the command. Simulated time, the whole daemon.
+// loop acknowledges with is the state after the command; a set-scale outside its range is refused
+// with a message naming the range. Simulated time, the whole daemon.
 #include <gtest/gtest.h>
 
 #include "app_rig.hpp"
@@ -78,6 +79,25 @@ TEST(ClutchAndSocket, DisengageWhenNotFollowingLeavesTheButtonAlone) {
   rig.run(1.0);
   EXPECT_EQ(rig.app().state(), DaemonState::kFollowing);
   EXPECT_EQ(rig.app().counters().engagements, 1U);
+}
+
+TEST(ClutchAndSocket, SetScaleOutsideTheRangeIsRefusedNamingTheRange) {
+  test::AppRig rig(test::default_config());
+  rig.start();
+  const double k_before = rig.app().status().load().scale_k;
+  ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{4, CommandType::kSetScale, 101.0}));
+  rig.run(0.002);
+  StatusSnapshot ack = rig.app().status().load();
+  EXPECT_EQ(ack.command_ack_id, 4U);
+  EXPECT_EQ(ack.command_ack_result, CommandResult::kInvalidValue);
+  EXPECT_STREQ(ack.command_ack_message.data(), "k must be 0.01..100");
+  EXPECT_EQ(ack.scale_k, k_before);
+  ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{5, CommandType::kSetScale, 2.0}));
+  rig.run(0.002);
+  ack = rig.app().status().load();
+  EXPECT_EQ(ack.command_ack_result, CommandResult::kOk);
+  EXPECT_STREQ(ack.command_ack_message.data(), "");
+  EXPECT_EQ(ack.scale_k, 2.0);
 }
 
 }  // namespace

@@ -59,5 +59,10 @@ TEST(DaemonNames, CommandsAreNamedAsTheirRequestsAndParseBack) {
   }
 }
 
+TEST(DaemonNames, TheScaleRangeIsWrittenFromItsBounds) {
+  EXPECT_EQ(scale_range_text(".."), "0.01..100");
+  EXPECT_EQ(scale_range_text(" .. "), "0.01 .. 100");
+}
+
 }  // namespace
 }  // namespace teleop::daemon

@@ -225,7 +225,7 @@ void TeleopApp::handle_commands(hal::TimeNs now_ns) noexcept {
         if (!(cmd.value >= kMinScale && cmd.value <= kMaxScale) ||
             !controller_->set_scale(cmd.value)) {
           result = CommandResult::kInvalidValue;
-          message = "k must be 0.01..100";
+          message = scale_refusal_.c_str();
         } else {
           scale_k_ = cmd.value;
           snapshot_.scale_k = cmd.value;

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <optional>
+#include <sstream>
 #include <vector>
 
 #include "teleop/control/enum_names.hpp"
@@ -163,6 +164,12 @@ constexpr control::EnumNames<RequestKind, 7> kRequestKindNames{{
 }};
 }  // namespace
 
+std::string scale_range_text(std::string_view separator) {
+  std::ostringstream os;
+  os << kMinScale << separator << kMaxScale;
+  return os.str();
+}
+
 std::string_view to_string(RequestKind kind) noexcept {
   return control::to_name(kRequestKindNames, kind);
 }
@@ -202,7 +209,8 @@ ControlRequest parse_control_request(std::string_view line) {
     }
     out.k = k.get<double>();
     if (!std::isfinite(out.k) || out.k < kMinScale || out.k > kMaxScale) {
-      throw ControlProtocolError("k = " + k.dump() + " out of range; allowed: 0.01 .. 100");
+      throw ControlProtocolError("k = " + k.dump() +
+                                 " out of range; allowed: " + scale_range_text(" .. "));
     }
   }
   if (out.kind == RequestKind::kRecordStart) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <string_view>
 
+#include "teleop/daemon/control_protocol.hpp"
 #include "teleop/daemon/controller_setup.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
 #include "teleop/hal/master_factory.hpp"
@@ -56,6 +57,7 @@ TeleopApp::TeleopApp(const DaemonConfig& cfg, hal::Clock& clock, EventQueue& eve
   record_filter_ = std::make_unique<control::VectorFilter<3>>(
       to_control_filter(cfg.master_filter, cfg.loop.rate_hz));
   scale_k_ = cfg.mapping.k[0];
+  scale_refusal_ = "k must be " + scale_range_text("..");
   const hal::canopen::BudgetReport budget = hal::canopen::compute_bus_budget(cfg.can.system);
   for (const auto& b : budget.buses) {
     budget_load_percent_.push_back(100.0 * b.nominal_load);

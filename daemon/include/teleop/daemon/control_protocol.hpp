@@ -45,6 +45,8 @@ struct ControlRequest {
 inline constexpr double kMinScale = 0.01;
 /// Largest motion scale accepted by set-scale.
 inline constexpr double kMaxScale = 100.0;
+/// The set-scale range as messages write it: kMinScale, `separator`, kMaxScale ("0.01 .. 100").
+[[nodiscard]] std::string scale_range_text(std::string_view separator);
 /// Longest request line parse_control_request() accepts [bytes] (the server's own limit,
 /// ControlServerConfig::max_request_bytes, is usually smaller).
 inline constexpr std::size_t kMaxRequestLineBytes = 65536;

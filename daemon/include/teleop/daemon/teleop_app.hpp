@@ -189,6 +189,7 @@ class TeleopApp final : public CycleHandler {
   bool toggle_state_{false};
   bool pending_reset_{false};
   double scale_k_{1.0};
+  std::string scale_refusal_;  // set-scale answer for k out of range (built in the constructor)
   hal::TimeNs start_ns_{0};
   hal::TimeNs end_ns_{0};  // 0 = no duration limit
   std::uint64_t cycle_{0};
