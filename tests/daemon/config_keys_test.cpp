@@ -1,11 +1,13 @@
 // The key table (teleop/daemon/config_keys.hpp) against docs/configuration.md and the loader:
 // the docs list exactly the table's keys with the same default, allowed values and meaning; each
-// range the loader checks is the one the docs write; and the loader reads exactly the table's keys
-// (found from its unknown-key errors, which list every key read in a map).
+// range the loader checks is the one the docs write; the docs give each key the table's type (by
+// its allowed and default texts) and unit (in [...] in its meaning); and the loader reads exactly
+// the table's keys (found from its unknown-key errors, which list every key read in a map).
 #include "teleop/daemon/config_keys.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <set>
@@ -101,6 +103,82 @@ TEST(ConfigKeys, DocsListExactlyTheTableKeysWithTheirDefaultsAllowedValuesAndMea
   for (const auto& [path, row] : rows) {
     EXPECT_TRUE(in_table.count(path) == 1) << path << " is in docs but not in the key table";
   }
+}
+
+/// The unit the docs give a key: the first "[...]" of its meaning, up to a ", " ("[m, slave
+/// space]" is in m); empty when the meaning has none.
+std::string unit_in(const std::string& meaning) {
+  const std::size_t a = meaning.find('[');
+  const std::size_t b = meaning.find(']', a);
+  if (a == std::string::npos || b == std::string::npos) {
+    return {};
+  }
+  const std::string inside = meaning.substr(a + 1, b - a - 1);
+  return inside.substr(0, inside.find(", "));
+}
+
+bool is_integral(double v) {
+  return !std::isfinite(v) || v == std::floor(v);
+}
+
+/// Whether the docs' allowed/default texts are of the kind `type` says (bool, list, enum, ...).
+std::string type_problem(const ConfigKey& key, const DocRow& row) {
+  using teleop::daemon::KeyType;
+  const bool bool_text = row.allowed == "bool";
+  if ((key.type == KeyType::kBool) != bool_text) {
+    return "allowed 'bool' if and only if the key is a bool";
+  }
+  if ((key.type == KeyType::kList) != (row.allowed.rfind("list of ", 0) == 0)) {
+    return "allowed 'list of ...' if and only if the key is a list";
+  }
+  if ((key.type == KeyType::kMap) != (row.allowed.rfind("inline map", 0) == 0)) {
+    return "allowed 'inline map ...' if and only if the key is a map";
+  }
+  const bool numeric = key.type == KeyType::kNumber || key.type == KeyType::kInteger;
+  if (numeric && !key.range) {
+    return "a number without a range";
+  }
+  if (!numeric && key.type != KeyType::kVector && key.range) {
+    return "a range on a key that holds no number";
+  }
+  if (key.type == KeyType::kInteger &&
+      (!is_integral(key.range->min) || !is_integral(key.range->max))) {
+    return "an integer with a fractional bound";
+  }
+  if (key.type == KeyType::kVector && row.default_text.rfind('[', 0) != 0 &&
+      row.allowed.find('[') == std::string::npos) {
+    return "a vector whose default and allowed texts show no [...]";
+  }
+  if (key.type == KeyType::kEnum && row.allowed.rfind("as ", 0) != 0) {
+    // "a, b, c": the spellings, lower case.
+    std::stringstream list(row.allowed);
+    std::string word;
+    while (std::getline(list, word, ',')) {
+      word = trim(word);
+      if (word.empty() ||
+          word.find_first_not_of("abcdefghijklmnopqrstuvwxyz_") != std::string::npos) {
+        return "an enum whose allowed text is not a list of spellings";
+      }
+    }
+  }
+  return {};
+}
+
+TEST(ConfigKeys, DocsGiveEachKeyTheTypeAndUnitOfTheTable) {
+  const std::map<std::string, DocRow> rows = doc_rows();
+  int with_unit = 0;
+  for (const ConfigKey& key : config_keys()) {
+    const auto it = rows.find(std::string(key.path));
+    if (it == rows.end()) {
+      continue;  // reported by DocsListExactlyTheTableKeys...
+    }
+    EXPECT_EQ(unit_in(it->second.meaning), key.unit)
+        << key.path << ": the docs' meaning gives the unit in [...]: '" << it->second.meaning
+        << "'";
+    with_unit += key.unit.empty() ? 0 : 1;
+    EXPECT_EQ(type_problem(key, it->second), "") << key.path;
+  }
+  EXPECT_GT(with_unit, 50);
 }
 
 TEST(ConfigKeys, EachRangeTheLoaderChecksOpensTheAllowedTextOfTheDocs) {

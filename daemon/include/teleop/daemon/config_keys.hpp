@@ -3,7 +3,8 @@
 // meaning. The loader takes the range of a key from here (it passes none of its own); `mapping.k`
 // has the range of the control socket's set-scale (kMinScale..kMaxScale, control_protocol.hpp); and
 // tests/daemon/config_keys_test.cpp checks that docs/configuration.md lists exactly these keys with
-// these defaults, allowed values and meanings, and that the loader reads exactly these keys.
+// these defaults, allowed values, meanings, types and units, and that the loader reads exactly
+// these keys.
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -39,7 +40,8 @@ struct ConfigKey {
   std::string_view path;
   KeyType type;                   ///< what the key holds
   std::optional<KeyRange> range;  ///< numeric range the loader checks (numbers, vectors)
-  std::string_view unit;          ///< unit of a number ("Hz", "ms", "m", ...), empty if none
+  std::string_view unit;  ///< unit ("Hz", "ms", "rad or m", ...) as the meaning writes it in [...];
+                          ///< empty if none
   std::string_view default_text;  ///< the default as docs/configuration.md writes it
   std::string_view allowed;       ///< allowed values as docs/configuration.md writes them
   std::string_view meaning;       ///< what it does, as docs/configuration.md writes it
