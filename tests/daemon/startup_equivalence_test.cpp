@@ -14,8 +14,11 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "teleop/control/config_names.hpp"
+#include "teleop/daemon/config_keys.hpp"
 #include "teleop/daemon/config_loader.hpp"
 #include "teleop/daemon/teleop_app.hpp"
 
@@ -90,34 +93,39 @@ control_socket:
   enabled: false
 )";
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-/// A varied key: placeholder, the loader's own range for it, values of interest (boundaries,
-/// the edges of cross-field rules, just beyond), the default, and how the same value is set on a
-/// parsed DaemonConfig. Choices (`names` non-empty) are indices into the spellings.
+/// A varied key: placeholder, its path (the key table, config_keys.hpp, gives the loader's range
+/// and whether it is an integer), the value of the base file, values of interest (boundaries, the
+/// edges of cross-field rules, just beyond), and how the same value is set on a parsed
+/// DaemonConfig. Choices (`names` non-empty: an enum's spellings) are indices into the spellings.
 struct Key {
   const char* name;
-  double lo;
-  double hi;
-  bool lo_exclusive;
-  bool integer;
+  const char* path;
   double fallback;
   std::vector<double> specials;
   std::function<void(DaemonConfig&, double)> set;
-  std::vector<const char*> names{};
+  std::vector<std::string_view> names{};
 };
 
-control::FilterKind filter_type(double v) {
-  return static_cast<control::FilterKind>(static_cast<int>(v));
+/// The spellings of an enum table, in its order.
+template <typename E, std::size_t N>
+std::vector<std::string_view> spellings(const control::EnumNames<E, N>& table) {
+  std::vector<std::string_view> out;
+  for (const control::EnumName<E>& entry : table) {
+    out.push_back(entry.name);
+  }
+  return out;
+}
+
+/// The entry of `table` a choice `v` (an index) stands for.
+template <typename E, std::size_t N>
+E choice(const control::EnumNames<E, N>& table, double v) {
+  return table.at(static_cast<std::size_t>(v)).value;
 }
 
 const std::vector<Key>& keys() {
   static const std::vector<Key> kKeys = {
       {"loop_rate",
-       100,
-       4000,
-       false,
-       false,
+       "loop.rate_hz",
        1000,
        {100, 150, 300, 500, 1000, 2500, 4000, 99, 4001},
        [](DaemonConfig& c, double v) {
@@ -125,279 +133,187 @@ const std::vector<Key>& keys() {
          c.can.system.cycle_period_s = 1.0 / v;
        }},
       {"master_rate",
-       10,
-       10000,
-       false,
-       false,
+       "master.rate_hz",
        1000,
        {10, 200, 250, 1000, 10000, 9, 10001},
        [](DaemonConfig& c, double v) { c.master.hal.rate_hz = v; }},
       {"stale_age",
-       0.5,
-       1000,
-       false,
-       false,
+       "master.stale_age_ms",
        5,
        {0.5, 5, 1000, 0.4, 0},
        [](DaemonConfig& c, double v) { c.master.hal.stale_age_ms = v; }},
       {"scenario",
-       0,
-       4,
-       false,
-       true,
+       "master.mock.scenario",
        3,
        {0, 1, 2, 3, 4},
        [](DaemonConfig& c, double v) {
-         c.master.hal.mock.scenario = static_cast<hal::MockScenario>(static_cast<int>(v));
+         c.master.hal.mock.scenario = choice(hal::kMockScenarioNames, v);
        },
-       {"hold", "line_x", "circle", "conical_pendulum", "figure_eight"}},
+       spellings(hal::kMockScenarioNames)},
       {"centre_x",
-       -0.5,
-       0.5,
-       false,
-       false,
+       "master.mock.centre_m",
        0,
        {0, 0.05, 0.1, 0.2, 0.3, -0.3, 0.5, -0.51, 0.51},
        [](DaemonConfig& c, double v) { c.master.hal.mock.centre_m.x() = v; }},
       {"radius",
-       0,
-       0.2,
-       false,
-       false,
+       "master.mock.radius_m",
        0.03,
        {0, 0.03, 0.1, 0.12, 0.13, 0.15, 0.19, 0.2, -0.01, 0.21},
        [](DaemonConfig& c, double v) { c.master.hal.mock.radius_m = v; }},
       {"amplitude",
-       0,
-       0.2,
-       false,
-       false,
+       "master.mock.amplitude_m",
        0.03,
        {0, 0.03, 0.1, 0.13, 0.15, 0.2, -0.01, 0.21},
        [](DaemonConfig& c, double v) { c.master.hal.mock.amplitude_m = v; }},
       {"height",
-       0,
-       0.2,
-       false,
-       false,
+       "master.mock.height_amplitude_m",
        0.005,
        {0, 0.005, 0.1, 0.15, 0.2, -0.01, 0.21},
        [](DaemonConfig& c, double v) { c.master.hal.mock.height_amplitude_m = v; }},
       {"tremor_hz",
-       0,
-       200,
-       true,
-       false,
+       "master.mock.tremor.components[0].frequency_hz",
        10,
        {5, 99, 100, 101, 124, 125, 126, 200, 0, 201},
        [](DaemonConfig& c, double v) {
          c.master.hal.mock.tremor.components.at(0).frequency_hz = v;
        }},
       {"mtype",
-       0,
-       3,
-       false,
-       true,
+       "filters.master.type",
        1,
        {0, 1, 2, 3},
-       [](DaemonConfig& c, double v) { c.master_filter.kind = filter_type(v); },
-       {"none", "moving_average", "butterworth", "one_euro"}},
+       [](DaemonConfig& c, double v) {
+         c.master_filter.kind = choice(control::kFilterKindNames, v);
+       },
+       spellings(control::kFilterKindNames)},
       {"morder",
-       1,
-       1000,
-       false,
-       true,
+       "filters.master.order",
        15,
        {1, 15, 1000, 0, 1001},
        [](DaemonConfig& c, double v) {
          c.master_filter.moving_average_order = static_cast<int>(v);
        }},
       {"mcut",
-       0,
-       400,
-       true,
-       false,
+       "filters.master.cutoff_hz",
        4,
        {4, 49, 50, 51, 74, 75, 76, 149, 150, 151, 400, 0, 401},
        [](DaemonConfig& c, double v) { c.master_filter.butterworth_cutoff_hz = v; }},
       {"stype",
-       0,
-       3,
-       false,
-       true,
+       "filters.slave.type",
        0,
        {0, 1, 2, 3},
-       [](DaemonConfig& c, double v) { c.slave_filter.kind = filter_type(v); },
-       {"none", "moving_average", "butterworth", "one_euro"}},
+       [](DaemonConfig& c, double v) {
+         c.slave_filter.kind = choice(control::kFilterKindNames, v);
+       },
+       spellings(control::kFilterKindNames)},
       {"scut",
-       0,
-       400,
-       true,
-       false,
+       "filters.slave.cutoff_hz",
        4,
        {4, 49, 50, 51, 150, 151, 249, 250, 251, 400, 0, 401},
        [](DaemonConfig& c, double v) { c.slave_filter.butterworth_cutoff_hz = v; }},
       {"smin",
-       0,
-       400,
-       true,
-       false,
+       "filters.slave.min_cutoff_hz",
        1,
        {0.01, 1, 400, 0, 401},
        [](DaemonConfig& c, double v) { c.slave_filter.one_euro_min_cutoff_hz = v; }},
       {"sbeta",
-       0,
-       kInf,
-       false,
-       false,
+       "filters.slave.beta",
        0,
        {0, 0.5, 100, -0.1},
        [](DaemonConfig& c, double v) { c.slave_filter.one_euro_beta = v; }},
       {"k",
-       0.01,
-       100,
-       false,
-       false,
+       "mapping.k",
        1,
        {0.01, 1, 100, 0, 101},
        [](DaemonConfig& c, double v) {
          c.mapping.k = {v, v, v};
        }},
       {"kp",
-       0,
-       100,
-       false,
-       false,
+       "mapping.kp",
        0.3,
        {0, 0.3, 0.6, 1, 1.9, 2, 2.1, 5, 50, 100, -0.1, 101},
        [](DaemonConfig& c, double v) { c.mapping.kp = v; }},
       {"kd",
-       0,
-       10,
-       true,
-       false,
+       "mapping.kd",
        0.001,
        {0.0005, 0.001, 0.002, 0.01, 0.1, 10, 0, 11},
        [](DaemonConfig& c, double v) { c.mapping.kd = v; }},
       {"ogain",
-       0,
-       1900,
-       false,
-       false,
+       "mapping.orientation_gain_per_s",
        300,
        {0, 300, 299, 300, 301, 999, 1000, 1001, 1900, -1, 1901},
        [](DaemonConfig& c, double v) { c.mapping.orientation_gain_per_s = v; }},
       {"damping",
-       0,
-       10,
-       false,
-       false,
+       "slave.ik.damping_max_m",
        0.02,
        {0, 0.02, 10, -0.01, 11},
        [](DaemonConfig& c, double v) { c.slave.ik_damping_max_m = v; }},
       {"manip",
-       0,
-       10,
-       false,
-       false,
+       "slave.ik.manipulability_threshold",
        0.001,
        {0, 0.001, 10, -0.01, 11},
        [](DaemonConfig& c, double v) { c.slave.ik_manipulability_threshold = v; }},
       {"max_inc",
-       0,
-       1,
-       true,
-       false,
+       "slave.ik.max_increment",
        0.005,
        {0.001, 0.005, 1, 0, 1.1},
        [](DaemonConfig& c, double v) { c.slave.max_increment = v; }},
       {"bitrate",
-       10000,
-       1000000,
-       false,
-       true,
+       "can.buses[0].bitrate_bps",
        1000000,
        {10000, 125000, 250000, 500000, 1000000, 9999, 1000001},
        [](DaemonConfig& c, double v) {
          c.can.system.buses.at(0).bitrate_bps = static_cast<std::uint32_t>(v);
        }},
       {"counts",
-       0,
-       1e9,
-       true,
-       false,
+       "can.drives[0].counts_per_unit",
        20860.76,
        {20860.76, 1e6, 7.1e8, 7.2e8, 1e9, 0, 1.1e9},
        [](DaemonConfig& c, double v) { c.can.system.drives.at(0).counts_per_unit = v; }},
       {"offset",
-       -100,
-       100,
-       false,
-       false,
+       "can.drives[5].offset",
        0,
        {0, 50, -99, 100, -101},
        [](DaemonConfig& c, double v) { c.can.system.drives.at(5).offset = v; }},
       {"master_hb",
-       0,
-       65535,
-       false,
-       true,
+       "can.master_heartbeat_ms",
        20,
        {0, 10, 20, 50, 100, 500},
        [](DaemonConfig& c, double v) {
          c.can.system.master_heartbeat_ms = static_cast<std::uint16_t>(v);
        }},
       {"drive_master_timeout",
-       0,
-       65535,
-       false,
-       true,
+       "can.drive_master_timeout_ms",
        500,
        {0, 10, 20, 21, 50, 100, 500},
        [](DaemonConfig& c, double v) {
          c.can.system.drive_master_timeout_ms = static_cast<std::uint16_t>(v);
        }},
       {"drive_hb",
-       1,
-       65535,
-       false,
-       true,
+       "can.drive_heartbeat_ms",
        20,
        {1, 20, 50, 100, 0},
        [](DaemonConfig& c, double v) {
          c.can.system.drive_heartbeat_ms = static_cast<std::uint16_t>(v);
        }},
       {"hb_timeout",
-       1,
-       65535,
-       false,
-       true,
+       "can.heartbeat_timeout_ms",
        250,
        {1, 20, 21, 50, 100, 250, 0},
        [](DaemonConfig& c, double v) {
          c.can.system.heartbeat_timeout_ms = static_cast<std::uint16_t>(v);
        }},
       {"tip_speed",
-       0,
-       5,
-       true,
-       false,
+       "safety.max_tip_speed_m_s",
        0.25,
        {0.01, 0.25, 5, 0, 5.1},
        [](DaemonConfig& c, double v) { c.safety.max_tip_speed_m_s = v; }},
       {"speed_window",
-       1,
-       200,
-       false,
-       false,
+       "safety.master_speed_window_ms",
        15,
        {1, 15, 200, 0.5, 201},
        [](DaemonConfig& c, double v) { c.safety.master_speed_window_ms = v; }},
       {"master_speed",
-       0,
-       10,
-       true,
-       false,
+       "safety.max_master_speed_m_s",
        1,
        {0.01, 1, 10, 0, 10.5},
        [](DaemonConfig& c, double v) { c.safety.max_master_speed_m_s = v; }},
@@ -405,13 +321,36 @@ const std::vector<Key>& keys() {
   return kKeys;
 }
 
+/// The range a value of a key is drawn from and checked against.
+struct Range {
+  double lo{0.0};
+  double hi{0.0};
+  bool lo_exclusive{false};
+  bool integer{false};
+};
+
+/// A choice: an index into its spellings; a number: the key table's range and type.
+Range range_of(const Key& k) {
+  if (!k.names.empty()) {
+    return {0.0, static_cast<double>(k.names.size() - 1), false, true};
+  }
+  const ConfigKey* key = find_config_key(k.path);
+  if (key == nullptr || !key->range) {
+    ADD_FAILURE() << k.path << ": not a key with a range in the key table";
+    return {};
+  }
+  return {key->range->min, key->range->max, key->range->min_exclusive,
+          key->type == KeyType::kInteger};
+}
+
 bool in_range(const Key& k, double v) {
-  return (k.lo_exclusive ? v > k.lo : v >= k.lo) && v <= k.hi;
+  const Range r = range_of(k);
+  return (r.lo_exclusive ? v > r.lo : v >= r.lo) && v <= r.hi;
 }
 
 std::string spell(const Key& k, double v) {
   if (!k.names.empty()) {
-    return k.names.at(static_cast<std::size_t>(v));
+    return std::string(k.names.at(static_cast<std::size_t>(v)));
   }
   std::ostringstream os;
   os.precision(10);
@@ -466,20 +405,21 @@ std::vector<Case> generate(std::size_t n) {
     const int count = std::uniform_int_distribution<int>(1, 3)(rng);
     for (int j = 0; j < count; ++j) {
       const Key& k = all.at(std::uniform_int_distribution<std::size_t>(0, all.size() - 1)(rng));
+      const Range r = range_of(k);
       const double pick = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
       double v = 0.0;
-      const double hi = std::isfinite(k.hi) ? k.hi : k.lo + 100.0;
-      const double span = hi - k.lo;
+      const double hi = std::isfinite(r.hi) ? r.hi : r.lo + 100.0;
+      const double span = hi - r.lo;
       if (!k.names.empty() || pick < 0.4) {
         v = k.specials.at(
             std::uniform_int_distribution<std::size_t>(0, k.specials.size() - 1)(rng));
       } else if (pick < 0.8) {
-        v = std::uniform_real_distribution<double>(k.lo, hi)(rng);
+        v = std::uniform_real_distribution<double>(r.lo, hi)(rng);
       } else {
         const double d = std::uniform_real_distribution<double>(0.0, 0.5 * span)(rng);
-        v = std::uniform_int_distribution<int>(0, 1)(rng) == 0 ? k.lo - d : hi + d;
+        v = std::uniform_int_distribution<int>(0, 1)(rng) == 0 ? r.lo - d : hi + d;
       }
-      if (k.integer) {
+      if (r.integer) {
         v = std::round(v);
       }
       c.values[k.name] = v;
