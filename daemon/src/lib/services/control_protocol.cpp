@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <optional>
+#include <sstream>
 #include <vector>
 
 #include "teleop/control/enum_names.hpp"
@@ -154,14 +155,20 @@ std::string printable_text(std::string_view text, std::size_t max_bytes) {
 namespace {
 constexpr control::EnumNames<RequestKind, 7> kRequestKindNames{{
     {RequestKind::kStatus, "status"},
-    {RequestKind::kEngage, "engage"},
-    {RequestKind::kDisengage, "disengage"},
-    {RequestKind::kFaultReset, "fault-reset"},
-    {RequestKind::kSetScale, "set-scale"},
+    {RequestKind::kEngage, command_name::kEngage},
+    {RequestKind::kDisengage, command_name::kDisengage},
+    {RequestKind::kFaultReset, command_name::kFaultReset},
+    {RequestKind::kSetScale, command_name::kSetScale},
     {RequestKind::kRecordStart, "record-start"},
     {RequestKind::kRecordStop, "record-stop"},
 }};
 }  // namespace
+
+std::string scale_range_text(std::string_view separator) {
+  std::ostringstream os;
+  os << kMinScale << separator << kMaxScale;
+  return os.str();
+}
 
 std::string_view to_string(RequestKind kind) noexcept {
   return control::to_name(kRequestKindNames, kind);
@@ -202,7 +209,8 @@ ControlRequest parse_control_request(std::string_view line) {
     }
     out.k = k.get<double>();
     if (!std::isfinite(out.k) || out.k < kMinScale || out.k > kMaxScale) {
-      throw ControlProtocolError("k = " + k.dump() + " out of range; allowed: 0.01 .. 100");
+      throw ControlProtocolError("k = " + k.dump() +
+                                 " out of range; allowed: " + scale_range_text(" .. "));
     }
   }
   if (out.kind == RequestKind::kRecordStart) {
