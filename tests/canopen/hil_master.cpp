@@ -287,8 +287,7 @@ int main(int argc, char** argv) {
       // At SCHED_FIFO 60, below drivesim and this loop: at normal priority it fell behind its
       // frames beside a busy host (11.6 % measured for 13.5 % sent, one report of three missing).
       load = spawn({"/usr/bin/chrt", "-f", "60", "/usr/bin/stdbuf", "-oL", "/usr/bin/canbusload",
-                    "-i", if0 + "@1000000",
-                    if1 + "@1000000"},
+                    "-i", if0 + "@1000000", if1 + "@1000000"},
                    load_pipe[1]);
       (void)close(load_pipe[1]);
       if (fcntl(load_pipe[0], F_SETFL, O_NONBLOCK) != 0) {

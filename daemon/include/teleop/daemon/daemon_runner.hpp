@@ -3,10 +3,10 @@
 // recorder, the control socket, systemd readiness and watchdog, and the threads they run on.
 //
 // Threads (real time): the caller's thread waits; the loop thread runs the start-up, the cycle and
-// the shutdown, SCHED_FIFO only for the cycle (ServiceSupervision drops to normal priority for every
-// blocking service step); the logger; the watchdog supervisor; the control socket's server. With
-// sim_time everything that matters runs on the caller's thread on a simulated clock, as fast as the
-// machine allows, and the control socket is not opened.
+// the shutdown, SCHED_FIFO only for the cycle (ServiceSupervision drops to normal priority for
+// every blocking service step); the logger; the watchdog supervisor; the control socket's server.
+// With sim_time everything that matters runs on the caller's thread on a simulated clock, as fast
+// as the machine allows, and the control socket is not opened.
 #include <ostream>
 #include <string>
 

@@ -154,9 +154,9 @@ int DaemonRunner::run() {
   Recorder recorder(recorder_config);
   RecorderSink sink(recorder);
   app->set_telemetry_sink(&sink);
-  const std::string record_file = !options_.record.empty()     ? options_.record
+  const std::string record_file = !options_.record.empty() ? options_.record
                                   : cfg_.recording.enabled ? cfg_.recording.path
-                                                          : std::string();
+                                                           : std::string();
   if (!record_file.empty()) {
     try {
       logger.info("recording to {}", recorder.start(record_file));
@@ -169,7 +169,8 @@ int DaemonRunner::run() {
     server = open_control_socket(cfg_, *app, recorder, logger);
   }
   const hal::MonotonicClock service_clock;
-  ServiceProgress progress(options_.sim_time ? *clock : static_cast<const hal::Clock&>(service_clock));
+  ServiceProgress progress(options_.sim_time ? *clock
+                                             : static_cast<const hal::Clock&>(service_clock));
   ServiceSupervision supervision(cfg_, notifier, progress,
                                  [&logger](const std::string& w) { logger.warn("{}", w); });
   app->set_service_listener(&supervision);
@@ -237,13 +238,13 @@ int DaemonRunner::run() {
   if (recorder.active()) {
     const RecorderStatus rs = recorder.stop();
     out_ << "recording: " << rs.path << " (" << rs.rows_written << " rows, " << rs.dropped
-              << " dropped)\n";
+         << " dropped)\n";
   }
   print_run_summary(*app, cfg_, out_);
   const WatchdogStats ws = watchdog.stats();
   out_ << "summary: watchdog: " << ws.pets << " pets (" << ws.shutdown_pets
-            << " fed during the stop, " << ws.service_pets - ws.shutdown_pets
-            << " during fault resets), " << ws.stalls << " stalled checks\n";
+       << " fed during the stop, " << ws.service_pets - ws.shutdown_pets
+       << " during fault resets), " << ws.stalls << " stalled checks\n";
   app.reset();
   log.stop();
   return exit_code;

@@ -48,8 +48,8 @@ TeleopApp::TeleopApp(const DaemonConfig& cfg, hal::Clock& clock, EventQueue& eve
   // Faults the blocking drive services see are logged the moment they are seen, with the
   // figures of that moment (the services run outside the cycle, where logging is allowed).
   drive_services_->set_service_fault_sink([this](hal::canopen::ServicePhase phase,
-                                         const hal::canopen::DriveFault& fault,
-                                         const std::string& text) {
+                                                 const hal::canopen::DriveFault& fault,
+                                                 const std::string& text) {
     message(
         hal::canopen::fault_stops_service(fault) ? Severity::kError : Severity::kWarning,
         std::string("drive fault during ") + hal::canopen::service_phase_name(phase) + ": " + text);

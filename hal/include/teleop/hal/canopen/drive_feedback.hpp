@@ -17,7 +17,6 @@ inline constexpr int kMaxDrives = 16;
 /// Largest number of buses of one drive system.
 inline constexpr int kMaxBuses = 4;
 
-
 /// Per-drive state as seen by the master in the current cycle (indexed by joint).
 struct DriveStatus {
   Cia402State state{Cia402State::kUnknown};  ///< decoded from the last statusword
