@@ -284,10 +284,10 @@ int main(int argc, char** argv) {
         throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
       }
       // Line-buffered through stdbuf: canbusload writes to a pipe, and it is ended with SIGINT.
-      // At SCHED_FIFO 60, below drivesim and this loop: at normal priority it fell behind its
-      // frames beside a busy host (11.6 % measured for 13.5 % sent, one report of three missing).
-      load = spawn({"/usr/bin/chrt", "-f", "60", "/usr/bin/stdbuf", "-oL", "/usr/bin/canbusload",
-                    "-i", if0 + "@1000000", if1 + "@1000000"},
+      // At normal priority: at SCHED_FIFO 60 (below drivesim and this loop) its start-up stopped
+      // drivesim's TPDOs for 13 cycles in 5 of 5 runs.
+      load = spawn({"/usr/bin/stdbuf", "-oL", "/usr/bin/canbusload", "-i", if0 + "@1000000",
+                    if1 + "@1000000"},
                    load_pipe[1]);
       (void)close(load_pipe[1]);
       if (fcntl(load_pipe[0], F_SETFL, O_NONBLOCK) != 0) {
