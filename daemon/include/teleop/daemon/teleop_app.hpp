@@ -143,6 +143,10 @@ class TeleopApp final : public CycleHandler {
   void perform_fault_reset();
   void message(Severity severity, const std::string& text);
   void log_stop_outcomes(const char* what, const hal::canopen::StopReport& report);
+  /// The two sides of drives_, kept apart by type: the cycle (app_cycle.cpp) uses only the
+  /// real-time interface, the service steps (start, fault reset, shutdown) only the blocking one.
+  hal::canopen::DriveCycle& rt_drives() noexcept { return *drives_; }
+  hal::canopen::DriveServices& drive_services() noexcept { return *drives_; }
   void service_step(ServiceStep step) noexcept {
     if (service_ != nullptr) {
       service_->begin_step(step);
@@ -155,10 +159,6 @@ class TeleopApp final : public CycleHandler {
   std::unique_ptr<hal::MasterDevice> master_;
   std::unique_ptr<BusSet> buses_;
   std::unique_ptr<hal::canopen::DriveSystem> drives_;
-  /// The two sides of drives_, kept apart by type: the cycle (app_cycle.cpp) holds only the
-  /// real-time interface, the service steps (start, fault reset, shutdown) only the blocking one.
-  hal::canopen::DriveCycle* rt_drives_{nullptr};
-  hal::canopen::DriveServices* drive_services_{nullptr};
   std::unique_ptr<control::TeleopController> controller_;
   bool stepped_this_cycle_{false};  ///< the controller stepped in this cycle (last_output_ is new)
   StateMachine sm_;

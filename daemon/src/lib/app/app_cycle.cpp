@@ -73,7 +73,7 @@ void TeleopApp::enter_fault(FaultReason reason, hal::TimeNs now_ns, const char* 
   if (!t.changed) {
     return;
   }
-  rt_drives_->request_quick_stop();
+  rt_drives().request_quick_stop();
   ++counters_.faults;
   counters_.last_fault_ns = now_ns;
   counters_.last_fault_cycle = cycle_;
@@ -245,7 +245,7 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
   const hal::TimeNs now = info.wake_ns;
   master_->poll(now);  // a stepped mock/replay produces here; other backends ignore it
   const hal::MasterSample sample = master_->latest(now);
-  const hal::canopen::CycleFeedback& fb = rt_drives_->read_feedback();
+  const hal::canopen::CycleFeedback& fb = rt_drives().read_feedback();
   measured_ = fb.joint_vector();
   check_drive_faults(fb);
   if (cfg_.loop.overrun_fault_after > 0 &&
@@ -309,7 +309,7 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
       }
     }
   }
-  rt_drives_->write_commands(command_);
+  rt_drives().write_commands(command_);
 
   // Tracking: reference = commanded tip + slave-space error (the master motion mapped by 1/k).
   // The feedback read this cycle is the position each drive sampled at the previous SYNC (CiA 301

@@ -43,11 +43,9 @@ TeleopApp::TeleopApp(const DaemonConfig& cfg, hal::Clock& clock, EventQueue& eve
   master_ = hal::make_master_device(cfg.master.hal, clock);
   buses_ = std::make_unique<BusSet>(cfg, clock);
   drives_ = std::make_unique<hal::canopen::DriveSystem>(cfg.can.system, buses_->channels(), clock);
-  rt_drives_ = drives_.get();
-  drive_services_ = drives_.get();
   // Faults the blocking drive services see are logged the moment they are seen, with the
   // figures of that moment (the services run outside the cycle, where logging is allowed).
-  drive_services_->set_service_fault_sink([this](hal::canopen::ServicePhase phase,
+  drive_services().set_service_fault_sink([this](hal::canopen::ServicePhase phase,
                                                  const hal::canopen::DriveFault& fault,
                                                  const std::string& text) {
     message(
@@ -132,10 +130,10 @@ void TeleopApp::start() {
     master_->start();
     log_transition(sm_.begin_configuring(), t0);
     status_.store(snapshot_);
-    drive_services_->configure();
+    drive_services().configure();
     log_transition(sm_.begin_enabling(), clock_.now_ns());
     status_.store(snapshot_);
-    drive_services_->enable();
+    drive_services().enable();
   } catch (const std::exception& e) {
     // The full text goes to the log; the status gets a shortened reason that still reads.
     const Transition t = sm_.fault(FaultReason::kStartupFailed);
@@ -148,14 +146,14 @@ void TeleopApp::start() {
     status_.store(snapshot_);
     throw;
   }
-  const auto positions = rt_drives_->commanded_positions();
+  const auto positions = rt_drives().commanded_positions();
   for (int j = 0; j < control::kSlaveJoints; ++j) {
     command_(j) = positions[static_cast<std::size_t>(j)];
   }
   measured_ = command_;
   controller_->reset(command_);
   events_.emit(EventCode::kDrivesEnabled, Severity::kInfo, clock_.now_ns(), {},
-               static_cast<double>(rt_drives_->joints()));
+               static_cast<double>(rt_drives().joints()));
   // A clutch already held now must be released and pressed again before the slave follows.
   (void)sm_.update_clutch(clutch_level(master_->latest(clock_.now_ns())), false);
   log_transition(sm_.drives_enabled(), clock_.now_ns());
@@ -166,8 +164,8 @@ void TeleopApp::perform_fault_reset() {
   pending_reset_ = false;
   const hal::TimeNs now = clock_.now_ns();
   try {
-    drive_services_->fault_reset();
-    drive_services_->enable();
+    drive_services().fault_reset();
+    drive_services().enable();
   } catch (const std::exception& e) {
     (void)now;
     message(Severity::kError, std::string("fault reset failed: ") + e.what());
@@ -176,7 +174,7 @@ void TeleopApp::perform_fault_reset() {
     status_.store(snapshot_);
     return;
   }
-  const auto positions = rt_drives_->commanded_positions();
+  const auto positions = rt_drives().commanded_positions();
   for (int j = 0; j < control::kSlaveJoints; ++j) {
     command_(j) = positions[static_cast<std::size_t>(j)];
   }
@@ -222,14 +220,14 @@ void TeleopApp::shutdown() noexcept {
   // stop waits at most enable_timeout_ms in all, and a drive in fault is counted as such.
   service_step(ServiceStep::kQuickStop);
   try {
-    const hal::canopen::StopReport qs = drive_services_->quick_stop();
+    const hal::canopen::StopReport qs = drive_services().quick_stop();
     log_stop_outcomes("quick stop on shutdown", qs);
   } catch (const std::exception& e) {
     message(Severity::kError, std::string("quick stop on shutdown: ") + e.what());
   }
   service_step(ServiceStep::kDisable);
   try {
-    const hal::canopen::StopReport off = drive_services_->disable();
+    const hal::canopen::StopReport off = drive_services().disable();
     log_stop_outcomes("disabling the drives on shutdown", off);
     events_.emit(EventCode::kDrivesDisabled, off.all_done() ? Severity::kInfo : Severity::kError,
                  clock_.now_ns(), {}, static_cast<double>(off.done),
