@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "teleop/control/number_text.hpp"
 #include "teleop/control/parameter_error.hpp"
 
 namespace teleop::control {
@@ -22,12 +23,12 @@ std::vector<FieldIssue> DampedLeastSquares::validate(double damping_max,
                                                      double manipulability_threshold) {
   std::vector<FieldIssue> out;
   if (!std::isfinite(damping_max) || damping_max < 0.0) {
-    out.push_back({"ik_damping_max", "'" + format_value(damping_max) +
+    out.push_back({"ik_damping_max", "'" + format_number(damping_max) +
                                          "' is not allowed; allowed: finite and >= 0 [m]"});
   }
   if (!std::isfinite(manipulability_threshold) || manipulability_threshold < 0.0) {
     out.push_back({"manipulability_threshold",
-                   "'" + format_value(manipulability_threshold) +
+                   "'" + format_number(manipulability_threshold) +
                        "' is not allowed; allowed: finite and >= 0 (0 disables the damping)"});
   }
   return out;

@@ -20,10 +20,4 @@ void append_prefixed(std::vector<FieldIssue>& out, const std::string& prefix,
   }
 }
 
-std::string format_value(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 }  // namespace teleop::control

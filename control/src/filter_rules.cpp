@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "teleop/control/number_text.hpp"
 #include "teleop/control/parameter_error.hpp"
 #include "teleop/control/vector_filter.hpp"
 
@@ -20,16 +21,16 @@ std::vector<FieldIssue> moving_average_issues(int order) {
 std::vector<FieldIssue> butterworth_issues(double cutoff_hz, double sample_rate_hz) {
   std::vector<FieldIssue> out;
   if (!(sample_rate_hz > 0.0) || !std::isfinite(sample_rate_hz)) {
-    out.push_back({"sample_rate_hz", "butterworth sample rate " + format_value(sample_rate_hz) +
+    out.push_back({"sample_rate_hz", "butterworth sample rate " + format_number(sample_rate_hz) +
                                          " Hz is not allowed; allowed: > 0 Hz"});
     return out;
   }
   if (!(cutoff_hz > 0.0) || !(cutoff_hz < 0.5 * sample_rate_hz)) {
     out.push_back({"butterworth_cutoff_hz",
-                   "butterworth cutoff " + format_value(cutoff_hz) +
+                   "butterworth cutoff " + format_number(cutoff_hz) +
                        " Hz is not allowed; allowed: > 0 and < half the sample rate (" +
-                       format_value(0.5 * sample_rate_hz) + " Hz at " +
-                       format_value(sample_rate_hz) + " Hz)"});
+                       format_number(0.5 * sample_rate_hz) + " Hz at " +
+                       format_number(sample_rate_hz) + " Hz)"});
   }
   return out;
 }
@@ -37,16 +38,16 @@ std::vector<FieldIssue> butterworth_issues(double cutoff_hz, double sample_rate_
 std::vector<FieldIssue> one_euro_issues(double min_cutoff_hz, double beta, double d_cutoff_hz) {
   std::vector<FieldIssue> out;
   if (!(min_cutoff_hz > 0.0) || !std::isfinite(min_cutoff_hz)) {
-    out.push_back({"one_euro_min_cutoff_hz", "one_euro min cutoff " + format_value(min_cutoff_hz) +
+    out.push_back({"one_euro_min_cutoff_hz", "one_euro min cutoff " + format_number(min_cutoff_hz) +
                                                  " Hz is not allowed; allowed: > 0 Hz"});
   }
   if (!(beta >= 0.0) || !std::isfinite(beta)) {
     out.push_back({"one_euro_beta",
-                   "one_euro beta " + format_value(beta) + " is not allowed; allowed: >= 0"});
+                   "one_euro beta " + format_number(beta) + " is not allowed; allowed: >= 0"});
   }
   if (!(d_cutoff_hz > 0.0) || !std::isfinite(d_cutoff_hz)) {
     out.push_back({"one_euro_d_cutoff_hz", "one_euro derivative cutoff " +
-                                               format_value(d_cutoff_hz) +
+                                               format_number(d_cutoff_hz) +
                                                " Hz is not allowed; allowed: > 0 Hz"});
   }
   return out;

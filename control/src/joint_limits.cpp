@@ -41,4 +41,14 @@ LimitFlags apply_joint_limits(const JointLimits& limits, const JointVector& q, d
   return flags;
 }
 
+bool within_position_limits(const JointLimits& limits, const JointVector& q) noexcept {
+  return q.allFinite() &&
+         (q.array() >= limits.position_min.array() - kPositionLimitTolerance).all() &&
+         (q.array() <= limits.position_max.array() + kPositionLimitTolerance).all();
+}
+
+JointVector clamp_to_position_limits(const JointLimits& limits, const JointVector& q) noexcept {
+  return q.cwiseMax(limits.position_min).cwiseMin(limits.position_max);
+}
+
 }  // namespace teleop::control

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "teleop/control/number_text.hpp"
 #include "teleop/control/parameter_error.hpp"
 
 namespace teleop::control {
@@ -22,7 +23,7 @@ std::vector<FieldIssue> MasterSpeedMonitor::validate(std::int64_t window_ns, dou
                                     " ns is not allowed; allowed: > 0 ns"});
   }
   if (!std::isfinite(limit_m_s) || limit_m_s <= 0.0) {
-    out.push_back({"limit_m_s", "master speed limit '" + format_value(limit_m_s) +
+    out.push_back({"limit_m_s", "master speed limit '" + format_number(limit_m_s) +
                                     "' is not allowed; allowed: finite and > 0 m/s"});
   }
   return out;

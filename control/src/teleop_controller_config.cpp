@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "teleop/control/number_text.hpp"
 #include "teleop/control/parameter_error.hpp"
 #include "teleop/control/teleop_controller.hpp"
 
@@ -32,31 +33,31 @@ void limit_issues(const ChainDescription& chain, const TeleopControllerConfig& c
     const double pmax = c.position_max ? (*c.position_max)[i] : j.max;
     if (!std::isfinite(vmax) || !(vmax > 0.0) || vmax > j.max_velocity) {
       out.push_back({joint_field("velocity_limits", i),
-                     "'" + format_value(vmax) +
+                     "'" + format_number(vmax) +
                          "' is not allowed; allowed: > 0 and <= the chain's "
                          "max_velocity " +
-                         format_value(j.max_velocity)});
+                         format_number(j.max_velocity)});
     }
     if (!std::isfinite(pmin) || pmin < j.min) {
       out.push_back(
-          {joint_field("position_min", i), "'" + format_value(pmin) +
+          {joint_field("position_min", i), "'" + format_number(pmin) +
                                                "' is not allowed; allowed: finite and >= the "
                                                "chain's min " +
-                                               format_value(j.min)});
+                                               format_number(j.min)});
     }
     if (!std::isfinite(pmax) || pmax > j.max) {
       out.push_back(
-          {joint_field("position_max", i), "'" + format_value(pmax) +
+          {joint_field("position_max", i), "'" + format_number(pmax) +
                                                "' is not allowed; allowed: finite and <= the "
                                                "chain's max " +
-                                               format_value(j.max)});
+                                               format_number(j.max)});
     }
     if (!(pmin < pmax)) {
       out.push_back(
           {joint_field("position_min", i), "must be < " + joint_field("position_max", i)});
     }
     if (!std::isfinite(c.max_increment[i]) || !(c.max_increment[i] > 0.0)) {
-      out.push_back({joint_field("max_increment", i), "'" + format_value(c.max_increment[i]) +
+      out.push_back({joint_field("max_increment", i), "'" + format_number(c.max_increment[i]) +
                                                           "' is not allowed; allowed: finite and "
                                                           "> 0 [rad|m per cycle]"});
     }
@@ -66,25 +67,25 @@ void limit_issues(const ChainDescription& chain, const TeleopControllerConfig& c
 void gain_issues(const TeleopControllerConfig& c, std::vector<FieldIssue>& out) {
   const double t = c.nominal_period_s;
   if (!std::isfinite(c.kp) || c.kp < 0.0) {
-    out.push_back({"kp", "'" + format_value(c.kp) + "' is not allowed; allowed: finite and >= 0"});
+    out.push_back({"kp", "'" + format_number(c.kp) + "' is not allowed; allowed: finite and >= 0"});
   }
   if (!std::isfinite(c.kd) || !(c.kd > 0.0)) {
     out.push_back(
-        {"kd", "'" + format_value(c.kd) + "' is not allowed; allowed: finite and > 0 [s]"});
+        {"kd", "'" + format_number(c.kd) + "' is not allowed; allowed: finite and > 0 [s]"});
   } else if (std::isfinite(c.kp) && c.kp >= 0.0 && !(c.kp / c.kd * t < 2.0)) {
     // Discrete error dynamics e[k+1] = (1 - Kp/Kd T) e[k]: stable iff 0 <= Kp/Kd T < 2.
-    out.push_back({"kp", "kp/kd * nominal_period_s = " + format_value(c.kp / c.kd * t) +
+    out.push_back({"kp", "kp/kd * nominal_period_s = " + format_number(c.kp / c.kd * t) +
                              " must be < 2 (discrete error pole 1 - Kp/Kd*T outside the unit "
                              "circle); allowed: kp < 2 * kd / nominal_period_s = " +
-                             format_value(2.0 * c.kd / t) + " (kd = " + format_value(c.kd) +
-                             " s, nominal_period_s = " + format_value(t) + " s)"});
+                             format_number(2.0 * c.kd / t) + " (kd = " + format_number(c.kd) +
+                             " s, nominal_period_s = " + format_number(t) + " s)"});
   }
   if (!std::isfinite(c.orientation_gain) || c.orientation_gain < 0.0 ||
       !(c.orientation_gain * t < 2.0)) {
-    out.push_back({"orientation_gain", "'" + format_value(c.orientation_gain) +
+    out.push_back({"orientation_gain", "'" + format_number(c.orientation_gain) +
                                            "' is not allowed; allowed: >= 0 and < 2 / "
                                            "nominal_period_s = " +
-                                           format_value(2.0 / t) + " [1/s]"});
+                                           format_number(2.0 / t) + " [1/s]"});
   }
 }
 
@@ -93,26 +94,27 @@ void gain_issues(const TeleopControllerConfig& c, std::vector<FieldIssue>& out) 
 std::vector<FieldIssue> validate(const ChainDescription& chain, const TeleopControllerConfig& c) {
   std::vector<FieldIssue> out;
   if (!(c.nominal_period_s > 0.0) || !std::isfinite(c.nominal_period_s)) {
-    out.push_back({"nominal_period_s", "'" + format_value(c.nominal_period_s) +
+    out.push_back({"nominal_period_s", "'" + format_number(c.nominal_period_s) +
                                            "' is not allowed; allowed: finite and > 0 [s]"});
     return out;  // every gain rule below is relative to the period
   }
   if (!(c.max_dt_s >= c.nominal_period_s) || !std::isfinite(c.max_dt_s)) {
-    out.push_back({"max_dt_s", "'" + format_value(c.max_dt_s) +
+    out.push_back({"max_dt_s", "'" + format_number(c.max_dt_s) +
                                    "' is not allowed; allowed: finite and >= nominal_period_s (" +
-                                   format_value(c.nominal_period_s) + " s)"});
+                                   format_number(c.nominal_period_s) + " s)"});
   }
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(c.scale[i]) || !(c.scale[i] > 0.0)) {
-      out.push_back({"scale[" + std::to_string(i) + "]",
-                     "'" + format_value(c.scale[i]) + "' is not allowed; allowed: finite and > 0"});
+      out.push_back(
+          {"scale[" + std::to_string(i) + "]",
+           "'" + format_number(c.scale[i]) + "' is not allowed; allowed: finite and > 0"});
     }
     if (!std::isfinite(c.workspace_min[i]) || !std::isfinite(c.workspace_max[i]) ||
         !(c.workspace_min[i] < c.workspace_max[i])) {
       out.push_back({"workspace_min[" + std::to_string(i) + "]",
                      "must be < workspace_max[" + std::to_string(i) + "], both finite [m] (got " +
-                         format_value(c.workspace_min[i]) +
-                         " >= " + format_value(c.workspace_max[i]) + ")"});
+                         format_number(c.workspace_min[i]) +
+                         " >= " + format_number(c.workspace_max[i]) + ")"});
     }
   }
   const Matrix3& r = c.registration;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "teleop/control/number_text.hpp"
 #include "teleop/control/parameter_error.hpp"
 
 namespace teleop::control {
@@ -17,7 +18,7 @@ TipSpeedLimiter::TipSpeedLimiter(double max_speed_m_s) : max_speed_m_s_(max_spee
 std::vector<FieldIssue> TipSpeedLimiter::validate(double max_speed_m_s) {
   std::vector<FieldIssue> out;
   if (!std::isfinite(max_speed_m_s) || max_speed_m_s < 0.0) {
-    out.push_back({"max_tip_speed_m_s", "tip speed limit '" + format_value(max_speed_m_s) +
+    out.push_back({"max_tip_speed_m_s", "tip speed limit '" + format_number(max_speed_m_s) +
                                             "' is not allowed; allowed: finite and >= 0 m/s "
                                             "(0 = no limit)"});
   }

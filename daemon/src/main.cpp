@@ -107,7 +107,10 @@ int main(int argc, char** argv) {
   }
   DaemonConfig cfg;
   try {
-    cfg = load_config(opt.config);
+    LoadOptions load;
+    load.sim_time =
+        opt.sim_time;  // a sim_clock master is refused without it, also by --check-config
+    cfg = load_config(opt.config, load);
   } catch (const ConfigError& e) {
     std::cerr << e.what() << "\n";
     std::cerr << "teleopd: configuration " << opt.config << " is not valid (" << e.issues().size()

@@ -25,11 +25,14 @@
 #include <string>
 
 #include "teleop/control/error.hpp"
+#include "teleop/control/number_text.hpp"
+#include "teleop/daemon/control_wire.hpp"
 
 namespace teleop::tools {
 namespace {
 
 using nlohmann::json;
+namespace wire = teleop::daemon::command_name;
 
 constexpr const char* kDefaultSocket = "/run/teleopd/teleopd.sock";
 constexpr std::size_t kMaxReplyBytes = 1U << 20U;  // the daemon's own output bound
@@ -108,14 +111,9 @@ std::string exchange(const std::string& path, const std::string& request, int ti
   return reply;
 }
 
-/// `v` with `digits` decimals (digits < 0: shortest general form).
+/// `v` with `digits` decimals (digits < 0: the shortest general form of every message).
 std::string num(double v, int digits) {
-  std::ostringstream os;
-  if (digits >= 0) {
-    os << std::fixed << std::setprecision(digits);
-  }
-  os << v;
-  return os.str();
+  return digits >= 0 ? teleop::format_fixed(v, digits) : teleop::format_number(v);
 }
 
 std::string timing(const json& t) {
@@ -211,13 +209,17 @@ int run(int argc, char** argv) {
   cli.add_flag("--json", as_json, "print the daemon's JSON reply as is");
   cli.add_option("--timeout", timeout_ms, "reply timeout [ms]")->check(CLI::PositiveNumber);
   cli.require_subcommand(1);
-  auto* status = cli.add_subcommand("status", "state, loop statistics, drives, tracking, buses");
-  auto* engage = cli.add_subcommand("engage", "ready -> following (needs a valid master sample)");
-  auto* disengage = cli.add_subcommand("disengage", "following -> ready (slave holds)");
-  auto* reset = cli.add_subcommand("fault-reset", "fault -> ready (re-anchors)");
+  auto* status = cli.add_subcommand(std::string(wire::kStatus),
+                                    "state, loop statistics, drives, tracking, buses");
+  auto* engage = cli.add_subcommand(std::string(wire::kEngage),
+                                    "ready -> following (needs a valid master sample)");
+  auto* disengage =
+      cli.add_subcommand(std::string(wire::kDisengage), "following -> ready (slave holds)");
+  auto* reset = cli.add_subcommand(std::string(wire::kFaultReset), "fault -> ready (re-anchors)");
   double k = 0.0;
-  auto* scale = cli.add_subcommand("set-scale", "set the motion scale k (slave moves 1/k)");
-  scale->add_option("K", k, "scale, 0.01 .. 100")->required();
+  auto* scale =
+      cli.add_subcommand(std::string(wire::kSetScale), "set the motion scale k (slave moves 1/k)");
+  scale->add_option("K", k, "scale, " + teleop::daemon::scale_range_text(" .. "))->required();
   auto* record = cli.add_subcommand("record", "start or stop recording telemetry to CSV");
   record->require_subcommand(1);
   std::string file;
@@ -231,19 +233,19 @@ int run(int argc, char** argv) {
 
   json request;
   if (*status) {
-    request = {{"cmd", "status"}};
+    request = {{"cmd", wire::kStatus}};
   } else if (*engage) {
-    request = {{"cmd", "engage"}};
+    request = {{"cmd", wire::kEngage}};
   } else if (*disengage) {
-    request = {{"cmd", "disengage"}};
+    request = {{"cmd", wire::kDisengage}};
   } else if (*reset) {
-    request = {{"cmd", "fault-reset"}};
+    request = {{"cmd", wire::kFaultReset}};
   } else if (*scale) {
-    request = {{"cmd", "set-scale"}, {"k", k}};
+    request = {{"cmd", wire::kSetScale}, {"k", k}};
   } else if (*rec_start) {
-    request = {{"cmd", "record-start"}, {"file", file}};
+    request = {{"cmd", wire::kRecordStart}, {"file", file}};
   } else if (*rec_stop) {
-    request = {{"cmd", "record-stop"}};
+    request = {{"cmd", wire::kRecordStop}};
   }
 
   std::string reply_text;

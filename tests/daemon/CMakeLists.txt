@@ -8,7 +8,7 @@ teleop_add_test(NAME daemon_config_test
 target_compile_definitions(daemon_config_test PRIVATE ${daemon_test_defs})
 
 teleop_add_test(NAME daemon_state_machine_test
-                SOURCES state_machine_test.cpp timing_test.cpp names_test.cpp
+                SOURCES state_machine_test.cpp timing_test.cpp names_test.cpp cycle_parts_test.cpp
                 DEPS teleop_daemon LABELS unit)
 
 teleop_add_test(NAME daemon_tracking_test SOURCES daemon_tracking_test.cpp
@@ -99,3 +99,6 @@ endif()
 
 # Every exception type derives from teleop::Error; typical throw sites are caught as one.
 teleop_add_test(NAME error_base_test SOURCES error_base_test.cpp DEPS teleop_daemon LABELS unit)
+
+# The daemon's non-real-time services (daemon/src/lib/services/).
+add_subdirectory(services)

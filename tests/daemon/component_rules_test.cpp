@@ -1,14 +1,18 @@
 // Every rule a component constructor enforces (controller, filters, IK, tip limiter, master device,
 // master speed monitor, drive system) is refused by parse_config, at the key and line it comes
 // from: either by the key's own range (the rule can only be broken outside it) or by the
-// component's validate() that the loader runs after parsing.
+// component's validate() that the loader runs after parsing. And the rules of how it runs: a
+// sim_clock master without simulated time, a replay recording that does not load, OpenHaptics in a
+// build without the SDK.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "teleop/daemon/config_loader.hpp"
+#include "teleop/hal/master/master_factory.hpp"
 #include "test_configs.hpp"
 
 namespace teleop::daemon {
@@ -287,6 +291,76 @@ TEST_P(ComponentRule, IsRefusedAtItsKeyAndLine) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllRules, ComponentRule, ::testing::Range<std::size_t>(0, cases().size()));
+
+/// The issue at `path` of `text` parsed with `options`, or a failure when it loads.
+ConfigIssue issue_at(const std::string& text, const std::string& path,
+                     const LoadOptions& options = {}) {
+  try {
+    (void)parse_config(text, "rule.yaml", ".", options);
+  } catch (const ConfigError& e) {
+    for (const ConfigIssue& issue : e.issues()) {
+      if (issue.path == path) {
+        return issue;
+      }
+    }
+    ADD_FAILURE() << "no issue at " << path << ", got:\n" << e.what();
+    return {};
+  }
+  ADD_FAILURE() << "accepted; expected an issue at " << path;
+  return {};
+}
+
+// Rules of how the configuration runs: start-up refuses them, so --check-config does too.
+TEST(RunModeRule, SimClockDriveNeedsSimulatedTime) {
+  const std::string text = test::replaced(test::base_config(), kMock,
+                                          "    scenario: conical_pendulum\n    drive: sim_clock");
+  const ConfigIssue issue = issue_at(text, "master.mock.drive");
+  EXPECT_NE(issue.message.find("run teleopd with --sim-time"), std::string::npos) << issue.message;
+  EXPECT_EQ(issue.line, test::line_of(text, "drive: sim_clock"));
+  LoadOptions sim;
+  sim.sim_time = true;
+  EXPECT_NO_THROW((void)parse_config(text, "rule.yaml", ".", sim));
+}
+
+TEST(RunModeRule, ReplayRecordingIsReadAndParsedAtLoad) {
+  const std::string missing =
+      test::replaced(test::base_config(), "  backend: mock",
+                     "  backend: replay\n  replay: {path: /nonexistent/teleopd-rule.csv}");
+  ConfigIssue issue = issue_at(missing, "master.replay.path");
+  EXPECT_NE(issue.message.find("replay file '/nonexistent/teleopd-rule.csv'"), std::string::npos)
+      << issue.message;
+  EXPECT_EQ(issue.line, test::line_of(missing, "replay: {path"));
+
+  const std::string csv = ::testing::TempDir() + "/teleopd-rule-backwards.csv";
+  {
+    std::FILE* f = std::fopen(csv.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs(
+        "t_s,x_m,y_m,z_m,qw,qx,qy,qz,buttons\n0.0,0,0,0,1,0,0,0,0\n"
+        "0.002,0,0,0,1,0,0,0,0\n0.001,0,0,0,1,0,0,0,0\n",
+        f);
+    ASSERT_EQ(std::fclose(f), 0);
+  }
+  const std::string backwards = test::replaced(test::base_config(), "  backend: mock",
+                                               "  backend: replay\n  replay: {path: " + csv + "}");
+  issue = issue_at(backwards, "master.replay.path");
+  EXPECT_NE(issue.message.find("line 4"), std::string::npos) << issue.message;
+  EXPECT_EQ(issue.line, test::line_of(backwards, "replay: {path"));
+  std::remove(csv.c_str());
+}
+
+TEST(RunModeRule, OpenHapticsNeedsABuildWithTheSdk) {
+  const std::string text =
+      test::replaced(test::base_config(), "  backend: mock", "  backend: openhaptics");
+  if (hal::openhaptics_backend_available()) {
+    EXPECT_NO_THROW((void)parse_config(text, "rule.yaml", "."));
+    return;
+  }
+  const ConfigIssue issue = issue_at(text, "master.backend");
+  EXPECT_NE(issue.message.find("built without the OpenHaptics SDK"), std::string::npos)
+      << issue.message;
+  EXPECT_EQ(issue.line, test::line_of(text, "backend: openhaptics"));
+}
 
 }  // namespace
 }  // namespace teleop::daemon

@@ -7,6 +7,7 @@
 
 #include "teleop/control/robots.hpp"
 #include "teleop/daemon/config_loader.hpp"
+#include "teleop/hal/master/master_factory.hpp"
 #include "test_configs.hpp"
 
 namespace teleop::daemon {
@@ -88,7 +89,15 @@ TEST(Config, EveryShippedConfigValidates) {
       const DaemonConfig cfg = load_config(f.string());
       EXPECT_EQ(cfg.can.system.drives.size(), 6U);
     } catch (const ConfigError& e) {
-      ADD_FAILURE() << e.what();
+      // An OpenHaptics file in a build without the SDK: refused for that reason only (start-up
+      // refuses it too), every other key of it valid.
+      const bool only_backend =
+          !hal::openhaptics_backend_available() && e.issues().size() == 1 &&
+          e.issues().front().path == "master.backend" &&
+          e.issues().front().message.find("OpenHaptics SDK") != std::string::npos;
+      if (!only_backend) {
+        ADD_FAILURE() << e.what();
+      }
     }
   }
 }

@@ -1,7 +1,7 @@
 // The Cartesian guard in the full daemon (simulated time, the embedded default configuration): a
 // master ramp just under the per-sample jump threshold faults on the master speed within the
 // window, the slave's commanded tip speed is clamped, a tracking error beyond the bound faults
-// within one cycle.
+// within one cycle, and a joint driven into its limit stops there without a fault.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -186,6 +186,44 @@ TEST(Guard, MeasuredTrackingErrorFaultsInTheCycleItExceedsTheBound) {
               std::string(to_string(rig.app().counters().last_fault_reason)).c_str());
   EXPECT_EQ(f->cycle, over->cycle);
   EXPECT_EQ(rig.app().counters().last_fault_reason, FaultReason::kTrackingError);
+}
+
+// The base joint given a +-4 mrad range around its home (0 rad) and the master moved 8 mm along
+// each axis: the controller stops joint 0 at its limit, the command guard accepts the rounding of
+// that stop (one tolerance) and sends the limit itself, so the drive layer's own clamp never acts
+// (it would raise "joint target outside limits", a fault): limited, never faulted.
+TEST(Guard, AJointDrivenIntoItsLimitStopsThereWithoutAFault) {
+  DaemonConfig cfg =
+      following_config({{hal::MockFaultKind::kRamp, 1.0, 0.2, {0.008, 0.008, 0.008}, ""}});
+  constexpr double kLimit = 0.004;  // [rad]
+  cfg.slave.robot.joints[0].min = -kLimit;
+  cfg.slave.robot.joints[0].max = kLimit;
+  for (auto& d : cfg.can.system.drives) {
+    if (d.joint == 0) {
+      d.min_position = -kLimit;
+      d.max_position = kLimit;
+    }
+  }
+  test::AppRig rig(cfg);
+  rig.start();
+  rig.run(1.6);
+  double max_abs_q0 = 0.0;
+  std::size_t at_limit = 0;
+  for (const auto& r : rig.sink().records) {
+    max_abs_q0 = std::max(max_abs_q0, std::abs(r.joint_cmd[0]));
+    at_limit += std::abs(r.joint_cmd[0]) == kLimit ? 1U : 0U;
+  }
+  std::printf(
+      "joint 0 against +-%.1f mrad: max |command| %.9f mrad, %zu cycles at the limit, "
+      "%llu limited cycles, faults %llu\n",
+      kLimit * 1e3, max_abs_q0 * 1e3, at_limit,
+      static_cast<unsigned long long>(rig.app().counters().limited_cycles),
+      static_cast<unsigned long long>(rig.app().counters().faults));
+  EXPECT_EQ(rig.app().counters().faults, 0U) << to_string(rig.app().counters().last_fault_reason);
+  EXPECT_EQ(rig.app().state(), DaemonState::kFollowing);
+  EXPECT_LE(max_abs_q0, kLimit);  // exactly: never past, not even by a rounding
+  EXPECT_GE(at_limit, 100U);      // the joint reached the limit and stayed there
+  EXPECT_GT(rig.app().counters().limited_cycles, 0U);
 }
 
 }  // namespace

@@ -2,60 +2,67 @@
 // and start-up take after reading the file. Robot files resolve against the source tree's config/
 // (as for config/teleopd.yaml), so the shipped robots/*.yaml load.
 // Invariants: nothing but ConfigError escapes; every issue has a message; a configuration that
-// loads has every value within the range docs/configuration.md documents, exactly 6 drives on
-// configured buses with unique node ids and joints, joint limits from the robot, and loads again
-// to the same values (deterministic).
+// loads has every value within its key's range in the key table (config_keys.cpp, against which
+// docs/configuration.md is checked), exactly 6 drives on configured buses with unique node ids
+// and joints, joint limits from the robot, and loads again to the same values (deterministic).
 #include <cmath>
 #include <cstdint>
 #include <set>
 #include <string>
+#include <string_view>
 #include <utility>
 
 #include "fuzz_check.hpp"
+#include "teleop/daemon/config_keys.hpp"
 #include "teleop/daemon/config_loader.hpp"
 
 namespace {
 
 namespace td = teleop::daemon;
 
-bool within(double v, double lo, double hi) {
-  return std::isfinite(v) && v >= lo && v <= hi;
+/// `value` lies within the range the key table gives `path` (the one the loader enforces and
+/// docs/configuration.md documents): ranges are never written twice, not even in the fuzzer.
+void check_key(double value, std::string_view path, const char* expr) {
+  const td::ConfigKey* key = td::find_config_key(path);
+  FUZZ_CHECK(key != nullptr && key->range.has_value(),
+             std::string(path) + " is a key with a range in the key table");
+  const td::KeyRange& r = *key->range;
+  const bool ok = std::isfinite(value) && r.contains(value);
+  FUZZ_CHECK(ok, std::string(expr) + " = " + std::to_string(value) + " outside " +
+                     std::string(path) + "'s range " + r.describe());
 }
 
-#define FUZZ_RANGE(value, lo, hi)         \
-  FUZZ_CHECK(within((value), (lo), (hi)), \
-             #value " = " + std::to_string(value) + " outside the documented range")
+#define FUZZ_KEY(value, path) check_key(static_cast<double>(value), path, #value)
 
 void check_loaded(const td::DaemonConfig& c) {
-  FUZZ_RANGE(c.loop.rate_hz, 100.0, 4000.0);
-  FUZZ_RANGE(c.loop.priority, 1, 99);
-  FUZZ_RANGE(c.loop.cpu, -1, 1023);
-  FUZZ_RANGE(c.loop.stack_prefault_kib, 0, 65536);
-  FUZZ_RANGE(c.loop.overrun_fault_after, 0, 100000);
+  FUZZ_KEY(c.loop.rate_hz, "loop.rate_hz");
+  FUZZ_KEY(c.loop.priority, "loop.priority");
+  FUZZ_KEY(c.loop.cpu, "loop.cpu");
+  FUZZ_KEY(c.loop.stack_prefault_kib, "loop.stack_prefault_kib");
+  FUZZ_KEY(c.loop.overrun_fault_after, "loop.overrun_fault_after");
   FUZZ_CHECK(c.loop.period_ns() >= 250'000 && c.loop.period_ns() <= 10'000'000,
              "the loop period follows from rate_hz");
-  FUZZ_RANGE(c.master.hal.rate_hz, 10.0, 10000.0);
-  FUZZ_RANGE(c.master.hal.stale_age_ms, 0.5, 1000.0);
-  FUZZ_RANGE(c.master.stale_fault_ms, c.master.hal.stale_age_ms, 10000.0);
-  FUZZ_CHECK(c.master.jump_threshold_m > 0.0 && c.master.jump_threshold_m <= 1.0,
-             "master.jump_threshold_m in (0, 1]");
+  FUZZ_KEY(c.master.hal.rate_hz, "master.rate_hz");
+  FUZZ_KEY(c.master.hal.stale_age_ms, "master.stale_age_ms");
+  FUZZ_KEY(c.master.stale_fault_ms, "master.stale_fault_ms");
+  FUZZ_CHECK(c.master.stale_fault_ms >= c.master.hal.stale_age_ms,
+             "master.stale_fault_ms >= master.stale_age_ms");
+  FUZZ_KEY(c.master.jump_threshold_m, "master.jump_threshold_m");
   for (const teleop::control::FilterConfig* f : {&c.master_filter, &c.slave_filter}) {
-    FUZZ_RANGE(f->moving_average_order, 1, 1000);
-    FUZZ_CHECK(f->butterworth_cutoff_hz > 0.0 && f->butterworth_cutoff_hz <= 400.0,
-               "filter cutoff_hz in (0, 400]");
-    FUZZ_CHECK(std::isfinite(f->one_euro_beta) && f->one_euro_beta >= 0.0,
-               "filter beta finite, >= 0");
+    FUZZ_KEY(f->moving_average_order, "filters.*.order");
+    FUZZ_KEY(f->butterworth_cutoff_hz, "filters.*.cutoff_hz");
+    FUZZ_KEY(f->one_euro_beta, "filters.*.beta");
   }
   for (const double k : c.mapping.k) {
-    FUZZ_RANGE(k, 0.01, 100.0);
+    FUZZ_KEY(k, "mapping.k");
   }
   for (const double a : c.mapping.registration_rpy_deg) {
-    FUZZ_RANGE(a, -360.0, 360.0);
+    FUZZ_KEY(a, "mapping.registration_rpy_deg");
   }
-  FUZZ_RANGE(c.mapping.kp, 0.0, 100.0);
-  FUZZ_CHECK(c.mapping.kd > 0.0 && c.mapping.kd <= 10.0, "mapping.kd in (0, 10]");
-  FUZZ_RANGE(c.mapping.orientation_gain_per_s, 0.0, 1900.0);
-  FUZZ_RANGE(c.mapping.clutch_button, 1, 2);
+  FUZZ_KEY(c.mapping.kp, "mapping.kp");
+  FUZZ_KEY(c.mapping.kd, "mapping.kd");
+  FUZZ_KEY(c.mapping.orientation_gain_per_s, "mapping.orientation_gain_per_s");
+  FUZZ_KEY(c.mapping.clutch_button, "mapping.clutch.button");
   FUZZ_CHECK(c.slave.robot.joints.size() == 6, "a 6-joint robot");
   for (std::size_t i = 0; i < 6; ++i) {
     const auto& j = c.slave.robot.joints[i];
@@ -67,12 +74,13 @@ void check_loaded(const td::DaemonConfig& c) {
   for (std::size_t a = 0; a < 3; ++a) {
     FUZZ_CHECK(c.slave.workspace_min_m[a] < c.slave.workspace_max_m[a], "workspace min < max");
   }
-  FUZZ_CHECK(c.slave.max_increment > 0.0 && c.slave.max_increment <= 1.0,
-             "slave.ik.max_increment in (0, 1]");
-  FUZZ_CHECK(c.safety.max_joint_error_rad > 0.0 && c.safety.max_joint_error_rad <= 10.0,
-             "safety.max_joint_error_rad in (0, 10]");
-  FUZZ_CHECK(c.recording.decimation >= 1 && c.recording.decimation <= 10000,
-             "recording.decimation in 1..10000");
+  FUZZ_KEY(c.slave.max_increment, "slave.ik.max_increment");
+  FUZZ_KEY(c.safety.max_joint_error_rad, "safety.max_joint_error_rad");
+  FUZZ_KEY(c.safety.max_master_speed_m_s, "safety.max_master_speed_m_s");
+  FUZZ_KEY(c.safety.master_speed_window_ms, "safety.master_speed_window_ms");
+  FUZZ_KEY(c.safety.max_tip_speed_m_s, "safety.max_tip_speed_m_s");
+  FUZZ_KEY(c.safety.max_tracking_error_m, "safety.max_tracking_error_m");
+  FUZZ_KEY(c.recording.decimation, "recording.decimation");
   FUZZ_CHECK(c.control_socket.mode <= 0777U, "control_socket.mode is a file mode");
   const auto& sys = c.can.system;
   FUZZ_CHECK(!sys.buses.empty() && sys.buses.size() == c.can.bus_backends.size(),
@@ -83,21 +91,20 @@ void check_loaded(const td::DaemonConfig& c) {
   std::set<std::string> buses;
   for (const auto& b : sys.buses) {
     FUZZ_CHECK(buses.insert(b.name).second, "unique bus names");
-    FUZZ_RANGE(b.bitrate_bps, 10000U, 1000000U);
-    FUZZ_RANGE(b.feedback_every_n_sync, 1, 240);
-    FUZZ_CHECK(b.budget_ceiling > 0.0 && b.budget_ceiling <= 1.0, "bus budget ceiling in (0, 1]");
+    FUZZ_KEY(b.bitrate_bps, "can.buses[i].bitrate_bps");
+    FUZZ_KEY(b.feedback_every_n_sync, "can.buses[i].feedback_every_n_sync");
+    FUZZ_KEY(b.budget_ceiling * 100.0, "can.buses[i].budget_ceiling_percent");
   }
   std::set<std::pair<std::string, int>> nodes;
   std::set<int> joints;
   for (const auto& d : sys.drives) {
     FUZZ_CHECK(buses.count(d.bus) == 1, "a drive sits on a configured bus");
-    FUZZ_RANGE(d.node_id, 1, 127);
+    FUZZ_KEY(d.node_id, "can.drives[i].node_id");
     FUZZ_CHECK(d.node_id != sys.master_node_id, "a drive is not the master's node id");
     FUZZ_CHECK(nodes.insert({d.bus, d.node_id}).second, "unique node ids per bus");
     FUZZ_CHECK(d.joint >= 0 && d.joint < 6 && joints.insert(d.joint).second,
                "one drive per joint 0..5");
-    FUZZ_CHECK(std::isfinite(d.counts_per_unit) && d.counts_per_unit > 0.0,
-               "counts_per_unit finite, > 0");
+    FUZZ_KEY(d.counts_per_unit, "can.drives[i].counts_per_unit");
     FUZZ_CHECK(d.sign == 1 || d.sign == -1, "sign is +1 or -1");
     const auto& j = c.slave.robot.joints[static_cast<std::size_t>(d.joint)];
     FUZZ_CHECK(d.min_position == j.min && d.max_position == j.max,
@@ -105,7 +112,8 @@ void check_loaded(const td::DaemonConfig& c) {
   }
   FUZZ_CHECK(sys.heartbeat_timeout_ms > sys.drive_heartbeat_ms,
              "heartbeat timeout above the drives' heartbeat period");
-  FUZZ_CHECK(sys.tpdo_miss_limit >= 1 && sys.tpdo_miss_limit <= 1000, "tpdo_miss_limit 1..1000");
+  FUZZ_KEY(sys.tpdo_miss_limit, "can.tpdo_miss_limit");
+  FUZZ_KEY(sys.heartbeat_timeout_ms, "can.heartbeat_timeout_ms");
 }
 
 bool same(const td::DaemonConfig& a, const td::DaemonConfig& b) {

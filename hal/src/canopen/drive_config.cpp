@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "teleop/control/number_text.hpp"
 #include "teleop/hal/canopen/errors.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
 
@@ -135,9 +136,9 @@ void drive_issues(const DriveSystemConfig& config, const std::set<std::string>& 
         std::abs(d.counts_per_unit);
     if (span_counts > 2.0e9) {
       out.push_back({drive_field(i, "counts_per_unit"),
-                     who + ": the joint limits (" + control::format_value(d.min_position) + ".." +
-                         control::format_value(d.max_position) + ", offset " +
-                         control::format_value(d.offset) +
+                     who + ": the joint limits (" + teleop::format_number(d.min_position) + ".." +
+                         teleop::format_number(d.max_position) + ", offset " +
+                         teleop::format_number(d.offset) +
                          ") exceed the 32-bit count range with this counts_per_unit; allowed: "
                          "|limit - offset| * |counts_per_unit| <= 2e9"});
     }
@@ -186,7 +187,7 @@ std::vector<control::FieldIssue> validate(const DriveSystemConfig& config) {
   std::vector<control::FieldIssue> out;
   if (!(config.cycle_period_s >= 1e-4 && config.cycle_period_s <= 0.1)) {
     out.push_back(
-        {"cycle_period_s", "cycle_period_s = " + control::format_value(config.cycle_period_s) +
+        {"cycle_period_s", "cycle_period_s = " + teleop::format_number(config.cycle_period_s) +
                                " is outside 0.0001..0.1 s"});
   }
   if (config.buses.empty()) {

@@ -4,6 +4,7 @@
 #include <string>
 #include <system_error>
 
+#include "teleop/control/number_text.hpp"
 #include "teleop/hal/master/master_error.hpp"
 
 namespace teleop::hal {
@@ -32,12 +33,12 @@ GeneratedMaster::GeneratedMaster(Clock& clock, double rate_hz, double stale_age_
 std::vector<control::FieldIssue> GeneratedMaster::validate(double rate_hz, double stale_age_ms) {
   std::vector<control::FieldIssue> out;
   if (!std::isfinite(rate_hz) || rate_hz <= 0.0 || rate_hz > 100000.0) {
-    out.push_back({"rate_hz", "'" + control::format_value(rate_hz) +
+    out.push_back({"rate_hz", "'" + teleop::format_number(rate_hz) +
                                   "' is not allowed; allowed: > 0 and <= 100000 Hz (the Omni runs "
                                   "at 1000 Hz)"});
   }
   if (!std::isfinite(stale_age_ms) || stale_age_ms <= 0.0) {
-    out.push_back({"stale_age_ms", "'" + control::format_value(stale_age_ms) +
+    out.push_back({"stale_age_ms", "'" + teleop::format_number(stale_age_ms) +
                                        "' is not allowed; allowed: > 0 ms (e.g. 5)"});
   }
   return out;

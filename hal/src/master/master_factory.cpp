@@ -19,13 +19,16 @@ std::unique_ptr<MasterDevice> make_master_device(const MasterConfig& config, Clo
 #ifdef TELEOP_HAVE_OPENHAPTICS
       return make_openhaptics_master(config, clock);
 #else
-      throw MasterError(
-          "master.backend = openhaptics, but this teleopd was built without the OpenHaptics SDK "
-          "(HD/hd.h and libHD not found, or TELEOP_WITH_OPENHAPTICS=OFF): install the SDK and "
-          "rebuild with -DTELEOP_WITH_OPENHAPTICS=ON, or use backend mock or replay");
+      throw MasterError("master.backend = openhaptics, but " + openhaptics_unavailable_message());
 #endif
   }
   throw MasterError("master.backend: unknown value; allowed mock, replay, openhaptics");
+}
+
+std::string openhaptics_unavailable_message() {
+  return "this teleopd was built without the OpenHaptics SDK (HD/hd.h and libHD not found, or "
+         "TELEOP_WITH_OPENHAPTICS=OFF): install the SDK and rebuild with "
+         "-DTELEOP_WITH_OPENHAPTICS=ON, or use backend mock or replay";
 }
 
 bool openhaptics_backend_available() noexcept {

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <string>
 
+#include "teleop/control/number_text.hpp"
 #include "teleop/hal/master/master_error.hpp"
 
 namespace teleop::hal {
@@ -20,7 +21,7 @@ class Rules {
  public:
   void require(bool ok, const std::string& field, double value, const std::string& allowed) {
     if (!ok) {
-      issues.push_back({"mock." + field, "'" + control::format_value(value) +
+      issues.push_back({"mock." + field, "'" + teleop::format_number(value) +
                                              "' is not allowed; allowed: " + allowed});
     }
   }
@@ -138,7 +139,7 @@ std::vector<control::FieldIssue> MockMaster::validate(const MasterConfig& config
     const std::string key = "tremor.components[" + std::to_string(i) + "].";
     r.require(std::isfinite(c.frequency_hz) && c.frequency_hz > 0.0 && c.frequency_hz < nyquist,
               key + "frequency_hz", c.frequency_hz,
-              "> 0 and < master.rate_hz / 2 = " + control::format_value(nyquist) + " [Hz]");
+              "> 0 and < master.rate_hz / 2 = " + teleop::format_number(nyquist) + " [Hz]");
     r.require(finite_nonneg(c.amplitude_um), key + "amplitude_um", c.amplitude_um, ">= 0 [um]");
     r.require(std::isfinite(c.phase_rad), key + "phase_rad", c.phase_rad, "finite [rad]");
     r.require(c.direction.allFinite() && c.direction.norm() > 1e-9, key + "direction",

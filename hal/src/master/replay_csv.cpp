@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "teleop/control/number_text.hpp"
 #include "teleop/hal/master/master_error.hpp"
 #include "teleop/hal/master/replay_master.hpp"
 
@@ -62,10 +63,9 @@ std::optional<double> to_double(std::string_view s) {
                     std::to_string(column + 1) + " (" + std::string(name) + "): " + what);
 }
 
+/// Figures of a replay file's errors, with the 12 significant digits its time column can need.
 std::string format_number(double v) {
-  std::ostringstream os;
-  os << std::setprecision(12) << v;
-  return os.str();
+  return teleop::format_number(v, 12);
 }
 
 /// Column roles and the names accepted for each (native first, then recorder spellings).

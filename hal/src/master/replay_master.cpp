@@ -19,21 +19,21 @@ ReplayMaster::~ReplayMaster() {
   stop();
 }
 
-void ReplayMaster::open() {
-  if (config_.path.empty()) {
+std::vector<ReplayRow> load_replay_file(const std::string& path, const ReplayLimits& limits) {
+  if (path.empty()) {
     throw MasterError("master.replay.path is empty: name the CSV recording to play");
   }
-  const ReplayLimits limits;
-  std::vector<ReplayRow> rows;
-  {
-    std::string text;  // freed before the prepared table is built
-    try {
-      text = read_bounded_file(config_.path, limits.max_bytes);
-    } catch (const FileReadError& e) {
-      throw MasterError("replay file '" + config_.path + "': " + e.reason());
-    }
-    rows = parse_replay_csv(text, config_.path, limits);
+  std::string text;
+  try {
+    text = read_bounded_file(path, limits.max_bytes);
+  } catch (const FileReadError& e) {
+    throw MasterError("replay file '" + path + "': " + e.reason());
   }
+  return parse_replay_csv(text, path, limits);
+}
+
+void ReplayMaster::open() {
+  const std::vector<ReplayRow> rows = load_replay_file(config_.path);
   std::vector<Prepared> prepared(rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i) {
     Prepared& p = prepared[i];

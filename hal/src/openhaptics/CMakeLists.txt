@@ -2,7 +2,7 @@
 #   AUTO - build it when HD/hd.h and libHD are found (default), OFF - never, ON - require the SDK.
 # Search hints: OH_SDK_BASE / OPENHAPTICS_ROOT environment variables, /opt/OpenHaptics/Developer,
 # the usual system prefixes. The same source is built against the project's HD stand-in in
-# tests/master (TELEOP_OPENHAPTICS_SOURCES), with or without the SDK.
+# tests/hal/master (TELEOP_OPENHAPTICS_SOURCES), with or without the SDK.
 set(TELEOP_OPENHAPTICS_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/openhaptics_master.cpp
     CACHE INTERNAL "Source of the OpenHaptics backend (built against the SDK or the stand-in)")
 

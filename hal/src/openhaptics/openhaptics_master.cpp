@@ -1,6 +1,6 @@
 // OpenHaptics backend: the vendor's scheme (docs/reference.md#openhaptics-hd-api). Built against
 // the real SDK or, in the tests, against the project's stand-in of the HD API
-// (tests/master/hd_standin).
+// (tests/hal/master/hd_standin).
 #include "teleop/hal/master/openhaptics_master.hpp"
 
 #include <HD/hd.h>

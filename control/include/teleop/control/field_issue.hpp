@@ -21,7 +21,4 @@ std::string describe(const std::vector<FieldIssue>& issues);
 void append_prefixed(std::vector<FieldIssue>& out, const std::string& prefix,
                      const std::vector<FieldIssue>& issues);
 
-/// Shortest text of a number for messages ("0.001", "50", "1e+06").
-std::string format_value(double v);
-
 }  // namespace teleop::control

@@ -21,6 +21,20 @@ struct LimitFlags {
   bool position{false};   ///< a joint was clamped to a position limit
 };
 
+/// How far past a position limit a command may lie and still count as at the limit [rad|m]: the
+/// rounding of q + dq when apply_joint_limits() stops a joint exactly at its limit. The one
+/// tolerance of every position-limit check (the daemon's command guard); a command within it is
+/// then clamped onto the limit exactly, so the drive layer's own clamp never acts on it.
+inline constexpr double kPositionLimitTolerance = 1e-9;
+
+/// True if every joint of `q` is finite and within the position limits, up to
+/// kPositionLimitTolerance.
+[[nodiscard]] bool within_position_limits(const JointLimits& limits, const JointVector& q) noexcept;
+
+/// `q` with each joint clamped into [position_min, position_max].
+[[nodiscard]] JointVector clamp_to_position_limits(const JointLimits& limits,
+                                                   const JointVector& q) noexcept;
+
 /// Limits `dq` (in place) for a step of `dt_s` [s] from `q`; q + dq is within the position limits
 /// afterwards (if q was outside, the joint may only move back towards the range).
 LimitFlags apply_joint_limits(const JointLimits& limits, const JointVector& q, double dt_s,

@@ -31,6 +31,12 @@ struct KeyRange {
   double min{-std::numeric_limits<double>::infinity()};  ///< lower bound
   double max{std::numeric_limits<double>::infinity()};   ///< upper bound
   bool min_exclusive{false};                             ///< value must be > min (not >=)
+  /// True when `v` lies in the range (NaN never does).
+  [[nodiscard]] bool contains(double v) const noexcept;
+  /// The range in words: "1..99", "> 0 and <= 1", ">= 0", "<= 5", "any number"; `upper_join`
+  /// joins an exclusive lower bound to the upper one (" and <= " in messages, ", <= " in the
+  /// docs' tables, see describe_for_docs()).
+  [[nodiscard]] std::string describe(std::string_view upper_join = " and <= ") const;
 };
 
 /// One key of the file.

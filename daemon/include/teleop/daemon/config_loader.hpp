@@ -19,15 +19,22 @@ inline constexpr int kMaxYamlDepth = 20;
 /// Most values (scalars, maps, lists; an alias counts its anchor each time) in a YAML file.
 inline constexpr std::size_t kMaxYamlNodes = 100'000;
 
+/// How the configuration is going to run. The rules that depend on it are the loader's too, so
+/// that `teleopd --check-config [--sim-time]` refuses exactly what start-up refuses.
+struct LoadOptions {
+  bool sim_time{false};  ///< teleopd --sim-time: the loop runs on a simulated clock
+};
+
 /// Loads `path` (a regular file of at most kMaxConfigFileBytes), parses every section, loads the
-/// robot model and validates cross-field rules. Throws ConfigError listing every issue.
-DaemonConfig load_config(const std::string& path);
+/// robot model (and a replay master's recording) and validates cross-field rules and the rules
+/// of every component start-up builds. Throws ConfigError listing every issue.
+DaemonConfig load_config(const std::string& path, const LoadOptions& options = {});
 
 /// Same from text (also the fuzzing entry point); `name` is used in messages, `base_dir` resolves
 /// relative paths (robot files). The YAML rules (one document, no duplicate key, no tab in the
 /// indentation, quotes closed on their line, at most kMaxYamlDepth levels) apply.
 DaemonConfig parse_config(const std::string& text, const std::string& name,
-                          const std::string& base_dir);
+                          const std::string& base_dir, const LoadOptions& options = {});
 
 /// Loads a robot model file (the format of config/robots/*.yaml; a regular file of at most
 /// kMaxRobotFileBytes). Throws ConfigError.

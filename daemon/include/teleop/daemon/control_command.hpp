@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <string_view>
 
+#include "teleop/daemon/control_wire.hpp"
 #include "teleop/hal/core/spsc_ring.hpp"
 
 namespace teleop::daemon {
@@ -22,15 +23,6 @@ enum class CommandResult : std::uint8_t {
   kRejected = 1,      ///< not allowed in this state (see the ack message)
   kInvalidValue = 2,  ///< value out of range
 };
-
-/// Wire names of the commands, written once: to_string(CommandType) and the control protocol's
-/// request names (RequestKind, control_protocol.hpp) both take them from here.
-namespace command_name {
-inline constexpr std::string_view kEngage = "engage";           ///< CommandType::kEngage
-inline constexpr std::string_view kDisengage = "disengage";     ///< CommandType::kDisengage
-inline constexpr std::string_view kFaultReset = "fault-reset";  ///< CommandType::kFaultReset
-inline constexpr std::string_view kSetScale = "set-scale";      ///< CommandType::kSetScale
-}  // namespace command_name
 
 /// Lower-case wire name of a command ("engage", "set-scale", ...).
 [[nodiscard]] std::string_view to_string(CommandType type) noexcept;

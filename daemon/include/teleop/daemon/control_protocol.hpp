@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "teleop/control/error.hpp"
+#include "teleop/daemon/control_wire.hpp"
 #include "teleop/daemon/status_snapshot.hpp"
 
 namespace teleop::daemon {
@@ -41,12 +42,6 @@ struct ControlRequest {
   nlohmann::json id;  ///< echoed back in the reply: null (absent), a string or a number
 };
 
-/// Smallest and largest motion scale accepted by set-scale.
-inline constexpr double kMinScale = 0.01;
-/// Largest motion scale accepted by set-scale.
-inline constexpr double kMaxScale = 100.0;
-/// The set-scale range as messages write it: kMinScale, `separator`, kMaxScale ("0.01 .. 100").
-[[nodiscard]] std::string scale_range_text(std::string_view separator);
 /// Longest request line parse_control_request() accepts [bytes] (the server's own limit,
 /// ControlServerConfig::max_request_bytes, is usually smaller).
 inline constexpr std::size_t kMaxRequestLineBytes = 65536;

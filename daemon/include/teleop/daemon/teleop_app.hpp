@@ -15,17 +15,20 @@
 #include <memory>
 #include <string>
 
-#include "teleop/control/master_speed_monitor.hpp"
 #include "teleop/control/teleop_controller.hpp"
 #include "teleop/daemon/bus_setup.hpp"
+#include "teleop/daemon/clutch.hpp"
+#include "teleop/daemon/command_guard.hpp"
 #include "teleop/daemon/config.hpp"
 #include "teleop/daemon/control_command.hpp"
 #include "teleop/daemon/event_queue.hpp"
+#include "teleop/daemon/master_monitor.hpp"
 #include "teleop/daemon/rt_loop.hpp"
 #include "teleop/daemon/service_phase.hpp"
 #include "teleop/daemon/state_machine.hpp"
 #include "teleop/daemon/status_snapshot.hpp"
 #include "teleop/daemon/telemetry_record.hpp"
+#include "teleop/daemon/tracking_monitor.hpp"
 #include "teleop/hal/canopen/drive_system.hpp"
 #include "teleop/hal/core/seqlock.hpp"
 #include "teleop/hal/master/master_device.hpp"
@@ -38,20 +41,6 @@ class TelemetrySink {
   virtual ~TelemetrySink() = default;
   /// Takes a copy of `record`; never blocks (drops and counts when full).
   virtual void push(const TelemetryRecord& record) noexcept = 0;
-};
-
-/// Tracking-error statistics while following [m] (slave space).
-struct TrackingStats {
-  std::uint64_t samples{0};           ///< cycles in following (command error samples)
-  std::uint64_t measured_samples{0};  ///< measured error samples (following, after the first)
-  double command_sum_sq{0.0};         ///< sum of |commanded - reference|^2 [m^2]
-  double command_max{0.0};            ///< max |commanded - reference| [m]
-  double measured_sum_sq{0.0};        ///< sum of |measured - reference|^2 [m^2]
-  double measured_max{0.0};           ///< max |measured - reference| [m]
-  /// RMS of the command tracking error [m].
-  [[nodiscard]] double command_rms() const noexcept;
-  /// RMS of the measured tracking error [m].
-  [[nodiscard]] double measured_rms() const noexcept;
 };
 
 /// Counters of things that happened (for tests and the summary).
@@ -108,7 +97,7 @@ class TeleopApp final : public CycleHandler {
   /// Loop timing (loop thread, or after run()).
   [[nodiscard]] const LoopTiming& timing() const noexcept { return loop_.timing(); }
   /// Tracking statistics while following.
-  [[nodiscard]] const TrackingStats& tracking() const noexcept { return tracking_; }
+  [[nodiscard]] const TrackingStats& tracking() const noexcept { return tracking_.stats(); }
   /// Cycle counter, incremented at the end of every cycle (the watchdog supervisor reads it).
   [[nodiscard]] const std::atomic<std::uint64_t>& cycle_counter() const noexcept {
     return cycle_counter_;
@@ -128,9 +117,14 @@ class TeleopApp final : public CycleHandler {
   [[nodiscard]] double bus_load_percent(std::size_t index) const noexcept;
 
  private:
-  struct MasterCheck;
+  // The steps of one cycle (app_cycle.cpp; docs/architecture.md, "The data path of one cycle").
+  const hal::canopen::CycleFeedback& read_drives(const CycleInfo& info) noexcept;
+  bool judge_operator(const hal::MasterSample& sample, hal::TimeNs now_ns) noexcept;
+  void control_step(const hal::MasterSample& sample, bool master_ok,
+                    const CycleInfo& info) noexcept;
+  void update_tracking(hal::TimeNs now_ns) noexcept;
+
   void handle_commands(hal::TimeNs now_ns) noexcept;
-  bool evaluate_master(const hal::MasterSample& sample, hal::TimeNs now_ns) noexcept;
   void check_drive_faults(const hal::canopen::CycleFeedback& fb) noexcept;
   void enter_fault(FaultReason reason, hal::TimeNs now_ns, const char* detail) noexcept;
   void tracking_fault(hal::TimeNs now_ns, const char* which, double error_m) noexcept;
@@ -139,7 +133,6 @@ class TeleopApp final : public CycleHandler {
                const hal::canopen::CycleFeedback& fb) noexcept;
   void record(const CycleInfo& info, const hal::MasterSample& sample,
               const hal::canopen::CycleFeedback& fb) noexcept;
-  bool clutch_level(const hal::MasterSample& sample) noexcept;
   void perform_fault_reset();
   void message(Severity severity, const std::string& text);
   void log_stop_outcomes(const char* what, const hal::canopen::StopReport& report);
@@ -160,6 +153,11 @@ class TeleopApp final : public CycleHandler {
   std::unique_ptr<BusSet> buses_;
   std::unique_ptr<hal::canopen::DriveSystem> drives_;
   std::unique_ptr<control::TeleopController> controller_;
+  // The cycle's small parts (loop thread only), built from cfg_ and the controller's limits.
+  MasterMonitor master_monitor_;
+  Clutch clutch_;
+  CommandGuard guard_;
+  TrackingMonitor tracking_;
   bool stepped_this_cycle_{false};  ///< the controller stepped in this cycle (last_output_ is new)
   StateMachine sm_;
   RtLoop loop_;
@@ -169,7 +167,6 @@ class TeleopApp final : public CycleHandler {
   ServiceListener* service_{nullptr};
   std::function<void(Severity, const std::string&)> message_sink_;
   std::atomic<std::uint64_t> cycle_counter_{0};
-  TrackingStats tracking_;
   AppCounters counters_;
   std::vector<double> budget_load_percent_;    // per bus, computed at start
   std::vector<hal::TimeNs> busy_at_start_ns_;  // in-memory bus busy time when run() began
@@ -179,29 +176,14 @@ class TeleopApp final : public CycleHandler {
   control::JointVector command_{control::JointVector::Zero()};
   control::JointVector measured_{control::JointVector::Zero()};
   control::StepOutput last_output_{};
-  control::Vector3 reference_{control::Vector3::Zero()};  // previous cycle's reference [m]
-  bool have_reference_{false};
-  control::Vector3 measured_tip_{control::Vector3::Zero()};
-  std::uint64_t last_master_sequence_{0};
-  control::Vector3 last_master_position_{control::Vector3::Zero()};
-  bool have_last_master_{false};
-  hal::TimeNs master_fresh_ns_{0};  // last time the master sample was fresh
-  bool remote_engage_{false};       // engage/disengage from the control socket
-  bool button_prev_{false};
-  bool button_latched_out_{false};  // a disengage while pressed: the button counts once released
-  bool toggle_state_{false};
+  control::Vector3 measured_tip_{control::Vector3::Zero()};  ///< FK of measured_ [m]
   bool pending_reset_{false};
   double scale_k_{1.0};
   std::string scale_refusal_;  // set-scale answer for k out of range (built in the constructor)
   hal::TimeNs start_ns_{0};
   hal::TimeNs end_ns_{0};  // 0 = no duration limit
   std::uint64_t cycle_{0};
-  FaultReason pending_master_reason_{FaultReason::kNone};
-  // Cartesian guard (safety.*): master speed over a window, tip speed clamp edge.
-  control::MasterSpeedMonitor master_speed_{
-      static_cast<std::int64_t>(cfg_.safety.master_speed_window_ms * 1e6),
-      cfg_.safety.max_master_speed_m_s};
-  bool tip_clamped_prev_{false};
+  bool tip_clamped_prev_{false};  ///< the tip speed clamp acted in the previous cycle
 };
 
 }  // namespace teleop::daemon

@@ -29,17 +29,17 @@ std::string short_reason(std::string_view prefix, std::string_view text, std::si
 }
 }  // namespace
 
-double TrackingStats::command_rms() const noexcept {
-  return samples == 0 ? 0.0 : std::sqrt(command_sum_sq / static_cast<double>(samples));
-}
-
-double TrackingStats::measured_rms() const noexcept {
-  return measured_samples == 0 ? 0.0
-                               : std::sqrt(measured_sum_sq / static_cast<double>(measured_samples));
-}
-
 TeleopApp::TeleopApp(const DaemonConfig& cfg, hal::Clock& clock, EventQueue& events)
-    : cfg_(cfg), clock_(clock), events_(events), loop_(clock, cfg.loop.period_ns()) {
+    : cfg_(cfg),
+      clock_(clock),
+      events_(events),
+      controller_(std::make_unique<control::TeleopController>(cfg.slave.robot,
+                                                              make_controller_config(cfg))),
+      master_monitor_(cfg.master, cfg.safety),
+      clutch_(cfg.mapping),
+      guard_(controller_->limits(), cfg.safety),
+      tracking_(cfg.safety.max_tracking_error_m),
+      loop_(clock, cfg.loop.period_ns()) {
   master_ = hal::make_master_device(cfg.master.hal, clock);
   buses_ = std::make_unique<BusSet>(cfg, clock);
   drives_ = std::make_unique<hal::canopen::DriveSystem>(cfg.can.system, buses_->channels(), clock);
@@ -52,8 +52,6 @@ TeleopApp::TeleopApp(const DaemonConfig& cfg, hal::Clock& clock, EventQueue& eve
         hal::canopen::fault_stops_service(fault) ? Severity::kError : Severity::kWarning,
         std::string("drive fault during ") + hal::canopen::service_phase_name(phase) + ": " + text);
   });
-  controller_ =
-      std::make_unique<control::TeleopController>(cfg.slave.robot, make_controller_config(cfg));
   scale_k_ = cfg.mapping.k[0];
   scale_refusal_ = "k must be " + scale_range_text("..");
   const hal::canopen::BudgetReport budget = hal::canopen::compute_bus_budget(cfg.can.system);
@@ -155,7 +153,7 @@ void TeleopApp::start() {
   events_.emit(EventCode::kDrivesEnabled, Severity::kInfo, clock_.now_ns(), {},
                static_cast<double>(rt_drives().joints()));
   // A clutch already held now must be released and pressed again before the slave follows.
-  (void)sm_.update_clutch(clutch_level(master_->latest(clock_.now_ns())), false);
+  (void)sm_.update_clutch(clutch_.request(master_->latest(clock_.now_ns())), false);
   log_transition(sm_.drives_enabled(), clock_.now_ns());
   status_.store(snapshot_);
 }
@@ -179,9 +177,8 @@ void TeleopApp::perform_fault_reset() {
     command_(j) = positions[static_cast<std::size_t>(j)];
   }
   controller_->reset(command_);  // the next engagement re-anchors
-  have_last_master_ = false;
-  remote_engage_ = false;
-  toggle_state_ = false;
+  master_monitor_.forget_position();
+  clutch_.release();
   ++counters_.fault_resets;
   events_.emit(EventCode::kFaultReset, Severity::kInfo, clock_.now_ns(), "operator");
   log_transition(sm_.reset_fault(), clock_.now_ns());

@@ -14,7 +14,10 @@
 #include "teleop/daemon/controller_setup.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
 #include "teleop/hal/master/generated_master.hpp"
+#include "teleop/hal/master/master_error.hpp"
+#include "teleop/hal/master/master_factory.hpp"
 #include "teleop/hal/master/mock_master.hpp"
+#include "teleop/hal/master/replay_master.hpp"
 
 namespace teleop::daemon::detail {
 namespace {
@@ -138,19 +141,43 @@ void validate_controller(ConfigContext& ctx, const YAML::Node& root, const Daemo
   }
 }
 
-/// The master device's rules: the mock's (rate, stale age, motion, reach) or, for replay, those of
-/// the generated master base; fields are paths in MasterConfig, under the YAML section `master`.
-void validate_master(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
+/// A generated master's `drive` against the clock it will run on: sim_clock needs --sim-time.
+void check_producer_drive(std::vector<control::FieldIssue>& issues, const std::string& field,
+                          hal::ProducerDrive drive, const LoadOptions& options) {
+  if (drive == hal::ProducerDrive::kSimClock && !options.sim_time) {
+    issues.push_back(
+        {field,
+         "'sim_clock' is stepped by the simulated clock: run teleopd with --sim-time "
+         "(--check-config --sim-time to check it so), or use auto, thread or stepped"});
+  }
+}
+
+/// The master device's rules: the mock's (rate, stale age, motion, reach); for replay those of
+/// the generated master base and the recording itself (read and parsed as start-up does); for
+/// OpenHaptics that this teleopd was built with the SDK. Fields are paths in MasterConfig, under
+/// the YAML section `master`.
+void validate_master(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg,
+                     const LoadOptions& options) {
   const hal::MasterConfig& m = cfg.master.hal;
   std::vector<control::FieldIssue> issues;
   switch (m.backend) {
     case hal::MasterBackend::kMock:
       issues = hal::MockMaster::validate(m);
+      check_producer_drive(issues, "mock.drive", m.mock.drive, options);
       break;
     case hal::MasterBackend::kReplay:
       issues = hal::GeneratedMaster::validate(m.rate_hz, m.stale_age_ms);
+      check_producer_drive(issues, "replay.drive", m.replay.drive, options);
+      try {
+        (void)hal::load_replay_file(m.replay.path);
+      } catch (const hal::MasterError& e) {
+        issues.push_back({"replay.path", e.what()});
+      }
       break;
     case hal::MasterBackend::kOpenHaptics:
+      if (!hal::openhaptics_backend_available()) {
+        issues.push_back({"backend", hal::openhaptics_unavailable_message()});
+      }
       break;  // the device's own checks run when it is opened
   }
   for (const control::FieldIssue& issue : issues) {
@@ -192,9 +219,10 @@ void validate_drive_system(ConfigContext& ctx, const YAML::Node& root, const Dae
 
 }  // namespace
 
-void validate_components(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
+void validate_components(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg,
+                         const LoadOptions& options) {
   validate_controller(ctx, root, cfg);
-  validate_master(ctx, root, cfg);
+  validate_master(ctx, root, cfg, options);
   validate_speed_monitor(ctx, root, cfg);
   validate_drive_system(ctx, root, cfg);
 }

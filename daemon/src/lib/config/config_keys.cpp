@@ -4,8 +4,8 @@
 
 #include <array>
 #include <cmath>
-#include <sstream>
 
+#include "teleop/control/number_text.hpp"
 #include "teleop/daemon/control_protocol.hpp"
 
 namespace teleop::daemon {
@@ -250,16 +250,6 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
 });
 // clang-format on
 
-std::string format_number(double v) {
-  std::ostringstream os;
-  if (std::abs(v) < 1e15 && v == std::floor(v)) {
-    os << static_cast<long long>(v);
-  } else {
-    os << v;
-  }
-  return os.str();
-}
-
 }  // namespace
 
 std::span<const ConfigKey> config_keys() noexcept {
@@ -306,21 +296,34 @@ const ConfigKey* find_config_key(std::string_view path) noexcept {
   return nullptr;
 }
 
-std::string describe_for_docs(const KeyRange& range) {
-  const bool has_min = std::isfinite(range.min);
-  const bool has_max = std::isfinite(range.max);
+bool KeyRange::contains(double v) const noexcept {
+  if (std::isnan(v)) {
+    return false;
+  }
+  if (min_exclusive ? !(v > min) : v < min) {
+    return false;
+  }
+  return v <= max;
+}
+
+std::string KeyRange::describe(std::string_view upper_join) const {
+  const bool has_min = std::isfinite(min);
+  const bool has_max = std::isfinite(max);
   if (has_min && has_max) {
-    return range.min_exclusive
-               ? "> " + format_number(range.min) + ", <= " + format_number(range.max)
-               : format_number(range.min) + ".." + format_number(range.max);
+    return min_exclusive ? "> " + format_number(min) + std::string(upper_join) + format_number(max)
+                         : format_number(min) + ".." + format_number(max);
   }
   if (has_min) {
-    return (range.min_exclusive ? "> " : ">= ") + format_number(range.min);
+    return (min_exclusive ? "> " : ">= ") + format_number(min);
   }
   if (has_max) {
-    return "<= " + format_number(range.max);
+    return "<= " + format_number(max);
   }
   return "any number";
+}
+
+std::string describe_for_docs(const KeyRange& range) {
+  return range.describe(", <= ");
 }
 
 }  // namespace teleop::daemon

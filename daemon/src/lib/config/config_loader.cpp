@@ -25,7 +25,7 @@ std::string read_file(const std::string& path, std::size_t max_bytes) {
 }  // namespace
 
 DaemonConfig parse_config(const std::string& text, const std::string& name,
-                          const std::string& base_dir) {
+                          const std::string& base_dir, const LoadOptions& options) {
   const YAML::Node root = detail::load_yaml_document(text, name);
   detail::ConfigContext ctx(name);
   DaemonConfig cfg;
@@ -84,7 +84,7 @@ DaemonConfig parse_config(const std::string& text, const std::string& name,
     }
   }
   if (ctx.issues().empty()) {
-    detail::validate(ctx, root, cfg);
+    detail::validate(ctx, root, cfg, options);
   }
   if (!ctx.issues().empty()) {
     throw ConfigError(ctx.take_issues());
@@ -92,10 +92,10 @@ DaemonConfig parse_config(const std::string& text, const std::string& name,
   return cfg;
 }
 
-DaemonConfig load_config(const std::string& path) {
+DaemonConfig load_config(const std::string& path, const LoadOptions& options) {
   const std::string text = read_file(path, kMaxConfigFileBytes);
   const std::string base = std::filesystem::path(path).parent_path().string();
-  return parse_config(text, path, base.empty() ? "." : base);
+  return parse_config(text, path, base.empty() ? "." : base, options);
 }
 
 control::ChainDescription parse_robot_model(const std::string& text, const std::string& name) {

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <sstream>
 
+#include "teleop/control/number_text.hpp"
 #include "teleop/daemon/config_keys.hpp"
 
 namespace teleop::daemon::detail {
@@ -40,12 +40,6 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
     std::swap(prev, cur);
   }
   return prev[b.size()];
-}
-
-std::string format_number(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
 }
 
 bool parse_double(const std::string& text, double& out) {
@@ -115,32 +109,6 @@ void ConfigContext::error_at(const YAML::Mark& mark, const std::string& path,
   issue.path = path;
   issue.message = message;
   issues_.push_back(std::move(issue));
-}
-
-std::string Range::describe() const {
-  const bool has_min = std::isfinite(min);
-  const bool has_max = std::isfinite(max);
-  if (has_min && has_max) {
-    return (min_exclusive ? "> " + format_number(min) + " and <= " : format_number(min) + "..") +
-           format_number(max);
-  }
-  if (has_min) {
-    return (min_exclusive ? "> " : ">= ") + format_number(min);
-  }
-  if (has_max) {
-    return "<= " + format_number(max);
-  }
-  return "any number";
-}
-
-bool Range::contains(double v) const noexcept {
-  if (std::isnan(v)) {
-    return false;
-  }
-  if (min_exclusive ? !(v > min) : v < min) {
-    return false;
-  }
-  return v <= max;
 }
 
 Range positive() {

@@ -14,6 +14,7 @@
 
 #include "teleop/control/enum_names.hpp"
 #include "teleop/daemon/config_error.hpp"
+#include "teleop/daemon/config_keys.hpp"
 
 namespace teleop::daemon::detail {
 
@@ -40,16 +41,8 @@ class ConfigContext {
   std::vector<ConfigIssue> issues_;
 };
 
-/// Closed or open numeric range for a value; messages quote it.
-struct Range {
-  double min{-std::numeric_limits<double>::infinity()};  ///< lower bound
-  double max{std::numeric_limits<double>::infinity()};   ///< upper bound
-  bool min_exclusive{false};                             ///< value must be > min (not >=)
-  /// Human-readable form, e.g. "> 0" or "1..99".
-  [[nodiscard]] std::string describe() const;
-  /// True when `v` lies in the range (NaN never does).
-  [[nodiscard]] bool contains(double v) const noexcept;
-};
+/// Closed or open numeric range for a value: the key table's type (messages quote describe()).
+using Range = KeyRange;
 
 /// Range helpers.
 Range positive();

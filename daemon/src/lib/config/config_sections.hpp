@@ -6,6 +6,7 @@
 
 #include "config_reader.hpp"
 #include "teleop/daemon/config.hpp"
+#include "teleop/daemon/config_loader.hpp"
 
 namespace teleop::daemon::detail {
 
@@ -32,9 +33,11 @@ void parse_recording(MapReader& r, RecordingConfig& out);
 /// Parses `control_socket:`.
 void parse_control_socket(MapReader& r, ControlSocketConfig& out);
 /// Cross-field rules over a parsed configuration; issues go to `ctx` at the nodes of `root`.
-void validate(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg);
+void validate(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg,
+              const LoadOptions& options);
 /// The rules of every component TeleopApp builds (controller, filters, IK, master device, master
 /// speed monitor, drive system), each issue at the YAML key its field comes from.
-void validate_components(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg);
+void validate_components(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg,
+                         const LoadOptions& options);
 
 }  // namespace teleop::daemon::detail

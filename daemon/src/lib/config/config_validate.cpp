@@ -2,9 +2,9 @@
 // thresholds against each other, then the components' own rules (config_components.cpp) and the
 // bus budget.
 #include <set>
-#include <sstream>
 
 #include "config_sections.hpp"
+#include "teleop/control/number_text.hpp"
 #include "teleop/control/parameter_error.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
 
@@ -34,12 +34,6 @@ YAML::Node element(const YAML::Node& seq, std::size_t i) {
     return YAML::Node(YAML::NodeType::Undefined);
   }
   return seq[i];
-}
-
-std::string fmt(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
 }
 
 void validate_drives(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
@@ -129,9 +123,9 @@ void validate_slave(ConfigContext& ctx, const YAML::Node& root, const DaemonConf
     const double h = cfg.slave.home_rad.at(i);
     if (h < robot.joints[i].min || h > robot.joints[i].max) {
       ctx.error(element(home, i), "slave.home[" + std::to_string(i) + "]",
-                "'" + fmt(h) + "' is outside joint " + std::to_string(i + 1) +
-                    "'s limits; allowed: " + fmt(robot.joints[i].min) + ".." +
-                    fmt(robot.joints[i].max));
+                "'" + format_number(h) + "' is outside joint " + std::to_string(i + 1) +
+                    "'s limits; allowed: " + format_number(robot.joints[i].min) + ".." +
+                    format_number(robot.joints[i].max));
     }
   }
   for (int a = 0; a < 3; ++a) {
@@ -139,27 +133,28 @@ void validate_slave(ConfigContext& ctx, const YAML::Node& root, const DaemonConf
     if (cfg.slave.workspace_min_m.at(ai) >= cfg.slave.workspace_max_m.at(ai)) {
       ctx.error(at(root, {"slave", "workspace", "min_m"}), "slave.workspace",
                 "min_m must be below max_m on every axis (axis " + std::to_string(a) + ": " +
-                    fmt(cfg.slave.workspace_min_m.at(ai)) +
-                    " >= " + fmt(cfg.slave.workspace_max_m.at(ai)) + ")");
+                    format_number(cfg.slave.workspace_min_m.at(ai)) +
+                    " >= " + format_number(cfg.slave.workspace_max_m.at(ai)) + ")");
     }
   }
 }
 
 }  // namespace
 
-void validate(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
+void validate(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg,
+              const LoadOptions& options) {
   validate_slave(ctx, root, cfg);
   validate_drives(ctx, root, cfg);
   if (cfg.master.stale_fault_ms < cfg.master.hal.stale_age_ms) {
     ctx.error(at(root, {"master", "stale_fault_ms"}), "master.stale_fault_ms",
-              "'" + fmt(cfg.master.stale_fault_ms) + "' is not allowed; allowed: >= " +
-                  "master.stale_age_ms (" + fmt(cfg.master.hal.stale_age_ms) + ")");
+              "'" + format_number(cfg.master.stale_fault_ms) + "' is not allowed; allowed: >= " +
+                  "master.stale_age_ms (" + format_number(cfg.master.hal.stale_age_ms) + ")");
   }
   if (!ctx.issues().empty()) {
     return;
   }
   // What start-up would refuse: the constructors' own rules, reported against the keys.
-  validate_components(ctx, root, cfg);
+  validate_components(ctx, root, cfg, options);
   if (!ctx.issues().empty()) {
     return;
   }

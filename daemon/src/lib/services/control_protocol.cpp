@@ -5,7 +5,6 @@
 #include <array>
 #include <cmath>
 #include <optional>
-#include <sstream>
 #include <vector>
 
 #include "teleop/control/enum_names.hpp"
@@ -154,21 +153,15 @@ std::string printable_text(std::string_view text, std::size_t max_bytes) {
 
 namespace {
 constexpr control::EnumNames<RequestKind, 7> kRequestKindNames{{
-    {RequestKind::kStatus, "status"},
+    {RequestKind::kStatus, command_name::kStatus},
     {RequestKind::kEngage, command_name::kEngage},
     {RequestKind::kDisengage, command_name::kDisengage},
     {RequestKind::kFaultReset, command_name::kFaultReset},
     {RequestKind::kSetScale, command_name::kSetScale},
-    {RequestKind::kRecordStart, "record-start"},
-    {RequestKind::kRecordStop, "record-stop"},
+    {RequestKind::kRecordStart, command_name::kRecordStart},
+    {RequestKind::kRecordStop, command_name::kRecordStop},
 }};
 }  // namespace
-
-std::string scale_range_text(std::string_view separator) {
-  std::ostringstream os;
-  os << kMinScale << separator << kMaxScale;
-  return os.str();
-}
 
 std::string_view to_string(RequestKind kind) noexcept {
   return control::to_name(kRequestKindNames, kind);

@@ -1,6 +1,7 @@
 #pragma once
 // Creates the configured master backend.
 #include <memory>
+#include <string>
 
 #include "teleop/hal/core/clock.hpp"
 #include "teleop/hal/master/master_config.hpp"
@@ -16,5 +17,8 @@ namespace teleop::hal {
 
 /// True when this build includes the OpenHaptics backend (SDK found at configure time).
 [[nodiscard]] bool openhaptics_backend_available() noexcept;
+
+/// What to do when it does not: the message make_master_device() and the configuration loader give.
+[[nodiscard]] std::string openhaptics_unavailable_message();
 
 }  // namespace teleop::hal

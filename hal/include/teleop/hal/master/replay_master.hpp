@@ -59,6 +59,12 @@ inline constexpr double kReplayMaxQuaternionNorm = 1.5;
                                                       const std::string& source,
                                                       const ReplayLimits& limits = {});
 
+/// Reads the recording at `path` (a regular file of at most `limits.max_bytes`) and parses it
+/// (parse_replay_csv); what ReplayMaster::open() does before it prepares the rows, and what the
+/// configuration loader checks. Throws MasterError naming the file.
+[[nodiscard]] std::vector<ReplayRow> load_replay_file(const std::string& path,
+                                                      const ReplayLimits& limits = {});
+
 /// Writes rows in the native format (header + one line per row, full double precision).
 void write_replay_csv(std::ostream& out, const std::vector<ReplayRow>& rows);
 

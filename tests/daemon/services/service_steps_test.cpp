@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "../daemon/app_rig.hpp"
+#include "../app_rig.hpp"
 #include "notify_socket.hpp"
 #include "teleop/daemon/rt_setup.hpp"
 #include "teleop/daemon/service_phase.hpp"

@@ -16,9 +16,6 @@ if(TARGET teleopctl)
                              TELEOPCTL_PATH="$<TARGET_FILE:teleopctl>")
   add_dependencies(services_teleopctl_test teleopctl)
 endif()
-teleop_add_test(NAME services_plot_test SOURCES plot_test.cpp DEPS teleop_daemon LABELS unit)
-target_compile_definitions(services_plot_test PRIVATE
-                           TELEOP_PLOT_PATH="${CMAKE_SOURCE_DIR}/tools/plot/teleop-plot")
 teleop_add_test(NAME services_service_steps_test SOURCES service_steps_test.cpp DEPS teleop_daemon
                 LABELS unit)
 target_compile_definitions(services_service_steps_test PRIVATE

@@ -22,7 +22,3 @@ target_link_libraries(teleop_hal_openhaptics_standin PUBLIC teleop_control teleo
 target_include_directories(teleop_hal_openhaptics_standin PUBLIC ${CMAKE_SOURCE_DIR}/hal/include)
 teleop_add_test(NAME openhaptics_master_test SOURCES openhaptics_master_test.cpp
                 DEPS teleop_hal_openhaptics_standin LABELS unit ALLOC_COUNTER)
-
-teleop_add_test(NAME probe_stats_test SOURCES probe_stats_test.cpp DEPS teleop_hal_master
-                LABELS unit)
-target_include_directories(probe_stats_test PRIVATE ${CMAKE_SOURCE_DIR}/tools/master_probe)

@@ -1,4 +1,4 @@
-# tests/canopen: CiA 301/402 master, drive emulator, bus budget (unit on the in-memory bus), the
+# tests/hal/canopen: CiA 301/402 master, drive emulator, bus budget (unit on the in-memory bus), the
 # per-cycle benchmark, and the HIL tests on vcan inside user-mode Linux.
 set(canopen_deps teleop_hal_canopen teleop_hal_sim teleop_hal_can teleop_control)
 
@@ -41,7 +41,7 @@ set_source_files_properties(hil_master.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-
 # by frame, two system calls a frame, at normal priority in the guest: at 2 ms it reported 1-2 of
 # its 3 full seconds beside a build, so the bus-load comparison runs at 4 ms (budget computed for
 # 4 ms). No UML test runs at 1 kHz; the 1 kHz cycle against these drives runs on the host
-# (emulated bus, real and simulated time: tests/daemon, tests/canopen).
+# (emulated bus, real and simulated time: tests/daemon, tests/hal/canopen).
 # UML timing is functional evidence only (docs/testing.md, "HIL timing and host load").
 set(TELEOP_HIL_CANOPEN_PERIOD_US 2000 CACHE STRING "control period of the CANopen HIL tests [us]")
 set(TELEOP_HIL_BUSLOAD_PERIOD_US 4000 CACHE STRING "control period of the canbusload HIL test [us]")

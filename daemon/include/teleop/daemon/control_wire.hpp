@@ -1,0 +1,34 @@
+#pragma once
+// The control socket's wire vocabulary, written once: the request names and the set-scale range.
+// The daemon's protocol (control_protocol.hpp), its commands (control_command.hpp) and the client
+// (teleopctl) take them from here. Header-only, on teleop_error's headers only: teleopctl does not
+// link the daemon library.
+#include <string>
+#include <string_view>
+
+#include "teleop/control/number_text.hpp"
+
+namespace teleop::daemon {
+
+/// Wire names of the requests ("cmd" of a request line, docs/control-interface.md).
+namespace command_name {
+inline constexpr std::string_view kStatus = "status";             ///< RequestKind::kStatus
+inline constexpr std::string_view kEngage = "engage";             ///< CommandType::kEngage
+inline constexpr std::string_view kDisengage = "disengage";       ///< CommandType::kDisengage
+inline constexpr std::string_view kFaultReset = "fault-reset";    ///< CommandType::kFaultReset
+inline constexpr std::string_view kSetScale = "set-scale";        ///< CommandType::kSetScale
+inline constexpr std::string_view kRecordStart = "record-start";  ///< RequestKind::kRecordStart
+inline constexpr std::string_view kRecordStop = "record-stop";    ///< RequestKind::kRecordStop
+}  // namespace command_name
+
+/// Smallest motion scale k accepted by set-scale.
+inline constexpr double kMinScale = 0.01;
+/// Largest motion scale k accepted by set-scale.
+inline constexpr double kMaxScale = 100.0;
+
+/// The set-scale range as messages write it: kMinScale, `separator`, kMaxScale ("0.01 .. 100").
+[[nodiscard]] inline std::string scale_range_text(std::string_view separator) {
+  return format_number(kMinScale) + std::string(separator) + format_number(kMaxScale);
+}
+
+}  // namespace teleop::daemon
