@@ -33,7 +33,7 @@ std::vector<ReplayRow> load_replay_file(const std::string& path, const ReplayLim
 }
 
 void ReplayMaster::open() {
-  const std::vector<ReplayRow> rows = load_replay_file(config_.path);
+  std::vector<ReplayRow> rows = load_replay_file(config_.path);
   std::vector<Prepared> prepared(rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i) {
     Prepared& p = prepared[i];
