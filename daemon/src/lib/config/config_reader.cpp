@@ -208,54 +208,54 @@ bool MapReader::read(const char* key, double& out, const Range& given, bool requ
   return true;
 }
 
-bool MapReader::read(const char* key, int& out, const Range& given, bool required) {
+bool MapReader::read_integer(const char* key, std::optional<long long>& out, const Range& given,
+                             bool required, const IntegerKind& kind) {
   const Range range = range_for(path_of(key), given);
   YAML::Node n;
   if (!fetch_scalar(key, required, n)) {
     return false;
   }
   if (!n.IsDefined()) {
-    return true;
+    return true;  // absent and optional: `out` stays empty
   }
   long long v = 0;
-  if (!parse_integer(n.Scalar(), v)) {
+  if (!parse_integer(n.Scalar(), v, kind.allow_octal)) {
     ctx_.error(n, path_of(key),
-               describe_value(n) + " is not an integer; allowed: an integer " + range.describe());
+               describe_value(n) + " is not " + kind.name + "; allowed: " + kind.name + " " +
+                   range.describe());
     return false;
   }
-  const auto as_double = static_cast<double>(v);
-  if (!range.contains(as_double) || v < std::numeric_limits<int>::min() ||
-      v > std::numeric_limits<int>::max()) {
+  if (v < kind.min || v > kind.max || !range.contains(static_cast<double>(v))) {
     ctx_.error(n, path_of(key),
                describe_value(n) + " is out of range; allowed: " + range.describe());
     return false;
   }
-  out = static_cast<int>(v);
+  out = v;
+  return true;
+}
+
+bool MapReader::read(const char* key, int& out, const Range& given, bool required) {
+  std::optional<long long> v;
+  const IntegerKind kind{"an integer", std::numeric_limits<int>::min(),
+                         std::numeric_limits<int>::max(), false};
+  if (!read_integer(key, v, given, required, kind)) {
+    return false;
+  }
+  if (v) {
+    out = static_cast<int>(*v);
+  }
   return true;
 }
 
 bool MapReader::read(const char* key, std::uint32_t& out, const Range& given, bool required) {
-  const Range range = range_for(path_of(key), given);
-  YAML::Node n;
-  if (!fetch_scalar(key, required, n)) {
+  std::optional<long long> v;
+  const IntegerKind kind{"an unsigned integer", 0, std::numeric_limits<std::uint32_t>::max(), true};
+  if (!read_integer(key, v, given, required, kind)) {
     return false;
   }
-  if (!n.IsDefined()) {
-    return true;
+  if (v) {
+    out = static_cast<std::uint32_t>(*v);
   }
-  long long v = 0;
-  if (!parse_integer(n.Scalar(), v, true) || v < 0 ||
-      v > std::numeric_limits<std::uint32_t>::max()) {
-    ctx_.error(n, path_of(key),
-               describe_value(n) + " is not an unsigned integer; allowed: " + range.describe());
-    return false;
-  }
-  if (!range.contains(static_cast<double>(v))) {
-    ctx_.error(n, path_of(key),
-               describe_value(n) + " is out of range; allowed: " + range.describe());
-    return false;
-  }
-  out = static_cast<std::uint32_t>(v);
   return true;
 }
 

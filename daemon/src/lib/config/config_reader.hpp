@@ -112,7 +112,18 @@ class MapReader {
   void finish();
 
  private:
+  /// What an integer key holds: its name in messages, the bounds of its C++ type, octal allowed.
+  struct IntegerKind {
+    const char* name;  ///< "an integer", "an unsigned integer"
+    long long min;     ///< smallest value the target type holds
+    long long max;     ///< largest value the target type holds
+    bool allow_octal;  ///< a leading 0 means octal (file modes)
+  };
   bool fetch_scalar(const char* key, bool required, YAML::Node& out);
+  /// The integer at `key` into `out` (left empty when absent), checked against the type's bounds
+  /// and the range; false on a problem (recorded).
+  bool read_integer(const char* key, std::optional<long long>& out, const Range& given,
+                    bool required, const IntegerKind& kind);
   ConfigContext& ctx_;
   YAML::Node node_;
   std::string path_;
