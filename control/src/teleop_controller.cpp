@@ -236,6 +236,11 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   const Vector3 e = dm - k.cwiseProduct(x_now.translation() - anchor_.slave_position);
   out.error_master = e;
   out.error_slave << e.cwiseQuotient(k), detail::log_so3(r_des * x_now.linear().transpose());
+  out.reference_position = anchor_.slave_position + dm.cwiseQuotient(k);
+  const Vector3 dm_raw = config_.lock_translation
+                             ? Vector3::Zero()
+                             : Vector3(reg * (in.master_position - anchor_.master_position));
+  out.hand_reference_position = anchor_.slave_position + dm_raw.cwiseQuotient(k);
   out.manipulability = ik.manipulability;
   out.damping = ik.damping;
   out.flags.near_singular = ik.near_singular;

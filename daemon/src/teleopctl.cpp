@@ -138,9 +138,16 @@ void print_status(const json& reply, std::ostream& out) {
   out << "  wake-up     p50 / p99 / max " << timing(loop.at("wake_latency")) << "\n";
   out << "  compute     p50 / p99 / max " << timing(loop.at("compute")) << "\n";
   const json& e = s.at("tracking_error");
+  if (e.contains("hand")) {
+    const json& h = e.at("hand");
+    out << "vs the hand:  measured rms " << num(h.value("measured_rms_m", 0.0) * 1e3, 3)
+        << " mm, max " << num(h.value("measured_max_m", 0.0) * 1e3, 3) << " mm; commanded rms "
+        << num(h.value("command_rms_m", 0.0) * 1e3, 3) << " mm, max "
+        << num(h.value("command_max_m", 0.0) * 1e3, 3) << " mm\n";
+  }
   out << "tracking:     now " << num(e.value("current_m", 0.0) * 1e3, 3) << " mm, rms "
       << num(e.value("rms_m", 0.0) * 1e3, 3) << " mm, max " << num(e.value("max_m", 0.0) * 1e3, 3)
-      << " mm\n";
+      << " mm (measured vs the filtered master)\n";
   if (s.contains("guard")) {
     const json& g = s.at("guard");
     out << "guard:        master " << num(g.value("master_speed_m_s", 0.0), 3)

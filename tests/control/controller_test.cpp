@@ -178,6 +178,39 @@ TEST(Controller, RegistrationRotatesMasterMotionIntoTheSlaveBase) {
   EXPECT_NEAR(d.z(), 0.005, 1e-9);   // 10 mm / 2
 }
 
+// The two references of a step: from the filtered master (what the controller tracks) and from
+// the raw sample (the hand), both Xs0 + R (Xm - Xm0) / k. A moving average of order 4 after a
+// 8 mm master step along y: the filtered reference moves 1/4, 2/4, ... of the 4 mm slave step
+// (k = 2, master y -> slave z), the hand's all of it at once.
+TEST(Controller, ReferencesFromTheFilteredAndTheRawMaster) {
+  TeleopControllerConfig c;
+  c.registration << 0, 0, -1,  //
+      -1, 0, 0,                //
+      0, 1, 0;
+  c.scale = Vector3(2.0, 2.0, 2.0);
+  c.master_filter.kind = FilterKind::kMovingAverage;
+  c.master_filter.moving_average_order = 4;
+  TeleopController controller(robots::puma560_like(), c);
+  const SerialChain chain(robots::puma560_like());
+  const JointVector q = test::puma_nominal();
+  controller.reset(q);
+  const Vector3 xs0 = chain.forward(q).translation();
+  StepOutput out = controller.step(engaged_at(Vector3::Zero(), q));  // anchors at the origin
+  EXPECT_LT((out.reference_position - xs0).norm(), 1e-15);
+  EXPECT_LT((out.hand_reference_position - xs0).norm(), 1e-15);
+  for (int s = 1; s <= 5; ++s) {
+    out = controller.step(engaged_at(Vector3(0.0, 0.008, 0.0), q));
+    const double filtered_fraction = std::min(s, 4) / 4.0;
+    EXPECT_NEAR(out.reference_position.z() - xs0.z(), 0.004 * filtered_fraction, 1e-12) << s;
+    EXPECT_NEAR(out.hand_reference_position.z() - xs0.z(), 0.004, 1e-12) << s;
+    EXPECT_NEAR(out.hand_reference_position.x() - xs0.x(), 0.0, 1e-12) << s;
+    // With feedback from the command, the controller's reference is the command plus its error.
+    EXPECT_LT(
+        (out.commanded_pose.position + out.error_slave.head<3>() - out.reference_position).norm(),
+        1e-12);
+  }
+}
+
 TEST(Controller, OrientationFollowsMasterRotationAndLocksHold) {
   for (const bool lock_t : {false, true}) {
     for (const bool lock_o : {false, true}) {

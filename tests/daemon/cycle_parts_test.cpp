@@ -234,10 +234,15 @@ TEST(CommandGuard, JointErrorThenTrackingErrorOnlyWhileFollowing) {
   EXPECT_DOUBLE_EQ(g.max_tracking_error_m(), 0.02);
 }
 
-control::StepOutput step_output(const control::Vector3& commanded, const control::Vector3& error) {
+/// A step whose controller reference is `commanded` + `error` and whose hand reference is that
+/// plus `hand_offset`.
+control::StepOutput step_output(const control::Vector3& commanded, const control::Vector3& error,
+                                const control::Vector3& hand_offset = control::Vector3::Zero()) {
   control::StepOutput out;
   out.commanded_pose.position = commanded;
   out.error_slave.head<3>() = error;
+  out.reference_position = commanded + error;
+  out.hand_reference_position = commanded + error + hand_offset;
   return out;
 }
 
@@ -263,6 +268,21 @@ TEST(TrackingMonitor, MeasuredTipIsComparedWithThePreviousCyclesReference) {
   EXPECT_NEAR(s.measured_max, 0.006, 1e-12);
   EXPECT_NEAR(s.measured_rms(), std::sqrt((0.003 * 0.003 + 0.006 * 0.006) / 2.0), 1e-12);
   EXPECT_NEAR(s.command_rms(), std::sqrt(0.005 * 0.005 / 3.0), 1e-12);
+}
+
+TEST(TrackingMonitor, TheHandsReferenceIsJudgedBesideTheControllers) {
+  TrackingMonitor t(0.005);
+  // The filter lags the hand by 2 mm in y; the slave follows the filter exactly.
+  (void)t.follow(step_output({0.1, 0, 0}, {0, 0, 0}, {0, 0.002, 0}), {0.1, 0, 0});
+  const TrackingCheck c = t.follow(step_output({0.1, 0, 0}, {0, 0, 0}, {0, 0.004, 0}), {0.1, 0, 0});
+  EXPECT_FALSE(c.exceeded);  // the fault bound judges control accuracy, not the filter's lag
+  const TrackingStats& s = t.stats();
+  EXPECT_DOUBLE_EQ(s.command_max, 0.0);
+  EXPECT_DOUBLE_EQ(s.measured_max, 0.0);
+  EXPECT_NEAR(s.hand_command_max, 0.004, 1e-15);
+  EXPECT_NEAR(s.hand_command_rms(), std::sqrt((0.002 * 0.002 + 0.004 * 0.004) / 2.0), 1e-15);
+  EXPECT_NEAR(s.hand_measured_max, 0.002, 1e-15);  // vs the previous cycle's hand reference
+  EXPECT_NEAR(s.hand_measured_rms(), 0.002, 1e-15);
 }
 
 TEST(TrackingMonitor, ACycleNotFollowingDropsTheReference) {

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <cstdio>
+#include <memory>
 #include <numbers>
 
 #include "app_rig.hpp"
@@ -148,6 +150,47 @@ TEST(DefaultConfig, SimulationIsDeterministic) {
     *out = rig.app().tracking().measured_sum_sq;
   }
   EXPECT_EQ(a, b);
+}
+
+// The run's figures against the hand (raw master) beside those against the filtered master. A
+// 30 mm circle at 0.5 Hz (94 mm/s): without a master filter both references are the same; with
+// the 4 Hz Butterworth the commanded slave follows the filter exactly while it trails the hand by
+// R |1 - H(j w)|, the filter's steady-state error on a circle (closed form, analog prototype).
+TEST(DefaultConfig, ErrorAgainstTheHandShowsTheFiltersLag) {
+  auto run = [](control::FilterKind kind) {
+    DaemonConfig cfg = test::default_config();
+    cfg.master.hal.mock.scenario = hal::MockScenario::kCircle;
+    cfg.master.hal.mock.radius_m = 0.03;
+    cfg.master.hal.mock.frequency_hz = 0.5;
+    cfg.master.hal.mock.buttons = {{0.5, 1}};
+    cfg.master_filter.kind = kind;
+    cfg.master_filter.butterworth_cutoff_hz = 4.0;
+    auto rig = std::make_unique<test::AppRig>(cfg);
+    rig->start();
+    rig->run(4.0);
+    return rig;
+  };
+  const auto none = run(control::FilterKind::kNone);
+  const TrackingStats& n = none->app().tracking();
+  EXPECT_NEAR(n.hand_command_max, n.command_max, 1e-12);
+  EXPECT_NEAR(n.hand_measured_rms(), n.measured_rms(), 1e-12);
+  const auto bw = run(control::FilterKind::kButterworth);
+  const TrackingStats& b = bw->app().tracking();
+  const double w = 2.0 * std::numbers::pi * 0.5;
+  const double wc = 2.0 * std::numbers::pi * 4.0;
+  const std::complex<double> jw(0.0, w);
+  const std::complex<double> h = wc * wc / (jw * jw + std::numbers::sqrt2 * wc * jw + wc * wc);
+  const double expected = 0.03 * std::abs(1.0 - h);
+  std::printf(
+      "circle 94 mm/s, butterworth 4 Hz: commanded vs hand rms %.3f mm (closed form %.3f "
+      "mm), vs filtered %.5f mm; measured vs hand rms %.3f mm, vs filtered %.4f mm\n",
+      b.hand_command_rms() * 1e3, expected * 1e3, b.command_rms() * 1e3,
+      b.hand_measured_rms() * 1e3, b.measured_rms() * 1e3);
+  EXPECT_LE(b.command_max, 0.01e-3);  // the slave follows the filtered master exactly
+  // The filter has settled in the 0.5 s before engagement: the error is the steady one throughout.
+  EXPECT_NEAR(b.hand_command_max, expected, 0.15 * expected);
+  EXPECT_NEAR(b.hand_command_rms(), expected, 0.05 * expected);
+  EXPECT_GT(b.hand_measured_rms(), 10.0 * b.measured_rms());
 }
 
 }  // namespace

@@ -62,6 +62,7 @@ TEST(ControlServer, StatusRoundTripAndSocketMode) {
   EXPECT_GE(s["loop"]["cycles"].get<int>(), 1234);
   EXPECT_DOUBLE_EQ(s["loop"]["compute"]["p99_us"].get<double>(), 80.5);
   EXPECT_DOUBLE_EQ(s["tracking_error"]["rms_m"].get<double>(), 1.5e-4);
+  EXPECT_DOUBLE_EQ(s["tracking_error"]["hand"]["measured_rms_m"].get<double>(), 2.5e-4);
   ASSERT_EQ(s["drives"].size(), 6U);
   EXPECT_EQ(s["drives"][5]["node_id"], 6);
   EXPECT_EQ(s["drives"][5]["bus"], 1);

@@ -21,6 +21,7 @@ class FakeLoop {
     snapshot_.loop.overruns = 2;
     snapshot_.loop.compute = {35.0, 80.5, 120.25};
     snapshot_.tracking_error_rms_m = 1.5e-4;
+    snapshot_.hand_error_rms_m = 2.5e-4;
     snapshot_.drive_count = 6;
     for (std::uint8_t i = 0; i < 6; ++i) {
       auto& d = snapshot_.drives[i];

@@ -109,6 +109,12 @@ struct StepOutput {
   double manipulability{0.0};  ///< |det J| at the command [m^3]
   double damping{0.0};         ///< DLS lambda used
   StepFlags flags{};           ///< see StepFlags
+  /// The slave tip's reference from the filtered master, Xs0 + R (Xm - Xm0) / k (per axis) [m,
+  /// base frame]: what the controller tracks (control accuracy). Zero when not engaged.
+  Vector3 reference_position{Vector3::Zero()};
+  /// The same from the raw master sample, Xs0 + R (Xm,raw - Xm0) / k [m, base frame]: what the
+  /// hand did, scaled (filter lag and removed tremor show against it). Zero when not engaged.
+  Vector3 hand_reference_position{Vector3::Zero()};
   /// The master position after the master (tremor) filter, as this step used it [m, master
   /// frame]; NaN when the step did not run the filter (input invalid).
   Vector3 master_filtered{Vector3::Constant(std::numeric_limits<double>::quiet_NaN())};

@@ -100,9 +100,16 @@ struct StatusSnapshot {
   double scale_k{1.0};                          ///< motion scale k (slave moves 1/k of master)
   LoopStats loop{};                             ///< timing statistics
   double tracking_error_m{0.0};                 ///< |e| this cycle [m] (master units)
-  double tracking_error_rms_m{0.0};             ///< RMS of |e| while following [m]
-  double tracking_error_max_m{0.0};             ///< max of |e| while following [m]
-  double master_speed_m_s{0.0};  ///< master speed over safety.master_speed_window_ms [m/s]
+  /// Measured slave tip vs the controller's reference (filtered master), while following [m].
+  double tracking_error_rms_m{0.0};  ///< RMS
+  double tracking_error_max_m{0.0};  ///< max
+  /// Measured slave tip vs the hand's reference (raw master, scaled), while following [m].
+  double hand_error_rms_m{0.0};  ///< RMS
+  double hand_error_max_m{0.0};  ///< max
+  /// Commanded slave tip vs the hand's reference, while following [m].
+  double hand_command_error_rms_m{0.0};  ///< RMS
+  double hand_command_error_max_m{0.0};  ///< max
+  double master_speed_m_s{0.0};          ///< master speed over safety.master_speed_window_ms [m/s]
   std::uint64_t tip_speed_limited_cycles{0};           ///< cycles the tip speed clamp acted in
   std::uint8_t drive_count{0};                         ///< valid entries in `drives`
   std::array<DriveReport, kMaxStatusDrives> drives{};  ///< per-drive state

@@ -1,10 +1,13 @@
 #pragma once
 // Tracking statistics (cycle step 7): while following, how far the commanded and the measured
-// slave tip are from the reference — the master's motion mapped into slave space by 1/k, i.e.
-// the commanded tip plus the controller's slave-space error — and whether the measured error is
-// past safety.max_tracking_error_m. The feedback read in a cycle is the position each drive
-// sampled at the previous SYNC (CiA 301 synchronous TPDO, docs/reference.md), so the measured tip
-// is compared with the previous cycle's reference. RT-safe.
+// slave tip are from two references, each the master's motion mapped into slave space (Xs0 +
+// R (Xm - Xm0) / k): the hand's (the raw master sample: what the surgeon did, so filter lag and
+// removed tremor count as error) and the controller's (the filtered master: control accuracy).
+// Whether the measured error against the controller's reference is past
+// safety.max_tracking_error_m is judged here too (a tremor the filter removes is not a fault). The
+// feedback read in a cycle is the position each drive sampled at the previous SYNC (CiA 301
+// synchronous TPDO, docs/reference.md), so the measured tip is compared with the previous cycle's
+// reference. RT-safe.
 #include <cstdint>
 
 #include "teleop/control/teleop_controller.hpp"
@@ -20,10 +23,18 @@ struct TrackingStats {
   double command_max{0.0};            ///< max |commanded - reference| [m]
   double measured_sum_sq{0.0};        ///< sum of |measured - reference|^2 [m^2]
   double measured_max{0.0};           ///< max |measured - reference| [m]
-  /// RMS of the command tracking error [m].
+  double hand_command_sum_sq{0.0};    ///< sum of |commanded - hand reference|^2 [m^2]
+  double hand_command_max{0.0};       ///< max |commanded - hand reference| [m]
+  double hand_measured_sum_sq{0.0};   ///< sum of |measured - hand reference|^2 [m^2]
+  double hand_measured_max{0.0};      ///< max |measured - hand reference| [m]
+  /// RMS of the command tracking error against the controller's reference [m].
   [[nodiscard]] double command_rms() const noexcept;
-  /// RMS of the measured tracking error [m].
+  /// RMS of the measured tracking error against the controller's reference [m].
   [[nodiscard]] double measured_rms() const noexcept;
+  /// RMS of the command error against the hand's reference [m].
+  [[nodiscard]] double hand_command_rms() const noexcept;
+  /// RMS of the measured error against the hand's reference [m].
+  [[nodiscard]] double hand_measured_rms() const noexcept;
 };
 
 /// The measured tracking error of one cycle, judged.
@@ -38,8 +49,9 @@ class TrackingMonitor {
   /// `max_error_m` [m]: safety.max_tracking_error_m.
   explicit TrackingMonitor(double max_error_m) noexcept : max_error_m_(max_error_m) {}
 
-  /// One following cycle: `out` is the controller's last step, `measured_tip` [m] the forward
-  /// kinematics of the feedback read this cycle.
+  /// One following cycle: `out` is the controller's last step (its reference_position and
+  /// hand_reference_position), `measured_tip` [m] the forward kinematics of the feedback read
+  /// this cycle.
   TrackingCheck follow(const control::StepOutput& out,
                        const control::Vector3& measured_tip) noexcept;
   /// One cycle not following: the next following cycle starts without a reference.
@@ -52,6 +64,7 @@ class TrackingMonitor {
   double max_error_m_;
   TrackingStats stats_;
   control::Vector3 reference_{control::Vector3::Zero()};  ///< the previous cycle's reference [m]
+  control::Vector3 hand_reference_{control::Vector3::Zero()};  ///< and the hand's [m]
   bool have_reference_{false};
 };
 

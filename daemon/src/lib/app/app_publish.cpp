@@ -26,6 +26,10 @@ void TeleopApp::publish(const CycleInfo& info, const hal::MasterSample& sample,
   snapshot_.tracking_error_m = sm_.following() ? last_output_.error_master.norm() : 0.0;
   snapshot_.tracking_error_rms_m = tracking_.stats().measured_rms();
   snapshot_.tracking_error_max_m = tracking_.stats().measured_max;
+  snapshot_.hand_error_rms_m = tracking_.stats().hand_measured_rms();
+  snapshot_.hand_error_max_m = tracking_.stats().hand_measured_max;
+  snapshot_.hand_command_error_rms_m = tracking_.stats().hand_command_rms();
+  snapshot_.hand_command_error_max_m = tracking_.stats().hand_command_max;
   snapshot_.master_speed_m_s = master_monitor_.speed_m_s();
   snapshot_.tip_speed_limited_cycles = counters_.tip_speed_limited_cycles;
   const int n = std::min<int>(fb.joints, static_cast<int>(kMaxStatusDrives));

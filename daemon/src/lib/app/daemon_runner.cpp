@@ -41,10 +41,16 @@ void print_run_summary(const TeleopApp& app, const DaemonConfig& cfg, std::ostre
   const TrackingStats& tr = app.tracking();
   char line[256];
   std::snprintf(line, sizeof(line),
-                "summary: following %.3f s; tracking error (measured) rms %.4f mm max %.4f mm; "
-                "(command) rms %.5f mm max %.5f mm\n",
-                static_cast<double>(tr.samples) * s.period_us * 1e-6, tr.measured_rms() * 1e3,
-                tr.measured_max * 1e3, tr.command_rms() * 1e3, tr.command_max * 1e3);
+                "summary: following %.3f s; error vs the hand (raw master, scaled): measured rms "
+                "%.4f mm max %.4f mm, commanded rms %.4f mm max %.4f mm\n",
+                static_cast<double>(tr.samples) * s.period_us * 1e-6, tr.hand_measured_rms() * 1e3,
+                tr.hand_measured_max * 1e3, tr.hand_command_rms() * 1e3, tr.hand_command_max * 1e3);
+  os << line;
+  std::snprintf(line, sizeof(line),
+                "summary: tracking error vs the filtered master (control accuracy): measured rms "
+                "%.4f mm max %.4f mm; commanded rms %.5f mm max %.5f mm\n",
+                tr.measured_rms() * 1e3, tr.measured_max * 1e3, tr.command_rms() * 1e3,
+                tr.command_max * 1e3);
   os << line;
   std::snprintf(line, sizeof(line),
                 "summary: loop %llu cycles; wake-up latency p50 %.1f us p99 %.1f us max %.1f us; "

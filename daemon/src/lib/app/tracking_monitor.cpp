@@ -6,31 +6,51 @@
 
 namespace teleop::daemon {
 
+namespace {
+double rms(double sum_sq, std::uint64_t n) noexcept {
+  return n == 0 ? 0.0 : std::sqrt(sum_sq / static_cast<double>(n));
+}
+}  // namespace
+
 double TrackingStats::command_rms() const noexcept {
-  return samples == 0 ? 0.0 : std::sqrt(command_sum_sq / static_cast<double>(samples));
+  return rms(command_sum_sq, samples);
 }
 
 double TrackingStats::measured_rms() const noexcept {
-  return measured_samples == 0 ? 0.0
-                               : std::sqrt(measured_sum_sq / static_cast<double>(measured_samples));
+  return rms(measured_sum_sq, measured_samples);
+}
+
+double TrackingStats::hand_command_rms() const noexcept {
+  return rms(hand_command_sum_sq, samples);
+}
+
+double TrackingStats::hand_measured_rms() const noexcept {
+  return rms(hand_measured_sum_sq, measured_samples);
 }
 
 TrackingCheck TrackingMonitor::follow(const control::StepOutput& out,
                                       const control::Vector3& measured_tip) noexcept {
-  const control::Vector3 error = out.error_slave.head<3>();
-  const double ec = error.norm();
+  const control::Vector3& commanded = out.commanded_pose.position;
+  const double ec = (commanded - out.reference_position).norm();
+  const double hc = (commanded - out.hand_reference_position).norm();
   ++stats_.samples;
   stats_.command_sum_sq += ec * ec;
   stats_.command_max = std::max(stats_.command_max, ec);
+  stats_.hand_command_sum_sq += hc * hc;
+  stats_.hand_command_max = std::max(stats_.hand_command_max, hc);
   TrackingCheck check;
   if (have_reference_) {
     const double em = (measured_tip - reference_).norm();
+    const double hm = (measured_tip - hand_reference_).norm();
     ++stats_.measured_samples;
     stats_.measured_sum_sq += em * em;
     stats_.measured_max = std::max(stats_.measured_max, em);
+    stats_.hand_measured_sum_sq += hm * hm;
+    stats_.hand_measured_max = std::max(stats_.hand_measured_max, hm);
     check = {em > max_error_m_, em};
   }
-  reference_ = out.commanded_pose.position + error;
+  reference_ = out.reference_position;
+  hand_reference_ = out.hand_reference_position;
   have_reference_ = true;
   return check;
 }
