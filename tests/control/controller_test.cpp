@@ -155,15 +155,19 @@ TEST(Controller, NonFiniteInputsAreHeldAndNeverReachTheOutput) {
   EXPECT_EQ(resumed.joint_command, before);
 }
 
-TEST(Controller, RegistrationRotatesMasterMotionIntoTheSlaveBase) {
-  // Omni-like master frame (+x right, +y up, +z toward the user) to a slave base with +x away from
-  // the user, +z up: master y -> slave z, master z -> slave -x, master x -> slave -y.
+/// Omni-like master frame (+x right, +y up, +z toward the user) to a slave base with +x away from
+/// the user, +z up: master y -> slave z, master z -> slave -x, master x -> slave -y; k = 2.
+TeleopControllerConfig omni_registration_k2() {
   TeleopControllerConfig c;
   c.registration << 0, 0, -1,  //
       -1, 0, 0,                //
       0, 1, 0;
   c.scale = Vector3(2.0, 2.0, 2.0);
-  TeleopController controller(robots::puma560_like(), c);
+  return c;
+}
+
+TEST(Controller, RegistrationRotatesMasterMotionIntoTheSlaveBase) {
+  TeleopController controller(robots::puma560_like(), omni_registration_k2());
   const SerialChain chain(robots::puma560_like());
   const JointVector q = test::puma_nominal();
   controller.reset(q);
@@ -183,11 +187,7 @@ TEST(Controller, RegistrationRotatesMasterMotionIntoTheSlaveBase) {
 // 8 mm master step along y: the filtered reference moves 1/4, 2/4, ... of the 4 mm slave step
 // (k = 2, master y -> slave z), the hand's all of it at once.
 TEST(Controller, ReferencesFromTheFilteredAndTheRawMaster) {
-  TeleopControllerConfig c;
-  c.registration << 0, 0, -1,  //
-      -1, 0, 0,                //
-      0, 1, 0;
-  c.scale = Vector3(2.0, 2.0, 2.0);
+  TeleopControllerConfig c = omni_registration_k2();
   c.master_filter.kind = FilterKind::kMovingAverage;
   c.master_filter.moving_average_order = 4;
   TeleopController controller(robots::puma560_like(), c);
