@@ -86,13 +86,15 @@ std::size_t column(const std::vector<std::string>& header, const std::string& na
 
 TEST(TelemetryCsv, HeaderNamesTheDocumentedColumns) {
   const auto& cols = telemetry_columns();
-  ASSERT_EQ(cols.size(), 6U + 15U + 12U + 3U);
+  ASSERT_EQ(cols.size(), 6U + 15U + 12U + 3U + 6U);
   EXPECT_EQ(cols[0], "t_s");
   EXPECT_EQ(cols[6], "master_raw_x_m");
   EXPECT_EQ(cols[9], "master_filt_x_m");
   EXPECT_EQ(cols[20], "error_z_m");
   EXPECT_EQ(cols[21], "q_cmd_0");
-  EXPECT_EQ(cols.back(), "overruns");
+  EXPECT_EQ(cols[35], "overruns");
+  EXPECT_EQ(cols[36], "slave_ref_x_m");
+  EXPECT_EQ(cols.back(), "hand_ref_z_m");
   std::string row;
   append_telemetry_csv_row(sample(3), 5'000'000'000, row);
   EXPECT_EQ(std::count(row.begin(), row.end(), ','), static_cast<long>(cols.size() - 1));

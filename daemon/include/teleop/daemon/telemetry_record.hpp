@@ -29,6 +29,11 @@ struct TelemetryRecord {
   double wake_latency_us{0.0};                        ///< wake-up latency of this cycle [µs]
   double compute_us{0.0};                             ///< compute time of this cycle [µs]
   std::uint64_t overruns{0};                          ///< overruns so far
+  /// The controller's reference (filtered master mapped into slave space) [m]; NaN unless
+  /// following.
+  std::array<double, 3> slave_ref_m{};
+  /// The hand's reference (raw master mapped into slave space) [m]; NaN unless following.
+  std::array<double, 3> hand_ref_m{};
 };
 
 }  // namespace teleop::daemon

@@ -96,6 +96,15 @@ void TeleopApp::record(const CycleInfo& info, const hal::MasterSample& sample,
   r.wake_latency_us = static_cast<double>(info.wake_ns - info.deadline_ns) / 1000.0;
   r.compute_us = static_cast<double>(clock_.now_ns() - info.wake_ns) / 1000.0;
   r.overruns = loop_.timing().overruns;
+  if (sm_.following() && stepped_this_cycle_) {
+    const control::Vector3& ref = last_output_.reference_position;
+    const control::Vector3& hand = last_output_.hand_reference_position;
+    r.slave_ref_m = {ref.x(), ref.y(), ref.z()};
+    r.hand_ref_m = {hand.x(), hand.y(), hand.z()};
+  } else {
+    r.slave_ref_m = {kNan, kNan, kNan};
+    r.hand_ref_m = {kNan, kNan, kNan};
+  }
   telemetry_->push(r);
 }
 

@@ -36,6 +36,8 @@ std::vector<std::string> make_columns() {
   cols.emplace_back("wake_latency_us");
   cols.emplace_back("compute_us");
   cols.emplace_back("overruns");
+  add_xyz(cols, "slave_ref");
+  add_xyz(cols, "hand_ref");
   return cols;
 }
 
@@ -87,7 +89,10 @@ void append_telemetry_csv_row(const TelemetryRecord& r, std::int64_t t0_ns, std:
   put_all(it, r.joint_meas);
   put(it, r.wake_latency_us);
   put(it, r.compute_us);
-  fmt::format_to(it, ",{}\n", r.overruns);
+  fmt::format_to(it, ",{}", r.overruns);
+  put_all(it, r.slave_ref_m);
+  put_all(it, r.hand_ref_m);
+  out += '\n';
 }
 
 }  // namespace teleop::daemon
