@@ -27,7 +27,9 @@ struct FilterConfig {
   double butterworth_cutoff_hz{4.0};   ///< -3 dB cutoff [Hz]
   double sample_rate_hz{1000.0};       ///< design sample rate of the Butterworth [Hz]
   double one_euro_min_cutoff_hz{1.0};  ///< One Euro cutoff at rest [Hz]
-  double one_euro_beta{0.0};           ///< One Euro speed coefficient [1/(unit/s) * Hz]
+  /// One Euro speed coefficient [Hz per unit/s]: positions in m, so 20 raises the cutoff by 2 Hz
+  /// at 0.1 m/s (-3 dB of tremor 8-12 Hz at 15 ms lag, docs/control.md).
+  double one_euro_beta{20.0};
   double one_euro_d_cutoff_hz{1.0};    ///< One Euro derivative cutoff [Hz]
 };
 

@@ -42,12 +42,10 @@ struct MasterSection {
   double jump_threshold_m{0.01};  ///< sample-to-sample jump beyond this -> fault [m]
 };
 
-/// Defaults of `filters.master:` / `filters.slave:`: control::FilterConfig's, with the One Euro
-/// beta the docs give (0.007). `sample_rate_hz` is the loop rate (make_controller_config sets it).
+/// Defaults of `filters.master:` / `filters.slave:`: control::FilterConfig's own (one set of
+/// defaults). `sample_rate_hz` is the loop rate (make_controller_config sets it).
 [[nodiscard]] inline control::FilterConfig default_filter_config() noexcept {
-  control::FilterConfig f;
-  f.one_euro_beta = 0.007;
-  return f;
+  return control::FilterConfig{};
 }
 
 /// Clutch behaviour of the button.
