@@ -70,6 +70,16 @@ std::vector<FieldIssue> validate(const FilterConfig& config) {
     case FilterKind::kOneEuro:
       return one_euro_issues(config.one_euro_min_cutoff_hz, config.one_euro_beta,
                              config.one_euro_d_cutoff_hz);
+    case FilterKind::kTremorCanceller: {
+      std::vector<FieldIssue> out;
+      append_prefixed(out, "tremor.", tremor_model_issues(VectorFilter<1>::tremor_config(config)));
+      for (FieldIssue& i : out) {
+        if (i.field == "tremor.sample_rate_hz") {
+          i.field = "sample_rate_hz";
+        }
+      }
+      return out;
+    }
   }
   return {};
 }

@@ -38,3 +38,8 @@ teleop_add_test(NAME control_guard_test SOURCES guard_test.cpp
 # of docs/control.md), checked against the closed forms of the linear filters.
 teleop_add_test(NAME control_filter_tradeoff_test SOURCES filter_tradeoff_test.cpp
                 DEPS teleop_control LABELS unit)
+
+# The adaptive tremor canceller (EKF) on generated hands: attenuation, lag, error, overshoot,
+# convergence, and its Jacobian against finite differences.
+teleop_add_test(NAME control_tremor_canceller_test SOURCES tremor_canceller_test.cpp
+                DEPS teleop_control LABELS unit ALLOC_COUNTER)

@@ -82,6 +82,9 @@ std::string label(const FilterConfig& c) {
       std::snprintf(text, sizeof(text), "one_euro %g Hz, beta %g", c.one_euro_min_cutoff_hz,
                     c.one_euro_beta);
       break;
+    case FilterKind::kTremorCanceller:
+      std::snprintf(text, sizeof(text), "tremor_canceller (defaults)");
+      break;
     case FilterKind::kNone:
       std::snprintf(text, sizeof(text), "none");
       break;
@@ -120,6 +123,13 @@ TEST(FilterTradeoff, NoneMovingAverageAndButterworthMatchTheirClosedForms) {
   EXPECT_NEAR(bw.lag_ms, 1e3 * std::numbers::sqrt2 / (2.0 * std::numbers::pi * 4.0), 6.0);
   EXPECT_LT(bw.attenuation_db, -12.0);
   EXPECT_GT(bw.attenuation_db, -19.5);
+  // The adaptive canceller through the same VectorFilter (tremor_canceller_test has its targets).
+  c = FilterConfig{};
+  c.kind = FilterKind::kTremorCanceller;
+  const Figures tc = measure_and_print(c);
+  EXPECT_LE(tc.attenuation_db, -20.0);
+  EXPECT_LE(std::abs(tc.lag_ms), 2.0);
+  EXPECT_LE(tc.rms_mm, 0.06);
 }
 
 // One Euro: the speed coefficient trades attenuation for lag. Speeds are in m/s, so beta is in

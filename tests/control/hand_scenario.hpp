@@ -134,7 +134,8 @@ inline double least_squares_delay(const std::vector<double>& x, const std::vecto
       const double e = y[static_cast<std::size_t>(k)] - x[static_cast<std::size_t>(k - s)];
       c += e * e;
     }
-    cost[static_cast<std::size_t>(s + max_shift)] = c;
+    const int index = s + max_shift;
+    cost[static_cast<std::size_t>(index)] = c;
   }
   std::size_t best = 0;
   for (std::size_t i = 1; i < cost.size(); ++i) {

@@ -14,11 +14,12 @@
 namespace teleop::control {
 
 /// YAML spellings of the filter kinds (`filters.*.type`).
-inline constexpr EnumNames<FilterKind, 4> kFilterKindNames{{
+inline constexpr EnumNames<FilterKind, 5> kFilterKindNames{{
     {FilterKind::kNone, "none"},
     {FilterKind::kMovingAverage, "moving_average"},
     {FilterKind::kButterworth, "butterworth"},
     {FilterKind::kOneEuro, "one_euro"},
+    {FilterKind::kTremorCanceller, "tremor_canceller"},
 }};
 /// Spellings of the master velocity sources.
 inline constexpr EnumNames<MasterVelocitySource, 2> kMasterVelocitySourceNames{{

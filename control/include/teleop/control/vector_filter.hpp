@@ -1,5 +1,6 @@
 #pragma once
-// A filter chosen by configuration (none | moving_average | butterworth | one_euro), used on the
+// A filter chosen by configuration (none | moving_average | butterworth | one_euro |
+// tremor_canceller), used on the
 // master position and on the slave-side joint command. Allocation-free after construction.
 #include <Eigen/Core>
 #include <optional>
@@ -9,15 +10,17 @@
 #include "teleop/control/field_issue.hpp"
 #include "teleop/control/moving_average_filter.hpp"
 #include "teleop/control/one_euro_filter.hpp"
+#include "teleop/control/tremor_canceller.hpp"
 
 namespace teleop::control {
 
 /// Kind of filter.
 enum class FilterKind {
-  kNone,           ///< pass-through
-  kMovingAverage,  ///< eq. (10), order moving_average_order
-  kButterworth,    ///< 2nd-order low-pass at butterworth_cutoff_hz
-  kOneEuro,        ///< One Euro (min cutoff, beta, derivative cutoff)
+  kNone,             ///< pass-through
+  kMovingAverage,    ///< eq. (10), order moving_average_order
+  kButterworth,      ///< 2nd-order low-pass at butterworth_cutoff_hz
+  kOneEuro,          ///< One Euro (min cutoff, beta, derivative cutoff)
+  kTremorCanceller,  ///< adaptive tremor canceller (EKF, tremor_canceller.hpp)
 };
 
 /// Every parameter of every filter kind; only those of `kind` are used (and validated).
@@ -30,7 +33,9 @@ struct FilterConfig {
   /// One Euro speed coefficient [Hz per unit/s]: positions in m, so 20 raises the cutoff by 2 Hz
   /// at 0.1 m/s (-3 dB of tremor 8-12 Hz at 15 ms lag, docs/control.md).
   double one_euro_beta{20.0};
-  double one_euro_d_cutoff_hz{1.0};    ///< One Euro derivative cutoff [Hz]
+  double one_euro_d_cutoff_hz{1.0};  ///< One Euro derivative cutoff [Hz]
+  /// The tremor canceller's hand model (its sample_rate_hz is replaced by `sample_rate_hz`).
+  TremorModelConfig tremor{};
 };
 
 /// The rules of the parameters of `config.kind` (fields named as in FilterConfig); empty when the
@@ -60,7 +65,17 @@ class VectorFilter {
         one_euro_.emplace(config.one_euro_min_cutoff_hz, config.one_euro_beta,
                           config.one_euro_d_cutoff_hz);
         break;
+      case FilterKind::kTremorCanceller:
+        tremor_.emplace(tremor_config(config));
+        break;
     }
+  }
+
+  /// The canceller's model with the filter's sample rate.
+  [[nodiscard]] static TremorModelConfig tremor_config(const FilterConfig& config) noexcept {
+    TremorModelConfig t = config.tremor;
+    t.sample_rate_hz = config.sample_rate_hz;
+    return t;
   }
 
   /// Resets to steady output `value`.
@@ -77,6 +92,9 @@ class VectorFilter {
       case FilterKind::kOneEuro:
         one_euro_->reset(value);
         break;
+      case FilterKind::kTremorCanceller:
+        tremor_->reset(value);
+        break;
     }
   }
 
@@ -91,6 +109,8 @@ class VectorFilter {
         return butterworth_->filter(x);
       case FilterKind::kOneEuro:
         return one_euro_->filter(x, dt_s);
+      case FilterKind::kTremorCanceller:
+        return tremor_->filter(x);
     }
     return x;
   }
@@ -103,6 +123,7 @@ class VectorFilter {
   std::optional<MovingAverageFilter<N>> moving_average_;
   std::optional<ButterworthFilter<N>> butterworth_;
   std::optional<OneEuroFilter<N>> one_euro_;
+  std::optional<TremorCanceller<N>> tremor_;
 };
 
 }  // namespace teleop::control

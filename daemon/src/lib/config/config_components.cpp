@@ -110,6 +110,13 @@ void add_filter_renames(std::vector<Rename>& table, const std::string& side) {
   table.push_back({f + "one_euro_min_cutoff_hz", k + "min_cutoff_hz", false});
   table.push_back({f + "one_euro_beta", k + "beta", false});
   table.push_back({f + "one_euro_d_cutoff_hz", k + "derivative_cutoff_hz", false});
+  table.push_back({f + "tremor.tremor_band_min_hz", k + "band_min_hz", false});
+  table.push_back({f + "tremor.tremor_band_max_hz", k + "band_max_hz", false});
+  table.push_back({f + "tremor.tremor_amplitude_m", k + "tremor_amplitude_m", false});
+  table.push_back({f + "tremor.tremor_adapt_s", k + "adapt_s", false});
+  table.push_back({f + "tremor.tremor_drift_hz_s", k + "frequency_drift_hz_s", false});
+  table.push_back({f + "tremor.voluntary_bandwidth_hz", k + "voluntary_bandwidth_hz", false});
+  table.push_back({f + "tremor.noise_m", k + "noise_m", false});
 }
 
 void validate_controller(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {

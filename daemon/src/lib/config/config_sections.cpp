@@ -145,6 +145,13 @@ void parse_filter(MapReader& r, control::FilterConfig& out) {
   r.read("min_cutoff_hz", out.one_euro_min_cutoff_hz);
   r.read("beta", out.one_euro_beta);
   r.read("derivative_cutoff_hz", out.one_euro_d_cutoff_hz);
+  r.read("band_min_hz", out.tremor.band_min_hz);
+  r.read("band_max_hz", out.tremor.band_max_hz);
+  r.read("tremor_amplitude_m", out.tremor.amplitude_m);
+  r.read("adapt_s", out.tremor.adapt_s);
+  r.read("frequency_drift_hz_s", out.tremor.frequency_drift_hz_s);
+  r.read("voluntary_bandwidth_hz", out.tremor.voluntary_bandwidth_hz);
+  r.read("noise_m", out.tremor.noise_m);
   r.finish();
 }
 

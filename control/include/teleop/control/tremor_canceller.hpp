@@ -1,0 +1,149 @@
+#pragma once
+// Adaptive tremor canceller: an extended Kalman filter on a model of the hand, per axis.
+//
+// Model (one axis, sample period T): the measured position is voluntary motion plus tremor plus
+// sensor noise,
+//   y_k = p_k + c_k + n_k,                                  n ~ N(0, noise_m^2)
+// Voluntary motion is a white-jerk process (state p, v, a), so ramps and parabolas are followed
+// without steady-state lag; its jerk density is set so that this tracker alone would have its
+// poles at voluntary_bandwidth_hz. Tremor is one oscillator (c, s) whose angular frequency w is
+// itself a state: each sample it rotates by w T and decays by rho = exp(-T / adapt_s), driven by
+// noise that keeps its stationary amplitude at amplitude_m, and w drifts as a random walk of
+// frequency_drift_hz_s [Hz per sqrt(s)], bounded to [band_min_hz, band_max_hz]. The filter
+// therefore estimates the tremor's frequency, amplitude and phase online (the weighted-frequency
+// Fourier linear combiner of Riviere et al. 1998, for one harmonic, written as a state-space model
+// and estimated by an EKF instead of LMS) and subtracts it: a notch that sits on the tremor's
+// current frequency, narrow enough to pass voluntary motion without the phase lag of a low-pass.
+//
+// The output is the filtered voluntary estimate p_k|k. The voluntary velocity and acceleration
+// estimates are available for prediction (voluntary_velocity(), voluntary_acceleration()), the
+// tremor estimate and its frequency for status and recording.
+//
+// Real-time: fixed-size state (6) and covariance (6x6) per axis, no allocation at all; every
+// per-sample call is noexcept; a non-finite input or state re-initialises the axis. Equations,
+// parameters and measured figures: docs/control.md.
+#include <Eigen/Core>
+#include <array>
+#include <utility>
+#include <vector>
+
+#include "teleop/control/field_issue.hpp"
+
+namespace teleop::control {
+
+/// Parameters of the hand model (all per axis).
+struct TremorModelConfig {
+  double band_min_hz{6.0};              ///< lowest tremor frequency the estimate may take [Hz]
+  double band_max_hz{14.0};             ///< highest tremor frequency [Hz]
+  double amplitude_m{3e-4};             ///< expected tremor amplitude [m]
+  double adapt_s{3.0};                  ///< correlation time of the tremor's amplitude [s]
+  double frequency_drift_hz_s{1.0};     ///< rms drift of the tremor frequency [Hz/sqrt(s)]
+  double voluntary_bandwidth_hz{12.0};  ///< bandwidth of the voluntary tracker alone [Hz]
+  double noise_m{2e-5};                 ///< sensor noise, quantization included, rms [m]
+  double sample_rate_hz{1000.0};        ///< sample rate [Hz]
+};
+
+/// The rules of `config` (fields named as in TremorModelConfig); empty when it can be built.
+std::vector<FieldIssue> tremor_model_issues(const TremorModelConfig& config);
+
+/// One axis of the canceller (the EKF). Use TremorCanceller<N> for vectors.
+class TremorEstimator {
+ public:
+  /// State size: p, v, a, c, s, w.
+  static constexpr int kStates = 6;
+  using State = Eigen::Matrix<double, kStates, 1>;
+  using Covariance = Eigen::Matrix<double, kStates, kStates>;
+
+  /// Throws ParameterError naming the bad parameter.
+  explicit TremorEstimator(const TremorModelConfig& config);
+
+  /// Steady voluntary motion at `value`, no tremor estimate, frequency uncertain over the band.
+  void reset(double value) noexcept;
+  /// Takes sample `y`; returns the voluntary estimate p_k|k.
+  double update(double y) noexcept;
+
+  /// Posterior state after the last update.
+  [[nodiscard]] const State& state() const noexcept { return post_; }
+  /// Tremor estimate c_k|k removed from the last sample.
+  [[nodiscard]] double tremor() const noexcept { return post_[3]; }
+  /// Current tremor frequency estimate [Hz].
+  [[nodiscard]] double frequency_hz() const noexcept;
+  /// Tremor amplitude estimate [m].
+  [[nodiscard]] double amplitude() const noexcept;
+
+  /// The model's one-sample transition x_k+1 = f(x_k) for period `t` [s] and decay `rho`.
+  [[nodiscard]] static State transition(const State& x, double t, double rho) noexcept;
+  /// Its Jacobian df/dx at `x`.
+  [[nodiscard]] static Covariance transition_jacobian(const State& x, double t,
+                                                      double rho) noexcept;
+
+ private:
+  double t_;        ///< sample period [s]
+  double rho_;      ///< oscillator decay per sample
+  double w_min_;    ///< [rad/s]
+  double w_max_;    ///< [rad/s]
+  double r_;        ///< measurement noise variance [m^2]
+  double amp_max_;  ///< largest tremor estimate [m]
+  double w_var0_;   ///< prior variance of w [(rad/s)^2]
+  Covariance q_;    ///< process noise per sample
+  Covariance p0_;   ///< covariance after reset
+  State prior_{State::Zero()};
+  State post_{State::Zero()};
+  Covariance p_prior_{Covariance::Zero()};
+  bool started_{false};
+};
+
+/// The canceller on N independent axes.
+template <int N>
+class TremorCanceller {
+ public:
+  /// Value type.
+  using Vec = Eigen::Matrix<double, N, 1>;
+
+  /// Throws ParameterError naming the bad parameter.
+  explicit TremorCanceller(const TremorModelConfig& config)
+      : axes_(make_axes(config, std::make_integer_sequence<int, N>{})) {}
+
+  /// Steady voluntary motion at `value`, no tremor.
+  void reset(const Vec& value) noexcept {
+    for (int i = 0; i < N; ++i) {
+      axes_[static_cast<std::size_t>(i)].reset(value[i]);
+    }
+  }
+  /// Filters one sample; returns the voluntary estimate.
+  Vec filter(const Vec& y) noexcept {
+    Vec out;
+    for (int i = 0; i < N; ++i) {
+      out[i] = axes_[static_cast<std::size_t>(i)].update(y[i]);
+    }
+    return out;
+  }
+  /// Voluntary velocity estimate after the last sample [unit/s].
+  [[nodiscard]] Vec voluntary_velocity() const noexcept { return component(1); }
+  /// Voluntary acceleration estimate after the last sample [unit/s^2].
+  [[nodiscard]] Vec voluntary_acceleration() const noexcept { return component(2); }
+  /// Tremor estimate removed from the last sample [unit].
+  [[nodiscard]] Vec tremor() const noexcept { return component(3); }
+  /// One axis.
+  [[nodiscard]] const TremorEstimator& axis(int i) const noexcept {
+    return axes_[static_cast<std::size_t>(i)];
+  }
+
+ private:
+  template <int... I>
+  static std::array<TremorEstimator, N> make_axes(const TremorModelConfig& c,
+                                                  std::integer_sequence<int, I...> /*unused*/) {
+    return {((void)I, TremorEstimator(c))...};
+  }
+  [[nodiscard]] Vec component(int s) const noexcept {
+    Vec out;
+    for (int i = 0; i < N; ++i) {
+      out[i] = axes_[static_cast<std::size_t>(i)].state()[s];
+    }
+    return out;
+  }
+
+  std::array<TremorEstimator, N> axes_;
+};
+
+}  // namespace teleop::control
