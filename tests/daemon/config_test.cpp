@@ -65,6 +65,29 @@ TEST(Config, PerAxisScaleAndOctalSocketMode) {
   EXPECT_EQ(cfg.control_socket.path, "/tmp/t.sock");
 }
 
+TEST(Config, ReplayStartDefaultsToFirstPollAndReadsStart) {
+  const std::string recording =
+      (kSource / "tests" / "fuzz" / "corpus" / "replay_csv" / "native.csv").string();
+  const std::string replay = "  backend: replay\n  replay:\n    path: " + recording + "\n";
+  const std::string base = test::replaced(test::base_config(), "  backend: mock\n", replay);
+  EXPECT_EQ(parse_config(base, "r.yaml", ".").master.hal.replay.start,
+            hal::ReplayStart::kFirstPoll);
+  const std::string at_start =
+      test::replaced(base, "native.csv\n", "native.csv\n    start: start\n");
+  EXPECT_EQ(parse_config(at_start, "r.yaml", ".").master.hal.replay.start,
+            hal::ReplayStart::kStart);
+  const std::string bad = test::replaced(base, "native.csv\n", "native.csv\n    start: later\n");
+  try {
+    (void)parse_config(bad, "r.yaml", ".");
+    FAIL() << "start: later accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "master.replay.start: 'later' is not allowed; allowed: first_poll, start"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 /// Every YAML file under config/ that is a daemon configuration (not a robot model).
 std::vector<fs::path> shipped_configs() {
   std::vector<fs::path> out;

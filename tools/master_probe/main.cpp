@@ -64,6 +64,7 @@ int run(const hal::MasterConfig& config, const Options& opt) {
   int rc = 0;
   for (hal::TimeNs next = start; next < end; next += poll_ns) {
     clock.sleep_until_ns(next);
+    dev->poll(clock.now_ns());  // as the loop does: a replay's time 0 is the first poll
     const hal::MasterSample s = dev->latest(clock.now_ns());
     stats.add(s);
     if (!opt.record.empty() && s.sequence != last_seq &&

@@ -59,6 +59,7 @@ void GeneratedMaster::start() {
   next_ns_ = start_ns_;
   sequence_ = 0;
   on_start();
+  origin_pending_.store(origin_at_first_poll_, std::memory_order_release);
   running_.store(true, std::memory_order_release);
   switch (drive_) {
     case ProducerDrive::kThread:
@@ -99,6 +100,14 @@ void GeneratedMaster::stop() noexcept {
 }
 
 void GeneratedMaster::poll(TimeNs now_ns) noexcept {
+  if (origin_pending_.load(std::memory_order_acquire) && running_.load(std::memory_order_acquire)) {
+    // t = 0 is now: the first sample at once, then the producer takes over from next_ns_.
+    start_ns_ = now_ns;
+    next_ns_ = now_ns;
+    produce_due(now_ns);
+    origin_pending_.store(false, std::memory_order_release);
+    return;
+  }
   if (drive_ == ProducerDrive::kStepped) {
     step_to(now_ns);
   }
@@ -118,9 +127,14 @@ control::Vector3 GeneratedMaster::commanded_force() const noexcept {
 }
 
 void GeneratedMaster::step_to(TimeNs now_ns) noexcept {
-  if (!running_.load(std::memory_order_acquire)) {
-    return;
+  if (!running_.load(std::memory_order_acquire) ||
+      origin_pending_.load(std::memory_order_acquire)) {
+    return;  // stopped, or nothing is due before t = 0 is set by the first poll()
   }
+  produce_due(now_ns);
+}
+
+void GeneratedMaster::produce_due(TimeNs now_ns) noexcept {
   while (next_ns_ <= now_ns) {
     MasterSample sample;
     if (produce(next_ns_ - start_ns_, next_ns_, sample)) {
@@ -137,6 +151,10 @@ void GeneratedMaster::hook(void* context, TimeNs now_ns) {
 
 void GeneratedMaster::run() noexcept {
   while (running_.load(std::memory_order_acquire)) {
+    if (origin_pending_.load(std::memory_order_acquire)) {
+      clock_.sleep_until_ns(clock_.now_ns() + period_ns_);  // t = 0 waits for the first poll()
+      continue;
+    }
     clock_.sleep_until_ns(next_ns_);
     step_to(clock_.now_ns());
   }

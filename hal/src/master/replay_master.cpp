@@ -13,6 +13,7 @@ ReplayMaster::ReplayMaster(const MasterConfig& config, Clock& clock)
       model_(config.replay.geometry) {
   info_.model = "replay";
   info_.serial = config_.path;
+  set_origin_at_first_poll(config_.start == ReplayStart::kFirstPoll);
 }
 
 ReplayMaster::~ReplayMaster() {

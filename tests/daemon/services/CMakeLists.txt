@@ -3,7 +3,7 @@ teleop_add_test(NAME services_log_test SOURCES log_test.cpp DEPS teleop_daemon L
                 ALLOC_COUNTER)
 teleop_add_test(NAME services_systemd_notifier_test SOURCES systemd_notifier_test.cpp
                 DEPS teleop_daemon LABELS unit)
-teleop_add_test(NAME services_recorder_test SOURCES recorder_test.cpp DEPS teleop_daemon
+teleop_add_test(NAME services_recorder_test SOURCES recorder_test.cpp recorder_lossless_test.cpp DEPS teleop_daemon
                 LABELS unit ALLOC_COUNTER)
 teleop_add_test(NAME services_control_protocol_test SOURCES control_protocol_test.cpp
                 DEPS teleop_daemon LABELS unit)

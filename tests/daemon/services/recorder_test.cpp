@@ -15,74 +15,13 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "recorder_helpers.hpp"
 #include "teleop/daemon/telemetry_csv.hpp"
 
 namespace teleop::daemon {
 namespace {
 
-namespace fs = std::filesystem;
-
-fs::path temp_dir() {
-  const fs::path d =
-      fs::temp_directory_path() / ("teleop-rec-" + std::to_string(::getpid()) + "-" +
-                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-TelemetryRecord sample(std::uint64_t i) {
-  TelemetryRecord r;
-  r.t_ns = 5'000'000'000 + static_cast<std::int64_t>(i) * 1'000'000;
-  r.cycle = i;
-  r.state = DaemonState::kFollowing;
-  r.clutch = true;
-  r.master_buttons = 1;
-  r.scale_k = 2.0;
-  const double t = static_cast<double>(i) * 1e-3;
-  for (int a = 0; a < 3; ++a) {
-    const auto ua = static_cast<std::size_t>(a);
-    r.master_raw_m[ua] = 0.01 * std::sin(t + a);
-    r.master_filt_m[ua] = 0.01 * std::sin(t + a - 0.007);
-    r.slave_cmd_m[ua] = 0.3 + 0.005 * std::sin(t + a);
-    r.slave_meas_m[ua] = 0.3 + 0.005 * std::sin(t + a - 0.002);
-    r.error_m[ua] = 1e-4 * std::cos(t + a);
-  }
-  for (std::size_t j = 0; j < kTelemetryJoints; ++j) {
-    r.joint_cmd[j] = 0.1 * static_cast<double>(j) + t;
-    r.joint_meas[j] = 0.1 * static_cast<double>(j) + t - 1e-4;
-  }
-  r.wake_latency_us = 12.5;
-  r.compute_us = 40.25;
-  r.overruns = i / 1000;
-  return r;
-}
-
-std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
-  std::ifstream in(p);
-  std::vector<std::vector<std::string>> rows;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> fields;
-    std::stringstream ss(line);
-    std::string f;
-    while (std::getline(ss, f, ',')) {
-      fields.push_back(f);
-    }
-    rows.push_back(fields);
-  }
-  return rows;
-}
-
-std::size_t column(const std::vector<std::string>& header, const std::string& name) {
-  for (std::size_t i = 0; i < header.size(); ++i) {
-    if (header[i] == name) {
-      return i;
-    }
-  }
-  ADD_FAILURE() << "no column " << name;
-  return 0;
-}
+using namespace recorder_test;  // NOLINT(google-build-using-namespace)
 
 TEST(TelemetryCsv, HeaderNamesTheDocumentedColumns) {
   const auto& cols = telemetry_columns();
@@ -150,6 +89,7 @@ TEST(Recorder, CountsDropsWhenTheRingOverflows) {
   }
   const RecorderStatus st = rec.stop();
   EXPECT_GT(st.dropped, 0U);
+  EXPECT_EQ(st.waits, 0U);  // the default (real-clock) mode never waits for the writer
   EXPECT_EQ(st.dropped + queued, kPushes);
   EXPECT_EQ(st.rows_written, queued);
   EXPECT_EQ(read_csv(path).size(), queued + 1);
@@ -194,18 +134,9 @@ std::vector<std::vector<std::string>> record_decimated(const fs::path& dir, int 
   }
   const RecorderStatus st = rec.stop();
   EXPECT_EQ(st.dropped, 0U);
-  const auto rows = read_csv(path);
+  auto rows = read_csv(path);
   EXPECT_EQ(st.rows_written + 1, rows.size());
   return rows;
-}
-
-std::vector<std::uint64_t> cycles_of(const std::vector<std::vector<std::string>>& rows) {
-  std::vector<std::uint64_t> out;
-  const std::size_t c = column(rows.at(0), "cycle");
-  for (std::size_t i = 1; i < rows.size(); ++i) {
-    out.push_back(std::stoull(rows[i].at(c)));
-  }
-  return out;
 }
 
 TEST(Recorder, DecimationWritesEveryNthCycle) {

@@ -28,6 +28,7 @@ using teleop::hal::MasterStatus;
 using teleop::hal::ProducerDrive;
 using teleop::hal::ReplayMaster;
 using teleop::hal::ReplayRow;
+using teleop::hal::ReplayStart;
 using teleop::hal::SimClock;
 using teleop::hal::TimeNs;
 
@@ -54,12 +55,16 @@ class TempFile {
   std::string path_;
 };
 
-MasterConfig replay_config(const std::string& path, bool loop = false) {
+/// Stepped replay of `path`; time 0 at start() unless `start` says otherwise (the timing tests
+/// below step from start(); the time origins have their own tests).
+MasterConfig replay_config(const std::string& path, bool loop = false,
+                           ReplayStart start = ReplayStart::kStart) {
   MasterConfig c;
   c.backend = teleop::hal::MasterBackend::kReplay;
   c.replay.path = path;
   c.replay.loop = loop;
   c.replay.drive = ProducerDrive::kStepped;
+  c.replay.start = start;
   return c;
 }
 
@@ -326,6 +331,83 @@ TEST(ReplayMaster, OversizeFileIsRefusedWithoutReadingIt) {
             "replay file '" + f.path() +
                 "': 268435457 bytes; allowed: a regular file of at most 268435456 bytes (256 "
                 "MiB)");
+}
+
+/// A recording of 500 rows 1 ms apart whose x is 0.1 mm times the row index.
+std::string ramp_recording() {
+  std::string csv = "t_s,x_m,y_m,z_m\n";
+  for (int i = 0; i < 500; ++i) {
+    csv += std::to_string(i) + "e-3," + std::to_string(i) + "e-4,0,0\n";
+  }
+  return csv;
+}
+
+/// Replays ramp_recording() on a SimClock (drive sim_clock, as under teleopd --sim-time) whose
+/// start-up takes 180 ms between start() and the first poll, as teleopd's drive start-up does;
+/// returns the first sample read after that poll and checks what was there before it.
+MasterSample first_sample_after_start_up(ReplayStart start, MasterStatus before_poll) {
+  const TempFile f(ramp_recording());
+  MasterConfig c = replay_config(f.path(), false, start);
+  c.replay.drive = ProducerDrive::kSimClock;
+  SimClock clock(1000 * kMs);
+  ReplayMaster replay(c, clock);
+  replay.open();
+  replay.start();
+  clock.advance_ns(180 * kMs);  // the advance hook steps the producer through the start-up
+  EXPECT_EQ(replay.latest(clock.now_ns()).status, before_poll);
+  replay.poll(clock.now_ns());
+  const MasterSample first = replay.latest(clock.now_ns());
+  // One cycle later the next row: the recorded timing goes on from the origin.
+  clock.advance_ns(kMs);
+  replay.poll(clock.now_ns());
+  const MasterSample next = replay.latest(clock.now_ns());
+  EXPECT_EQ(next.status, MasterStatus::kOk);
+  EXPECT_NEAR(next.position_m[0] - first.position_m[0], 1e-4, 1e-15);
+  EXPECT_EQ(next.timestamp_ns, first.timestamp_ns + kMs);
+  replay.stop();
+  return first;
+}
+
+TEST(ReplayMasterStart, FirstPollPlaysTheFirstRowAtTheLoopsFirstRequest) {
+  // Nothing is produced during the start-up; the first poll is time 0 and publishes row 0.
+  const MasterSample s =
+      first_sample_after_start_up(ReplayStart::kFirstPoll, MasterStatus::kNotStarted);
+  ASSERT_EQ(s.status, MasterStatus::kOk);
+  EXPECT_EQ(s.sequence, 1U);
+  EXPECT_EQ(s.position_m[0], 0.0);  // exactly the recording's first row
+  EXPECT_EQ(s.timestamp_ns, 1180 * kMs);
+}
+
+TEST(ReplayMasterStart, StartPlaysFromStartSoTheStartUpsRowsAreSkipped) {
+  // Time 0 at start(): rows 0..180 were produced during the start-up, the first read is row 180.
+  const MasterSample s = first_sample_after_start_up(ReplayStart::kStart, MasterStatus::kOk);
+  ASSERT_EQ(s.status, MasterStatus::kOk);
+  EXPECT_EQ(s.sequence, 181U);
+  EXPECT_NEAR(s.position_m[0], 180e-4, 1e-15);
+  EXPECT_EQ(s.timestamp_ns, 1180 * kMs);
+}
+
+TEST(ReplayMasterStart, FirstPollIsTheDefaultAndEachStartWaitsForItsOwnFirstPoll) {
+  EXPECT_EQ(MasterConfig{}.replay.start, ReplayStart::kFirstPoll);
+  const TempFile f(ramp_recording());
+  MasterConfig c = replay_config(f.path(), false, MasterConfig{}.replay.start);
+  SimClock clock;
+  ReplayMaster replay(c, clock);  // stepped: step_to() alone produces nothing before the poll
+  replay.open();
+  replay.start();
+  clock.set_ns(50 * kMs);
+  replay.step_to(clock.now_ns());
+  EXPECT_EQ(replay.produced(), 0U);
+  replay.poll(clock.now_ns());
+  EXPECT_EQ(replay.latest(clock.now_ns()).position_m[0], 0.0);
+  clock.set_ns(60 * kMs);
+  replay.poll(clock.now_ns());
+  EXPECT_NEAR(replay.latest(clock.now_ns()).position_m[0], 10e-4, 1e-15);  // row 10
+  replay.stop();
+  replay.start();  // a new start: time 0 waits again
+  clock.set_ns(90 * kMs);
+  replay.poll(clock.now_ns());
+  EXPECT_EQ(replay.latest(clock.now_ns()).position_m[0], 0.0);
 }
 
 }  // namespace

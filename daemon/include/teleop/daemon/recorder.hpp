@@ -2,6 +2,7 @@
 // Per-cycle recording: the loop pushes TelemetryRecords (wait-free, allocation-free) into an SPSC
 // ring; a writer thread turns them into CSV rows (telemetry_csv.hpp). Recording is started and
 // stopped at run time (control socket `record start FILE` / `record stop`, or the config).
+// In lossless mode (simulated time only) the loop waits for the writer instead of dropping.
 #include <atomic>
 #include <chrono>
 #include <cstddef>
@@ -43,7 +44,16 @@ struct RecorderConfig {
   /// Write every n-th cycle (1 = every cycle), counted from the first row of the file; a cycle
   /// whose state or clutch differs from the cycle before is written too (docs/recording.md).
   int decimation{1};
+  /// Lossless mode, for a loop on simulated time (no deadline): push() waits for the writer when
+  /// the ring is full instead of dropping. The wait ends when the writer fails (the drop is
+  /// counted, the error reported) or makes no progress for kLosslessStallTimeout. Never on the
+  /// real clock: there push() must not block.
+  bool lossless{false};
 };
+
+/// How long a lossless push() waits for a writer that takes no record at all before it gives up
+/// and drops instead (the writer is stuck, e.g. on a hung disk) [s of real time].
+inline constexpr std::chrono::seconds kLosslessStallTimeout{2};
 
 /// What `teleopctl status` shows about recording.
 struct RecorderStatus {
@@ -51,6 +61,7 @@ struct RecorderStatus {
   std::string path;               ///< current (or last) file
   std::uint64_t rows_written{0};  ///< rows in the current (or last) file
   std::uint64_t dropped{0};       ///< records lost because the ring was full (this file)
+  std::uint64_t waits{0};         ///< lossless mode: pushes that waited for the writer (this file)
   std::string error;              ///< last write/open error, "" when none
 };
 
@@ -68,8 +79,10 @@ class Recorder {
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
 
-  /// Loop side (single producer): queues `record` when recording; counts a drop when the ring
-  /// is full. Returns true when queued. Wait-free, no allocation, no lock.
+  /// Loop side (single producer): queues `record` when recording. When the ring is full it counts
+  /// a drop (wait-free, no allocation, no lock), or in lossless mode waits for the writer (sleeps
+  /// in short slices; no allocation, no lock) until there is room, the writer fails or stalls
+  /// (then the drop is counted). Returns true when queued.
   bool push(const TelemetryRecord& record) noexcept;
   /// Loop side: true while recording (cheap; lets the loop skip filling a record).
   [[nodiscard]] bool active() const noexcept { return active_.load(std::memory_order_acquire); }
@@ -89,8 +102,12 @@ class Recorder {
 
  private:
   void run();
-  void drain_locked();  // mutex_ held
-  void close_locked();  // mutex_ held
+  /// Lossless push() on a full ring: waits for room; false (a drop) when the writer fails/stalls.
+  bool push_waiting(const TelemetryRecord& record) noexcept;
+  /// Writes queued rows; true when it stopped at the per-round bound with rows left (mutex_ held).
+  bool drain_locked();
+  void close_locked();                                 // mutex_ held
+  [[nodiscard]] RecorderStatus status_locked() const;  // mutex_ held
   /// Whether `record` becomes a row under the decimation (mutex_ held; sees every record).
   bool keep_locked(const TelemetryRecord& record) noexcept;
 
@@ -98,7 +115,11 @@ class Recorder {
   std::unique_ptr<hal::SpscRing<TelemetryRecord, kRingCapacity>> ring_;
   std::atomic<bool> active_{false};
   std::atomic<std::uint64_t> dropped_{0};
-  mutable std::mutex mutex_;  // guards everything below and the consumer side of ring_
+  std::atomic<std::uint64_t> waits_{0};
+  std::atomic<std::uint64_t> popped_{0};  // records taken by the writer (lossless progress)
+  std::atomic<bool> failed_{false};       // the writer failed (error_ says why) or stalled
+  std::atomic<bool> stalled_{false};      // a lossless push gave up on a stuck writer
+  mutable std::mutex mutex_;              // guards everything below and the consumer side of ring_
   std::FILE* file_{nullptr};
   std::string path_;
   std::string buffer_;

@@ -151,6 +151,8 @@ int DaemonRunner::run() {
   route_messages(*app, logger);
   RecorderConfig recorder_config;
   recorder_config.decimation = cfg_.recording.decimation;
+  // Simulated time has no deadline: the loop waits for the writer rather than drop a row.
+  recorder_config.lossless = options_.sim_time;
   Recorder recorder(recorder_config);
   RecorderSink sink(recorder);
   app->set_telemetry_sink(&sink);
@@ -235,10 +237,15 @@ int DaemonRunner::run() {
   if (server) {
     server->stop();
   }
-  if (recorder.active()) {
-    const RecorderStatus rs = recorder.stop();
+  const bool recording = recorder.active();
+  const RecorderStatus rs = recorder.stop();
+  if (recording || !rs.error.empty()) {  // a failed recording is reported too
     out_ << "recording: " << rs.path << " (" << rs.rows_written << " rows, " << rs.dropped
-         << " dropped)\n";
+         << " dropped";
+    if (recorder_config.lossless) {
+      out_ << ", lossless: the loop waited for the writer " << rs.waits << " times";
+    }
+    out_ << ")" << (rs.error.empty() ? "" : "; error: " + rs.error) << "\n";
   }
   print_run_summary(*app, cfg_, out_);
   const WatchdogStats ws = watchdog.stats();

@@ -152,8 +152,11 @@ void TeleopApp::start() {
   controller_->reset(command_);
   events_.emit(EventCode::kDrivesEnabled, Severity::kInfo, clock_.now_ns(), {},
                static_cast<double>(rt_drives().joints()));
-  // A clutch already held now must be released and pressed again before the slave follows.
-  (void)sm_.update_clutch(clutch_.request(master_->latest(clock_.now_ns())), false);
+  // A clutch already held now must be released and pressed again before the slave follows. The
+  // master is polled before it is read, as in every cycle (a replay's time 0 may be this poll).
+  const hal::TimeNs enabled_ns = clock_.now_ns();
+  master_->poll(enabled_ns);
+  (void)sm_.update_clutch(clutch_.request(master_->latest(enabled_ns)), false);
   log_transition(sm_.drives_enabled(), clock_.now_ns());
   status_.store(snapshot_);
 }

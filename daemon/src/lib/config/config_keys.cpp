@@ -95,6 +95,8 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
      "start again at the end"},
     {"master.replay.drive", KeyType::kEnum, std::nullopt, "", "auto", "as mock.drive",
      ""},
+    {"master.replay.start", KeyType::kEnum, std::nullopt, "", "first_poll", "first_poll, start",
+     "playback time 0: the loop's first sample request (first_poll) or the master's start (start)"},
     {"master.openhaptics.device_name", KeyType::kText, std::nullopt, "", R"("Default Device")", "text",
      "name in Geomagic Touch Setup"},
     {"master.openhaptics.force_enabled", KeyType::kBool, std::nullopt, "", "false", "bool",

@@ -122,6 +122,7 @@ void parse_master(MapReader& r, MasterSection& out) {
     rp.read("path", m.replay.path, true);
     rp.read("loop", m.replay.loop);
     rp.read_enum("drive", m.replay.drive, hal::kProducerDriveNames);
+    rp.read_enum("start", m.replay.start, hal::kReplayStartNames);
     rp.finish();
   } else if (m.backend == hal::MasterBackend::kReplay) {
     r.ctx().error(r.node(), r.path_of("replay"),

@@ -61,6 +61,34 @@ bool Recorder::push(const TelemetryRecord& record) noexcept {
   if (ring_->try_push(record)) {
     return true;
   }
+  if (config_.lossless && !stalled_.load(std::memory_order_relaxed)) {
+    return push_waiting(record);
+  }
+  dropped_.fetch_add(1, std::memory_order_relaxed);
+  return false;
+}
+
+bool Recorder::push_waiting(const TelemetryRecord& record) noexcept {
+  // Simulated time only (RecorderConfig::lossless): the loop has no deadline, so it may sleep.
+  constexpr std::chrono::microseconds kSlice{200};
+  waits_.fetch_add(1, std::memory_order_relaxed);
+  std::uint64_t seen = popped_.load(std::memory_order_acquire);
+  auto progress_at = std::chrono::steady_clock::now();
+  while (active_.load(std::memory_order_acquire) && !failed_.load(std::memory_order_acquire)) {
+    std::this_thread::sleep_for(kSlice);
+    if (ring_->try_push(record)) {
+      return true;
+    }
+    const std::uint64_t popped = popped_.load(std::memory_order_acquire);
+    const auto now = std::chrono::steady_clock::now();
+    if (popped != seen) {
+      seen = popped;
+      progress_at = now;
+    } else if (now - progress_at >= kLosslessStallTimeout) {
+      stalled_.store(true, std::memory_order_relaxed);  // drop from now on, never hang
+      break;
+    }
+  }
   dropped_.fetch_add(1, std::memory_order_relaxed);
   return false;
 }
@@ -106,6 +134,9 @@ std::string Recorder::start(const std::string& file) {
   have_previous_ = false;
   error_.clear();
   dropped_.store(0, std::memory_order_relaxed);
+  waits_.store(0, std::memory_order_relaxed);
+  failed_.store(false, std::memory_order_relaxed);
+  stalled_.store(false, std::memory_order_relaxed);
   active_.store(true, std::memory_order_release);
   return path_;
 }
@@ -121,46 +152,58 @@ RecorderStatus Recorder::stop() {
   active_.store(false, std::memory_order_release);
   const std::lock_guard<std::mutex> lock(mutex_);
   while (file_ != nullptr && ring_->size_approx() > 0) {
-    drain_locked();  // write everything that is left
+    (void)drain_locked();  // write everything that is left
   }
   close_locked();
-  RecorderStatus s;
-  s.active = false;
-  s.path = path_;
-  s.rows_written = rows_;
-  s.dropped = dropped_.load(std::memory_order_relaxed);
-  s.error = error_;
-  return s;
+  return status_locked();
 }
 
 RecorderStatus Recorder::status() const {
   const std::lock_guard<std::mutex> lock(mutex_);
+  return status_locked();
+}
+
+RecorderStatus Recorder::status_locked() const {
   RecorderStatus s;
   s.active = file_ != nullptr;
   s.path = path_;
   s.rows_written = rows_;
   s.dropped = dropped_.load(std::memory_order_relaxed);
+  s.waits = waits_.load(std::memory_order_relaxed);
   s.error = error_;
+  if (s.error.empty() && stalled_.load(std::memory_order_relaxed)) {
+    s.error = "lossless recording to " + path_ + ": the writer took no row for " +
+              std::to_string(kLosslessStallTimeout.count()) +
+              " s (disk stuck?); later rows were dropped and counted instead of waiting";
+  }
   return s;
 }
 
 void Recorder::run() {
   while (!quit_.load(std::memory_order_acquire)) {
+    bool behind = false;
     {
       const std::lock_guard<std::mutex> lock(mutex_);
       if (file_ != nullptr) {
-        drain_locked();
+        behind = drain_locked();
       }
     }
-    std::this_thread::sleep_for(config_.writer_period);
+    // Lossless mode with more than one round queued: go on at once (the loop may be waiting).
+    // Otherwise one round per period, as on the real clock.
+    if (!(behind && config_.lossless)) {
+      std::this_thread::sleep_for(config_.writer_period);
+    }
   }
 }
 
-void Recorder::drain_locked() {
+bool Recorder::drain_locked() {
   TelemetryRecord record;
   buffer_.clear();
   std::uint64_t rows = 0;
+  std::uint64_t popped = 0;
+  bool bounded = false;
   while (ring_->try_pop(record)) {
+    ++popped;
     if (!keep_locked(record)) {
       continue;
     }
@@ -171,20 +214,24 @@ void Recorder::drain_locked() {
     append_telemetry_csv_row(record, t0_ns_, buffer_);
     ++rows;
     if (buffer_.size() > (1U << 16U)) {
-      break;  // bounded work per lock hold; the rest comes next round
+      bounded = true;  // bounded work per lock hold; the rest comes next round
+      break;
     }
   }
+  popped_.fetch_add(popped, std::memory_order_release);
   if (buffer_.empty()) {
-    return;
+    return false;
   }
   if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
     error_ =
         "write to " + path_ + " failed: " + std::strerror(errno);  // NOLINT(concurrency-mt-unsafe)
+    failed_.store(true, std::memory_order_release);  // a waiting lossless push gives up
     active_.store(false, std::memory_order_release);
     close_locked();
-    return;
+    return false;
   }
   rows_ += rows;
+  return bounded;
 }
 
 bool Recorder::keep_locked(const TelemetryRecord& record) noexcept {

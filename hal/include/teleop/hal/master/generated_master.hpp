@@ -32,18 +32,21 @@ class GeneratedMaster : public MasterDevice {
   GeneratedMaster(GeneratedMaster&&) = delete;
   GeneratedMaster& operator=(GeneratedMaster&&) = delete;
 
-  /// Starts at the clock's current time (t = 0 of the scenario / recording); produces the first
-  /// sample at once. Throws MasterError when not opened, already running, or the thread fails.
+  /// Starts at the clock's current time (t = 0 of the scenario / recording) and produces the
+  /// first sample at once, or, with set_origin_at_first_poll(), waits for the first poll() to
+  /// set t = 0. Throws MasterError when not opened, already running, or the thread fails.
   void start() override;
   void stop() noexcept override;
-  /// With drive kStepped: step_to(now_ns); otherwise nothing (the thread or SimClock hook
-  /// produces).
+  /// The first poll() after a start() with the origin at the first poll sets t = 0 to `now_ns`
+  /// and produces the first sample. Then with drive kStepped: step_to(now_ns); otherwise
+  /// nothing (the thread or SimClock hook produces).
   void poll(TimeNs now_ns) noexcept override;
   [[nodiscard]] MasterSample latest(TimeNs now_ns) const noexcept override;
   void set_force(const control::Vector3& force_n) noexcept override;
 
   /// Produces every sample due up to `now_ns` (stepped and sim_clock drives; harmless in thread
-  /// mode from the producer itself only). Real-time safe: no allocation, no lock.
+  /// mode from the producer itself only); nothing while t = 0 waits for the first poll().
+  /// Real-time safe: no allocation, no lock.
   void step_to(TimeNs now_ns) noexcept;
 
   /// The drive actually used (kAuto resolved).
@@ -61,6 +64,11 @@ class GeneratedMaster : public MasterDevice {
   virtual bool produce(TimeNs t_ns, TimeNs stamp_ns, MasterSample& out) noexcept = 0;
   /// Called by start() before the first sample (reset generator state). May throw MasterError.
   virtual void on_start() {}
+  /// Whether the next start() leaves t = 0 to the first poll() (true) or sets it at start()
+  /// (false, the default). Set by subclasses before start().
+  void set_origin_at_first_poll(bool at_first_poll) noexcept {
+    origin_at_first_poll_ = at_first_poll;
+  }
   /// Set by subclasses' open().
   void set_opened(bool opened) noexcept { opened_ = opened; }
   /// Whether open() succeeded.
@@ -71,6 +79,8 @@ class GeneratedMaster : public MasterDevice {
  private:
   static void hook(void* context, TimeNs now_ns);
   void run() noexcept;
+  /// Produces and publishes every sample on the grid up to `now_ns` (the caller owns next_ns_).
+  void produce_due(TimeNs now_ns) noexcept;
 
   Clock& clock_;
   TimeNs period_ns_;
@@ -80,6 +90,10 @@ class GeneratedMaster : public MasterDevice {
   std::thread thread_;
   std::atomic<bool> running_{false};
   bool opened_{false};
+  bool origin_at_first_poll_{false};
+  /// t = 0 waits for the first poll(): the producer (thread, hook) produces nothing until the
+  /// poller has set start_ns_ / next_ns_ and produced the first sample (release / acquire).
+  std::atomic<bool> origin_pending_{false};
   TimeNs start_ns_{0};
   TimeNs next_ns_{0};
   std::uint64_t sequence_{0};

@@ -91,12 +91,19 @@ struct MockMasterConfig {
   control::OmniGeometry geometry;    ///< Omni model for the joint / gimbal angles
 };
 
+/// Where a replay's playback time 0 lies (YAML `master.replay.start: first_poll|start`).
+enum class ReplayStart : std::uint8_t {
+  kFirstPoll,  ///< `first_poll`: the first poll() after start() (the loop's first sample request)
+  kStart,      ///< `start`: start() itself (the rows due while the daemon starts up are skipped)
+};
+
 /// Settings of the replay backend (YAML `master.replay`). File format: docs/master-hal.md.
 struct ReplayMasterConfig {
-  std::string path;                           ///< CSV file
-  bool loop{false};                           ///< start again after the last row
-  ProducerDrive drive{ProducerDrive::kAuto};  ///< producer thread or stepped
-  control::OmniGeometry geometry;             ///< Omni model for joint angles (not in the file)
+  std::string path;                            ///< CSV file
+  bool loop{false};                            ///< start again after the last row
+  ProducerDrive drive{ProducerDrive::kAuto};   ///< producer thread or stepped
+  ReplayStart start{ReplayStart::kFirstPoll};  ///< where playback time 0 lies
+  control::OmniGeometry geometry;              ///< Omni model for joint angles (not in the file)
 };
 
 /// Settings of the OpenHaptics backend (YAML `master.openhaptics`).
@@ -136,6 +143,11 @@ inline constexpr control::EnumNames<ProducerDrive, 4> kProducerDriveNames{{
     {ProducerDrive::kThread, "thread"},
     {ProducerDrive::kStepped, "stepped"},
     {ProducerDrive::kSimClock, "sim_clock"},
+}};
+/// YAML spellings of the replay time origins (`master.replay.start`).
+inline constexpr control::EnumNames<ReplayStart, 2> kReplayStartNames{{
+    {ReplayStart::kFirstPoll, "first_poll"},
+    {ReplayStart::kStart, "start"},
 }};
 /// YAML spellings of the injected fault kinds (`master.mock.faults[i].kind`).
 inline constexpr control::EnumNames<MockFaultKind, 5> kMockFaultKindNames{{

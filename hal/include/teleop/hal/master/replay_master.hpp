@@ -69,7 +69,9 @@ inline constexpr double kReplayMaxQuaternionNorm = 1.5;
 void write_replay_csv(std::ostream& out, const std::vector<ReplayRow>& rows);
 
 /// Replay backend: open() reads the whole file (errors thrown there), start() plays it from its
-/// first row; each row is published when its recorded time is reached, with the velocity from
+/// first row, with playback time 0 at the first poll() after start() (`start: first_poll`, the
+/// first row is then the first sample read) or at start() (`start: start`); each row is
+/// published when its recorded time is reached, with the velocity from
 /// the difference to the previous row and joint / gimbal angles from the Omni model. After the
 /// last row: stale, or from the start again when `loop` is set.
 class ReplayMaster final : public GeneratedMaster {
