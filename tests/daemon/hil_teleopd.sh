@@ -109,8 +109,10 @@ for b in vcan0 vcan1; do kill -0 "${dpid[$b]}" 2>/dev/null || fail "drivesim on 
 # the feedback latency: 0.094 m/s (mock: 0.03 m at 0.5 Hz) x (1 cycle transport delay + 1 cycle
 # SYNC-sampled feedback + 1 ms lag) = 0.094 m/s x 9 ms = 0.85 mm at 250 Hz (0.3 mm at 1 kHz).
 # Bound: 3 x that for the RMS (measured at 250 Hz: rms 0.76 mm, max 1.24 mm).
-max_mm=$(sed -n 's/.*(measured) rms [0-9.]* mm max \([0-9.]*\) mm.*/\1/p' "$out/teleopd1.out")
-rms_mm=$(sed -n 's/.*(measured) rms \([0-9.]*\) mm.*/\1/p' "$out/teleopd1.out")
+# (the summary's second line: measured slave vs the filtered master, the controller's reference)
+acc='vs the filtered master (control accuracy): measured rms'
+max_mm=$(sed -n "s/.*$acc [0-9.]* mm max \([0-9.]*\) mm.*/\1/p" "$out/teleopd1.out")
+rms_mm=$(sed -n "s/.*$acc \([0-9.]*\) mm.*/\1/p" "$out/teleopd1.out")
 bound_mm=$(awk -v r="$rate_hz" 'BEGIN { printf "%.2f", 3 * 0.0942 * (2000 / r + 1) }')
 awk -v m="$rms_mm" -v b="$bound_mm" 'BEGIN { exit !(m != "" && m + 0 > 0 && m < b) }' ||
   fail "run 1: measured tracking rms '$rms_mm' mm not in (0, $bound_mm) mm"
