@@ -72,7 +72,7 @@ std::vector<FieldIssue> validate(const FilterConfig& config) {
                              config.one_euro_d_cutoff_hz);
     case FilterKind::kTremorCanceller: {
       std::vector<FieldIssue> out;
-      append_prefixed(out, "tremor.", tremor_model_issues(VectorFilter<1>::tremor_config(config)));
+      append_prefixed(out, "tremor.", tremor_model_issues(tremor_model_config(config)));
       for (FieldIssue& i : out) {
         if (i.field == "tremor.sample_rate_hz") {
           i.field = "sample_rate_hz";

@@ -64,7 +64,7 @@ std::optional<double> to_double(std::string_view s) {
 }
 
 /// Figures of a replay file's errors, with the 12 significant digits its time column can need.
-std::string format_number(double v) {
+std::string replay_figure(double v) {
   return teleop::format_number(v, 12);
 }
 
@@ -229,8 +229,8 @@ std::vector<ReplayRow> parse_replay_csv(std::string_view text, const std::string
         }
       } else if (*d < lo || *d > hi) {
         fail_at(source, line_no, col, name.at(r),
-                "'" + std::string(f) + "' is out of range; allowed: " + format_number(lo) + ".." +
-                    format_number(hi) + bounds.at(r).second);
+                "'" + std::string(f) + "' is out of range; allowed: " + replay_figure(lo) + ".." +
+                    replay_figure(hi) + bounds.at(r).second);
       }
       v.at(r) = *d;
     }
@@ -241,18 +241,18 @@ std::vector<ReplayRow> parse_replay_csv(std::string_view text, const std::string
     const auto time_col = static_cast<std::size_t>(column[kTime]);
     if (!rows.empty() && row.t_ns <= rows.back().t_ns) {
       fail_at(source, line_no, time_col, name[kTime],
-              "time " + format_number(static_cast<double>(row.t_ns) * 1e-9) +
+              "time " + replay_figure(static_cast<double>(row.t_ns) * 1e-9) +
                   " s is not after the previous row's " +
-                  format_number(static_cast<double>(rows.back().t_ns) * 1e-9) + " s (line " +
+                  replay_figure(static_cast<double>(rows.back().t_ns) * 1e-9) + " s (line " +
                   std::to_string(rows.back().line) + "); allowed: strictly increasing times");
     }
     if (!rows.empty() && row.t_ns - rows.front().t_ns > kReplayMaxSpanNs) {
       fail_at(source, line_no, time_col, name[kTime],
               "the recording spans " +
-                  format_number(static_cast<double>(row.t_ns - rows.front().t_ns) * 1e-9) +
+                  replay_figure(static_cast<double>(row.t_ns - rows.front().t_ns) * 1e-9) +
                   " s from its first row (line " + std::to_string(rows.front().line) +
                   "); allowed: at most " +
-                  format_number(static_cast<double>(kReplayMaxSpanNs) * 1e-9) + " s (24 h)");
+                  replay_figure(static_cast<double>(kReplayMaxSpanNs) * 1e-9) + " s (24 h)");
     }
     row.position_m = control::Vector3(v[kX], v[kY], v[kZ]);
     if (column[kQw] >= 0) {
@@ -260,9 +260,9 @@ std::vector<ReplayRow> parse_replay_csv(std::string_view text, const std::string
       const double norm = q.norm();
       if (norm < kReplayMinQuaternionNorm || norm > kReplayMaxQuaternionNorm) {
         fail_at(source, line_no, static_cast<std::size_t>(column[kQw]), "qw..qz",
-                "the quaternion has norm " + format_number(norm) +
-                    "; allowed: " + format_number(kReplayMinQuaternionNorm) + ".." +
-                    format_number(kReplayMaxQuaternionNorm) + " (normalised on reading)");
+                "the quaternion has norm " + replay_figure(norm) +
+                    "; allowed: " + replay_figure(kReplayMinQuaternionNorm) + ".." +
+                    replay_figure(kReplayMaxQuaternionNorm) + " (normalised on reading)");
       }
       row.orientation = q.normalized();
     }

@@ -38,6 +38,13 @@ struct FilterConfig {
   TremorModelConfig tremor{};
 };
 
+/// The tremor canceller's model of `config` with the filter's sample rate.
+[[nodiscard]] inline TremorModelConfig tremor_model_config(const FilterConfig& config) noexcept {
+  TremorModelConfig t = config.tremor;
+  t.sample_rate_hz = config.sample_rate_hz;
+  return t;
+}
+
 /// The rules of the parameters of `config.kind` (fields named as in FilterConfig); empty when the
 /// filter can be built. The VectorFilter constructor throws with these issues.
 std::vector<FieldIssue> validate(const FilterConfig& config);
@@ -66,16 +73,9 @@ class VectorFilter {
                           config.one_euro_d_cutoff_hz);
         break;
       case FilterKind::kTremorCanceller:
-        tremor_.emplace(tremor_config(config));
+        tremor_.emplace(tremor_model_config(config));
         break;
     }
-  }
-
-  /// The canceller's model with the filter's sample rate.
-  [[nodiscard]] static TremorModelConfig tremor_config(const FilterConfig& config) noexcept {
-    TremorModelConfig t = config.tremor;
-    t.sample_rate_hz = config.sample_rate_hz;
-    return t;
   }
 
   /// Resets to steady output `value`.

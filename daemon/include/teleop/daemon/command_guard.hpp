@@ -12,6 +12,9 @@
 
 namespace teleop::daemon {
 
+/// Status text of a tracking-error fault (the guard's, and the measured one's in the cycle).
+inline constexpr const char* kTrackingErrorDetail = "cartesian tracking error beyond safety limit";
+
 /// The guard's answer on one candidate command.
 struct GuardVerdict {
   FaultReason fault{FaultReason::kNone};  ///< kNone = the command may be sent

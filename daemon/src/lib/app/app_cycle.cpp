@@ -26,7 +26,7 @@ void TeleopApp::enter_fault(FaultReason reason, hal::TimeNs now_ns, const char* 
 void TeleopApp::tracking_fault(hal::TimeNs now_ns, const char* which, double error_m) noexcept {
   events_.emit(EventCode::kTrackingError, Severity::kError, now_ns, which, error_m * 1e3,
                guard_.max_tracking_error_m() * 1e3);
-  enter_fault(FaultReason::kTrackingError, now_ns, "cartesian tracking error beyond safety limit");
+  enter_fault(FaultReason::kTrackingError, now_ns, kTrackingErrorDetail);
 }
 
 void TeleopApp::check_drive_faults(const hal::canopen::CycleFeedback& fb) noexcept {

@@ -20,7 +20,7 @@ GuardVerdict CommandGuard::check(const control::JointVector& candidate,
     v.detail = "joint tracking error beyond safety limit";
   } else if (following && tracking_error_m > max_tracking_error_m_) {
     v.fault = FaultReason::kTrackingError;
-    v.detail = "cartesian tracking error beyond safety limit";
+    v.detail = kTrackingErrorDetail;
     v.tracking_error_m = tracking_error_m;
   } else {
     v.command = control::clamp_to_position_limits(limits_, candidate);
