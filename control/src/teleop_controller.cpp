@@ -83,6 +83,7 @@ void TeleopController::take_anchor(const Vector3& master_position, const Matrix3
   anchor_.slave_position = slave_pose.translation();
   anchor_.slave_rotation = slave_pose.linear();
   prev_master_filtered_ = master_position;
+  prev_master_predicted_ = master_position;
   prev_desired_rotation_ = anchor_.slave_rotation;
   need_anchor_ = false;
 }
@@ -106,6 +107,32 @@ StepOutput TeleopController::hold(bool invalid) noexcept {
   return out;
 }
 
+Vector3 TeleopController::filter_master(const Vector3& pm, double dt) noexcept {
+  if (!filters_primed_) {
+    master_filter_.reset(pm);
+    tracker_.reset(pm);
+    prev_master_filtered_ = pm;
+    prev_master_predicted_ = pm;
+    filters_primed_ = true;
+    return pm;
+  }
+  const Vector3 out = master_filter_.filter(pm, dt);
+  if (!master_filter_.has_motion_model()) {
+    tracker_.update(out, dt);
+  }
+  return out;
+}
+
+void TeleopController::master_motion(Vector3& v, Vector3& a) const noexcept {
+  if (master_filter_.has_motion_model()) {
+    v = master_filter_.voluntary_velocity();
+    a = master_filter_.voluntary_acceleration();
+  } else {
+    v = tracker_.velocity();
+    a = tracker_.acceleration();
+  }
+}
+
 StepOutput TeleopController::step(const StepInput& in) noexcept {
   if (!input_valid(in)) {
     return hold(true);
@@ -113,19 +140,13 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   const double dt = in.dt_s;
 
   // Master filter (runs whether or not the clutch is engaged, so it is settled at engagement).
-  Vector3 pm = in.master_position;
-  if (!filters_primed_) {
-    master_filter_.reset(pm);
-    prev_master_filtered_ = pm;
-    filters_primed_ = true;
-  } else {
-    pm = master_filter_.filter(pm, dt);
-  }
+  const Vector3 pm = filter_master(in.master_position, dt);
   const Matrix3 rm = in.master_orientation.normalized().toRotationMatrix();
 
   if (!in.engaged) {
     engaged_ = false;
     prev_master_filtered_ = pm;
+    prev_master_predicted_ = pm;
     StepOutput held = hold(false);
     held.master_filtered = pm;
     return held;
@@ -138,11 +159,12 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   Isometry3 x_cmd;
   Matrix6 jac;
   chain_.forward_and_jacobian(q_int_, x_cmd, jac);
-  const Isometry3 x_fb =
-      config_.feedback == FeedbackSource::kCommanded ? x_cmd : chain_.forward(in.measured_joints);
+  const bool commanded_feedback = config_.feedback == FeedbackSource::kCommanded;
+  const Isometry3 x_fb = commanded_feedback ? x_cmd : chain_.forward(in.measured_joints);
 
   if (need_anchor_ || !engaged_) {
     take_anchor(pm, rm, x_fb);
+    predictor_.restart();
     out.flags.anchored = true;
   }
   engaged_ = true;
@@ -150,17 +172,30 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   const Matrix3& reg = config_.registration;
   const Vector3& k = config_.scale;
 
+  // Latency compensation: the master predicted the servo latency ahead (zero at the anchoring
+  // step, then ramped in; latency_compensation.hpp).
+  Vector3 vel;
+  Vector3 acc;
+  master_motion(vel, acc);
+  const Vector3 offset = out.flags.anchored ? Vector3::Zero() : predictor_.offset(vel, acc, dt);
+  const Vector3 pp = pm + offset;
+
   // Translation, eq. (4)-(8), in slave-base axes; e is in master units [m of master motion].
   // Forward-Euler discretisation of eq. (8) over the period [t_{k-1}, t_k]: the PD term uses the
   // error at the start of the period, e_{k-1} = R (Xm_{k-1} - Xm0) - k (Xs - Xs0), and the
   // feed-forward carries the master's motion over the period. The error then obeys
-  // e_k = (1 - Kp/Kd T) e_{k-1}.
+  // e_k = (1 - Kp/Kd T) e_{k-1}. With latency compensation Xm is the predicted master: the
+  // feed-forward and, with commanded feedback, the PD error use it; with measured feedback the PD
+  // error compares the measured pose with the reference of its own instant (unpredicted).
   Vector3 dm = reg * (pm - anchor_.master_position);
   Vector3 dm_prev = reg * (prev_master_filtered_ - anchor_.master_position);
-  Vector3 dm_step = dm - dm_prev;
+  Vector3 dp_ref = reg * (pp - anchor_.master_position);
+  Vector3 dp_ref_prev = reg * (prev_master_predicted_ - anchor_.master_position);
+  Vector3 dm_step = dp_ref - dp_ref_prev;
   if (config_.master_velocity_source == MasterVelocitySource::kMasterJacobian &&
       in.has_master_velocity) {
-    dm_step = reg * in.master_velocity * dt;
+    dm_step = reg * (in.master_velocity * dt + (pp - pm) - (prev_master_predicted_ -
+                                                             prev_master_filtered_));
   }
   if (out.flags.anchored) {
     dm_step.setZero();  // nothing moves at the anchoring instant, whatever the velocity source
@@ -168,12 +203,16 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   if (config_.lock_translation) {
     dm.setZero();
     dm_prev.setZero();
+    dp_ref.setZero();
+    dp_ref_prev.setZero();
     dm_step.setZero();
   }
-  const Vector3 e_prev = dm_prev - k.cwiseProduct(x_fb.translation() - anchor_.slave_position);
+  const Vector3& pd_ref_prev = commanded_feedback ? dp_ref_prev : dm_prev;
+  const Vector3 e_prev = pd_ref_prev - k.cwiseProduct(x_fb.translation() - anchor_.slave_position);
   // Per-step gain Kp/Kd T, clamped to 1 (dead-beat) so that a long cycle cannot destabilise.
   const double pole_step = std::min(config_.kp / config_.kd * dt, 1.0);
   const Vector3 dp = (dm_step + pole_step * e_prev).cwiseQuotient(k);
+  prev_master_predicted_ = pp;
 
   // Orientation: R_des = R_ms (Rm Rm0^T) R_ms^T Rs0; error log(R_des,k-1 Rs^T) with its own
   // pole, feed-forward log(R_des,k R_des,k-1^T).
@@ -232,11 +271,14 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   const Isometry3 x_out = chain_.forward(q_out_);
   out.commanded_pose = to_pose(x_out);
   // Errors now (after this step): against the new command, or the measured pose this cycle.
-  const Isometry3& x_now = config_.feedback == FeedbackSource::kCommanded ? x_out : x_fb;
-  const Vector3 e = dm - k.cwiseProduct(x_now.translation() - anchor_.slave_position);
+  const Isometry3& x_now = commanded_feedback ? x_out : x_fb;
+  const Vector3& e_ref = commanded_feedback ? dp_ref : dm;
+  const Vector3 e = e_ref - k.cwiseProduct(x_now.translation() - anchor_.slave_position);
   out.error_master = e;
   out.error_slave << e.cwiseQuotient(k), detail::log_so3(r_des * x_now.linear().transpose());
   out.reference_position = anchor_.slave_position + dm.cwiseQuotient(k);
+  out.predicted_reference_position = anchor_.slave_position + dp_ref.cwiseQuotient(k);
+  out.prediction_horizon_s = out.flags.anchored ? 0.0 : predictor_.horizon_s();
   const Vector3 dm_raw = config_.lock_translation
                              ? Vector3::Zero()
                              : Vector3(reg * (in.master_position - anchor_.master_position));

@@ -1,6 +1,7 @@
 // TeleopController construction: the rules of the configuration against the chain (validate(),
 // also used by the configuration loader) and the constructor that throws with them.
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "teleop/control/number_text.hpp"
@@ -128,6 +129,8 @@ std::vector<FieldIssue> validate(const ChainDescription& chain, const TeleopCont
   append_prefixed(out, "",
                   DampedLeastSquares::validate(c.ik_damping_max, c.manipulability_threshold));
   append_prefixed(out, "", TipSpeedLimiter::validate(c.max_tip_speed_m_s));
+  append_prefixed(out, "latency_compensation.",
+                  validate(c.latency_compensation, c.nominal_period_s));
   if (chain.joints.size() == static_cast<std::size_t>(kSlaveJoints)) {
     limit_issues(chain, c, out);
   }
@@ -158,7 +161,10 @@ TeleopController::TeleopController(const ChainDescription& chain,
       ik_(config_.ik_damping_max, config_.manipulability_threshold),
       tip_limiter_(config_.max_tip_speed_m_s),
       master_filter_(config_.master_filter),
-      slave_filter_(config_.slave_filter) {
+      slave_filter_(config_.slave_filter),
+      tracker_(std::exp(-2.0 * std::numbers::pi * config_.latency_compensation.tracker_bandwidth_hz *
+                        config_.nominal_period_s)),
+      predictor_(config_.latency_compensation, config_.nominal_period_s) {
   JointVector mid = 0.5 * (limits_.position_min + limits_.position_max);
   reset(mid);
 }

@@ -43,3 +43,8 @@ teleop_add_test(NAME control_filter_tradeoff_test SOURCES filter_tradeoff_test.c
 # convergence, and its Jacobian against finite differences.
 teleop_add_test(NAME control_tremor_canceller_test SOURCES tremor_canceller_test.cpp
                 DEPS teleop_control LABELS unit ALLOC_COUNTER)
+
+# Servo latency compensation: motion tracker, reference predictor bounds, and the closed loop
+# through the servo plant against the hand (paper scenarios, both feedback sources).
+teleop_add_test(NAME control_latency_compensation_test SOURCES latency_compensation_test.cpp
+                DEPS teleop_control LABELS integration)

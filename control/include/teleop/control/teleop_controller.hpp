@@ -12,6 +12,8 @@
 #include "teleop/control/dls_ik.hpp"
 #include "teleop/control/field_issue.hpp"
 #include "teleop/control/joint_limits.hpp"
+#include "teleop/control/latency_compensation.hpp"
+#include "teleop/control/motion_tracker.hpp"
 #include "teleop/control/serial_chain.hpp"
 #include "teleop/control/tip_speed_limiter.hpp"
 #include "teleop/control/types.hpp"
@@ -64,6 +66,8 @@ struct TeleopControllerConfig {
   /// Commanded tip speed limit [m/s]: a step whose tip moves more than this * dt is scaled down
   /// uniformly in joint space (TipSpeedLimiter); 0 = no limit.
   double max_tip_speed_m_s{0.0};
+  /// Servo latency compensation (latency_compensation.hpp); latency_s 0 = off.
+  LatencyCompensationConfig latency_compensation{};
 };
 
 /// Inputs of one cycle.
@@ -115,6 +119,11 @@ struct StepOutput {
   /// The same from the raw master sample, Xs0 + R (Xm,raw - Xm0) / k [m, base frame]: what the
   /// hand did, scaled (filter lag and removed tremor show against it). Zero when not engaged.
   Vector3 hand_reference_position{Vector3::Zero()};
+  /// The reference the command aims at: reference_position predicted the compensated latency
+  /// ahead (equal to it without latency compensation) [m, base frame]. Zero when not engaged.
+  Vector3 predicted_reference_position{Vector3::Zero()};
+  /// The prediction horizon in use this step [s] (0 when not engaged or no compensation).
+  double prediction_horizon_s{0.0};
   /// The master position after the master (tremor) filter, as this step used it [m, master
   /// frame]; NaN when the step did not run the filter (input invalid).
   Vector3 master_filtered{Vector3::Constant(std::numeric_limits<double>::quiet_NaN())};
@@ -143,6 +152,12 @@ class TeleopController {
   /// Same with one k for all three axes.
   bool set_scale(double k) noexcept { return set_scale(Vector3::Constant(k)); }
 
+  /// Sets the servo latency to compensate [s] (e.g. the identified one), clamped to
+  /// [0, latency_compensation.max_horizon_s]; the horizon slews to it. False if not finite.
+  bool set_latency(double latency_s) noexcept { return predictor_.set_latency(latency_s); }
+  /// The prediction horizon the compensation moves to [s].
+  [[nodiscard]] double latency_target_s() const noexcept { return predictor_.target_s(); }
+
   /// One control cycle. noexcept, allocation-free; NaN/inf inputs are rejected (command held,
   /// flags.input_invalid set) and never reach the output.
   StepOutput step(const StepInput& in) noexcept;
@@ -168,6 +183,10 @@ class TeleopController {
                    const Isometry3& slave_pose) noexcept;
   StepOutput hold(bool invalid) noexcept;
   [[nodiscard]] bool input_valid(const StepInput& in) const noexcept;
+  /// Runs the master filter (and the motion tracker) on `pm` [m]; returns the filtered position.
+  Vector3 filter_master(const Vector3& pm, double dt) noexcept;
+  /// The voluntary velocity [m/s] and acceleration [m/s^2] of the filtered master.
+  void master_motion(Vector3& v, Vector3& a) const noexcept;
 
   SerialChain chain_;
   TeleopControllerConfig config_;
@@ -176,11 +195,14 @@ class TeleopController {
   TipSpeedLimiter tip_limiter_;
   VectorFilter<3> master_filter_;
   VectorFilter<kSlaveJoints> slave_filter_;
+  MotionTracker<3> tracker_;  ///< voluntary motion when the master filter has no model of it
+  ReferencePredictor predictor_;
 
   JointVector q_int_{JointVector::Zero()};  ///< integrated command before the slave filter
   JointVector q_out_{JointVector::Zero()};  ///< command output (after the slave filter)
   Anchor anchor_{};
   Vector3 prev_master_filtered_{Vector3::Zero()};  ///< for the filtered difference [m]
+  Vector3 prev_master_predicted_{Vector3::Zero()};  ///< the previous predicted master [m]
   Matrix3 prev_desired_rotation_{Matrix3::Identity()};
   bool engaged_{false};
   bool need_anchor_{true};

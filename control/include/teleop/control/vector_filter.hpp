@@ -118,6 +118,20 @@ class VectorFilter {
   /// Kind in use.
   [[nodiscard]] FilterKind kind() const noexcept { return kind_; }
 
+  /// True if the filter estimates the voluntary motion's velocity and acceleration itself (the
+  /// tremor canceller's state); otherwise the two accessors below return zero.
+  [[nodiscard]] bool has_motion_model() const noexcept {
+    return kind_ == FilterKind::kTremorCanceller;
+  }
+  /// Voluntary velocity after the last sample [unit/s] (has_motion_model()).
+  [[nodiscard]] Vec voluntary_velocity() const noexcept {
+    return tremor_ ? tremor_->voluntary_velocity() : Vec::Zero();
+  }
+  /// Voluntary acceleration after the last sample [unit/s^2] (has_motion_model()).
+  [[nodiscard]] Vec voluntary_acceleration() const noexcept {
+    return tremor_ ? tremor_->voluntary_acceleration() : Vec::Zero();
+  }
+
  private:
   FilterKind kind_;
   std::optional<MovingAverageFilter<N>> moving_average_;
