@@ -1,6 +1,7 @@
 // TeleopController::step() and the FK + Jacobian + DLS core against OROCOS KDL's
 // ChainFkSolverPos_recursive + ChainJntToJacSolver + ChainIkSolverVel_wdls on the same 6R chain,
-// in one binary and one run; prints the ratios at the end.
+// in one binary and one run; prints the ratios at the end. Also one LatencyEstimator::update()
+// (6 joints, default 31 candidate delays; --benchmark_filter=Latency).
 //   build-*/tests/bench/control_bench [--benchmark_repetitions=5]
 #include <benchmark/benchmark.h>
 
@@ -16,6 +17,7 @@
 
 #include "kdl_chain.hpp"
 #include "teleop/control/dls_ik.hpp"
+#include "teleop/control/latency_estimator.hpp"
 #include "teleop/control/robots.hpp"
 #include "teleop/control/serial_chain.hpp"
 #include "teleop/control/teleop_controller.hpp"
@@ -116,6 +118,44 @@ void bm_kdl_fk_jac_wdls(benchmark::State& state) {
   }
 }
 BENCHMARK(bm_kdl_fk_jac_wdls);
+
+void bm_latency_estimator_update(benchmark::State& state) {
+  // Inputs precomputed (1 s of a 1 Hz motion delayed by 3 ms), so only update() is timed.
+  constexpr std::size_t kSamples = 1000;
+  std::vector<JointVector> commanded(kSamples);
+  std::vector<JointVector> measured(kSamples);
+  for (std::size_t k = 0; k < kSamples; ++k) {
+    const double t = 0.001 * static_cast<double>(k);
+    for (int j = 0; j < 6; ++j) {
+      commanded[k][j] = 0.3 * std::sin(6.28 * t + j);
+      measured[k][j] = 0.3 * std::sin(6.28 * (t - 0.003) + j);
+    }
+  }
+  LatencyEstimator estimator{LatencyEstimatorConfig{}};
+  std::size_t i = 0;
+  for (auto _ : state) {
+    estimator.update(commanded[i], measured[i]);
+    i = (i + 1) % kSamples;
+    benchmark::ClobberMemory();
+  }
+  LatencyEstimate e = estimator.estimate();
+  benchmark::DoNotOptimize(e);
+}
+BENCHMARK(bm_latency_estimator_update)->Name("LatencyEstimator_update");
+
+void bm_latency_estimator_estimate(benchmark::State& state) {
+  LatencyEstimator estimator{LatencyEstimatorConfig{}};
+  for (int k = 0; k < 2000; ++k) {
+    const double t = 0.001 * k;
+    estimator.update(JointVector::Constant(0.3 * std::sin(6.28 * t)),
+                     JointVector::Constant(0.3 * std::sin(6.28 * (t - 0.003))));
+  }
+  for (auto _ : state) {
+    LatencyEstimate e = estimator.estimate();
+    benchmark::DoNotOptimize(e);
+  }
+}
+BENCHMARK(bm_latency_estimator_estimate)->Name("LatencyEstimator_estimate");
 
 /// Console output plus the per-iteration times, for the ratios.
 class RatioReporter : public benchmark::ConsoleReporter {

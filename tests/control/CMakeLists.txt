@@ -48,3 +48,7 @@ teleop_add_test(NAME control_tremor_canceller_test SOURCES tremor_canceller_test
 # through the servo plant against the hand (paper scenarios, both feedback sources).
 teleop_add_test(NAME control_latency_compensation_test SOURCES latency_compensation_test.cpp
                 DEPS teleop_control LABELS integration)
+
+# Online servo-latency identification against JointServoPlant's closed-form latency.
+teleop_add_test(NAME control_latency_estimator_test SOURCES latency_estimator_test.cpp
+                DEPS teleop_control LABELS unit ALLOC_COUNTER)

@@ -235,6 +235,7 @@ filters:
 mapping:
   zz_probe: 1
   clutch: {zz_probe: 1}
+  latency_compensation: {zz_probe: 1}
 slave:
   zz_probe: 1
   robot_file: robots/puma560.yaml
@@ -284,7 +285,7 @@ std::set<std::string> keys_the_loader_reads(int& probes) {
 TEST(ConfigKeys, TheLoaderReadsExactlyTheTableKeys) {
   int probes = 0;
   const std::set<std::string> read = keys_the_loader_reads(probes);
-  EXPECT_EQ(probes, 26);  // every map of probe_config()
+  EXPECT_EQ(probes, 27);  // every map of probe_config()
   std::set<std::string> in_table;
   for (const ConfigKey& key : config_keys()) {
     in_table.emplace(key.path);

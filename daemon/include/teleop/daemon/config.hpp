@@ -59,17 +59,41 @@ inline constexpr control::EnumNames<ClutchMode, 2> kClutchModeNames{{
     {ClutchMode::kToggle, "toggle"},
 }};
 
+/// Where the latency the controller compensates comes from (`mapping.latency_compensation.mode`).
+enum class LatencyMode : std::uint8_t {
+  kOff,         ///< no compensation
+  kConfigured,  ///< latency_ms as configured
+  kIdentified,  ///< identified online from commanded vs measured joints (latency_ms until then)
+};
+/// YAML spellings of the latency modes.
+inline constexpr control::EnumNames<LatencyMode, 3> kLatencyModeNames{{
+    {LatencyMode::kOff, "off"},
+    {LatencyMode::kConfigured, "configured"},
+    {LatencyMode::kIdentified, "identified"},
+}};
+
+/// `mapping.latency_compensation:` (control::LatencyCompensationConfig, docs/control.md).
+struct LatencyCompensationSection {
+  LatencyMode mode{LatencyMode::kOff};  ///< off, configured or identified
+  double latency_ms{0.0};       ///< configured latency [ms]; in identified mode the start value
+  double max_horizon_ms{20.0};  ///< the prediction horizon never exceeds this [ms]
+  double min_speed_m_s{0.002};  ///< master speed below which the prediction fades out [m/s]
+  double ramp_in_ms{50.0};      ///< ramp-in of the prediction after each engagement [ms]
+  double max_offset_m{0.002};   ///< largest prediction offset, master frame [m]
+};
+
 /// `mapping:` master -> slave.
 struct MappingConfig {
   std::array<double, 3> k{1.0, 1.0, 1.0};  ///< motion scale per axis (master/slave, eq. 9)
   std::array<double, 3> registration_rpy_deg{0.0, 0.0, 0.0};  ///< master->slave base rotation
   double kp{0.3};                                             ///< PD proportional gain (eq. 8)
   double kd{0.001};                                           ///< PD derivative gain (eq. 8) [s]
-  double orientation_gain_per_s{300.0};       ///< PD pole of the orientation error [1/s]
-  bool lock_translation{false};               ///< slave position held
-  bool lock_orientation{true};                ///< slave orientation held
-  int clutch_button{1};                       ///< stylus button 1 or 2
-  ClutchMode clutch_mode{ClutchMode::kHold};  ///< hold or toggle
+  double orientation_gain_per_s{300.0};             ///< PD pole of the orientation error [1/s]
+  bool lock_translation{false};                     ///< slave position held
+  bool lock_orientation{true};                      ///< slave orientation held
+  int clutch_button{1};                             ///< stylus button 1 or 2
+  ClutchMode clutch_mode{ClutchMode::kHold};        ///< hold or toggle
+  LatencyCompensationSection latency_compensation;  ///< servo latency compensation
 };
 
 /// `slave:`.

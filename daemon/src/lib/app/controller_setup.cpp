@@ -39,6 +39,12 @@ control::TeleopControllerConfig make_controller_config(const DaemonConfig& cfg) 
                                      cfg.slave.workspace_max_m[2]);
   c.nominal_period_s = 1.0 / cfg.loop.rate_hz;
   c.max_tip_speed_m_s = cfg.safety.max_tip_speed_m_s;
+  const LatencyCompensationSection& l = cfg.mapping.latency_compensation;
+  c.latency_compensation.latency_s = l.mode == LatencyMode::kOff ? 0.0 : l.latency_ms * 1e-3;
+  c.latency_compensation.max_horizon_s = l.max_horizon_ms * 1e-3;
+  c.latency_compensation.min_speed_m_s = l.min_speed_m_s;
+  c.latency_compensation.ramp_s = l.ramp_in_ms * 1e-3;
+  c.latency_compensation.max_offset_m = l.max_offset_m;
   return c;
 }
 

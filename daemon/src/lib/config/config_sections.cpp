@@ -178,6 +178,17 @@ void parse_mapping(MapReader& r, MappingConfig& out) {
     c.read_enum("mode", out.clutch_mode, kClutchModeNames);
     c.finish();
   }
+  if (r.has("latency_compensation")) {
+    MapReader c(r.ctx(), r.child("latency_compensation"), r.path_of("latency_compensation"));
+    LatencyCompensationSection& l = out.latency_compensation;
+    c.read_enum("mode", l.mode, kLatencyModeNames);
+    c.read("latency_ms", l.latency_ms);
+    c.read("max_horizon_ms", l.max_horizon_ms);
+    c.read("min_speed_m_s", l.min_speed_m_s);
+    c.read("ramp_in_ms", l.ramp_in_ms);
+    c.read("max_offset_m", l.max_offset_m);
+    c.finish();
+  }
   r.finish();
 }
 

@@ -150,6 +150,14 @@ void validate(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cf
               "'" + format_number(cfg.master.stale_fault_ms) + "' is not allowed; allowed: >= " +
                   "master.stale_age_ms (" + format_number(cfg.master.hal.stale_age_ms) + ")");
   }
+  const LatencyCompensationSection& lc = cfg.mapping.latency_compensation;
+  if (lc.latency_ms > lc.max_horizon_ms) {
+    ctx.error(at(root, {"mapping", "latency_compensation", "latency_ms"}),
+              "mapping.latency_compensation.latency_ms",
+              "'" + format_number(lc.latency_ms) +
+                  "' is not allowed; allowed: <= mapping.latency_compensation.max_horizon_ms (" +
+                  format_number(lc.max_horizon_ms) + ")");
+  }
   if (!ctx.issues().empty()) {
     return;
   }
