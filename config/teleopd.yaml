@@ -32,7 +32,7 @@ master:
       - {t_s: 6.0, buttons: 1}
 
 filters:
-  master: {type: moving_average, order: 15}   # the paper's eq. (10), n = 15
+  master: {type: tremor_canceller}   # adaptive tremor canceller, no voluntary lag (docs/control.md)
   slave: {type: none}
 
 mapping:
@@ -44,6 +44,10 @@ mapping:
   lock_translation: false
   lock_orientation: true      # the mock holds the stylus still: keep the slave's orientation
   clutch: {button: 1, mode: hold}
+  # The slave tip follows the command a servo latency late (transport, drive interpolation,
+  # servo); the command leads by it. `identified`: measured online from commanded vs measured
+  # joints (latency_ms until then); see docs/control.md.
+  latency_compensation: {mode: identified, latency_ms: 3.5}
 
 slave:
   robot_file: robots/puma560_like.yaml   # relative to this file (or /usr/share/teleopd/)

@@ -141,13 +141,26 @@ void print_status(const json& reply, std::ostream& out) {
   if (e.contains("hand")) {
     const json& h = e.at("hand");
     out << "vs the hand:  measured rms " << num(h.value("measured_rms_m", 0.0) * 1e3, 3)
-        << " mm, max " << num(h.value("measured_max_m", 0.0) * 1e3, 3) << " mm; commanded rms "
+        << " mm, max " << num(h.value("measured_max_m", 0.0) * 1e3, 3) << " mm (settled "
+        << num(h.value("measured_settled_max_m", 0.0) * 1e3, 3) << " mm); commanded rms "
         << num(h.value("command_rms_m", 0.0) * 1e3, 3) << " mm, max "
         << num(h.value("command_max_m", 0.0) * 1e3, 3) << " mm\n";
   }
   out << "tracking:     now " << num(e.value("current_m", 0.0) * 1e3, 3) << " mm, rms "
       << num(e.value("rms_m", 0.0) * 1e3, 3) << " mm, max " << num(e.value("max_m", 0.0) * 1e3, 3)
       << " mm (measured vs the filtered master)\n";
+  if (e.contains("command_rms_m")) {
+    out << "              commanded rms " << num(e.value("command_rms_m", 0.0) * 1e3, 4)
+        << " mm, max " << num(e.value("command_max_m", 0.0) * 1e3, 4)
+        << " mm (commanded vs the filtered master, predicted)\n";
+  }
+  if (s.contains("latency")) {
+    const json& l = s.at("latency");
+    out << "latency:      identified " << num(l.value("identified_s", 0.0) * 1e3, 2) << " ms"
+        << (l.value("identified_valid", false) ? "" : " (not yet valid)") << ", compensated "
+        << num(l.value("compensated_s", 0.0) * 1e3, 2) << " ms (mode " << l.value("mode", "?")
+        << ", configured " << num(l.value("configured_s", 0.0) * 1e3, 2) << " ms)\n";
+  }
   if (s.contains("guard")) {
     const json& g = s.at("guard");
     out << "guard:        master " << num(g.value("master_speed_m_s", 0.0), 3)

@@ -15,6 +15,12 @@ teleop_add_test(NAME daemon_tracking_test SOURCES daemon_tracking_test.cpp
                 DEPS teleop_daemon LABELS integration TIMEOUT 600)
 target_compile_definitions(daemon_tracking_test PRIVATE ${daemon_test_defs})
 
+# The servo latency identified in the daemon against a delay fitted from the recording, and
+# compensated against the hand.
+teleop_add_test(NAME daemon_latency_test SOURCES daemon_latency_test.cpp
+                DEPS teleop_daemon LABELS integration TIMEOUT 600)
+target_compile_definitions(daemon_latency_test PRIVATE ${daemon_test_defs})
+
 teleop_add_test(NAME daemon_fault_test SOURCES daemon_fault_test.cpp daemon_clutch_test.cpp
                 daemon_service_fault_test.cpp
                 DEPS teleop_daemon LABELS integration TIMEOUT 600)

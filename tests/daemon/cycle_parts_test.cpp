@@ -242,6 +242,7 @@ control::StepOutput step_output(const control::Vector3& commanded, const control
   out.commanded_pose.position = commanded;
   out.error_slave.head<3>() = error;
   out.reference_position = commanded + error;
+  out.predicted_reference_position = out.reference_position;
   out.hand_reference_position = commanded + error + hand_offset;
   return out;
 }
@@ -283,6 +284,37 @@ TEST(TrackingMonitor, TheHandsReferenceIsJudgedBesideTheControllers) {
   EXPECT_NEAR(s.hand_command_rms(), std::sqrt((0.002 * 0.002 + 0.004 * 0.004) / 2.0), 1e-15);
   EXPECT_NEAR(s.hand_measured_max, 0.002, 1e-15);  // vs the previous cycle's hand reference
   EXPECT_NEAR(s.hand_measured_rms(), 0.002, 1e-15);
+}
+
+TEST(TrackingMonitor, TheCommandIsJudgedAgainstThePredictedReference) {
+  TrackingMonitor t(0.005);
+  // Latency compensation: the command aims 0.3 mm ahead of the filtered master, and reaches it.
+  control::StepOutput out = step_output({0.1003, 0, 0}, {-0.0003, 0, 0});
+  out.predicted_reference_position = out.commanded_pose.position;
+  (void)t.follow(out, {0.1, 0, 0});
+  EXPECT_DOUBLE_EQ(t.stats().command_max, 0.0);
+  EXPECT_NEAR(t.stats().hand_command_max, 0.0003, 1e-15);  // vs the hand it leads by 0.3 mm
+}
+
+TEST(TrackingMonitor, SettledMaximaLeaveOutTheStartOfEachEngagement) {
+  TrackingMonitor t(0.005, 2);
+  const control::Vector3 ref{0.1, 0, 0};
+  const auto follow = [&](double measured_error_m) {
+    (void)t.follow(step_output(ref, {0, 0, 0}), ref + control::Vector3{0, measured_error_m, 0});
+  };
+  follow(0.0);    // engagement cycle 0: no reference yet
+  follow(0.003);  // cycle 1: inside the settling
+  follow(0.001);  // cycle 2: settled
+  EXPECT_NEAR(t.stats().measured_max, 0.003, 1e-15);
+  EXPECT_NEAR(t.stats().measured_settled_max, 0.001, 1e-15);
+  EXPECT_NEAR(t.stats().hand_measured_settled_max, 0.001, 1e-15);
+  t.idle();  // a new engagement settles again
+  follow(0.0);
+  follow(0.004);
+  EXPECT_NEAR(t.stats().measured_settled_max, 0.001, 1e-15);
+  follow(0.002);
+  EXPECT_NEAR(t.stats().measured_settled_max, 0.002, 1e-15);
+  EXPECT_NEAR(t.stats().measured_max, 0.004, 1e-15);
 }
 
 TEST(TrackingMonitor, ACycleNotFollowingDropsTheReference) {

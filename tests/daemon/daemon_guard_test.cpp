@@ -18,6 +18,7 @@ constexpr double kCycle = 0.001;  // [s]
 /// Slave command motion after a chosen record.
 struct SlaveMotion {
   double displacement_m{0.0};             ///< max |slave_cmd - slave_cmd at the start| [m]
+  double final_displacement_m{0.0};       ///< |slave_cmd - slave_cmd at the start| at the end [m]
   double max_step_m{0.0};                 ///< max |slave_cmd(k) - slave_cmd(k-1)| [m]
   double max_error_m{0.0};                ///< max |error| (master units) [m]
   const TelemetryRecord* fault{nullptr};  ///< first record in fault, or nullptr
@@ -37,6 +38,7 @@ SlaveMotion motion_after(test::AppRig& rig, const TelemetryRecord& from) {
     }
     const control::Vector3 c = vec(r.slave_cmd_m);
     m.displacement_m = std::max(m.displacement_m, (c - start).norm());
+    m.final_displacement_m = (c - start).norm();
     m.max_step_m = std::max(m.max_step_m, (c - prev).norm());
     m.max_error_m = std::max(m.max_error_m, vec(r.error_m).norm());
     prev = c;
@@ -115,7 +117,10 @@ TEST(Guard, FastButLegalMotionIsClampedNotFaulted) {
   EXPECT_EQ(rig.app().counters().faults, 0U);
   EXPECT_GE(clamped, 20U);
   EXPECT_LE(m.max_step_m, cfg.safety.max_tip_speed_m_s * kCycle * (1.0 + 1e-6));
-  EXPECT_NEAR(m.displacement_m, 0.015, 1e-4);
+  EXPECT_NEAR(m.final_displacement_m, 0.015, 1e-4);
+  // The latency compensation leads the stop the master makes from 0.5 m/s within one sample by
+  // at most its offset bound (the command overshoots by what it predicted, then returns).
+  EXPECT_LE(m.displacement_m - 0.015, cfg.mapping.latency_compensation.max_offset_m + 1e-4);
   EXPECT_EQ(rig.app().status().load().tip_speed_limited_cycles, clamped);
 }
 
@@ -134,8 +139,8 @@ TEST(Guard, TrackingErrorFaultsInTheCycleItExceedsTheBound) {
   double ec = 0.0;
   double em = 0.0;
   for (std::size_t i = 1; i < recs.size() && over == nullptr; ++i) {
-    const control::Vector3 reference = vec(recs[i - 1].slave_cmd_m) + vec(recs[i - 1].error_m);
-    ec = vec(recs[i].error_m).norm();  // k = 1: master units = slave units
+    const control::Vector3 reference = vec(recs[i - 1].slave_ref_m);
+    ec = vec(recs[i].error_m).norm();  // vs the predicted reference; k = 1: master = slave units
     em = recs[i - 1].state == DaemonState::kFollowing
              ? (vec(recs[i].slave_meas_m) - reference).norm()
              : 0.0;
@@ -170,7 +175,7 @@ TEST(Guard, MeasuredTrackingErrorFaultsInTheCycleItExceedsTheBound) {
     if (p.state != DaemonState::kFollowing || recs[i].state == DaemonState::kReady) {
       continue;
     }
-    const control::Vector3 reference = vec(p.slave_cmd_m) + vec(p.error_m);  // k = 1
+    const control::Vector3 reference = vec(p.slave_ref_m);
     if ((vec(recs[i].slave_meas_m) - reference).norm() > cfg.safety.max_tracking_error_m) {
       over = &recs[i];
       break;

@@ -1,6 +1,6 @@
 // The recorded "filtered master" column is what the controller's own master filter gave it
 // (StepOutput::master_filtered), not a second copy of the filter: checked against a moving
-// average computed here from the recorded raw column (the default filter: moving average, n = 15).
+// average computed here from the recorded raw column (the paper's filter: moving average, n = 15).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,7 +13,8 @@ namespace {
 
 TEST(RecordedMasterFilter, IsTheControllersMovingAverageOfTheRawColumnAndNanWhenItDidNotStep) {
   DaemonConfig cfg = default_config();
-  ASSERT_EQ(cfg.master_filter.kind, control::FilterKind::kMovingAverage);
+  cfg.master_filter.kind = control::FilterKind::kMovingAverage;
+  cfg.master_filter.moving_average_order = 15;
   const int n = cfg.master_filter.moving_average_order;
   AppRig rig(cfg);
   rig.start();

@@ -165,6 +165,8 @@ TEST(DefaultConfig, ErrorAgainstTheHandShowsTheFiltersLag) {
     cfg.master.hal.mock.buttons = {{0.5, 1}};
     cfg.master_filter.kind = kind;
     cfg.master_filter.butterworth_cutoff_hz = 4.0;
+    // The filter's lag alone (closed form below); the compensation has its own test.
+    cfg.mapping.latency_compensation.mode = LatencyMode::kOff;
     auto rig = std::make_unique<test::AppRig>(cfg);
     rig->start();
     rig->run(4.0);

@@ -22,7 +22,7 @@ struct LatencyCompensationConfig {
   double max_horizon_s{0.02};   ///< the horizon never exceeds this [s]
   double min_speed_m_s{0.002};  ///< master speed s0 below which the prediction fades out [m/s]
   double ramp_s{0.1};           ///< ramp-in of the prediction after each anchoring [s]
-  double max_offset_m{0.002};   ///< largest prediction offset, master frame [m]
+  double max_offset_m{0.001};   ///< largest prediction offset, master frame [m]
   /// Bandwidth of the motion tracker used when the master filter has no motion model [Hz].
   double tracker_bandwidth_hz{8.0};
 };

@@ -12,6 +12,7 @@
 #include "teleop/control/enum_names.hpp"
 #include "teleop/control/teleop_controller.hpp"
 #include "teleop/control/vector_filter.hpp"
+#include "teleop/daemon/latency_mode.hpp"
 #include "teleop/daemon/log_sink.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
 #include "teleop/hal/master/master_config.hpp"
@@ -59,19 +60,6 @@ inline constexpr control::EnumNames<ClutchMode, 2> kClutchModeNames{{
     {ClutchMode::kToggle, "toggle"},
 }};
 
-/// Where the latency the controller compensates comes from (`mapping.latency_compensation.mode`).
-enum class LatencyMode : std::uint8_t {
-  kOff,         ///< no compensation
-  kConfigured,  ///< latency_ms as configured
-  kIdentified,  ///< identified online from commanded vs measured joints (latency_ms until then)
-};
-/// YAML spellings of the latency modes.
-inline constexpr control::EnumNames<LatencyMode, 3> kLatencyModeNames{{
-    {LatencyMode::kOff, "off"},
-    {LatencyMode::kConfigured, "configured"},
-    {LatencyMode::kIdentified, "identified"},
-}};
-
 /// `mapping.latency_compensation:` (control::LatencyCompensationConfig, docs/control.md).
 struct LatencyCompensationSection {
   LatencyMode mode{LatencyMode::kOff};  ///< off, configured or identified
@@ -79,7 +67,7 @@ struct LatencyCompensationSection {
   double max_horizon_ms{20.0};  ///< the prediction horizon never exceeds this [ms]
   double min_speed_m_s{0.002};  ///< master speed below which the prediction fades out [m/s]
   double ramp_in_ms{50.0};      ///< ramp-in of the prediction after each engagement [ms]
-  double max_offset_m{0.002};   ///< largest prediction offset, master frame [m]
+  double max_offset_m{0.001};   ///< largest prediction offset, master frame [m]
 };
 
 /// `mapping:` master -> slave.

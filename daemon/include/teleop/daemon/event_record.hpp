@@ -42,7 +42,8 @@ enum class EventCode : std::uint16_t {
   kMasterSpeed = 19,     ///< "master moved at {0} m/s over {1} ms (limit {2} m/s)"
   kTrackingError = 20,   ///< "{4} tracking error {0} mm (limit {1} mm)"
   kTipSpeedClamp = 21,   ///< "slave tip speed clamped to {0} m/s"
-  kCount = 22,           ///< number of codes (not an event)
+  kLatencyIdentified = 22,  ///< "servo latency identified: {0} ms (compensating {1} ms, ...)"
+  kCount = 23,              ///< number of codes (not an event)
 };
 
 /// Message template of a code ("{4}" for unknown codes).

@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "teleop/daemon/control_command.hpp"
+#include "teleop/daemon/latency_mode.hpp"
 
 namespace teleop::daemon {
 
@@ -90,6 +91,17 @@ struct BusStatus {
   bool bus_off{false};          ///< controller is bus-off
 };
 
+/// The servo latency (mapping.latency_compensation, LatencyIdentifier).
+struct LatencyStatus {
+  LatencyMode mode{LatencyMode::kOff};  ///< mapping.latency_compensation.mode
+  double configured_s{0.0};             ///< mapping.latency_compensation.latency_ms [s]
+  bool identified_valid{false};         ///< the online estimate is valid
+  double identified_s{0.0};             ///< the online estimate (a best guess if not valid) [s]
+  double residual_rms{0.0};             ///< its residual, joint space [rad|m]
+  double excitation_s{0.0};             ///< forgetting-weighted moving time it rests on [s]
+  double compensated_s{0.0};            ///< the latency the controller compensates now [s]
+};
+
 /// Everything `teleopctl status` shows. Published by the loop once per cycle (or every N cycles).
 struct StatusSnapshot {
   std::int64_t t_ns{0};                         ///< loop time of the snapshot [ns]
@@ -103,12 +115,18 @@ struct StatusSnapshot {
   /// Measured slave tip vs the controller's reference (filtered master), while following [m].
   double tracking_error_rms_m{0.0};  ///< RMS
   double tracking_error_max_m{0.0};  ///< max
+  /// Commanded slave tip vs the reference the command aims at (the filtered master, predicted
+  /// the compensated latency ahead), while following [m].
+  double command_error_rms_m{0.0};  ///< RMS
+  double command_error_max_m{0.0};  ///< max
   /// Measured slave tip vs the hand's reference (raw master, scaled), while following [m].
-  double hand_error_rms_m{0.0};  ///< RMS
-  double hand_error_max_m{0.0};  ///< max
+  double hand_error_rms_m{0.0};          ///< RMS
+  double hand_error_max_m{0.0};          ///< max
+  double hand_error_settled_max_m{0.0};  ///< max after kTrackingSettleS of each engagement
   /// Commanded slave tip vs the hand's reference, while following [m].
   double hand_command_error_rms_m{0.0};  ///< RMS
   double hand_command_error_max_m{0.0};  ///< max
+  LatencyStatus latency{};               ///< servo latency: identified and compensated
   double master_speed_m_s{0.0};          ///< master speed over safety.master_speed_window_ms [m/s]
   std::uint64_t tip_speed_limited_cycles{0};           ///< cycles the tip speed clamp acted in
   std::uint8_t drive_count{0};                         ///< valid entries in `drives`

@@ -22,6 +22,7 @@
 #include "teleop/daemon/config.hpp"
 #include "teleop/daemon/control_command.hpp"
 #include "teleop/daemon/event_queue.hpp"
+#include "teleop/daemon/latency_identifier.hpp"
 #include "teleop/daemon/master_monitor.hpp"
 #include "teleop/daemon/rt_loop.hpp"
 #include "teleop/daemon/service_phase.hpp"
@@ -98,6 +99,8 @@ class TeleopApp final : public CycleHandler {
   [[nodiscard]] const LoopTiming& timing() const noexcept { return loop_.timing(); }
   /// Tracking statistics while following.
   [[nodiscard]] const TrackingStats& tracking() const noexcept { return tracking_.stats(); }
+  /// The servo latency: identified online and compensated.
+  [[nodiscard]] const LatencyStatus& latency() const noexcept { return latency_.report(); }
   /// Cycle counter, incremented at the end of every cycle (the watchdog supervisor reads it).
   [[nodiscard]] const std::atomic<std::uint64_t>& cycle_counter() const noexcept {
     return cycle_counter_;
@@ -123,6 +126,7 @@ class TeleopApp final : public CycleHandler {
   void control_step(const hal::MasterSample& sample, bool master_ok,
                     const CycleInfo& info) noexcept;
   void update_tracking(hal::TimeNs now_ns) noexcept;
+  void identify_latency(hal::TimeNs now_ns) noexcept;
 
   void handle_commands(hal::TimeNs now_ns) noexcept;
   void check_drive_faults(const hal::canopen::CycleFeedback& fb) noexcept;
@@ -158,6 +162,7 @@ class TeleopApp final : public CycleHandler {
   Clutch clutch_;
   CommandGuard guard_;
   TrackingMonitor tracking_;
+  LatencyIdentifier latency_;
   bool stepped_this_cycle_{false};  ///< the controller stepped in this cycle (last_output_ is new)
   StateMachine sm_;
   RtLoop loop_;
@@ -184,6 +189,8 @@ class TeleopApp final : public CycleHandler {
   hal::TimeNs end_ns_{0};  // 0 = no duration limit
   std::uint64_t cycle_{0};
   bool tip_clamped_prev_{false};  ///< the tip speed clamp acted in the previous cycle
+  control::JointVector sent_prev_{control::JointVector::Zero()};  ///< previous cycle's command
+  bool sent_prev_valid_{false};  ///< the previous cycle sent a command to enabled drives
 };
 
 }  // namespace teleop::daemon

@@ -201,6 +201,25 @@ void TeleopApp::update_tracking(hal::TimeNs now_ns) noexcept {
   tip_clamped_prev_ = tip_clamped;
 }
 
+// Step 7 (second half): the servo latency from the command the previous cycle sent and the
+// position the drives sampled at its SYNC (read in step 3 of this cycle); in mode `identified` the
+// controller compensates the valid estimate.
+void TeleopApp::identify_latency(hal::TimeNs now_ns) noexcept {
+  const double latency_s = latency_.update(sent_prev_, sent_prev_valid_, measured_);
+  if (latency_s >= 0.0) {
+    (void)controller_->set_latency(latency_s);
+  }
+  latency_.set_compensated(controller_->latency_target_s());
+  if (latency_.take_report_edge()) {
+    const LatencyStatus& l = latency_.report();
+    events_.emit(EventCode::kLatencyIdentified, Severity::kInfo, now_ns,
+                 control::to_name(kLatencyModeNames, l.mode, "?"), l.identified_s * 1e3,
+                 l.compensated_s * 1e3, l.excitation_s);
+  }
+  sent_prev_ = command_;
+  sent_prev_valid_ = sm_.operational();
+}
+
 // The seven steps of docs/architecture.md, "The data path of one cycle".
 bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
   cycle_ = info.cycle;
@@ -211,7 +230,8 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
   const bool master_ok = judge_operator(sample, now);         // 4. commands, master, clutch
   control_step(sample, master_ok, info);                      // 5. control step, command guard
   rt_drives().write_commands(command_);                       // 6. targets, SYNC, heartbeat
-  update_tracking(now);                                       // 7. tracking, status, telemetry
+  update_tracking(now);                                       // 7. tracking, latency, status,
+  identify_latency(now);                                      //    telemetry
   publish(info, sample, fb);
   record(info, sample, fb);
   cycle_counter_.fetch_add(1, std::memory_order_release);

@@ -26,8 +26,12 @@ void TeleopApp::publish(const CycleInfo& info, const hal::MasterSample& sample,
   snapshot_.tracking_error_m = sm_.following() ? last_output_.error_master.norm() : 0.0;
   snapshot_.tracking_error_rms_m = tracking_.stats().measured_rms();
   snapshot_.tracking_error_max_m = tracking_.stats().measured_max;
+  snapshot_.command_error_rms_m = tracking_.stats().command_rms();
+  snapshot_.command_error_max_m = tracking_.stats().command_max;
+  snapshot_.latency = latency_.report();
   snapshot_.hand_error_rms_m = tracking_.stats().hand_measured_rms();
   snapshot_.hand_error_max_m = tracking_.stats().hand_measured_max;
+  snapshot_.hand_error_settled_max_m = tracking_.stats().hand_measured_settled_max;
   snapshot_.hand_command_error_rms_m = tracking_.stats().hand_command_rms();
   snapshot_.hand_command_error_max_m = tracking_.stats().hand_command_max;
   snapshot_.master_speed_m_s = master_monitor_.speed_m_s();

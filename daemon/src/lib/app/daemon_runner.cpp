@@ -42,15 +42,27 @@ void print_run_summary(const TeleopApp& app, const DaemonConfig& cfg, std::ostre
   char line[256];
   std::snprintf(line, sizeof(line),
                 "summary: following %.3f s; error vs the hand (raw master, scaled): measured rms "
-                "%.4f mm max %.4f mm, commanded rms %.4f mm max %.4f mm\n",
+                "%.4f mm max %.4f mm (%.4f mm after %.0f ms of each engagement), commanded rms "
+                "%.4f mm max %.4f mm\n",
                 static_cast<double>(tr.samples) * s.period_us * 1e-6, tr.hand_measured_rms() * 1e3,
-                tr.hand_measured_max * 1e3, tr.hand_command_rms() * 1e3, tr.hand_command_max * 1e3);
+                tr.hand_measured_max * 1e3, tr.hand_measured_settled_max * 1e3,
+                kTrackingSettleS * 1e3, tr.hand_command_rms() * 1e3, tr.hand_command_max * 1e3);
   os << line;
   std::snprintf(line, sizeof(line),
                 "summary: tracking error vs the filtered master (control accuracy): measured rms "
-                "%.4f mm max %.4f mm; commanded rms %.5f mm max %.5f mm\n",
-                tr.measured_rms() * 1e3, tr.measured_max * 1e3, tr.command_rms() * 1e3,
-                tr.command_max * 1e3);
+                "%.4f mm max %.4f mm (settled %.4f mm); commanded (vs the predicted reference) "
+                "rms %.5f mm max %.5f mm\n",
+                tr.measured_rms() * 1e3, tr.measured_max * 1e3, tr.measured_settled_max * 1e3,
+                tr.command_rms() * 1e3, tr.command_max * 1e3);
+  os << line;
+  const LatencyStatus& l = app.latency();
+  std::snprintf(line, sizeof(line),
+                "summary: servo latency identified %.2f ms%s (residual %.2g, %.2f s of motion); "
+                "compensated %.2f ms (mode %s, configured %.2f ms)\n",
+                l.identified_s * 1e3, l.identified_valid ? "" : " (not valid)", l.residual_rms,
+                l.excitation_s, l.compensated_s * 1e3,
+                std::string(control::to_name(kLatencyModeNames, l.mode)).c_str(),
+                l.configured_s * 1e3);
   os << line;
   std::snprintf(line, sizeof(line),
                 "summary: loop %llu cycles; wake-up latency p50 %.1f us p99 %.1f us max %.1f us; "

@@ -34,6 +34,9 @@ constexpr std::array<CodeInfo, static_cast<std::size_t>(EventCode::kCount)> kCod
     {"master-speed", "master moved at {0:.3f} m/s over {1:.1f} ms (limit {2} m/s)"},
     {"tracking-error", "{4} tracking error {0:.2f} mm (limit {1} mm)"},
     {"tip-speed-clamp", "slave tip speed clamped to {0} m/s"},
+    {"latency-identified",
+     "servo latency identified: {0:.2f} ms (compensating {1:.2f} ms, mode {4}; {2:.2f} s of "
+     "motion)"},
 }};
 
 }  // namespace

@@ -38,7 +38,9 @@ TeleopApp::TeleopApp(const DaemonConfig& cfg, hal::Clock& clock, EventQueue& eve
       master_monitor_(cfg.master, cfg.safety),
       clutch_(cfg.mapping),
       guard_(controller_->limits(), cfg.safety),
-      tracking_(cfg.safety.max_tracking_error_m),
+      tracking_(cfg.safety.max_tracking_error_m,
+                static_cast<std::uint64_t>(std::lround(kTrackingSettleS * cfg.loop.rate_hz))),
+      latency_(cfg.mapping.latency_compensation, 1.0 / cfg.loop.rate_hz),
       loop_(clock, cfg.loop.period_ns()) {
   master_ = hal::make_master_device(cfg.master.hal, clock);
   buses_ = std::make_unique<BusSet>(cfg, clock);

@@ -31,7 +31,7 @@ double TrackingStats::hand_measured_rms() const noexcept {
 TrackingCheck TrackingMonitor::follow(const control::StepOutput& out,
                                       const control::Vector3& measured_tip) noexcept {
   const control::Vector3& commanded = out.commanded_pose.position;
-  const double ec = (commanded - out.reference_position).norm();
+  const double ec = (commanded - out.predicted_reference_position).norm();
   const double hc = (commanded - out.hand_reference_position).norm();
   ++stats_.samples;
   stats_.command_sum_sq += ec * ec;
@@ -47,11 +47,16 @@ TrackingCheck TrackingMonitor::follow(const control::StepOutput& out,
     stats_.measured_max = std::max(stats_.measured_max, em);
     stats_.hand_measured_sum_sq += hm * hm;
     stats_.hand_measured_max = std::max(stats_.hand_measured_max, hm);
+    if (following_cycles_ >= settle_cycles_) {
+      stats_.measured_settled_max = std::max(stats_.measured_settled_max, em);
+      stats_.hand_measured_settled_max = std::max(stats_.hand_measured_settled_max, hm);
+    }
     check = {em > max_error_m_, em};
   }
   reference_ = out.reference_position;
   hand_reference_ = out.hand_reference_position;
   have_reference_ = true;
+  ++following_cycles_;
   return check;
 }
 
