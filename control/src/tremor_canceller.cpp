@@ -14,8 +14,6 @@ namespace teleop::control {
 namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
-/// Largest tremor estimate, in multiples of the expected amplitude.
-constexpr double kMaxAmplitudeRatio = 3.0;
 
 }  // namespace
 
@@ -65,11 +63,31 @@ std::vector<FieldIssue> tremor_model_issues(const TremorModelConfig& c) {
                        format_number(0.25 * c.sample_rate_hz) + " Hz)"});
   }
   positive(c.noise_m, "noise_m", "sensor noise [m]");
+  if (!(c.envelope_attack_s >= 0.0) || !(c.envelope_attack_s <= 100.0)) {
+    out.push_back({"tremor_envelope_attack_s", "tremor canceller envelope attack " +
+                                                   format_number(c.envelope_attack_s) +
+                                                   " s is not allowed; allowed: 0..100"});
+  } else if (rate_ok && c.envelope_attack_s > 0.0 &&
+             !(c.envelope_attack_s >= 2.0 / c.sample_rate_hz)) {
+    out.push_back({"tremor_envelope_attack_s",
+                   "tremor canceller envelope attack " + format_number(c.envelope_attack_s) +
+                       " s is not allowed; allowed: 0 (fixed cap) or >= two samples (" +
+                       format_number(2.0 / c.sample_rate_hz) + " s)"});
+  }
   return out;
 }
 
 TremorEstimator::TremorEstimator(const TremorModelConfig& c)
-    : t_(0.0), rho_(0.0), w_min_(0.0), w_max_(0.0), r_(0.0), amp_max_(0.0), w_var0_(0.0) {
+    : t_(0.0),
+      rho_(0.0),
+      w_min_(0.0),
+      w_max_(0.0),
+      r_(0.0),
+      amp_max_(0.0),
+      amplitude_m_(0.0),
+      attack_gain_(0.0),
+      release_gain_(0.0),
+      w_var0_(0.0) {
   throw_if_invalid("tremor canceller", tremor_model_issues(c));
   t_ = 1.0 / c.sample_rate_hz;
   rho_ = std::exp(-t_ / c.adapt_s);
@@ -77,6 +95,9 @@ TremorEstimator::TremorEstimator(const TremorModelConfig& c)
   w_max_ = kTwoPi * c.band_max_hz;
   r_ = c.noise_m * c.noise_m;
   amp_max_ = kMaxAmplitudeRatio * c.amplitude_m;
+  amplitude_m_ = c.amplitude_m;
+  attack_gain_ = c.envelope_attack_s > 0.0 ? t_ / c.envelope_attack_s : 0.0;
+  release_gain_ = t_ / kEnvelopeReleaseS;
   // Voluntary: continuous white jerk of density s_j, exactly discretised. For three integrators
   // observed in white noise of density s_n = noise^2 T the Kalman poles lie on a circle of radius
   // (s_j / s_n)^(1/6): s_j puts them at voluntary_bandwidth_hz.
@@ -111,6 +132,7 @@ void TremorEstimator::reset(double value) noexcept {
   prior_[5] = 0.5 * (w_min_ + w_max_);
   p_prior_ = p0_;
   post_ = prior_;
+  envelope_ = 0.0;
   started_ = true;
 }
 
@@ -134,13 +156,21 @@ double TremorEstimator::update(double y) noexcept {
   const Covariance a = Covariance::Identity() - k * h;
   Covariance p_post = a * p_prior_ * a.transpose() + (r_ * k) * k.transpose();
   post_[5] = std::clamp(post_[5], w_min_, w_max_);
-  // The tremor estimate is bounded to kMaxAmplitudeRatio times the expected amplitude: a
-  // voluntary motion the white-jerk model does not explain (a fast reach) must not be taken for a
-  // large tremor (the EKF's linearisation in w would not survive it).
+  // The tremor estimate is bounded to kMaxAmplitudeRatio times the envelope (at most times the
+  // expected amplitude): a voluntary motion the white-jerk model does not explain (a fast reach)
+  // must not be taken for a large tremor, and the EKF's linearisation in w would not survive it.
+  const double cap = attack_gain_ > 0.0 ? std::clamp(kMaxAmplitudeRatio * envelope_,
+                                                     kCapFloor * amplitude_m_, amp_max_)
+                                        : amp_max_;
   const double amp = std::hypot(post_[3], post_[4]);
-  if (amp > amp_max_) {
-    post_[3] *= amp_max_ / amp;
-    post_[4] *= amp_max_ / amp;
+  if (amp > cap) {
+    post_[3] *= cap / amp;
+    post_[4] *= cap / amp;
+  }
+  if (attack_gain_ > 0.0) {
+    const double kept = std::min(amp, cap);
+    envelope_ += (kept - envelope_) * (kept > envelope_ ? attack_gain_ : release_gain_);
+    envelope_ = std::clamp(envelope_, 0.0, amplitude_m_);
   }
   if (!post_.allFinite() || !p_post.allFinite()) {
     reset(y);

@@ -49,6 +49,11 @@ teleop_add_test(NAME control_tremor_canceller_test SOURCES tremor_canceller_test
 teleop_add_test(NAME control_latency_compensation_test SOURCES latency_compensation_test.cpp
                 DEPS teleop_control LABELS integration)
 
+# Every shipped master filter x latency compensation on/off against the generated hand: the table
+# of docs/performance.md and the issue's targets for the shipped default.
+teleop_add_test(NAME control_hand_figures_test SOURCES hand_figures_test.cpp
+                DEPS teleop_control LABELS integration TIMEOUT 600)
+
 # Online servo-latency identification against JointServoPlant's closed-form latency.
 teleop_add_test(NAME control_latency_estimator_test SOURCES latency_estimator_test.cpp
                 DEPS teleop_control LABELS unit ALLOC_COUNTER)

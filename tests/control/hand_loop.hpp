@@ -74,12 +74,12 @@ inline HandLoopTrace run_hand_loop(const TeleopControllerConfig& config, const H
 
 /// The figures of one trace from sample `from` on.
 struct HandLoopFigures {
-  double attenuation_db{0.0};    ///< 8-12 Hz power of the commanded slave vs the master [dB]
-  double lag_ms{0.0};            ///< least-squares delay of the commanded slave vs voluntary [ms]
-  double command_rms_mm{0.0};    ///< rms |commanded - voluntary| [mm]
-  double measured_rms_mm{0.0};   ///< rms |measured - voluntary| [mm]
-  double measured_max_mm{0.0};   ///< max |measured - voluntary| [mm]
-  double measured_lag_ms{0.0};   ///< least-squares delay of the measured slave vs voluntary [ms]
+  double attenuation_db{0.0};   ///< 8-12 Hz power of the commanded slave vs the master [dB]
+  double lag_ms{0.0};           ///< least-squares delay of the commanded slave vs voluntary [ms]
+  double command_rms_mm{0.0};   ///< rms |commanded - voluntary| [mm]
+  double measured_rms_mm{0.0};  ///< rms |measured - voluntary| [mm]
+  double measured_max_mm{0.0};  ///< max |measured - voluntary| [mm]
+  double measured_lag_ms{0.0};  ///< least-squares delay of the measured slave vs voluntary [ms]
 };
 
 inline HandLoopFigures hand_loop_figures(const HandLoopTrace& tr, double rate_hz,
@@ -100,8 +100,8 @@ inline HandLoopFigures hand_loop_figures(const HandLoopTrace& tr, double rate_hz
     }
     p_in += band_power(m, rate_hz, 8.0, 12.0);
     p_out += band_power(c, rate_hz, 8.0, 12.0);
-    f.lag_ms += least_squares_delay(v, c, rate_hz, 50) * 1e3 / 3.0;
-    f.measured_lag_ms += least_squares_delay(v, me, rate_hz, 50) * 1e3 / 3.0;
+    f.lag_ms += least_squares_delay(v, c, rate_hz, 150) * 1e3 / 3.0;
+    f.measured_lag_ms += least_squares_delay(v, me, rate_hz, 150) * 1e3 / 3.0;
   }
   f.attenuation_db = 10.0 * std::log10(p_out / p_in);
   double sc = 0.0;
@@ -136,6 +136,47 @@ inline double identified_plant_latency(const HandLoopTrace& tr, double rate_hz) 
     m.push_back(tr.measured[k][axis]);
   }
   return least_squares_delay(c, m, rate_hz, 20);
+}
+
+/// The paper's controller at scale k with the latency compensation set to `latency_s` (ramp-in
+/// 30 ms).
+inline TeleopControllerConfig paper_config(double k, double latency_s, FeedbackSource fb) {
+  TeleopControllerConfig c;
+  c.scale = Vector3::Constant(k);
+  c.feedback = fb;
+  c.latency_compensation.latency_s = latency_s;
+  c.latency_compensation.ramp_s = 0.03;
+  return c;
+}
+
+/// A scripted trajectory as a recording: the hand is exactly the trajectory (no tremor), from
+/// `lead_in_s` before its start (the trajectory continued backwards: the hand already moving when
+/// the run engages at sample lead_in_s * rate) to its end.
+inline HandRecording as_recording(const MasterTrajectory& traj, double lead_in_s = 0.0) {
+  HandRecording r;
+  const auto n = static_cast<std::size_t>((traj.duration_s + lead_in_s) * r.rate_hz);
+  for (std::size_t s = 0; s < n; ++s) {
+    const Vector3 p = traj.position(static_cast<double>(s) / r.rate_hz - lead_in_s);
+    r.voluntary.push_back(p);
+    r.tremor.push_back(Vector3::Zero());
+    r.measured.push_back(p);
+  }
+  return r;
+}
+
+/// The paper's three scenarios.
+inline std::vector<MasterTrajectory> paper_trajectories() {
+  return {x_axis("x slow (30 mm, 0.1 Hz)", 0.030, 0.1, 10.0),
+          x_axis("x fast (30 mm, 1 Hz)", 0.030, 1.0, 3.0), cone(0.030, 0.5, 0.010, 0.1, 10.0)};
+}
+
+/// The hand's peak speed mapped into slave space [mm/s].
+inline double max_speed_mm_s(const HandLoopTrace& tr) {
+  double v = 0.0;
+  for (std::size_t s = 1; s < tr.voluntary.size(); ++s) {
+    v = std::max(v, (tr.voluntary[s] - tr.voluntary[s - 1]).norm() * 1e6);
+  }
+  return v;
 }
 
 }  // namespace teleop::control::test

@@ -2,6 +2,8 @@
 // following), the reference predictor's bounds (ramp-in, speed fade, offset clamp, horizon slew),
 // and the closed loop through the servo plant: the measured slave against the hand on the paper's
 // scenarios with and without compensation, with commanded and measured feedback.
+#include "teleop/control/latency_compensation.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -11,7 +13,6 @@
 
 #include "closed_loop.hpp"
 #include "hand_loop.hpp"
-#include "teleop/control/latency_compensation.hpp"
 #include "teleop/control/motion_tracker.hpp"
 #include "teleop/control/parameter_error.hpp"
 
@@ -144,42 +145,6 @@ TEST(ReferencePredictor, RefusesParametersItCannotWorkWith) {
   EXPECT_TRUE(validate(LatencyCompensationConfig{}, kT).empty());
 }
 
-TeleopControllerConfig paper_config(double k, double latency_s, FeedbackSource fb) {
-  TeleopControllerConfig c;
-  c.scale = Vector3::Constant(k);
-  c.feedback = fb;
-  c.latency_compensation.latency_s = latency_s;
-  c.latency_compensation.ramp_s = 0.03;
-  return c;
-}
-
-/// A scripted trajectory as a recording: the hand is exactly the trajectory (no tremor).
-test::HandRecording as_recording(const test::MasterTrajectory& traj) {
-  test::HandRecording r;
-  const auto n = static_cast<std::size_t>(traj.duration_s * r.rate_hz);
-  for (std::size_t s = 0; s < n; ++s) {
-    const Vector3 p = traj.position(static_cast<double>(s) / r.rate_hz);
-    r.voluntary.push_back(p);
-    r.tremor.push_back(Vector3::Zero());
-    r.measured.push_back(p);
-  }
-  return r;
-}
-
-std::vector<test::MasterTrajectory> paper_trajectories() {
-  return {test::x_axis("x slow (30 mm, 0.1 Hz)", 0.030, 0.1, 10.0),
-          test::x_axis("x fast (30 mm, 1 Hz)", 0.030, 1.0, 3.0),
-          test::cone(0.030, 0.5, 0.010, 0.1, 10.0)};
-}
-
-double max_speed_mm_s(const test::HandLoopTrace& tr) {
-  double v = 0.0;
-  for (std::size_t s = 1; s < tr.voluntary.size(); ++s) {
-    v = std::max(v, (tr.voluntary[s] - tr.voluntary[s - 1]).norm() * 1e6);
-  }
-  return v;
-}
-
 // The paper's scenarios (no tremor, no filter) with the latency identified independently from an
 // uncompensated run (least-squares delay of joint 0's plant position vs its command): the measured
 // slave against the hand, from 0.1 s after engagement (past the 30 ms ramp-in).
@@ -189,18 +154,19 @@ TEST(LatencyCompensation, MeasuredSlaveMeetsTheHandOnThePaperScenarios) {
       "measured vs hand off [mm] | on [mm] | rms off [mm] | rms on [mm] |\n"
       "|---|---|---|---|---|---|---|---|---|\n");
   for (const FeedbackSource fb : {FeedbackSource::kCommanded, FeedbackSource::kMeasured}) {
-    for (const auto& traj : paper_trajectories()) {
-      const test::HandRecording rec = as_recording(traj);
+    for (const auto& traj : test::paper_trajectories()) {
+      const test::HandRecording rec = test::as_recording(traj);
       for (const double k : {0.5, 1.0, 5.0}) {
-        const test::HandLoopTrace off = test::run_hand_loop(paper_config(k, 0.0, fb), rec);
+        const test::HandLoopTrace off = test::run_hand_loop(test::paper_config(k, 0.0, fb), rec);
         const double latency = test::identified_plant_latency(off, rec.rate_hz);
-        const test::HandLoopTrace on = test::run_hand_loop(paper_config(k, latency, fb), rec);
+        const test::HandLoopTrace on = test::run_hand_loop(test::paper_config(k, latency, fb), rec);
         const test::HandLoopFigures f_off = test::hand_loop_figures(off, rec.rate_hz, 100);
         const test::HandLoopFigures f_on = test::hand_loop_figures(on, rec.rate_hz, 100);
-        const double speed = max_speed_mm_s(on);
+        const double speed = test::max_speed_mm_s(on);
         std::printf("| %s | %.1f | %s | %.1f | %.3f | %.4f | %.4f | %.4f | %.4f |\n",
-                    traj.name.c_str(), k, fb == FeedbackSource::kCommanded ? "commanded" : "measured",
-                    speed, latency * 1e3, f_off.measured_max_mm, f_on.measured_max_mm,
+                    traj.name.c_str(), k,
+                    fb == FeedbackSource::kCommanded ? "commanded" : "measured", speed,
+                    latency * 1e3, f_off.measured_max_mm, f_on.measured_max_mm,
                     f_off.measured_rms_mm, f_on.measured_rms_mm);
         // The plant: 1 cycle transport, 1 ms first-order lag, and the cycle the command waits.
         EXPECT_NEAR(latency, 0.0025, 0.0006) << traj.name;
@@ -225,11 +191,11 @@ TEST(LatencyCompensation, MeasuredSlaveMeetsTheHandOnThePaperScenarios) {
 // Engaging on a moving hand: the prediction ramps in, so the first commanded steps are no larger
 // than the hand's own motion per cycle plus the ramp's share.
 TEST(LatencyCompensation, EngagingOnAMovingHandDoesNotJump) {
-  const test::HandRecording rec = as_recording(test::cone(0.030, 0.5, 0.0, 0.1, 0.3));
+  const test::HandRecording rec = test::as_recording(test::cone(0.030, 0.5, 0.0, 0.1, 0.3));
   const test::HandLoopTrace on =
-      test::run_hand_loop(paper_config(1.0, 0.0025, FeedbackSource::kCommanded), rec);
+      test::run_hand_loop(test::paper_config(1.0, 0.0025, FeedbackSource::kCommanded), rec);
   const test::HandLoopTrace off =
-      test::run_hand_loop(paper_config(1.0, 0.0, FeedbackSource::kCommanded), rec);
+      test::run_hand_loop(test::paper_config(1.0, 0.0, FeedbackSource::kCommanded), rec);
   double max_on = 0.0;
   double max_off = 0.0;
   for (std::size_t s = 1; s < on.commanded.size(); ++s) {
@@ -245,13 +211,14 @@ TEST(LatencyCompensation, EngagingOnAMovingHandDoesNotJump) {
 // With tremor: the prediction comes from the canceller's voluntary estimate, so compensating the
 // latency passes no more tremor (<= +1 dB) while the measured slave gets closer to the hand.
 TEST(LatencyCompensation, PassesNoMoreTremorWithTheCanceller) {
-  std::printf("| seed | compensation | tremor 8-12 Hz | lag [ms] | measured lag [ms] | commanded "
-              "rms [mm] | measured rms [mm] |\n|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| seed | compensation | tremor 8-12 Hz | lag [ms] | measured lag [ms] | commanded "
+      "rms [mm] | measured rms [mm] |\n|---|---|---|---|---|---|---|\n");
   for (unsigned seed = 1; seed <= 2; ++seed) {
     test::TremorSpec spec;
     spec.seed = seed;
     const test::HandRecording rec = test::make_hand_recording(8.0, spec);
-    TeleopControllerConfig c = paper_config(1.0, 0.0, FeedbackSource::kCommanded);
+    TeleopControllerConfig c = test::paper_config(1.0, 0.0, FeedbackSource::kCommanded);
     c.master_filter.kind = FilterKind::kTremorCanceller;
     const test::HandLoopTrace off = test::run_hand_loop(c, rec, 1000);
     c.latency_compensation.latency_s = test::identified_plant_latency(off, rec.rate_hz);

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <numbers>
+#include <utility>
 
 #include "hand_scenario.hpp"
 #include "teleop/control/parameter_error.hpp"
@@ -70,6 +71,8 @@ TEST(TremorEstimator, LocksOntoASteadyTremorAndRemovesIt) {
   EXPECT_LE(10.0 * std::log10(res / trem), -30.0);
   EXPECT_NEAR(e.frequency_hz(), 9.7, 0.05);
   EXPECT_NEAR(e.amplitude(), 3e-4, 3e-5);
+  // The envelope has opened to the tremor (it follows the estimate's amplitude).
+  EXPECT_NEAR(e.envelope(), 3e-4, 3e-5);
 }
 
 /// Runs the canceller over a recording; returns the output per sample.
@@ -135,28 +138,40 @@ TEST(TremorCanceller, CancelsDriftingTremorWithoutLaggingTheHand) {
   }
 }
 
-TEST(TremorCanceller, MinimumJerkReachStopsWithoutOvershoot) {
-  // 20 mm in 0.4 s along x, then hold; no tremor, quantised.
+/// Overshoot past the stop and the largest |output - hand| of a 20 mm minimum-jerk reach along x
+/// in `duration_s`, then a hold; no tremor, quantised like the Omni [m].
+std::pair<double, double> reach(const TremorModelConfig& config, double duration_s) {
   const double rate = 1000.0;
   const double d = 0.02;
-  const double tr = 0.4;
-  TremorCanceller<3> c{TremorModelConfig{}};
+  TremorCanceller<3> c{config};
   double overshoot = 0.0;
   double max_err = 0.0;
-  for (int k = 0; k < 2000; ++k) {
-    const double t = std::min(1.0, std::max(0.0, (k / rate - 0.2) / tr));
+  for (int k = 0; k < 2500; ++k) {
+    const double t = std::min(1.0, std::max(0.0, (k / rate - 0.2) / duration_s));
     const double x = d * (10 * std::pow(t, 3) - 15 * std::pow(t, 4) + 6 * std::pow(t, 5));
     const double q = 0.055e-3 * std::round(x / 0.055e-3);
     const Eigen::Vector3d y = c.filter(Eigen::Vector3d(q, 0.0, 0.0));
     overshoot = std::max(overshoot, y.x() - d);
     max_err = std::max(max_err, std::abs(y.x() - x));
   }
-  std::printf("20 mm min-jerk reach: overshoot %.4f mm, max |out - hand| %.4f mm\n",
-              overshoot * 1e3, max_err * 1e3);
-  // The issue's target is 0.1 mm; today's design overshoots 0.107 mm (the voluntary model's jerk
-  // is below a fast reach's, and the tremor estimate takes part of it): guard today's figure.
-  EXPECT_LE(overshoot, 0.12e-3);
-  EXPECT_LE(max_err, 1.0e-3);
+  return {overshoot, max_err};
+}
+
+TEST(TremorCanceller, MinimumJerkReachStopsWithoutOvershoot) {
+  for (const double duration_s : {0.25, 0.4, 0.6}) {
+    const auto [overshoot, max_err] = reach(TremorModelConfig{}, duration_s);
+    std::printf("20 mm min-jerk reach in %.2f s: overshoot %.4f mm, max |out - hand| %.4f mm\n",
+                duration_s, overshoot * 1e3, max_err * 1e3);
+    EXPECT_LE(overshoot, 0.1e-3) << duration_s;
+    EXPECT_LE(max_err, 0.5e-3) << duration_s;
+  }
+  // Without the envelope (a fixed cap at 3 x tremor_amplitude_m) the oscillator takes the fast
+  // reach's 6-8 Hz content for tremor and rings after the stop: what the envelope is for.
+  TremorModelConfig fixed_cap;
+  fixed_cap.envelope_attack_s = 0.0;
+  const auto [overshoot, max_err] = reach(fixed_cap, 0.25);
+  std::printf("the same in 0.25 s with a fixed cap: overshoot %.4f mm\n", overshoot * 1e3);
+  EXPECT_GE(overshoot, 0.5e-3);
 }
 
 TEST(TremorCanceller, ConvergesWithinASecondOfTremorOnsetAndAddsNothingAtRest) {
@@ -172,28 +187,33 @@ TEST(TremorCanceller, ConvergesWithinASecondOfTremorOnsetAndAddsNothingAtRest) {
     added += (out[k] - rec.voluntary[k]).squaredNorm();
   }
   added = std::sqrt(added / 2000.0);
-  // After onset: the residual tremor over 0.1 s windows, relative to the tremor's own rms.
-  double converged_s = -1.0;
-  for (std::size_t w = 3000; w + 100 <= out.size(); w += 100) {
+  // After onset: the residual tremor relative to the tremor's own power over [t, end). Converged
+  // at the earliest t (0.1 s steps) from which the residual stays <= -20 dB to the end (3 s).
+  auto residual_db = [&](std::size_t from, std::size_t to) {
     double res = 0.0;
     double trem = 0.0;
-    for (std::size_t k = w; k < w + 100; ++k) {
+    for (std::size_t k = from; k < to; ++k) {
       res += (out[k] - rec.voluntary[k]).squaredNorm();
       trem += rec.tremor[k].squaredNorm();
     }
-    if (10.0 * std::log10(res / trem) > -20.0) {
-      converged_s = -1.0;
-    } else if (converged_s < 0.0) {
+    return 10.0 * std::log10(res / trem);
+  };
+  double converged_s = -1.0;
+  for (std::size_t w = 3000; w + 500 <= out.size(); w += 100) {
+    if (residual_db(w, out.size()) <= -20.0) {
       converged_s = static_cast<double>(w - 3000) / 1000.0;
+      break;
     }
   }
-  std::printf("at rest: %.4f mm rms added; residual tremor below -20 dB from %.1f s after onset\n",
-              added * 1e3, converged_s);
+  const double after_1s_db = residual_db(4000, out.size());
+  std::printf(
+      "at rest: %.4f mm rms added; after onset: residual <= -20 dB from %.1f s on, %.1f dB from "
+      "1 s on\n",
+      added * 1e3, converged_s, after_1s_db);
   EXPECT_LE(added, 0.01e-3);
-  // The issue's target is 1 s; with the 3 s amplitude correlation time that gives the attenuation
-  // above, the residual stays below -20 dB from 2.9 s after onset: guard today's figure.
   EXPECT_GE(converged_s, 0.0);
-  EXPECT_LE(converged_s, 3.2);
+  EXPECT_LE(converged_s, 1.0);
+  EXPECT_LE(after_1s_db, -20.0);
 }
 
 TEST(TremorCanceller, FiltersWithoutAllocatingAndIgnoresNonFiniteSamples) {
@@ -227,6 +247,13 @@ TEST(TremorCanceller, RefusesParametersItCannotWorkWith) {
   c = TremorModelConfig{};
   c.noise_m = std::nan("");
   EXPECT_EQ(tremor_model_issues(c)[0].field, "noise_m");
+  c = TremorModelConfig{};
+  c.envelope_attack_s = -1.0;
+  EXPECT_EQ(tremor_model_issues(c).at(0).field, "tremor_envelope_attack_s");
+  c.envelope_attack_s = 1e-4;  // shorter than two samples
+  EXPECT_EQ(tremor_model_issues(c).at(0).field, "tremor_envelope_attack_s");
+  c.envelope_attack_s = 0.0;  // fixed cap
+  EXPECT_TRUE(tremor_model_issues(c).empty());
   EXPECT_TRUE(tremor_model_issues(TremorModelConfig{}).empty());
 }
 

@@ -19,6 +19,15 @@
 // estimates are available for prediction (voluntary_velocity(), voluntary_acceleration()), the
 // tremor estimate and its frequency for status and recording.
 //
+// The tremor estimate is capped at kMaxAmplitudeRatio times an envelope of the tremor the filter
+// has been estimating, and the cap stays within [kCapFloor, kMaxAmplitudeRatio] x amplitude_m. The
+// envelope follows the (capped) estimate's amplitude, rising with time constant envelope_attack_s
+// and falling with kEnvelopeReleaseS. A persistent tremor saturates the cap and so opens it
+// exponentially (by e every attack / 2 once the envelope passes a third of the floor); a
+// transient of a few hundred milliseconds on a hand without tremor, such as the 6-8 Hz content of
+// a fast reach, cannot put more than a few hundredths of a millimetre into the oscillator, which
+// would otherwise ring after the hand stops.
+//
 // Real-time: fixed-size state (6) and covariance (6x6) per axis, no allocation at all; every
 // per-sample call is noexcept; a non-finite input or state re-initialises the axis. Equations,
 // parameters and measured figures: docs/control.md.
@@ -40,7 +49,9 @@ struct TremorModelConfig {
   double frequency_drift_hz_s{1.0};     ///< rms drift of the tremor frequency [Hz/sqrt(s)]
   double voluntary_bandwidth_hz{12.0};  ///< bandwidth of the voluntary tracker alone [Hz]
   double noise_m{2e-5};                 ///< sensor noise, quantization included, rms [m]
-  double sample_rate_hz{1000.0};        ///< sample rate [Hz]
+  /// Rise time constant of the tremor envelope that caps the estimate [s]; 0: fixed cap.
+  double envelope_attack_s{0.5};
+  double sample_rate_hz{1000.0};  ///< sample rate [Hz]
 };
 
 /// The rules of `config` (fields named as in TremorModelConfig); empty when it can be built.
@@ -51,6 +62,12 @@ class TremorEstimator {
  public:
   /// State size: p, v, a, c, s, w.
   static constexpr int kStates = 6;
+  /// The estimate's cap in multiples of the envelope (and of amplitude_m at most).
+  static constexpr double kMaxAmplitudeRatio = 3.0;
+  /// Fall time constant of the envelope [s].
+  static constexpr double kEnvelopeReleaseS = 2.0;
+  /// Lowest cap, in multiples of amplitude_m.
+  static constexpr double kCapFloor = 0.1;
   using State = Eigen::Matrix<double, kStates, 1>;
   using Covariance = Eigen::Matrix<double, kStates, kStates>;
 
@@ -70,6 +87,8 @@ class TremorEstimator {
   [[nodiscard]] double frequency_hz() const noexcept;
   /// Tremor amplitude estimate [m].
   [[nodiscard]] double amplitude() const noexcept;
+  /// The envelope the estimate is capped by (kMaxAmplitudeRatio times it) [m].
+  [[nodiscard]] double envelope() const noexcept { return envelope_; }
 
   /// The model's one-sample transition x_k+1 = f(x_k) for period `t` [s] and decay `rho`.
   [[nodiscard]] static State transition(const State& x, double t, double rho) noexcept;
@@ -78,18 +97,22 @@ class TremorEstimator {
                                                       double rho) noexcept;
 
  private:
-  double t_;        ///< sample period [s]
-  double rho_;      ///< oscillator decay per sample
-  double w_min_;    ///< [rad/s]
-  double w_max_;    ///< [rad/s]
-  double r_;        ///< measurement noise variance [m^2]
-  double amp_max_;  ///< largest tremor estimate [m]
-  double w_var0_;   ///< prior variance of w [(rad/s)^2]
-  Covariance q_;    ///< process noise per sample
-  Covariance p0_;   ///< covariance after reset
+  double t_;             ///< sample period [s]
+  double rho_;           ///< oscillator decay per sample
+  double w_min_;         ///< [rad/s]
+  double w_max_;         ///< [rad/s]
+  double r_;             ///< measurement noise variance [m^2]
+  double amp_max_;       ///< largest tremor estimate [m]
+  double amplitude_m_;   ///< expected tremor amplitude [m]
+  double attack_gain_;   ///< envelope rise per sample (T / attack; 0: no envelope)
+  double release_gain_;  ///< envelope fall per sample (T / release)
+  double w_var0_;        ///< prior variance of w [(rad/s)^2]
+  Covariance q_;         ///< process noise per sample
+  Covariance p0_;        ///< covariance after reset
   State prior_{State::Zero()};
   State post_{State::Zero()};
   Covariance p_prior_{Covariance::Zero()};
+  double envelope_{0.0};
   bool started_{false};
 };
 

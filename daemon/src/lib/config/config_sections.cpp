@@ -153,6 +153,7 @@ void parse_filter(MapReader& r, control::FilterConfig& out) {
   r.read("frequency_drift_hz_s", out.tremor.frequency_drift_hz_s);
   r.read("voluntary_bandwidth_hz", out.tremor.voluntary_bandwidth_hz);
   r.read("noise_m", out.tremor.noise_m);
+  r.read("envelope_attack_s", out.tremor.envelope_attack_s);
   r.finish();
 }
 
