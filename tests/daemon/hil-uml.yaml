@@ -58,6 +58,9 @@ mapping:
   kd: 0.001
   lock_orientation: true
   clutch: {button: 1, mode: hold}
+  # The servo latency identified online over the bus (command sent vs the position the
+  # drivesim processes report) and compensated: the test checks the identified value.
+  latency_compensation: {mode: identified, latency_ms: 0}
 
 slave:
   robot_file: ../../config/robots/puma560_like.yaml

@@ -127,6 +127,21 @@ max_bound_mm=$(awk -v b="$bound_mm" -v s="$stall_ms" 'BEGIN { printf "%.2f", 2 *
 awk -v m="$max_mm" -v b="$max_bound_mm" 'BEGIN { exit !(m != "" && m + 0 > 0 && m < b) }' ||
   fail "run 1: measured tracking max '$max_mm' mm not in (0, $max_bound_mm) mm (longest stall $stall_ms ms)"
 echo "hil_teleopd: run 1 tracking (measured) rms $rms_mm mm (bound $bound_mm) max $max_mm mm (bound $max_bound_mm, longest stall $stall_ms ms)"
+# The servo latency identified over the bus (mapping.latency_compensation.mode: identified): the
+# position a drivesim reports for a SYNC follows the target it received one SYNC earlier, through
+# its interpolation and servo lag, and the loop pairs the previous cycle's command with this
+# cycle's reading: about 2 cycles + 1 ms = 9 ms at 250 Hz. Bound: 1.5 to 4 cycles + 1 ms.
+lat_ms=$(sed -n 's/.*servo latency identified \([0-9.]*\) ms.*/\1/p' "$out/teleopd1.out")
+[[ -n $lat_ms ]] || fail "run 1: no identified servo latency in teleopd's summary"
+grep -q "servo latency identified $lat_ms ms (not valid)" "$out/teleopd1.out" &&
+  fail "run 1: the identified servo latency $lat_ms ms is not valid"
+lat_lo=$(awk -v r="$rate_hz" 'BEGIN { printf "%.2f", 1500 / r + 1 }')
+lat_hi=$(awk -v r="$rate_hz" 'BEGIN { printf "%.2f", 4000 / r + 1 }')
+awk -v m="$lat_ms" -v lo="$lat_lo" -v hi="$lat_hi" 'BEGIN { exit !(m > lo && m < hi) }' ||
+  fail "run 1: identified servo latency $lat_ms ms not in ($lat_lo, $lat_hi) ms"
+grep -q "compensated $lat_ms ms (mode identified" "$out/teleopd1.out" ||
+  fail "run 1: the identified latency is not the compensated one: $(grep 'servo latency' "$out/teleopd1.out")"
+echo "hil_teleopd: run 1 servo latency identified $lat_ms ms (bound $lat_lo..$lat_hi ms)"
 
 # ---- run 2: engaged by teleopctl; the drivesim of vcan1 dies while following ----
 "$teleopd" -c "$config" --duration 60 > "$out/teleopd2.out" 2> "$out/teleopd2.log" &
