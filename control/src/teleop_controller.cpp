@@ -116,7 +116,7 @@ Vector3 TeleopController::filter_master(const Vector3& pm, double dt) noexcept {
     filters_primed_ = true;
     return pm;
   }
-  const Vector3 out = master_filter_.filter(pm, dt);
+  Vector3 out = master_filter_.filter(pm, dt);
   if (!master_filter_.has_motion_model()) {
     tracker_.update(out, dt);
   }
@@ -194,8 +194,8 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   Vector3 dm_step = dp_ref - dp_ref_prev;
   if (config_.master_velocity_source == MasterVelocitySource::kMasterJacobian &&
       in.has_master_velocity) {
-    dm_step = reg * (in.master_velocity * dt + (pp - pm) - (prev_master_predicted_ -
-                                                             prev_master_filtered_));
+    dm_step = reg * (in.master_velocity * dt + (pp - pm) -
+                     (prev_master_predicted_ - prev_master_filtered_));
   }
   if (out.flags.anchored) {
     dm_step.setZero();  // nothing moves at the anchoring instant, whatever the velocity source

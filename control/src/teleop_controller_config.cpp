@@ -162,8 +162,9 @@ TeleopController::TeleopController(const ChainDescription& chain,
       tip_limiter_(config_.max_tip_speed_m_s),
       master_filter_(config_.master_filter),
       slave_filter_(config_.slave_filter),
-      tracker_(std::exp(-2.0 * std::numbers::pi * config_.latency_compensation.tracker_bandwidth_hz *
-                        config_.nominal_period_s)),
+      tracker_(
+          std::exp(-2.0 * std::numbers::pi * config_.latency_compensation.tracker_bandwidth_hz *
+                   config_.nominal_period_s)),
       predictor_(config_.latency_compensation, config_.nominal_period_s) {
   JointVector mid = 0.5 * (limits_.position_min + limits_.position_max);
   reset(mid);

@@ -208,6 +208,30 @@ TEST(LatencyCompensation, EngagingOnAMovingHandDoesNotJump) {
   EXPECT_GT(max_on, max_off);  // it did predict
 }
 
+// The prediction leads the hand, but the predicted increment passes the workspace box like any
+// other: a hand that runs into the wall at 94 mm/s with 5 ms of compensation (0.47 mm of lead)
+// never takes the commanded tip past it (the wall's distance varied so it is met at speed).
+TEST(LatencyCompensation, NeverCommandsPastTheWorkspace) {
+  const test::HandRecording rec =
+      test::as_recording(test::x_axis("x 30 mm 0.5 Hz", 0.030, 0.5, 2.0), 0.5);
+  TeleopControllerConfig c = test::paper_config(1.0, 0.005, FeedbackSource::kCommanded);
+  const Vector3 x0 =
+      SerialChain(robots::puma560_like()).forward(test::puma_nominal()).translation();
+  for (const double ahead : {0.005, 0.010, 0.020}) {
+    c.workspace_max = x0 + Vector3::Constant(ahead);
+    const test::HandLoopTrace tr = test::run_hand_loop(c, rec, 500);
+    const double wall = c.workspace_max.x();
+    double reached = -1.0;
+    for (const Vector3& p : tr.commanded) {
+      reached = std::max(reached, p.x());
+    }
+    // Within the first-order IK's linearisation error of one step (|dq|^2-sized: nanometres).
+    std::printf("wall %.0f mm ahead: commanded tip %.3g m past it\n", ahead * 1e3, reached - wall);
+    EXPECT_LE(reached, wall + 1e-9) << "wall " << ahead;
+    EXPECT_GE(reached, wall - 1e-4) << "the hand reached the wall " << ahead;
+  }
+}
+
 // With tremor: the prediction comes from the canceller's voluntary estimate, so compensating the
 // latency passes no more tremor (<= +1 dB) while the measured slave gets closer to the hand.
 TEST(LatencyCompensation, PassesNoMoreTremorWithTheCanceller) {

@@ -29,9 +29,9 @@ struct MotionTrackerGains {
   // matched to (z - z0)^3 = z^3 - 3 z0 z^2 + 3 z0^2 z - z0^3.
   MotionTrackerGains g;
   g.l1 = 1.0 - z0 * z0 * z0;
-  const double c2 = 3.0 - 3.0 * z0;            // l1 + l2 + l3/2
-  const double c1 = 3.0 * z0 * z0 - 3.0;       // -2 l1 - l2 + l3/2
-  g.l3 = c2 + c1 + g.l1;                       // (c2 + c1) = l3 - l1
+  const double c2 = 3.0 - 3.0 * z0;       // l1 + l2 + l3/2
+  const double c1 = 3.0 * z0 * z0 - 3.0;  // -2 l1 - l2 + l3/2
+  g.l3 = c2 + c1 + g.l1;                  // (c2 + c1) = l3 - l1
   g.l2 = c2 - g.l1 - 0.5 * g.l3;
   return g;
 }

@@ -201,7 +201,7 @@ class TeleopController {
   JointVector q_int_{JointVector::Zero()};  ///< integrated command before the slave filter
   JointVector q_out_{JointVector::Zero()};  ///< command output (after the slave filter)
   Anchor anchor_{};
-  Vector3 prev_master_filtered_{Vector3::Zero()};  ///< for the filtered difference [m]
+  Vector3 prev_master_filtered_{Vector3::Zero()};   ///< for the filtered difference [m]
   Vector3 prev_master_predicted_{Vector3::Zero()};  ///< the previous predicted master [m]
   Matrix3 prev_desired_rotation_{Matrix3::Identity()};
   bool engaged_{false};
