@@ -18,6 +18,7 @@
 #include "kdl_chain.hpp"
 #include "teleop/control/dls_ik.hpp"
 #include "teleop/control/latency_estimator.hpp"
+#include "teleop/control/priority_ik.hpp"
 #include "teleop/control/robots.hpp"
 #include "teleop/control/serial_chain.hpp"
 #include "teleop/control/teleop_controller.hpp"
@@ -92,6 +93,33 @@ void bm_core_fk_jac_dls(benchmark::State& state) {
   }
 }
 BENCHMARK(bm_core_fk_jac_dls);
+
+/// The tip-first priority IK with the limits inside the solver (not yet in the controller's step):
+/// FK + Jacobian + PriorityIk::solve, one demand inside the box and one that saturates a joint.
+void bm_core_fk_jac_priority(benchmark::State& state) {
+  const SerialChain chain(robots::puma560_like());
+  const PriorityIk ik(PriorityIkConfig{});
+  JointLimits limits;
+  limits.position_min = chain.position_min();
+  limits.position_max = chain.position_max();
+  limits.velocity_max = chain.velocity_max();
+  limits.max_increment = JointVector::Constant(0.005);
+  const double scale = state.range(0) == 0 ? 1.0 : 20.0;  // 20x: beyond the velocity limits
+  Vector6 dx;
+  dx << 1e-4, -2e-4, 5e-5, 1e-3, 0.0, -2e-3;
+  dx *= scale;
+  long i = 0;
+  for (auto _ : state) {
+    const JointVector q = wobble(nominal(), i++);
+    Isometry3 tip;
+    Matrix6 jac;
+    chain.forward_and_jacobian(q, tip, jac);
+    const PriorityIkResult r = ik.solve(jac, dx, step_bounds(limits, q, 1e-3));
+    benchmark::DoNotOptimize(tip);
+    benchmark::DoNotOptimize(r);
+  }
+}
+BENCHMARK(bm_core_fk_jac_priority)->Arg(0)->Arg(1);
 
 void bm_kdl_fk_jac_wdls(benchmark::State& state) {
   const KDL::Chain chain = test::make_kdl_chain(robots::puma560_like());
@@ -199,6 +227,8 @@ int main(int argc, char** argv) {
     const double core = t("bm_core_fk_jac_dls");
     const double step = t("bm_teleop_step");
     const double step_ma = t("bm_teleop_step_ma15");
+    const double priority = t("bm_core_fk_jac_priority/0");
+    const double priority_limited = t("bm_core_fk_jac_priority/1");
     std::printf(
         "\n[%s time] KDL FK+Jacobian+WDLS %.1f ns; ours FK+Jacobian+DLS %.1f ns; "
         "TeleopController::step %.1f ns (MA15 + measured feedback %.1f ns)\n",
@@ -207,6 +237,10 @@ int main(int argc, char** argv) {
         "[%s time] ratio KDL / core = %.2fx; KDL / whole step = %.2fx (target >= 4x); "
         "KDL / step(MA15, measured) = %.2fx\n",
         cpu ? "CPU" : "wall", kdl / core, kdl / step, kdl / step_ma);
+    std::printf(
+        "[%s time] FK+Jacobian+PriorityIk %.1f ns (a joint saturated: %.1f ns); ratio KDL / it = "
+        "%.2fx (%.2fx)\n",
+        cpu ? "CPU" : "wall", priority, priority_limited, kdl / priority, kdl / priority_limited);
   }
   return 0;
 }

@@ -57,3 +57,8 @@ teleop_add_test(NAME control_hand_figures_test SOURCES hand_figures_test.cpp
 # Online servo-latency identification against JointServoPlant's closed-form latency.
 teleop_add_test(NAME control_latency_estimator_test SOURCES latency_estimator_test.cpp
                 DEPS teleop_control LABELS unit ALLOC_COUNTER)
+
+# Tip-first task-priority IK with the joint limits inside the solver: limit cases of both robots,
+# random demands against the primary-only solution.
+teleop_add_test(NAME control_priority_ik_test SOURCES priority_ik_test.cpp
+                DEPS teleop_control LABELS unit ALLOC_COUNTER)

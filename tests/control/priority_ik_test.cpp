@@ -1,0 +1,315 @@
+// Tip-first task-priority IK with the joint limits inside the solver (priority_ik.hpp), on both
+// robot models, in a kinematic closed loop (q += dq each 1 ms step, the tip held by a proportional
+// correction of its drift, as the controller does with commanded feedback). Judged by forward
+// kinematics, not by the solver's own report: the tip's displacement, the joints against their
+// limits, the orientation error. "Before" is the former path: one damped least-squares solve of
+// the 6-D demand, then the joint limits applied after it (apply_joint_limits).
+#include "teleop/control/priority_ik.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <alloc_counter.hpp>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include "teleop/control/dls_ik.hpp"
+#include "teleop/control/joint_limits.hpp"
+#include "teleop/control/parameter_error.hpp"
+#include "teleop/control/robots.hpp"
+#include "teleop/control/serial_chain.hpp"
+
+namespace teleop::control {
+namespace {
+
+constexpr double kDt = 1e-3;
+
+constexpr double kTipGain = 0.3;  ///< per-step correction of the tip's drift (the paper's Kp)
+
+JointLimits limits_of(const SerialChain& chain) {
+  JointLimits l;
+  l.position_min = chain.position_min();
+  l.position_max = chain.position_max();
+  l.velocity_max = chain.velocity_max();
+  l.max_increment = JointVector::Constant(0.005);
+  return l;
+}
+
+/// The angle of the rotation between two orientations [rad].
+double angle_between(const Matrix3& a, const Matrix3& b) {
+  return Eigen::AngleAxisd(a * b.transpose()).angle();
+}
+
+/// A configuration well inside the limits and away from singularities: the PUMA-like arm's
+/// nominal pose of the closed-loop tests; the puncture arm bent at shoulder, elbow and wrist.
+JointVector nominal_configuration(const SerialChain& chain) {
+  JointVector q;
+  if (chain.name() == "puma560_like") {
+    q << 0.0, 0.3, 2.8, 0.0, 0.9, 0.0;
+  } else {
+    q << 0.2, -0.4, 0.8, 0.3, 0.2, 0.06;
+  }
+  return q;
+}
+
+struct LimitRun {
+  double tip_moved_m{0.0};  ///< max |tip - tip at start|
+  double final_orientation_error_rad{0.0};
+  double max_orientation_error_rad{0.0};
+  bool joint_reached_limit{false};                ///< the driven joint ended at its limit
+  bool within_limits{true};                       ///< no joint ever past a position limit
+  bool orientation_reported{false};               ///< the solver said orientation was limited
+  int reported_joint{-1};                         ///< the joint it named first
+  bool reported_driven_at_position_limit{false};  ///< it named the driven joint's position limit
+};
+
+/// Drives joint `joint` towards its `upper` or lower limit with a rotation-only demand (the tip
+/// held): a rotation about a fixed axis (see below) for 3 s.
+/// `priority`: the new solver; otherwise the former DLS + limits after it.
+LimitRun rotate_into_limit(const ChainDescription& desc, const JointVector& q0, int joint,
+                           bool upper, bool priority) {
+  const SerialChain chain(desc);
+  const JointLimits lim = limits_of(chain);
+  const PriorityIk ik(PriorityIkConfig{});
+  const DampedLeastSquares dls(0.02, 0.001);
+  JointVector q = q0;
+  const Isometry3 x0 = chain.forward(q0);
+  Matrix3 r_des = x0.linear();
+  Vector3 w = Vector3::Zero();
+  LimitRun run;
+  for (int k = 0; k < 3000; ++k) {
+    Isometry3 x;
+    Matrix6 jac;
+    chain.forward_and_jacobian(q, x, jac);
+    if (k == 0) {
+      // A rotation about a fixed axis at a fixed rate: the one that, at the start, moves `joint`
+      // at +-rate with the tip fixed and the smallest |w| (joint rates of a pure rotation:
+      // dq = J^-1 [0; w], so w along row `joint` of J^-1's rotational block).
+      const Vector3 row = jac.inverse().block<1, 3>(joint, 3).transpose();
+      constexpr double kRate = 0.5;
+      if (row.squaredNorm() > 1e-12) {
+        w = (upper ? 1.0 : -1.0) * kRate * row / row.squaredNorm();
+        w *= std::min(1.0, 2.0 / w.norm());  // at most 2 rad/s of tool rotation
+      }
+    }
+    r_des = Eigen::AngleAxisd(w.norm() * kDt, w.norm() > 0 ? w.normalized() : Vector3::UnitZ())
+                .toRotationMatrix() *
+            r_des;
+    Vector6 dx;
+    dx.head<3>() = kTipGain * (x0.translation() - x.translation());
+    const Eigen::AngleAxisd err(r_des * x.linear().transpose());
+    dx.tail<3>() = err.angle() * err.axis();
+    JointVector dq;
+    if (priority) {
+      const PriorityIkResult r = ik.solve(jac, dx, step_bounds(lim, q, kDt));
+      dq = r.dq;
+      if (r.orientation.limited && !run.orientation_reported) {
+        run.orientation_reported = true;
+        run.reported_joint = r.orientation.limit_joint;
+      }
+      if (r.orientation.limited && r.orientation.limit_joint == joint &&
+          r.orientation.limit_position && r.orientation.limit_upper == upper) {
+        run.reported_driven_at_position_limit = true;
+      }
+    } else {
+      dq = dls.solve(jac, dx).dq;
+      apply_joint_limits(lim, q, kDt, dq);
+    }
+    q += dq;
+    run.within_limits = run.within_limits && within_position_limits(lim, q);
+    const Isometry3 xn = chain.forward(q);
+    run.tip_moved_m = std::max(run.tip_moved_m, (xn.translation() - x0.translation()).norm());
+    run.final_orientation_error_rad = angle_between(r_des, xn.linear());
+    run.max_orientation_error_rad =
+        std::max(run.max_orientation_error_rad, run.final_orientation_error_rad);
+  }
+  const double limit = upper ? lim.position_max[joint] : lim.position_min[joint];
+  run.joint_reached_limit = std::abs(q[joint] - limit) < 1e-6;
+
+  return run;
+}
+
+TEST(PriorityIk, RotationIntoEveryJointLimitLeavesTheTipWhereItIs) {
+  std::printf(
+      "| robot | joint | limit | reached | tip moved before [mm] | after [mm] | orientation error "
+      "after [deg] | joint reported first |\n|---|---|---|---|---|---|---|---|\n");
+  int driven = 0;
+  for (const ChainDescription& desc : {robots::puma560_like(), robots::puncture_arm()}) {
+    const SerialChain chain(desc);
+    for (int j = 0; j < kSlaveJoints; ++j) {
+      for (const bool upper : {false, true}) {
+        // Start 0.2 rad (or a quarter of the range) short of the limit, the others nominal.
+        JointVector q0 = nominal_configuration(chain);
+        const double span = chain.position_max()[j] - chain.position_min()[j];
+        const double gap = std::min(0.2, 0.25 * span);
+        q0[j] = upper ? chain.position_max()[j] - gap : chain.position_min()[j] + gap;
+        const LimitRun after = rotate_into_limit(desc, q0, j, upper, true);
+        const LimitRun before = rotate_into_limit(desc, q0, j, upper, false);
+        driven += after.joint_reached_limit ? 1 : 0;
+        std::printf("| %s | %d | %s | %s | %.3f | %.5f | %.2f | %d |\n", chain.name().c_str(),
+                    j + 1, upper ? "upper" : "lower", after.joint_reached_limit ? "yes" : "no",
+                    before.tip_moved_m * 1e3, after.tip_moved_m * 1e3,
+                    after.final_orientation_error_rad * 180.0 / 3.14159265358979,
+                    after.reported_joint + 1);
+        // Whichever limit stops the rotation (the driven joint's, or another joint's position
+        // or velocity limit on the way), the tip stays, no joint passes a limit, and the
+        // orientation is reported limited naming the joint.
+        EXPECT_TRUE(after.within_limits) << chain.name() << " joint " << j + 1;
+        EXPECT_LE(after.tip_moved_m, 0.01e-3) << chain.name() << " joint " << j + 1;
+        if (after.joint_reached_limit) {
+          EXPECT_TRUE(after.reported_driven_at_position_limit)
+              << chain.name() << " joint " << j + 1;
+          EXPECT_GT(after.final_orientation_error_rad, 1e-3) << "the limit stopped the rotation";
+        }
+        if (after.max_orientation_error_rad > 1e-3) {
+          EXPECT_TRUE(after.orientation_reported) << chain.name() << " joint " << j + 1;
+        }
+      }
+    }
+  }
+  // Most of the 24 cases drive the joint itself into its limit (the others meet another limit on
+  // the way).
+  std::printf("driven into the limit itself: %d of 24\n", driven);
+  EXPECT_GE(driven, 16);
+}
+
+// Translation-only demands that drive each joint towards each limit, the orientation held: until
+// the first limit acts the orientation holds within 0.01 deg; at every step the secondary task
+// never increases the primary's error over the primary-only solution of the same step.
+TEST(PriorityIk, TranslationAgainstLimitsKeepsOrientationWhileFreeAndNeverTradesTheTip) {
+  const PriorityIk ik(PriorityIkConfig{});
+  int limited_runs = 0;
+  double worst_free_orientation_deg = 0.0;
+  for (const ChainDescription& desc : {robots::puma560_like(), robots::puncture_arm()}) {
+    const SerialChain chain(desc);
+    const JointLimits lim = limits_of(chain);
+    for (int j = 0; j < kSlaveJoints; ++j) {
+      for (const bool upper : {false, true}) {
+        JointVector q = nominal_configuration(chain);
+        const double span = chain.position_max()[j] - chain.position_min()[j];
+        q[j] = upper ? chain.position_max()[j] - std::min(0.1, 0.25 * span)
+                     : chain.position_min()[j] + std::min(0.1, 0.25 * span);
+        const Isometry3 x0 = chain.forward(q);
+        Vector3 x_des = x0.translation();
+        bool any_limit = false;
+        for (int k = 0; k < 2000; ++k) {
+          Isometry3 x;
+          Matrix6 jac;
+          chain.forward_and_jacobian(q, x, jac);
+          const Vector3 row = jac.inverse().block<1, 3>(j, 0).transpose();
+          if (row.squaredNorm() > 1e-12) {
+            Vector3 v = (upper ? 0.3 : -0.3) * row / row.squaredNorm();
+            v *= std::min(1.0, 0.1 / v.norm());  // at most 0.1 m/s
+            x_des += v * kDt;
+          }
+          Vector6 dx;
+          dx.head<3>() = x_des - x.translation();
+          const Eigen::AngleAxisd err(x0.linear() * x.linear().transpose());
+          dx.tail<3>() = err.angle() * err.axis();
+          const JointStepBounds box = step_bounds(lim, q, kDt);
+          const PriorityIkResult r = ik.solve(jac, dx, box);
+          const PriorityIkResult tip_only = ik.solve_tip_only(jac, dx.head<3>(), box);
+          ASSERT_LE(r.tip.residual, tip_only.tip.residual + 1e-9)
+              << chain.name() << " joint " << j + 1 << " step " << k;
+          any_limit = any_limit || r.tip.limited || r.orientation.limited;
+          q += r.dq;
+          ASSERT_TRUE(within_position_limits(lim, q));
+          if (!any_limit) {
+            const double e = angle_between(x0.linear(), chain.forward(q).linear());
+            worst_free_orientation_deg = std::max(worst_free_orientation_deg, e * 180.0 / 3.14159);
+          }
+        }
+        limited_runs += any_limit ? 1 : 0;
+      }
+    }
+  }
+  std::printf("orientation error before any limit acted: max %.5f deg; %d of 24 runs met a limit\n",
+              worst_free_orientation_deg, limited_runs);
+  EXPECT_LE(worst_free_orientation_deg, 0.01);
+  EXPECT_GE(limited_runs, 12);
+}
+
+// 10 000 random demands from random configurations inside the limits (seeded): no joint beyond a
+// position or velocity limit, no NaN, the primary's error never above the primary-only solution's,
+// and without limits in the way and away from singularities the exact solution J^-1 dx.
+TEST(PriorityIk, RandomDemandsStayInsideTheLimitsAndNeverTradeTheTip) {
+  const PriorityIk ik(PriorityIkConfig{});
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  int limited = 0;
+  int exact_checked = 0;
+  double worst_exact = 0.0;
+  double worst_box = 0.0;
+  for (int n = 0; n < 10000; ++n) {
+    const SerialChain chain(n % 2 == 0 ? robots::puma560_like() : robots::puncture_arm());
+    const JointLimits lim = limits_of(chain);
+    JointVector q;
+    for (int i = 0; i < kSlaveJoints; ++i) {
+      q[i] = lim.position_min[i] + u(rng) * (lim.position_max[i] - lim.position_min[i]);
+    }
+    Isometry3 x;
+    Matrix6 jac;
+    chain.forward_and_jacobian(q, x, jac);
+    Vector6 dx;
+    const double size = std::pow(10.0, -5.0 + 3.0 * u(rng));  // 10 um .. 10 mm per step
+    for (int i = 0; i < 6; ++i) {
+      dx[i] = size * g(rng) * (i < 3 ? 1.0 : 10.0);
+    }
+    const JointStepBounds box = step_bounds(lim, q, kDt);
+    const PriorityIkResult r = ik.solve(jac, dx, box);
+    const PriorityIkResult tip_only = ik.solve_tip_only(jac, dx.head<3>(), box);
+    ASSERT_TRUE(r.dq.allFinite()) << n;
+    for (int i = 0; i < kSlaveJoints; ++i) {
+      worst_box = std::max({worst_box, r.dq[i] - box.upper[i], box.lower[i] - r.dq[i]});
+      ASSERT_LE(std::abs(r.dq[i]), lim.velocity_max[i] * kDt + 1e-15) << n;
+    }
+    ASSERT_TRUE(within_position_limits(lim, q + r.dq)) << n;
+    ASSERT_LE(r.tip.residual, tip_only.tip.residual + 1e-9) << n;  // to 1 nm
+    limited += r.tip.limited || r.orientation.limited ? 1 : 0;
+    if (!r.tip.limited && !r.orientation.limited && !r.damped) {
+      const JointVector exact = jac.partialPivLu().solve(dx);
+      const double rel = (r.dq - exact).norm() / (1e-12 + exact.norm());
+      worst_exact = std::max(worst_exact, rel);
+      ++exact_checked;
+    }
+  }
+  std::printf(
+      "10000 random demands: %d limited; worst box excess %.3g; %d unconstrained, worst relative "
+      "difference from J^-1 dx %.3g\n",
+      limited, worst_box, exact_checked, worst_exact);
+  EXPECT_LE(worst_box, 0.0);
+  EXPECT_GE(limited, 1000);
+  EXPECT_GE(exact_checked, 1000);
+  EXPECT_LE(worst_exact, 1e-8);
+}
+
+TEST(PriorityIk, SolvesWithoutAllocatingAndRefusesBadParameters) {
+  const SerialChain chain(robots::puma560_like());
+  const PriorityIk ik(PriorityIkConfig{});
+  JointVector q = nominal_configuration(chain);
+  q[4] = 0.0;  // on the wrist singularity
+  const Matrix6 jac = chain.jacobian(q);
+  Vector6 dx;
+  dx << 1e-4, -2e-4, 1e-4, 0.01, 0.02, -0.01;
+  const JointStepBounds box = step_bounds(limits_of(chain), q, kDt);
+  const std::uint64_t before = teleop::test::allocation_count();
+  const PriorityIkResult r = ik.solve(jac, dx, box);
+  EXPECT_EQ(teleop::test::allocation_count(), before);
+  EXPECT_TRUE(r.dq.allFinite());
+  EXPECT_TRUE(r.damped);
+  Vector6 bad = dx;
+  bad[3] = std::nan("");
+  EXPECT_TRUE(ik.solve(jac, bad, box).dq.isZero());
+  PriorityIkConfig c;
+  c.singular_value_threshold = -1.0;
+  EXPECT_EQ(validate(c).at(0).field, "singular_value_threshold");
+  EXPECT_THROW(PriorityIk{c}, ParameterError);
+}
+
+}  // namespace
+}  // namespace teleop::control
