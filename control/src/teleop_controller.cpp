@@ -239,9 +239,46 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   }
 
   // Inverse differential kinematics, eq. (3), and joint limits.
-  const DlsResult ik = ik_.solve(jac, dx);
-  JointVector dq = ik.dq;
-  const LimitFlags lf = apply_joint_limits(limits_, q_int_, dt, dq);
+  JointVector dq;
+  LimitFlags lf;
+  if (config_.ik_priority == IkPriority::kTipFirst) {
+    // Tip first, orientation in its null space, the limits inside the solver (priority_ik.hpp);
+    // the limits after it only guard (they act on nothing the solver returns).
+    const PriorityIkResult pr = priority_ik_.solve(jac, dx, step_bounds(limits_, q_int_, dt));
+    dq = pr.dq;
+    out.manipulability = std::abs(jac.determinant());
+    out.flags.near_singular = out.manipulability < config_.manipulability_threshold;
+    out.damping = pr.damped ? config_.ik_damping_max : 0.0;
+    out.tip_outcome = pr.tip;
+    out.orientation_outcome = pr.orientation;
+    out.flags.tip_limited = pr.tip.limited;
+    out.flags.orientation_limited = pr.orientation.limited;
+    lf = apply_joint_limits(limits_, q_int_, dt, dq);
+    for (const TaskOutcome* t : {&pr.tip, &pr.orientation}) {
+      if (t->limited && t->limit_joint >= 0) {
+        const int j = t->limit_joint;
+        if (t->limit_position) {
+          lf.position = true;
+        } else if (limits_.max_increment[j] < limits_.velocity_max[j] * dt) {
+          lf.increment = true;
+        } else {
+          lf.velocity = true;
+        }
+      }
+    }
+  } else {
+    // Weighted: one damped least-squares solve of [J1; w J2] dq = [dp; w dphi], limits after.
+    Matrix6 jw = jac;
+    Vector6 dxw = dx;
+    jw.bottomRows<3>() *= config_.orientation_weight;
+    dxw.tail<3>() *= config_.orientation_weight;
+    const DlsResult ik = ik_.solve(jw, dxw);
+    dq = ik.dq;
+    out.manipulability = ik.manipulability;
+    out.damping = ik.damping;
+    out.flags.near_singular = ik.near_singular;
+    lf = apply_joint_limits(limits_, q_int_, dt, dq);
+  }
   out.flags.tip_speed_limited = tip_limiter_.limit(chain_, x_cmd.translation(), q_int_, dt, dq);
   const JointVector q_next = q_int_ + dq;
   if (!q_next.allFinite()) {
@@ -283,9 +320,6 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
                              ? Vector3::Zero()
                              : Vector3(reg * (in.master_position - anchor_.master_position));
   out.hand_reference_position = anchor_.slave_position + dm_raw.cwiseQuotient(k);
-  out.manipulability = ik.manipulability;
-  out.damping = ik.damping;
-  out.flags.near_singular = ik.near_singular;
   out.flags.velocity_limited = lf.velocity || lf2.velocity;
   out.flags.increment_limited = lf.increment || lf2.increment;
   out.flags.position_limited = lf.position || lf2.position;

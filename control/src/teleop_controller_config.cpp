@@ -128,6 +128,19 @@ std::vector<FieldIssue> validate(const ChainDescription& chain, const TeleopCont
   append_prefixed(out, "slave_filter.", validate(c.slave_filter));
   append_prefixed(out, "",
                   DampedLeastSquares::validate(c.ik_damping_max, c.manipulability_threshold));
+  PriorityIkConfig pik;
+  pik.damping_max = c.ik_damping_max;
+  pik.singular_value_threshold = c.singular_value_threshold;
+  for (const FieldIssue& issue : validate(pik)) {
+    if (issue.field != "ik_damping_max") {  // reported once, by DampedLeastSquares above
+      out.push_back(issue);
+    }
+  }
+  if (!std::isfinite(c.orientation_weight) || !(c.orientation_weight > 0.0) ||
+      c.orientation_weight > 100.0) {
+    out.push_back({"orientation_weight", "'" + format_number(c.orientation_weight) +
+                                             "' is not allowed; allowed: > 0, <= 100 [m/rad]"});
+  }
   append_prefixed(out, "", TipSpeedLimiter::validate(c.max_tip_speed_m_s));
   append_prefixed(out, "latency_compensation.",
                   validate(c.latency_compensation, c.nominal_period_s));
@@ -159,6 +172,7 @@ TeleopController::TeleopController(const ChainDescription& chain,
       config_(validated(chain, config)),
       limits_(merge_limits(chain_, config_)),
       ik_(config_.ik_damping_max, config_.manipulability_threshold),
+      priority_ik_(PriorityIkConfig{config_.ik_damping_max, config_.singular_value_threshold}),
       tip_limiter_(config_.max_tip_speed_m_s),
       master_filter_(config_.master_filter),
       slave_filter_(config_.slave_filter),

@@ -31,6 +31,11 @@ inline constexpr EnumNames<FeedbackSource, 2> kFeedbackSourceNames{{
     {FeedbackSource::kCommanded, "commanded"},
     {FeedbackSource::kMeasured, "measured"},
 }};
+/// YAML spellings of the IK priorities (`slave.ik.priority`).
+inline constexpr EnumNames<IkPriority, 2> kIkPriorityNames{{
+    {IkPriority::kTipFirst, "tip_first"},
+    {IkPriority::kWeighted, "weighted"},
+}};
 /// YAML spellings of the joint types (robot files, `joints[i].type`).
 inline constexpr EnumNames<JointType, 2> kJointTypeNames{{
     {JointType::kRevolute, "revolute"},

@@ -17,6 +17,7 @@
 #include "teleop/control/serial_chain.hpp"
 #include "teleop/control/tip_speed_limiter.hpp"
 #include "teleop/control/types.hpp"
+#include "teleop/control/priority_ik.hpp"
 #include "teleop/control/vector_filter.hpp"
 
 namespace teleop::control {
@@ -32,6 +33,12 @@ enum class MasterVelocitySource {
 enum class FeedbackSource {
   kCommanded,  ///< FK of the commanded joints (the paper's semantics)
   kMeasured,   ///< FK of the measured joints
+};
+
+/// How the inverse kinematics weighs the tool tip against the orientation.
+enum class IkPriority {
+  kTipFirst,  ///< translation first, orientation in its null space, limits inside (PriorityIk)
+  kWeighted,  ///< one damped least-squares solve of both (orientation rows weighted), limits after
 };
 
 /// Every tunable of the controller. Defaults are the paper's settings where it has one.
@@ -51,6 +58,11 @@ struct TeleopControllerConfig {
   FeedbackSource feedback{FeedbackSource::kCommanded};  ///< Xs for the PD law
   double ik_damping_max{0.05};                          ///< DLS lambda_max [m]
   double manipulability_threshold{5e-3};  ///< w0 for |det J| [m^3]; below it damping rises
+  IkPriority ik_priority{IkPriority::kTipFirst};  ///< tip first (default) or weighted
+  /// kTipFirst: a singular value of a task's Jacobian below this is damped [m/rad or rad/rad].
+  double singular_value_threshold{0.02};
+  /// kWeighted: weight of the orientation rows against the translation rows [m/rad].
+  double orientation_weight{1.0};
   /// Per-joint velocity limits [rad/s|m/s]; empty = the chain's values. Must be > 0 and not above
   /// the chain's.
   std::optional<JointVector> velocity_limits{};
@@ -91,12 +103,14 @@ struct StepFlags {
   bool workspace_limited{false};  ///< the tip motion was clipped to the workspace box
   bool tip_speed_limited{false};  ///< step scaled by the commanded tip speed limit
   bool near_singular{false};      ///< manipulability below the threshold (damping active)
+  bool tip_limited{false};        ///< a joint limit kept the tip from its demanded motion
+  bool orientation_limited{false};  ///< a joint limit kept the orientation from its demand
   bool input_invalid{false};      ///< a non-finite/invalid input was rejected
   bool held{false};               ///< the command was held unchanged (disengaged or invalid)
   /// True if any limit acted.
   [[nodiscard]] bool limited() const noexcept {
     return velocity_limited || increment_limited || position_limited || workspace_limited ||
-           tip_speed_limited;
+           tip_speed_limited || tip_limited || orientation_limited;
   }
 };
 
@@ -111,8 +125,11 @@ struct StepOutput {
   Vector6 error_slave{Vector6::Zero()};
   Pose commanded_pose{};       ///< FK of joint_command (base frame)
   double manipulability{0.0};  ///< |det J| at the command [m^3]
-  double damping{0.0};         ///< DLS lambda used
+  double damping{0.0};         ///< DLS lambda used (tip first: lambda_max when any was damped)
   StepFlags flags{};           ///< see StepFlags
+  /// What limited the tip / the orientation this step (tip-first IK; limit_joint -1: nothing).
+  TaskOutcome tip_outcome{};
+  TaskOutcome orientation_outcome{};  ///< see tip_outcome
   /// The slave tip's reference from the filtered master, Xs0 + R (Xm - Xm0) / k (per axis) [m,
   /// base frame]: what the controller tracks (control accuracy). Zero when not engaged.
   Vector3 reference_position{Vector3::Zero()};
@@ -192,6 +209,7 @@ class TeleopController {
   TeleopControllerConfig config_;
   JointLimits limits_;
   DampedLeastSquares ik_;
+  PriorityIk priority_ik_;
   TipSpeedLimiter tip_limiter_;
   VectorFilter<3> master_filter_;
   VectorFilter<kSlaveJoints> slave_filter_;

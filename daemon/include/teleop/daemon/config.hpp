@@ -95,6 +95,9 @@ struct SlaveConfig {
   double ik_damping_max_m{0.02};                            ///< maximum DLS damping lambda [m]
   double ik_manipulability_threshold{1e-3};  ///< damping rises below this |det J| [m^3]
   double max_increment{0.005};               ///< largest joint step per cycle [rad] or [m]
+  control::IkPriority ik_priority{control::IkPriority::kTipFirst};  ///< tip first or weighted
+  double ik_singular_value_threshold{0.02};  ///< tip first: damping below this singular value
+  double ik_orientation_weight{1.0};         ///< weighted: orientation rows' weight [m/rad]
 };
 
 /// Bus backends.

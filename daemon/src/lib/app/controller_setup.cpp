@@ -32,6 +32,9 @@ control::TeleopControllerConfig make_controller_config(const DaemonConfig& cfg) 
   c.feedback = cfg.slave.feedback;
   c.ik_damping_max = cfg.slave.ik_damping_max_m;
   c.manipulability_threshold = cfg.slave.ik_manipulability_threshold;
+  c.ik_priority = cfg.slave.ik_priority;
+  c.singular_value_threshold = cfg.slave.ik_singular_value_threshold;
+  c.orientation_weight = cfg.slave.ik_orientation_weight;
   c.max_increment = control::JointVector::Constant(cfg.slave.max_increment);
   c.workspace_min = control::Vector3(cfg.slave.workspace_min_m[0], cfg.slave.workspace_min_m[1],
                                      cfg.slave.workspace_min_m[2]);

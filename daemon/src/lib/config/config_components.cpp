@@ -134,6 +134,8 @@ void validate_controller(ConfigContext& ctx, const YAML::Node& root, const Daemo
       {"orientation_gain", "mapping.orientation_gain_per_s", false},
       {"ik_damping_max", "slave.ik.damping_max_m", false},
       {"manipulability_threshold", "slave.ik.manipulability_threshold", false},
+      {"singular_value_threshold", "slave.ik.singular_value_threshold", false},
+      {"orientation_weight", "slave.ik.orientation_weight", false},
       {"max_increment", "slave.ik.max_increment", false},
       {"max_tip_speed_m_s", "safety.max_tip_speed_m_s", false},
       {"latency_compensation.latency_s", "mapping.latency_compensation.latency_ms", false},

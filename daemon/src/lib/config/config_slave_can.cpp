@@ -168,6 +168,9 @@ void parse_slave(MapReader& r, SlaveConfig& out, const std::string& base_dir) {
     ik.read("damping_max_m", out.ik_damping_max_m);
     ik.read("manipulability_threshold", out.ik_manipulability_threshold);
     ik.read("max_increment", out.max_increment);
+    ik.read_enum("priority", out.ik_priority, control::kIkPriorityNames);
+    ik.read("singular_value_threshold", out.ik_singular_value_threshold);
+    ik.read("orientation_weight", out.ik_orientation_weight);
     ik.finish();
   }
   r.finish();
