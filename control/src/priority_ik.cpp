@@ -20,6 +20,8 @@ using Matrix63 = Eigen::Matrix<double, 6, 3>;
 constexpr double kBoxTolerance = 1e-12;
 /// Singular values below this fraction of the largest are treated as zero (rank cut-off).
 constexpr double kRankCutoff = 1e-10;
+/// A task met to this fraction of its demand counts as met (not limited).
+constexpr double kResidualTolerance = 1e-9;
 /// The primary's achieved motion must be kept to this (relative) by the secondary task.
 constexpr double kEqualityTolerance = 1e-9;
 
@@ -200,6 +202,14 @@ Level solve_level(const Matrix36& j, const Vector3& dx, const Matrix36* a_eq,
   }
   // The candidate is inside the box up to rounding: put it inside exactly.
   best.dq = best.dq.cwiseMax(box.lower).cwiseMin(box.upper);
+  // Limited means the task did not get its demand; a joint saturated while the others still met
+  // it in full (re-distribution) is not.
+  const bool met =
+      best.outcome.scale >= 1.0 && best.outcome.residual <= kResidualTolerance * dx.norm() + 1e-15;
+  if (met) {
+    best.outcome.limited = false;
+    best.outcome.limit_joint = -1;
+  }
   return best;
 }
 

@@ -161,6 +161,21 @@ void print_status(const json& reply, std::ostream& out) {
         << num(l.value("compensated_s", 0.0) * 1e3, 2) << " ms (mode " << l.value("mode", "?")
         << ", configured " << num(l.value("configured_s", 0.0) * 1e3, 2) << " ms)\n";
   }
+  if (s.contains("ik")) {
+    // What kept the tool tip / the orientation from its demand (tip-first IK).
+    const json& ik = s.at("ik");
+    auto task = [&](const char* name) {
+      const json& t = ik.value(name, json::object());
+      std::string text = t.value("limited", false) ? "LIMITED: " + t.value("cause", std::string{})
+                                                   : std::string("free");
+      const std::string last = t.value("cause", std::string{});
+      if (!t.value("limited", false) && !last.empty()) {
+        text += " (last: " + last + ")";
+      }
+      return text + ", " + std::to_string(t.value("cycles", 0ULL)) + " cycles limited";
+    };
+    out << "ik:           tip " << task("tip") << "; orientation " << task("orientation") << "\n";
+  }
   if (s.contains("guard")) {
     const json& g = s.at("guard");
     out << "guard:        master " << num(g.value("master_speed_m_s", 0.0), 3)

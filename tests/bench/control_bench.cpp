@@ -192,8 +192,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs) {
       if (r.run_type == Run::RT_Iteration || r.aggregate_name == "median") {
-        real_ns_[r.run_name.function_name] = r.GetAdjustedRealTime();
-        cpu_ns_[r.run_name.function_name] = r.GetAdjustedCPUTime();
+        const std::string key =
+            r.run_name.function_name + (r.run_name.args.empty() ? "" : "/" + r.run_name.args);
+        real_ns_[key] = r.GetAdjustedRealTime();
+        cpu_ns_[key] = r.GetAdjustedCPUTime();
       }
     }
   }

@@ -22,6 +22,7 @@
 #include "teleop/control/parameter_error.hpp"
 #include "teleop/control/robots.hpp"
 #include "teleop/control/serial_chain.hpp"
+#include "teleop/control/teleop_controller.hpp"
 
 namespace teleop::control {
 namespace {
@@ -309,6 +310,65 @@ TEST(PriorityIk, SolvesWithoutAllocatingAndRefusesBadParameters) {
   c.singular_value_threshold = -1.0;
   EXPECT_EQ(validate(c).at(0).field, "singular_value_threshold");
   EXPECT_THROW(PriorityIk{c}, ParameterError);
+}
+
+// The case that showed the problem, through the whole controller: the embedded default's start
+// posture and settings with the orientation mapping on; the stylus tip holds still while the stylus
+// turns 90 deg about the master x axis in 0.2 s, then holds for 1.2 s. Tip first: the commanded tip
+// stays (<= 0.01 mm) and the step names the joint that stopped the orientation; weighted (the
+// former solver): the tip is bent off to serve the orientation.
+TEST(PriorityIk, StylusTurnIntoTheWristLimitLeavesTheTipInTheController) {
+  JointVector home;
+  home << 0.0, -0.7, -0.2, 0.0, 1.2, 0.0;  // config/teleopd.yaml slave.home
+  const SerialChain chain(robots::puma560_like());
+  const Vector3 tip0 = chain.forward(home).translation();
+  std::printf(
+      "| solver | commanded tip moved, max / at the end [mm] | orientation short of the "
+      "stylus at the end [deg] | orientation limited by |\n|---|---|---|---|\n");
+  for (const IkPriority priority : {IkPriority::kWeighted, IkPriority::kTipFirst}) {
+    TeleopControllerConfig c;
+    c.lock_orientation = false;
+    c.ik_damping_max = 0.02;
+    c.manipulability_threshold = 0.001;
+    c.ik_priority = priority;
+    TeleopController controller(robots::puma560_like(), c);
+    controller.reset(home);
+    double moved = 0.0;
+    double end_moved = 0.0;
+    double end_angle_deg = 0.0;
+    TaskOutcome named;
+    for (int k = 0; k <= 1400; ++k) {
+      const double t = std::min(1.0, k / 200.0);
+      StepInput in;
+      in.master_position = Vector3(0.05, -0.02, 0.10);
+      in.master_orientation =
+          Quaternion(Eigen::AngleAxisd(t * 3.14159265358979 / 2.0, Vector3::UnitX()));
+      in.engaged = true;
+      in.measured_joints = controller.command();
+      in.dt_s = kDt;
+      const StepOutput out = controller.step(in);
+      moved = std::max(moved, (out.commanded_pose.position - tip0).norm());
+      end_moved = (out.commanded_pose.position - tip0).norm();
+      end_angle_deg = out.error_slave.tail<3>().norm() * 180.0 / 3.14159265358979;
+      if (out.orientation_outcome.limited) {
+        named = out.orientation_outcome;
+      }
+    }
+    const bool tip_first = priority == IkPriority::kTipFirst;
+    std::printf("| %s | %.4f / %.4f | %.2f | joint %d (%s %s) |\n",
+                tip_first ? "tip_first" : "weighted", moved * 1e3, end_moved * 1e3, end_angle_deg,
+                named.limit_joint + 1, named.limit_upper ? "upper" : "lower",
+                named.limit_position ? "position limit" : "velocity limit");
+    if (tip_first) {
+      EXPECT_LE(moved, 0.01e-3);
+      EXPECT_EQ(named.limit_joint, 4);  // joint 5, the wrist
+      EXPECT_TRUE(named.limit_upper);
+      EXPECT_TRUE(named.limit_position);
+      EXPECT_GT(end_angle_deg, 1.0);  // the orientation stops short, as it must
+    } else {
+      EXPECT_GT(moved, 1e-3);  // the former solver bends the tip off by millimetres
+    }
+  }
 }
 
 }  // namespace

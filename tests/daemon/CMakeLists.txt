@@ -108,3 +108,12 @@ teleop_add_test(NAME error_base_test SOURCES error_base_test.cpp DEPS teleop_dae
 
 # The daemon's non-real-time services (daemon/src/lib/services/).
 add_subdirectory(services)
+
+# What kept the tip / the orientation from its demand: status, counts, the journal's rate limit.
+teleop_add_test(NAME daemon_ik_limit_report_test SOURCES ik_limit_report_test.cpp
+                DEPS teleop_daemon LABELS unit)
+
+# The tip-first IK in the daemon: a stylus turn into the wrist limit leaves the tip, is reported.
+teleop_add_test(NAME daemon_tip_priority_test SOURCES daemon_tip_priority_test.cpp
+                DEPS teleop_daemon LABELS integration TIMEOUT 300)
+target_compile_definitions(daemon_tip_priority_test PRIVATE ${daemon_test_defs})

@@ -14,10 +14,10 @@
 #include "teleop/control/joint_limits.hpp"
 #include "teleop/control/latency_compensation.hpp"
 #include "teleop/control/motion_tracker.hpp"
+#include "teleop/control/priority_ik.hpp"
 #include "teleop/control/serial_chain.hpp"
 #include "teleop/control/tip_speed_limiter.hpp"
 #include "teleop/control/types.hpp"
-#include "teleop/control/priority_ik.hpp"
 #include "teleop/control/vector_filter.hpp"
 
 namespace teleop::control {
@@ -57,7 +57,7 @@ struct TeleopControllerConfig {
   MasterVelocitySource master_velocity_source{MasterVelocitySource::kFilteredDifference};
   FeedbackSource feedback{FeedbackSource::kCommanded};  ///< Xs for the PD law
   double ik_damping_max{0.05};                          ///< DLS lambda_max [m]
-  double manipulability_threshold{5e-3};  ///< w0 for |det J| [m^3]; below it damping rises
+  double manipulability_threshold{5e-3};          ///< w0 for |det J| [m^3]; below it damping rises
   IkPriority ik_priority{IkPriority::kTipFirst};  ///< tip first (default) or weighted
   /// kTipFirst: a singular value of a task's Jacobian below this is damped [m/rad or rad/rad].
   double singular_value_threshold{0.02};
@@ -95,18 +95,18 @@ struct StepInput {
 
 /// What limited or changed a step.
 struct StepFlags {
-  bool engaged{false};            ///< mapping active this cycle
-  bool anchored{false};           ///< anchors (Xm0, Xs0, orientations) were taken this cycle
-  bool velocity_limited{false};   ///< step scaled by a joint velocity limit
-  bool increment_limited{false};  ///< step scaled by the maximum increment per cycle
-  bool position_limited{false};   ///< a joint was clamped at a position limit
-  bool workspace_limited{false};  ///< the tip motion was clipped to the workspace box
-  bool tip_speed_limited{false};  ///< step scaled by the commanded tip speed limit
-  bool near_singular{false};      ///< manipulability below the threshold (damping active)
-  bool tip_limited{false};        ///< a joint limit kept the tip from its demanded motion
+  bool engaged{false};              ///< mapping active this cycle
+  bool anchored{false};             ///< anchors (Xm0, Xs0, orientations) were taken this cycle
+  bool velocity_limited{false};     ///< step scaled by a joint velocity limit
+  bool increment_limited{false};    ///< step scaled by the maximum increment per cycle
+  bool position_limited{false};     ///< a joint was clamped at a position limit
+  bool workspace_limited{false};    ///< the tip motion was clipped to the workspace box
+  bool tip_speed_limited{false};    ///< step scaled by the commanded tip speed limit
+  bool near_singular{false};        ///< manipulability below the threshold (damping active)
+  bool tip_limited{false};          ///< a joint limit kept the tip from its demanded motion
   bool orientation_limited{false};  ///< a joint limit kept the orientation from its demand
-  bool input_invalid{false};      ///< a non-finite/invalid input was rejected
-  bool held{false};               ///< the command was held unchanged (disengaged or invalid)
+  bool input_invalid{false};        ///< a non-finite/invalid input was rejected
+  bool held{false};                 ///< the command was held unchanged (disengaged or invalid)
   /// True if any limit acted.
   [[nodiscard]] bool limited() const noexcept {
     return velocity_limited || increment_limited || position_limited || workspace_limited ||

@@ -42,8 +42,10 @@ enum class EventCode : std::uint16_t {
   kMasterSpeed = 19,     ///< "master moved at {0} m/s over {1} ms (limit {2} m/s)"
   kTrackingError = 20,   ///< "{4} tracking error {0} mm (limit {1} mm)"
   kTipSpeedClamp = 21,   ///< "slave tip speed clamped to {0} m/s"
-  kLatencyIdentified = 22,  ///< "servo latency identified: {0} ms (compensating {1} ms, ...)"
-  kCount = 23,              ///< number of codes (not an event)
+  kLatencyIdentified = 22,   ///< "servo latency identified: {0} ms (compensating {1} ms, ...)"
+  kTipLimited = 23,          ///< "tip limited: joint {0} at its {4}"
+  kOrientationLimited = 24,  ///< "orientation limited: joint {0} at its {4}"
+  kCount = 25,               ///< number of codes (not an event)
 };
 
 /// Message template of a code ("{4}" for unknown codes).

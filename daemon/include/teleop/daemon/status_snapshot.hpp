@@ -102,6 +102,15 @@ struct LatencyStatus {
   double compensated_s{0.0};            ///< the latency the controller compensates now [s]
 };
 
+/// What limited the tool tip or the orientation (tip-first IK), ik_limit_report.hpp.
+struct TaskLimitStatus {
+  bool limited{false};      ///< limited in the last following cycle
+  std::int8_t joint{-1};    ///< the joint that limited it last, 0-based (-1: never)
+  bool upper{false};        ///< ... at its upper bound (else lower)
+  bool position{false};     ///< ... its position limit (else its velocity / increment limit)
+  std::uint64_t cycles{0};  ///< following cycles it was limited in
+};
+
 /// Everything `teleopctl status` shows. Published by the loop once per cycle (or every N cycles).
 struct StatusSnapshot {
   std::int64_t t_ns{0};                         ///< loop time of the snapshot [ns]
@@ -128,8 +137,10 @@ struct StatusSnapshot {
   double hand_command_error_max_m{0.0};  ///< max
   LatencyStatus latency{};               ///< servo latency: identified and compensated
   double master_speed_m_s{0.0};          ///< master speed over safety.master_speed_window_ms [m/s]
-  std::uint64_t tip_speed_limited_cycles{0};           ///< cycles the tip speed clamp acted in
-  std::uint8_t drive_count{0};                         ///< valid entries in `drives`
+  std::uint64_t tip_speed_limited_cycles{0};  ///< cycles the tip speed clamp acted in
+  TaskLimitStatus tip_limit{};                ///< what kept the tool tip from its demand
+  TaskLimitStatus orientation_limit{};        ///< what kept the orientation from its demand
+  std::uint8_t drive_count{0};                ///< valid entries in `drives`
   std::array<DriveReport, kMaxStatusDrives> drives{};  ///< per-drive state
   std::uint8_t bus_count{0};                           ///< valid entries in `buses`
   std::array<BusStatus, kMaxStatusBuses> buses{};      ///< per-bus load

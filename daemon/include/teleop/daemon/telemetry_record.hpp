@@ -34,6 +34,10 @@ struct TelemetryRecord {
   std::array<double, 3> slave_ref_m{};
   /// The hand's reference (raw master mapped into slave space) [m]; NaN unless following.
   std::array<double, 3> hand_ref_m{};
+  /// The joint that limited the tool tip this cycle (tip-first IK): +j at its upper bound, -j at
+  /// its lower (1-based), 0 when not limited.
+  int tip_limit_joint{0};
+  int orientation_limit_joint{0};  ///< the same for the orientation
 };
 
 }  // namespace teleop::daemon

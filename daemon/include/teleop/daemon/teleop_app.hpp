@@ -22,6 +22,7 @@
 #include "teleop/daemon/config.hpp"
 #include "teleop/daemon/control_command.hpp"
 #include "teleop/daemon/event_queue.hpp"
+#include "teleop/daemon/ik_limit_report.hpp"
 #include "teleop/daemon/latency_identifier.hpp"
 #include "teleop/daemon/master_monitor.hpp"
 #include "teleop/daemon/rt_loop.hpp"
@@ -101,6 +102,11 @@ class TeleopApp final : public CycleHandler {
   [[nodiscard]] const TrackingStats& tracking() const noexcept { return tracking_.stats(); }
   /// The servo latency: identified online and compensated.
   [[nodiscard]] const LatencyStatus& latency() const noexcept { return latency_.report(); }
+  /// What kept the tool tip / the orientation from its demand (tip-first IK).
+  [[nodiscard]] const TaskLimitStatus& tip_limit() const noexcept { return tip_limit_.status(); }
+  [[nodiscard]] const TaskLimitStatus& orientation_limit() const noexcept {
+    return orientation_limit_.status();
+  }
   /// Cycle counter, incremented at the end of every cycle (the watchdog supervisor reads it).
   [[nodiscard]] const std::atomic<std::uint64_t>& cycle_counter() const noexcept {
     return cycle_counter_;
@@ -188,7 +194,9 @@ class TeleopApp final : public CycleHandler {
   hal::TimeNs start_ns_{0};
   hal::TimeNs end_ns_{0};  // 0 = no duration limit
   std::uint64_t cycle_{0};
-  bool tip_clamped_prev_{false};  ///< the tip speed clamp acted in the previous cycle
+  bool tip_clamped_prev_{false};         ///< the tip speed clamp acted in the previous cycle
+  TaskLimitReporter tip_limit_;          ///< what kept the tool tip from its demand
+  TaskLimitReporter orientation_limit_;  ///< what kept the orientation from its demand
   control::JointVector sent_prev_{control::JointVector::Zero()};  ///< previous cycle's command
   bool sent_prev_valid_{false};  ///< the previous cycle sent a command to enabled drives
 };

@@ -199,6 +199,20 @@ void TeleopApp::update_tracking(hal::TimeNs now_ns) noexcept {
                  cfg_.safety.max_tip_speed_m_s);
   }
   tip_clamped_prev_ = tip_clamped;
+  // Tip / orientation limited by a joint (tip-first IK): status, counters, a rate-limited line.
+  const bool following = sm_.following() && stepped_this_cycle_;
+  const std::pair<TaskLimitReporter*, const control::TaskOutcome*> tasks[] = {
+      {&tip_limit_, &last_output_.tip_outcome},
+      {&orientation_limit_, &last_output_.orientation_outcome}};
+  for (const auto& [reporter, outcome] : tasks) {
+    if (reporter->update(*outcome, following, now_ns)) {
+      const TaskLimitStatus& s = reporter->status();
+      events_.emit(
+          reporter == &tip_limit_ ? EventCode::kTipLimited : EventCode::kOrientationLimited,
+          Severity::kWarning, now_ns, limit_kind_text(s.upper, s.position),
+          static_cast<double>(s.joint + 1));
+    }
+  }
 }
 
 // Step 7 (second half): the servo latency from the command the previous cycle sent and the

@@ -36,6 +36,8 @@ void TeleopApp::publish(const CycleInfo& info, const hal::MasterSample& sample,
   snapshot_.hand_command_error_max_m = tracking_.stats().hand_command_max;
   snapshot_.master_speed_m_s = master_monitor_.speed_m_s();
   snapshot_.tip_speed_limited_cycles = counters_.tip_speed_limited_cycles;
+  snapshot_.tip_limit = tip_limit_.status();
+  snapshot_.orientation_limit = orientation_limit_.status();
   const int n = std::min<int>(fb.joints, static_cast<int>(kMaxStatusDrives));
   for (int j = 0; j < n; ++j) {
     const auto ju = static_cast<std::size_t>(j);
@@ -100,6 +102,13 @@ void TeleopApp::record(const CycleInfo& info, const hal::MasterSample& sample,
   r.wake_latency_us = static_cast<double>(info.wake_ns - info.deadline_ns) / 1000.0;
   r.compute_us = static_cast<double>(clock_.now_ns() - info.wake_ns) / 1000.0;
   r.overruns = loop_.timing().overruns;
+  // The joint that limits the tip / the orientation this cycle: +j at its upper bound, -j at its
+  // lower (1-based), 0 when not limited.
+  auto limit_column = [](const TaskLimitStatus& s) {
+    return s.limited ? (s.upper ? 1 : -1) * (s.joint + 1) : 0;
+  };
+  r.tip_limit_joint = limit_column(tip_limit_.status());
+  r.orientation_limit_joint = limit_column(orientation_limit_.status());
   if (sm_.following() && stepped_this_cycle_) {
     const control::Vector3& ref = last_output_.reference_position;
     const control::Vector3& hand = last_output_.hand_reference_position;

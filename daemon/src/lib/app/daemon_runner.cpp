@@ -83,6 +83,15 @@ void print_run_summary(const TeleopApp& app, const DaemonConfig& cfg, std::ostre
      << c.limited_cycles << ", near-singular cycles " << c.near_singular_cycles
      << ", tip-speed-limited cycles " << c.tip_speed_limited_cycles << ", final state "
      << to_string(app.state()) << "\n";
+  // What kept the tool tip / the orientation from its demand (tip-first IK), with the last cause.
+  for (const auto& [name, t] :
+       {std::pair{"tip", app.tip_limit()}, std::pair{"orientation", app.orientation_limit()}}) {
+    os << "summary: " << name << " limited in " << t.cycles << " cycles";
+    if (t.joint >= 0) {
+      os << " (last: " << limit_cause_text(t) << ")";
+    }
+    os << "\n";
+  }
 }
 
 /// The application's non-RT messages go to the journal/console logger at their severity.

@@ -37,6 +37,8 @@ constexpr std::array<CodeInfo, static_cast<std::size_t>(EventCode::kCount)> kCod
     {"latency-identified",
      "servo latency identified: {0:.2f} ms (compensating {1:.2f} ms, mode {4}; {2:.2f} s of "
      "motion)"},
+    {"tip-limited", "tip limited: joint {0} at its {4}"},
+    {"orientation-limited", "orientation limited: joint {0} at its {4}"},
 }};
 
 }  // namespace

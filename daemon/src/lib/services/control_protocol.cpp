@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "teleop/control/enum_names.hpp"
+#include "teleop/daemon/ik_limit_report.hpp"
 #include "teleop/daemon/recorder.hpp"
 
 namespace teleop::daemon {
@@ -17,6 +18,10 @@ using nlohmann::json;
 
 json timing_json(const TimingStats& t) {
   return {{"p50_us", t.p50_us}, {"p99_us", t.p99_us}, {"max_us", t.max_us}};
+}
+
+json task_limit_json(const TaskLimitStatus& t) {
+  return {{"limited", t.limited}, {"cause", limit_cause_text(t)}, {"cycles", t.cycles}};
 }
 
 const json& require(const json& request, const char* key, const char* what) {
@@ -272,6 +277,9 @@ json status_to_json(const StatusSnapshot& s) {
             {"identified_residual", s.latency.residual_rms},
             {"excitation_s", s.latency.excitation_s},
             {"compensated_s", s.latency.compensated_s}}},
+          {"ik",
+           {{"tip", task_limit_json(s.tip_limit)},
+            {"orientation", task_limit_json(s.orientation_limit)}}},
           {"guard",
            {{"master_speed_m_s", s.master_speed_m_s},
             {"tip_speed_limited_cycles", s.tip_speed_limited_cycles}}},

@@ -38,6 +38,8 @@ std::vector<std::string> make_columns() {
   cols.emplace_back("overruns");
   add_xyz(cols, "slave_ref");
   add_xyz(cols, "hand_ref");
+  cols.emplace_back("tip_limit_joint");
+  cols.emplace_back("orientation_limit_joint");
   return cols;
 }
 
@@ -92,6 +94,7 @@ void append_telemetry_csv_row(const TelemetryRecord& r, std::int64_t t0_ns, std:
   fmt::format_to(it, ",{}", r.overruns);
   put_all(it, r.slave_ref_m);
   put_all(it, r.hand_ref_m);
+  fmt::format_to(it, ",{},{}", r.tip_limit_joint, r.orientation_limit_joint);
   out += '\n';
 }
 
