@@ -355,10 +355,14 @@ TEST(PriorityIk, StylusTurnIntoTheWristLimitLeavesTheTipInTheController) {
       }
     }
     const bool tip_first = priority == IkPriority::kTipFirst;
-    std::printf("| %s | %.4f / %.4f | %.2f | joint %d (%s %s) |\n",
-                tip_first ? "tip_first" : "weighted", moved * 1e3, end_moved * 1e3, end_angle_deg,
-                named.limit_joint + 1, named.limit_upper ? "upper" : "lower",
-                named.limit_position ? "position limit" : "velocity limit");
+    char cause[64] = "(not reported by this solver)";
+    if (named.limit_joint >= 0) {
+      std::snprintf(cause, sizeof(cause), "joint %d (%s %s)", named.limit_joint + 1,
+                    named.limit_upper ? "upper" : "lower",
+                    named.limit_position ? "position limit" : "velocity limit");
+    }
+    std::printf("| %s | %.4f / %.4f | %.2f | %s |\n", tip_first ? "tip_first" : "weighted",
+                moved * 1e3, end_moved * 1e3, end_angle_deg, cause);
     if (tip_first) {
       EXPECT_LE(moved, 0.01e-3);
       EXPECT_EQ(named.limit_joint, 4);  // joint 5, the wrist
