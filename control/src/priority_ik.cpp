@@ -19,7 +19,7 @@ using Matrix63 = Eigen::Matrix<double, 6, 3>;
 /// How far outside the box a candidate may lie (rounding of b + s a) [rad|m].
 constexpr double kBoxTolerance = 1e-12;
 /// Singular values below this fraction of the largest are treated as zero (rank cut-off).
-constexpr double kRankCutoff = 1e-10;
+constexpr double kRankCutoff = 1e-7;
 /// A task met to this fraction of its demand counts as met (not limited).
 constexpr double kResidualTolerance = 1e-9;
 /// The primary's achieved motion must be kept to this (relative) by the secondary task.
@@ -40,13 +40,15 @@ Matrix63 filtered_pinv(const Matrix36& m, double lambda_max, double sigma0, doub
   for (int i = 0; i < 3; ++i) {
     const double s2 = ev[i];
     double lambda2 = 0.0;
+    if (s2 <= cutoff) {
+      damped = damped || sigma0 > 0.0;  // a zero singular value: that direction is not solved
+      continue;
+    }
     if (sigma0 > 0.0 && s2 < sigma0 * sigma0) {
       lambda2 = lambda_max * lambda_max * (1.0 - s2 / (sigma0 * sigma0));
       damped = damped || lambda2 > 0.0;
     }
-    if (s2 > cutoff) {
-      g[i] = 1.0 / (s2 + lambda2);
-    }
+    g[i] = 1.0 / (s2 + lambda2);
   }
   return m.transpose() * es.eigenvectors() * g.asDiagonal() * es.eigenvectors().transpose();
 }
@@ -166,7 +168,6 @@ Level solve_level(const Matrix36& j, const Vector3& dx, const Matrix36* a_eq,
         filtered_pinv(jn, cfg.damping_max, cfg.singular_value_threshold, min_sigma, damped);
     if (first) {
       best.min_sigma = min_sigma;
-      best.damped = damped;
     }
     const JointVector a = n * (jn_pinv * dx);
     const JointVector b = p - n * (jn_pinv * (j * p));
@@ -178,6 +179,7 @@ Level solve_level(const Matrix36& j, const Vector3& dx, const Matrix36* a_eq,
         best.dq = cand;
         best.outcome.residual = r;
         best.outcome.scale = sc.s;
+        best.damped = damped;  // the chosen candidate's pseudo-inverse
       }
       if (sc.s >= 1.0) {
         break;  // the whole task fits with this set of joints

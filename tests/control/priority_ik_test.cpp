@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <alloc_counter.hpp>
 #include <cmath>
@@ -373,6 +374,74 @@ TEST(PriorityIk, StylusTurnIntoTheWristLimitLeavesTheTipInTheController) {
       EXPECT_GT(moved, 1e-3);  // the former solver bends the tip off by millimetres
     }
   }
+}
+
+// When even the tip's demand is infeasible, the tip stops in the infeasible direction only: with
+// four joints held at their limits (a zero-width box) the two free joints give the tip the least-
+// squares part of the demand (the residual is orthogonal to every direction they can move the tip
+// in), not a scaled-down copy of it nor a drift elsewhere.
+TEST(PriorityIk, AnInfeasibleTipDemandStopsOnlyInTheInfeasibleDirection) {
+  const SerialChain chain(robots::puma560_like());
+  const PriorityIk ik(PriorityIkConfig{});
+  const JointVector q = nominal_configuration(chain);
+  const Matrix6 jac = chain.jacobian(q);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0.0, 1.0);
+  double worst_orthogonality = 0.0;
+  double worst_gain = 0.0;
+  int checked = 0;
+  for (int a = 0; a < kSlaveJoints; ++a) {
+    for (int b = a + 1; b < kSlaveJoints; ++b) {
+      // The pair's own singular values (an oracle apart from the solver): a pair with one below
+      // the damping threshold (but not zero: joint 6 does not move the tip at all) is damped
+      // least squares, not exact; it is left out.
+      Eigen::Matrix<double, 3, 2> pair;
+      pair << jac.block<3, 1>(0, a), jac.block<3, 1>(0, b);
+      const Eigen::JacobiSVD<Eigen::Matrix<double, 3, 2>> svd(pair);
+      const double s2 = svd.singularValues()[1];
+      if (s2 > 1e-9 && s2 < PriorityIkConfig{}.singular_value_threshold) {
+        continue;
+      }
+      JointStepBounds box = step_bounds(limits_of(chain), q, kDt);
+      for (int i = 0; i < kSlaveJoints; ++i) {
+        if (i != a && i != b) {
+          box.lower[i] = 0.0;
+          box.upper[i] = 0.0;
+        }
+      }
+      for (int n = 0; n < 10; ++n) {
+        Vector3 dp(g(rng), g(rng), g(rng));
+        dp *= 2e-5 / dp.norm();  // 20 um: well inside the free joints' velocity limits
+        Vector6 dx;
+        dx << dp, Vector3::Zero();
+        const PriorityIkResult r = ik.solve(jac, dx, box);
+        EXPECT_TRUE(r.tip.limited);
+        const Vector3 residual = jac.topRows<3>() * r.dq - dp;
+        for (const int j : {a, b}) {
+          const Vector3 col = jac.block<3, 1>(0, j);
+          if (col.norm() > 1e-9) {
+            worst_orthogonality = std::max(worst_orthogonality,
+                                           std::abs(col.dot(residual)) / (col.norm() * dp.norm()));
+          }
+        }
+        for (int i = 0; i < kSlaveJoints; ++i) {
+          if (i != a && i != b) {
+            ASSERT_EQ(r.dq[i], 0.0);
+          }
+        }
+        // What the tip did is the demand's projection: never more than the demand.
+        worst_gain = std::max(worst_gain, (jac.topRows<3>() * r.dq).norm() / dp.norm());
+        ++checked;
+      }
+    }
+  }
+  std::printf(
+      "two free joints, %d cases: residual vs the free tip directions, worst |cos| %.3g; "
+      "achieved / demanded at most %.4f\n",
+      checked, worst_orthogonality, worst_gain);
+  EXPECT_GE(checked, 100);
+  EXPECT_LE(worst_orthogonality, 1e-6);
+  EXPECT_LE(worst_gain, 1.0 + 1e-9);
 }
 
 }  // namespace
