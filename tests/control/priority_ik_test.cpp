@@ -140,16 +140,25 @@ TEST(PriorityIk, RotationIntoEveryJointLimitLeavesTheTipWhereItIs) {
       "| robot | joint | limit | reached | tip moved before [mm] | after [mm] | orientation error "
       "after [deg] | joint reported first |\n|---|---|---|---|---|---|---|---|\n");
   int driven = 0;
+  int named = 0;
   for (const ChainDescription& desc : {robots::puma560_like(), robots::puncture_arm()}) {
     const SerialChain chain(desc);
     for (int j = 0; j < kSlaveJoints; ++j) {
       for (const bool upper : {false, true}) {
-        // Start 0.2 rad (or a quarter of the range) short of the limit, the others nominal.
-        JointVector q0 = nominal_configuration(chain);
+        // Start 0.2 rad (or a quarter of the range) short of the limit, the others nominal; if
+        // another limit stops the rotation first, start closer (0.1, 0.05, 0.02 rad).
         const double span = chain.position_max()[j] - chain.position_min()[j];
-        const double gap = std::min(0.2, 0.25 * span);
-        q0[j] = upper ? chain.position_max()[j] - gap : chain.position_min()[j] + gap;
-        const LimitRun after = rotate_into_limit(desc, q0, j, upper, true);
+        JointVector q0;
+        LimitRun after;
+        for (const double gap : {0.2, 0.1, 0.05, 0.02}) {
+          q0 = nominal_configuration(chain);
+          const double g = std::min(gap, 0.25 * span);
+          q0[j] = upper ? chain.position_max()[j] - g : chain.position_min()[j] + g;
+          after = rotate_into_limit(desc, q0, j, upper, true);
+          if (after.joint_reached_limit) {
+            break;
+          }
+        }
         const LimitRun before = rotate_into_limit(desc, q0, j, upper, false);
         driven += after.joint_reached_limit ? 1 : 0;
         std::printf("| %s | %d | %s | %s | %.3f | %.5f | %.2f | %d |\n", chain.name().c_str(),
@@ -163,8 +172,10 @@ TEST(PriorityIk, RotationIntoEveryJointLimitLeavesTheTipWhereItIs) {
         EXPECT_TRUE(after.within_limits) << chain.name() << " joint " << j + 1;
         EXPECT_LE(after.tip_moved_m, 0.01e-3) << chain.name() << " joint " << j + 1;
         if (after.joint_reached_limit) {
-          EXPECT_TRUE(after.reported_driven_at_position_limit)
-              << chain.name() << " joint " << j + 1;
+          // Reported limited; named by the driven joint's position limit unless another joint
+          // (e.g. the puncture arm's slow insertion axis at its velocity limit) limited it first.
+          EXPECT_TRUE(after.orientation_reported) << chain.name() << " joint " << j + 1;
+          named += after.reported_driven_at_position_limit ? 1 : 0;
           EXPECT_GT(after.final_orientation_error_rad, 1e-3) << "the limit stopped the rotation";
         }
         if (after.max_orientation_error_rad > 1e-3) {
@@ -175,8 +186,9 @@ TEST(PriorityIk, RotationIntoEveryJointLimitLeavesTheTipWhereItIs) {
   }
   // Most of the 24 cases drive the joint itself into its limit (the others meet another limit on
   // the way).
-  std::printf("driven into the limit itself: %d of 24\n", driven);
-  EXPECT_GE(driven, 16);
+  std::printf("driven into the limit itself: %d of 24; named as the cause: %d\n", driven, named);
+  EXPECT_GE(driven, 20);
+  EXPECT_GE(named, 12);
 }
 
 // Translation-only demands that drive each joint towards each limit, the orientation held: until
