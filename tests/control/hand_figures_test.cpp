@@ -43,11 +43,11 @@ TeleopControllerConfig config_of(const FilterConfig& filter, double latency_s) {
   return c;
 }
 
-/// Tremor, lag and rms: three generated 10 s hands, engaged after 1 s (the filter runs from the
-/// start), figures from 0.2 s after engagement.
-void hand_figures(const TeleopControllerConfig& c, Row& row) {
+/// Tremor, lag and rms: three generated 10 s hands (seeds first_seed..first_seed + 2), engaged
+/// after 1 s (the filter runs from the start), figures from 0.2 s after engagement.
+void hand_figures(const TeleopControllerConfig& c, Row& row, unsigned first_seed = 1) {
   constexpr int kSeeds = 3;
-  for (unsigned seed = 1; seed <= kSeeds; ++seed) {
+  for (unsigned seed = first_seed; seed < first_seed + kSeeds; ++seed) {
     test::TremorSpec spec;
     spec.seed = seed;
     const test::HandRecording rec = test::make_hand_recording(10.0, spec);
@@ -248,6 +248,32 @@ TEST(HandFigures, EveryShippedFilterWithAndWithoutCompensation) {
   // (the drifting tremor) and the engagement on a hand already at full speed.
   EXPECT_LE(canceller_on.worst_window_db, -18.0);
   EXPECT_LE(canceller_on.paper_cold_max_mm, 0.1);
+}
+
+// The same tremor figures on twelve other generated hands (seeds 4-15, in fours of three): how
+// far the targets above generalise. Reported in docs/performance.md; guarded loosely (the margins
+// are thin: the targets are missed by up to 0.3 dB and 0.007 mm on some of these hands).
+TEST(HandFigures, TheCancellerOnOtherGeneratedHands) {
+  std::printf(
+      "| hands (seeds) | tremor 8-12 Hz off / on [dB] | rms cmd vs voluntary, off [mm] | rms meas "
+      "vs voluntary, on [mm] |\n|---|---|---|---|\n");
+  FilterConfig f;
+  f.kind = FilterKind::kTremorCanceller;
+  const double latency_s = 0.00258;  // as identified in the test above
+  double worst_db = -100.0;
+  double worst_rms = 0.0;
+  for (const unsigned first : {4U, 7U, 10U, 13U}) {
+    Row off;
+    Row on;
+    hand_figures(config_of(f, 0.0), off, first);
+    hand_figures(config_of(f, latency_s), on, first);
+    std::printf("| %u-%u | %.1f / %.1f | %.4f | %.4f |\n", first, first + 2, off.attenuation_db,
+                on.attenuation_db, off.command_rms_mm, on.measured_rms_mm);
+    worst_db = std::max(worst_db, on.attenuation_db);
+    worst_rms = std::max({worst_rms, off.command_rms_mm, on.measured_rms_mm});
+  }
+  EXPECT_LE(worst_db, -19.0);
+  EXPECT_LE(worst_rms, 0.08);
 }
 
 }  // namespace
