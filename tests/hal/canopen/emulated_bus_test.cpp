@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -31,7 +32,17 @@ struct EmulatedRig {
   std::vector<hal::sim::OpenedCanChannel> opened;
   std::unique_ptr<co::DriveSystem> system;
 
-  explicit EmulatedRig(hal::Clock& clock) {
+  /// `lenient`: supervision timeouts of seconds, for the real-clock tests: a loaded machine may
+  /// deschedule this process for longer than the default timeouts (150 ms master heartbeat, 100 ms
+  /// SDO). What those tests check is that the bus follows without a thread; the supervision has
+  /// SimClock tests of its own.
+  explicit EmulatedRig(hal::Clock& clock, bool lenient = false) {
+    if (lenient) {
+      config.drive_master_timeout_ms = 5000;
+      config.heartbeat_timeout_ms = 5000;
+      config.sdo_timeout_ms = 5000;
+      config.enable_timeout_ms = 5000;
+    }
     co::ChannelMap map;
     for (auto& b : config.buses) {
       b.interface = "mem-" + b.name;
@@ -107,9 +118,16 @@ double ramp(EmulatedRig& rig, hal::Clock& clock, int cycles, double step) {
   rig.system->enable();
   std::array<double, 6> target = kHome;
   hal::TimeNs next = clock.now_ns();
-  for (int c = 0; c < cycles; ++c) {
-    next += 1'000'000;
+  // A cycle that is late (on the real clock: this process was descheduled) starts a new grid
+  // instead of catching up with back-to-back cycles, in which the motors would get no time: with
+  // the catch-up, a 200 ms stall injected mid-ramp left the joints 5.3 mrad short at the end (the
+  // hold's 30 cycles ran within a millisecond), as a loaded machine once did to this test.
+  auto next_cycle = [&] {
+    next = std::max(next + 1'000'000, clock.now_ns());
     clock.sleep_until_ns(next);
+  };
+  for (int c = 0; c < cycles; ++c) {
+    next_cycle();
     (void)rig.system->read_feedback();
     for (double& t : target) {
       t += step;
@@ -117,8 +135,7 @@ double ramp(EmulatedRig& rig, hal::Clock& clock, int cycles, double step) {
     (void)rig.system->write_commands(target);
   }
   for (int c = 0; c < 30; ++c) {  // hold: the motors settle (delay, lag)
-    next += 1'000'000;
-    clock.sleep_until_ns(next);
+    next_cycle();
     (void)rig.system->read_feedback();
     (void)rig.system->write_commands(target);
   }
@@ -153,14 +170,14 @@ TEST(EmulatedBus, TheChannelHostsTheDrivesWhenTheClockTakesNoHook) {
 
 TEST(EmulatedBus, FollowsOnTheRealClockWithoutAThread) {
   hal::MonotonicClock clock;
-  EmulatedRig rig(clock);
+  EmulatedRig rig(clock, true);
   EXPECT_FALSE(rig.opened[0].emulated->clock_hosted());
   EXPECT_LT(ramp(rig, clock, 100, 1e-4), 1e-5);
 }
 
 TEST(EmulatedBus, ReceivingPollsTheDrivesWithoutAllocating) {
   hal::MonotonicClock clock;
-  EmulatedRig rig(clock);
+  EmulatedRig rig(clock, true);
   rig.system->configure();
   rig.system->enable();
   std::array<double, 6> target = kHome;
