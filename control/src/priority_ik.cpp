@@ -268,7 +268,8 @@ PriorityIkResult PriorityIk::solve(const Matrix6& jac, const Vector6& dx,
   // are met exactly and undamped by J^-1 dx; if that lies inside the box it is the solution.
   // sigma_min(J) >= 1 / |J^-1|_F (the Frobenius norm bounds the spectral one).
   const Eigen::PartialPivLU<Matrix6> lu(jac);
-  if (std::abs(lu.determinant()) > 0.0) {
+  r.manipulability = std::abs(lu.determinant());
+  if (r.manipulability > 0.0) {
     const Matrix6 inv = lu.inverse();
     const double sigma_bound = 1.0 / inv.norm();
     if (std::isfinite(sigma_bound) && sigma_bound >= config_.singular_value_threshold) {

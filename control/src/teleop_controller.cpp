@@ -246,7 +246,7 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
     // the limits after it only guard (they act on nothing the solver returns).
     const PriorityIkResult pr = priority_ik_.solve(jac, dx, step_bounds(limits_, q_int_, dt));
     dq = pr.dq;
-    out.manipulability = std::abs(jac.determinant());
+    out.manipulability = pr.manipulability;
     out.flags.near_singular = out.manipulability < config_.manipulability_threshold;
     out.damping = pr.damped ? config_.ik_damping_max : 0.0;
     out.tip_outcome = pr.tip;

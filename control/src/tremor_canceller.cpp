@@ -83,7 +83,6 @@ TremorEstimator::TremorEstimator(const TremorModelConfig& c)
       w_min_(0.0),
       w_max_(0.0),
       r_(0.0),
-      amp_max_(0.0),
       amplitude_m_(0.0),
       attack_gain_(0.0),
       release_gain_(0.0),
@@ -94,7 +93,6 @@ TremorEstimator::TremorEstimator(const TremorModelConfig& c)
   w_min_ = kTwoPi * c.band_min_hz;
   w_max_ = kTwoPi * c.band_max_hz;
   r_ = c.noise_m * c.noise_m;
-  amp_max_ = kMaxAmplitudeRatio * c.amplitude_m;
   amplitude_m_ = c.amplitude_m;
   attack_gain_ = c.envelope_attack_s > 0.0 ? t_ / c.envelope_attack_s : 0.0;
   release_gain_ = t_ / kEnvelopeReleaseS;
@@ -159,9 +157,10 @@ double TremorEstimator::update(double y) noexcept {
   // The tremor estimate is bounded to kMaxAmplitudeRatio times the envelope (at most times the
   // expected amplitude): a voluntary motion the white-jerk model does not explain (a fast reach)
   // must not be taken for a large tremor, and the EKF's linearisation in w would not survive it.
+  const double amp_max = kMaxAmplitudeRatio * amplitude_m_;
   const double cap = attack_gain_ > 0.0 ? std::clamp(kMaxAmplitudeRatio * envelope_,
-                                                     kCapFloor * amplitude_m_, amp_max_)
-                                        : amp_max_;
+                                                     kCapFloor * amplitude_m_, amp_max)
+                                        : amp_max;
   const double amp = std::hypot(post_[3], post_[4]);
   if (amp > cap) {
     post_[3] *= cap / amp;

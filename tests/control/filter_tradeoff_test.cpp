@@ -69,33 +69,10 @@ Figures measure(const FilterConfig& config) {
   return mean;
 }
 
-std::string label(const FilterConfig& c) {
-  char text[96];
-  switch (c.kind) {
-    case FilterKind::kMovingAverage:
-      std::snprintf(text, sizeof(text), "moving_average order %d", c.moving_average_order);
-      break;
-    case FilterKind::kButterworth:
-      std::snprintf(text, sizeof(text), "butterworth %g Hz", c.butterworth_cutoff_hz);
-      break;
-    case FilterKind::kOneEuro:
-      std::snprintf(text, sizeof(text), "one_euro %g Hz, beta %g", c.one_euro_min_cutoff_hz,
-                    c.one_euro_beta);
-      break;
-    case FilterKind::kTremorCanceller:
-      std::snprintf(text, sizeof(text), "tremor_canceller (defaults)");
-      break;
-    case FilterKind::kNone:
-      std::snprintf(text, sizeof(text), "none");
-      break;
-  }
-  return text;
-}
-
 Figures measure_and_print(const FilterConfig& c) {
   const Figures f = measure(c);
-  std::printf("| %-34s | %6.1f dB | %6.1f ms | %6.3f mm |\n", label(c).c_str(), f.attenuation_db,
-              f.lag_ms, f.rms_mm);
+  std::printf("| %-34s | %6.1f dB | %6.1f ms | %6.3f mm |\n", test::filter_label(c).c_str(),
+              f.attenuation_db, f.lag_ms, f.rms_mm);
   return f;
 }
 

@@ -163,33 +163,15 @@ Row measure(const FilterConfig& filter, double latency_s) {
   return row;
 }
 
-std::string label(const FilterConfig& c) {
-  char text[64];
-  switch (c.kind) {
-    case FilterKind::kMovingAverage:
-      std::snprintf(text, sizeof(text), "moving_average %d", c.moving_average_order);
-      break;
-    case FilterKind::kButterworth:
-      std::snprintf(text, sizeof(text), "butterworth %g Hz", c.butterworth_cutoff_hz);
-      break;
-    case FilterKind::kOneEuro:
-      std::snprintf(text, sizeof(text), "one_euro (defaults)");
-      break;
-    case FilterKind::kTremorCanceller:
-      std::snprintf(text, sizeof(text), "tremor_canceller (defaults)");
-      break;
-    case FilterKind::kNone:
-      std::snprintf(text, sizeof(text), "none");
-      break;
-  }
-  return text;
+/// The servo path's latency [s], identified from an uncompensated run (no filter, cone, k = 1).
+double servo_latency_s() {
+  const test::HandLoopTrace probe = test::run_hand_loop(
+      config_of(FilterConfig{}, 0.0), test::as_recording(test::paper_trajectories()[2]));
+  return test::identified_plant_latency(probe, 1000.0);
 }
 
 TEST(HandFigures, EveryShippedFilterWithAndWithoutCompensation) {
-  // The servo path's latency, identified from an uncompensated run (no filter, cone, k = 1).
-  const test::HandLoopTrace probe = test::run_hand_loop(
-      config_of(FilterConfig{}, 0.0), test::as_recording(test::paper_trajectories()[2]));
-  const double latency_s = test::identified_plant_latency(probe, 1000.0);
+  const double latency_s = servo_latency_s();
   std::printf("servo latency identified from an uncompensated run: %.3f ms\n\n", latency_s * 1e3);
   std::printf(
       "| filter | compensation | tremor 8-12 Hz [dB] | lag cmd / meas [ms] | rms vs voluntary "
@@ -215,9 +197,9 @@ TEST(HandFigures, EveryShippedFilterWithAndWithoutCompensation) {
       std::printf(
           "| %s | %s | %.1f | %.2f / %.2f | %.4f / %.4f | %.4f / %.4f | %.3f | %s | %.1f | %.4f | "
           "%.4f | %.4f |\n",
-          label(f).c_str(), on ? "on" : "off", r.attenuation_db, r.lag_ms, r.measured_lag_ms,
-          r.command_rms_mm, r.measured_rms_mm, r.overshoot_mm, r.measured_overshoot_mm,
-          r.fast_overshoot_mm,
+          test::filter_label(f).c_str(), on ? "on" : "off", r.attenuation_db, r.lag_ms,
+          r.measured_lag_ms, r.command_rms_mm, r.measured_rms_mm, r.overshoot_mm,
+          r.measured_overshoot_mm, r.fast_overshoot_mm,
           r.converge_s < 0.0 ? "never" : (std::to_string(r.converge_s).substr(0, 3)).c_str(),
           r.worst_window_db, r.rest_added_mm, r.paper_max_mm, r.paper_cold_max_mm);
       if (f.kind == FilterKind::kTremorCanceller) {
@@ -259,7 +241,7 @@ TEST(HandFigures, TheCancellerOnOtherGeneratedHands) {
       "vs voluntary, on [mm] |\n|---|---|---|---|\n");
   FilterConfig f;
   f.kind = FilterKind::kTremorCanceller;
-  const double latency_s = 0.00258;  // as identified in the test above
+  const double latency_s = servo_latency_s();
   double worst_db = -100.0;
   double worst_rms = 0.0;
   for (const unsigned first : {4U, 7U, 10U, 13U}) {

@@ -9,9 +9,13 @@
 #include <cmath>
 #include <complex>
 #include <cstddef>
+#include <cstdio>
 #include <numbers>
 #include <random>
+#include <string>
 #include <vector>
+
+#include "teleop/control/vector_filter.hpp"
 
 namespace teleop::control::test {
 
@@ -152,6 +156,30 @@ inline double least_squares_delay(const std::vector<double>& x, const std::vecto
     frac = den > 0.0 ? 0.5 * (a - c) / den : 0.0;
   }
   return (static_cast<double>(best) - max_shift + frac) / rate_hz;
+}
+
+/// A filter's name and parameters for the printed tables.
+inline std::string filter_label(const FilterConfig& c) {
+  char text[96];
+  switch (c.kind) {
+    case FilterKind::kMovingAverage:
+      std::snprintf(text, sizeof(text), "moving_average order %d", c.moving_average_order);
+      break;
+    case FilterKind::kButterworth:
+      std::snprintf(text, sizeof(text), "butterworth %g Hz", c.butterworth_cutoff_hz);
+      break;
+    case FilterKind::kOneEuro:
+      std::snprintf(text, sizeof(text), "one_euro %g Hz, beta %g", c.one_euro_min_cutoff_hz,
+                    c.one_euro_beta);
+      break;
+    case FilterKind::kTremorCanceller:
+      std::snprintf(text, sizeof(text), "tremor_canceller (defaults)");
+      break;
+    case FilterKind::kNone:
+      std::snprintf(text, sizeof(text), "none");
+      break;
+  }
+  return text;
 }
 
 }  // namespace teleop::control::test

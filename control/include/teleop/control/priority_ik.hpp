@@ -72,7 +72,8 @@ struct PriorityIkResult {
   /// Smallest singular value of J1 [m/rad]; on the fast path (J^-1 dx inside the box) a lower
   /// bound of J's: 1 / |J^-1|_F.
   double min_singular_value{0.0};
-  bool damped{false};  ///< a singular value below the threshold was damped
+  double manipulability{0.0};  ///< |det J| (from the solver's own LU factorisation)
+  bool damped{false};          ///< a singular value below the threshold was damped
 };
 
 /// The solver (see the file comment).

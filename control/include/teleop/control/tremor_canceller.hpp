@@ -102,7 +102,6 @@ class TremorEstimator {
   double w_min_;         ///< [rad/s]
   double w_max_;         ///< [rad/s]
   double r_;             ///< measurement noise variance [m^2]
-  double amp_max_;       ///< largest tremor estimate [m]
   double amplitude_m_;   ///< expected tremor amplitude [m]
   double attack_gain_;   ///< envelope rise per sample (T / attack; 0: no envelope)
   double release_gain_;  ///< envelope fall per sample (T / release)
