@@ -24,6 +24,17 @@ bool PdoMapping::add(PdoEntry entry) noexcept {
 
 void pack_bits(std::span<std::uint8_t> data, int bit_offset, int bits,
                std::uint32_t value) noexcept {
+  // Byte-aligned whole bytes inside the frame (every mapping we produce): little endian, a byte at
+  // a time. Anything else goes bit by bit.
+  if (bit_offset >= 0 && bits > 0 && bits <= 32 && bit_offset % 8 == 0 && bits % 8 == 0 &&
+      static_cast<std::size_t>((bit_offset + bits) / 8) <= data.size()) {
+    const auto first = static_cast<std::size_t>(bit_offset / 8);
+    for (int b = 0; b < bits / 8; ++b) {
+      data[first + static_cast<std::size_t>(b)] =
+          static_cast<std::uint8_t>(value >> static_cast<unsigned>(8 * b));
+    }
+    return;
+  }
   for (int i = 0; i < bits; ++i) {
     const int bit = bit_offset + i;
     const auto byte = static_cast<std::size_t>(bit / 8);
@@ -41,6 +52,15 @@ void pack_bits(std::span<std::uint8_t> data, int bit_offset, int bits,
 
 std::uint32_t unpack_bits(std::span<const std::uint8_t> data, int bit_offset, int bits) noexcept {
   std::uint32_t value = 0;
+  if (bit_offset >= 0 && bits > 0 && bits <= 32 && bit_offset % 8 == 0 && bits % 8 == 0 &&
+      static_cast<std::size_t>((bit_offset + bits) / 8) <= data.size()) {
+    const auto first = static_cast<std::size_t>(bit_offset / 8);
+    for (int b = 0; b < bits / 8; ++b) {
+      value |= static_cast<std::uint32_t>(data[first + static_cast<std::size_t>(b)])
+               << static_cast<unsigned>(8 * b);
+    }
+    return value;
+  }
   for (int i = 0; i < bits && i < 32; ++i) {
     const int bit = bit_offset + i;
     const auto byte = static_cast<std::size_t>(bit / 8);

@@ -1,10 +1,30 @@
 #include "teleop/hal/sim/object_dictionary.hpp"
 
+#include <algorithm>
+
 #include "teleop/hal/canopen/sdo.hpp"
 
 namespace teleop::hal::sim {
 
 namespace abort = hal::canopen::sdo_abort;
+
+namespace {
+
+/// Sort key of an entry: index, then sub-index.
+constexpr std::uint32_t key_of(std::uint16_t index, std::uint8_t sub) noexcept {
+  return (static_cast<std::uint32_t>(index) << 8U) | sub;
+}
+
+bool key_less(const OdEntry& e, std::uint32_t key) noexcept {
+  return key_of(e.index, e.sub) < key;
+}
+
+/// Slot of `key` in a table of `mask` + 1 slots (Fibonacci hashing).
+std::size_t slot_of(std::uint32_t key, std::size_t mask) noexcept {
+  return static_cast<std::size_t>((key * 2654435769U) >> 16U) & mask;
+}
+
+}  // namespace
 
 void ObjectDictionary::add(std::uint16_t index, std::uint8_t sub, std::uint8_t size, Access access,
                            std::uint32_t value, bool mappable, bool is_signed) {
@@ -18,7 +38,15 @@ void ObjectDictionary::add(std::uint16_t index, std::uint8_t sub, std::uint8_t s
   e.value = value;
   e.default_value = value;
   e.communication = index >= 0x1000 && index < 0x2000;
-  entries_.push_back(e);
+  // Kept sorted (has_index() is a binary search) and hashed (find() is a probe or two: simulated
+  // runs look up several entries per PDO per cycle).
+  const std::uint32_t key = key_of(index, sub);
+  auto at = std::lower_bound(entries_.begin(), entries_.end(), key, key_less);
+  if (at != entries_.end() && key_of(at->index, at->sub) == key) {
+    return;  // added again: the first definition stays (as lookups always found it)
+  }
+  entries_.insert(at, e);
+  rebuild_slots();
 }
 
 ObjectDictionary::Callbacks* ObjectDictionary::callbacks(std::uint16_t index) {
@@ -48,31 +76,52 @@ void ObjectDictionary::set_hook(std::uint16_t index, OdWriteHook hook) {
   callbacks(index)->hook = std::move(hook);
 }
 
-OdEntry* ObjectDictionary::find(std::uint16_t index, std::uint8_t sub) noexcept {
-  for (OdEntry& e : entries_) {
-    if (e.index == index && e.sub == sub) {
-      return &e;
+void ObjectDictionary::rebuild_slots() {
+  std::size_t size = 16;
+  while (size < 2 * entries_.size()) {
+    size *= 2;
+  }
+  slots_.assign(size, kNoSlot);
+  for (std::size_t i = 0; i < entries_.size(); ++i) {
+    std::size_t at = slot_of(key_of(entries_[i].index, entries_[i].sub), size - 1);
+    while (slots_[at] != kNoSlot) {
+      at = (at + 1) & (size - 1);
+    }
+    slots_[at] = static_cast<std::uint32_t>(i);
+  }
+}
+
+std::size_t ObjectDictionary::position(std::uint16_t index, std::uint8_t sub) const noexcept {
+  if (slots_.empty()) {
+    return entries_.size();
+  }
+  // Open addressing, linear probing; the table is at most half full, so a miss ends soon.
+  const std::uint32_t key = key_of(index, sub);
+  const std::size_t mask = slots_.size() - 1;
+  for (std::size_t at = slot_of(key, mask);; at = (at + 1) & mask) {
+    const std::uint32_t i = slots_[at];
+    if (i == kNoSlot) {
+      return entries_.size();
+    }
+    if (key_of(entries_[i].index, entries_[i].sub) == key) {
+      return i;
     }
   }
-  return nullptr;
+}
+
+OdEntry* ObjectDictionary::find(std::uint16_t index, std::uint8_t sub) noexcept {
+  const std::size_t i = position(index, sub);
+  return i < entries_.size() ? &entries_[i] : nullptr;
 }
 
 const OdEntry* ObjectDictionary::find(std::uint16_t index, std::uint8_t sub) const noexcept {
-  for (const OdEntry& e : entries_) {
-    if (e.index == index && e.sub == sub) {
-      return &e;
-    }
-  }
-  return nullptr;
+  const std::size_t i = position(index, sub);
+  return i < entries_.size() ? &entries_[i] : nullptr;
 }
 
 bool ObjectDictionary::has_index(std::uint16_t index) const noexcept {
-  for (const OdEntry& e : entries_) {
-    if (e.index == index) {
-      return true;
-    }
-  }
-  return false;
+  auto at = std::lower_bound(entries_.begin(), entries_.end(), key_of(index, 0), key_less);
+  return at != entries_.end() && at->index == index;
 }
 
 std::uint32_t ObjectDictionary::sdo_read(std::uint16_t index, std::uint8_t sub,

@@ -6,7 +6,7 @@ teleop_add_test(NAME canopen_codec_test SOURCES codec_test.cpp cia402_test.cpp n
                 DEPS ${canopen_deps} LABELS unit)
 teleop_add_test(NAME canopen_budget_test SOURCES bus_budget_test.cpp
                 DEPS ${canopen_deps} LABELS unit)
-teleop_add_test(NAME canopen_sdo_test SOURCES sdo_test.cpp
+teleop_add_test(NAME canopen_sdo_test SOURCES sdo_test.cpp object_dictionary_test.cpp
                 DEPS ${canopen_deps} LABELS unit)
 teleop_add_test(NAME canopen_drive_system_test
                 SOURCES drive_system_test.cpp drive_faults_test.cpp drive_fd_test.cpp

@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
+#include <span>
 
 #include "teleop/hal/canopen/drive_config.hpp"
 #include "teleop/hal/canopen/emcy.hpp"
@@ -136,6 +138,43 @@ TEST(PdoCodec, PacksAndUnpacksAtBitOffsets) {
   EXPECT_EQ(co::unpack_bits(data, 32, 16), 0x0637U);
   EXPECT_EQ(co::sign_extend(0xFF, 8), -1);
   EXPECT_EQ(co::sign_extend(0x7F, 8), 127);
+}
+
+// Every offset and width (aligned ones take the byte path, the others go bit by bit) against a
+// bit-level reading of CiA 301's rule: bit i of a mapped value is bit (offset + i) of the frame,
+// counted from bit 0 of byte 0; bits past the frame are not written and read as 0.
+TEST(PdoCodec, PackAndUnpackMatchTheBitLevelRuleAtEveryOffsetAndWidth) {
+  std::mt19937 rng(7);
+  for (int offset = 0; offset <= 64; ++offset) {
+    for (int bits = 1; bits <= 32; ++bits) {
+      for (const std::size_t len : {std::size_t{8}, std::size_t{5}}) {
+        const std::uint32_t value = rng();
+        std::array<std::uint8_t, 8> before{};
+        for (auto& b : before) {
+          b = static_cast<std::uint8_t>(rng());
+        }
+        std::array<std::uint8_t, 8> data = before;
+        co::pack_bits(std::span<std::uint8_t>(data.data(), len), offset, bits, value);
+        std::array<std::uint8_t, 8> expected = before;
+        std::uint32_t readable = 0;
+        for (int i = 0; i < bits; ++i) {
+          const auto byte = static_cast<std::size_t>((offset + i) / 8);
+          if (byte >= len) {
+            break;
+          }
+          const int bit = (offset + i) % 8;
+          const bool set = ((value >> i) & 1U) != 0;
+          expected[byte] = static_cast<std::uint8_t>(set ? expected[byte] | (1U << bit)
+                                                         : expected[byte] & ~(1U << bit));
+          readable |= (set ? 1U : 0U) << i;
+        }
+        ASSERT_EQ(data, expected) << "offset " << offset << " bits " << bits << " len " << len;
+        ASSERT_EQ(co::unpack_bits(std::span<const std::uint8_t>(data.data(), len), offset, bits),
+                  readable)
+            << "offset " << offset << " bits " << bits << " len " << len;
+      }
+    }
+  }
 }
 
 TEST(PdoLayout, DefaultCarriesOnlyPositionsCyclically) {

@@ -2,6 +2,7 @@
 // Object dictionary of one emulated drive: typed entries with access rights, SDO read/write with
 // the CiA 301 abort codes (unknown object / sub-index, read-only, write-only, wrong size, value
 // range, not mappable).
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -72,10 +73,15 @@ class ObjectDictionary {
     OdWriteCheck check;
     OdWriteHook hook;
   };
+  static constexpr std::uint32_t kNoSlot = 0xFFFFFFFFU;
+  void rebuild_slots();
+  /// Position of the entry in entries_, entries_.size() when missing.
+  [[nodiscard]] std::size_t position(std::uint16_t index, std::uint8_t sub) const noexcept;
   Callbacks* callbacks(std::uint16_t index);
   const Callbacks* callbacks(std::uint16_t index) const noexcept;
 
-  std::vector<OdEntry> entries_;
+  std::vector<OdEntry> entries_;      ///< sorted by index, then sub-index
+  std::vector<std::uint32_t> slots_;  ///< hash table of positions in entries_ (kNoSlot: empty)
   std::vector<Callbacks> callbacks_;
 };
 
