@@ -2,7 +2,6 @@
 #include "teleop/control/priority_ik.hpp"
 
 #include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -51,6 +50,48 @@ Matrix63 filtered_pinv(const Matrix36& m, double lambda_max, double sigma0, doub
     g[i] = 1.0 / (s2 + lambda2);
   }
   return m.transpose() * es.eigenvectors() * g.asDiagonal() * es.eigenvectors().transpose();
+}
+
+/// Inverse of `a` by Gauss-Jordan elimination with partial pivoting, done as column operations on
+/// a^T so that each one runs down a contiguous column (inv(a) = inv(a^T)^T). Eigen's
+/// PartialPivLU::inverse() takes its blocked general-size path for 6x6: 2.5x slower, a fifth of
+/// the whole control step. Returns |det a|; 0 (and `inv` unspecified) when a pivot is exactly 0.
+double invert(const Matrix6& a, Matrix6& inv) noexcept {
+  Matrix6 m = a.transpose();
+  Matrix6 x = Matrix6::Identity();
+  double det = 1.0;
+  for (int c = 0; c < 6; ++c) {
+    int p = c;
+    for (int r = c + 1; r < 6; ++r) {
+      if (std::abs(m(c, r)) > std::abs(m(c, p))) {
+        p = r;
+      }
+    }
+    const double pivot = m(c, p);
+    if (pivot == 0.0) {
+      return 0.0;
+    }
+    if (p != c) {
+      m.col(p).swap(m.col(c));
+      x.col(p).swap(x.col(c));
+    }
+    det *= pivot;
+    const double scale = 1.0 / pivot;
+    m.col(c) *= scale;
+    x.col(c) *= scale;
+    // Entries 0..c of m's column c are e_c now, so only its tail below c changes the others.
+    const int tail = 5 - c;
+    for (int r = 0; r < 6; ++r) {
+      if (r != c) {
+        const double f = m(c, r);
+        m.col(r).tail(tail) -= f * m.col(c).tail(tail);
+        m(c, r) = 0.0;
+        x.col(r) -= f * x.col(c);
+      }
+    }
+  }
+  inv = x.transpose();
+  return std::abs(det);
 }
 
 /// Undamped pseudo-inverse (rank cut-off only).
@@ -267,10 +308,9 @@ PriorityIkResult PriorityIk::solve(const Matrix6& jac, const Vector6& dx,
   // J1 and of J2 on J1's null space too: |J2 v| = |J v| >= sigma_min(J) for J1 v = 0), both tasks
   // are met exactly and undamped by J^-1 dx; if that lies inside the box it is the solution.
   // sigma_min(J) >= 1 / |J^-1|_F (the Frobenius norm bounds the spectral one).
-  const Eigen::PartialPivLU<Matrix6> lu(jac);
-  r.manipulability = std::abs(lu.determinant());
-  if (r.manipulability > 0.0) {
-    const Matrix6 inv = lu.inverse();
+  Matrix6 inv;
+  r.manipulability = invert(jac, inv);
+  if (r.manipulability > 0.0 && inv.allFinite()) {
     const double sigma_bound = 1.0 / inv.norm();
     if (std::isfinite(sigma_bound) && sigma_bound >= config_.singular_value_threshold) {
       const JointVector exact = inv * dx;

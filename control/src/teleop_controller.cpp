@@ -82,10 +82,20 @@ void TeleopController::take_anchor(const Vector3& master_position, const Matrix3
   anchor_.master_rotation = master_rotation;
   anchor_.slave_position = slave_pose.translation();
   anchor_.slave_rotation = slave_pose.linear();
+  anchor_.rotation_tail =
+      master_rotation.transpose() * config_.registration.transpose() * anchor_.slave_rotation;
   prev_master_filtered_ = master_position;
   prev_master_predicted_ = master_position;
   prev_desired_rotation_ = anchor_.slave_rotation;
   need_anchor_ = false;
+}
+
+const TeleopController::Kinematics& TeleopController::kinematics_at(const JointVector& q) noexcept {
+  if (!(q.array() == kinematics_.q.array()).all()) {  // NaN never compares equal: recomputed
+    kinematics_.q = q;
+    chain_.forward_and_jacobian(q, kinematics_.pose, kinematics_.jacobian);
+  }
+  return kinematics_;
 }
 
 StepOutput TeleopController::hold(bool invalid) noexcept {
@@ -96,11 +106,9 @@ StepOutput TeleopController::hold(bool invalid) noexcept {
   StepOutput out;
   out.joint_command = q_out_;
   out.increment.setZero();
-  Isometry3 tip;
-  Matrix6 jac;
-  chain_.forward_and_jacobian(q_out_, tip, jac);
-  out.commanded_pose = to_pose(tip);
-  out.manipulability = std::abs(jac.determinant());
+  const Kinematics& kin = kinematics_at(q_out_);
+  out.commanded_pose = to_pose(kin.pose);
+  out.manipulability = std::abs(kin.jacobian.determinant());
   out.flags.held = true;
   out.flags.input_invalid = invalid;
   out.flags.engaged = false;
@@ -156,9 +164,10 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   out.flags.engaged = true;
   out.master_filtered = pm;
 
-  Isometry3 x_cmd;
-  Matrix6 jac;
-  chain_.forward_and_jacobian(q_int_, x_cmd, jac);
+  // Copies: the cache is refreshed at the output below.
+  const Kinematics start = kinematics_at(q_int_);
+  const Isometry3& x_cmd = start.pose;
+  const Matrix6& jac = start.jacobian;
   const bool commanded_feedback = config_.feedback == FeedbackSource::kCommanded;
   const Isometry3 x_fb = commanded_feedback ? x_cmd : chain_.forward(in.measured_joints);
 
@@ -218,8 +227,7 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   // pole, feed-forward log(R_des,k R_des,k-1^T).
   Matrix3 r_des = anchor_.slave_rotation;
   if (!config_.lock_orientation) {
-    r_des =
-        reg * (rm * anchor_.master_rotation.transpose()) * reg.transpose() * anchor_.slave_rotation;
+    r_des = (reg * rm) * anchor_.rotation_tail;  // = R_ms (Rm Rm0^T) R_ms^T Rs0
   }
   const Vector3 eo_prev = detail::log_so3(prev_desired_rotation_ * x_fb.linear().transpose());
   const Vector3 dphi_ff = detail::log_so3(r_des * prev_desired_rotation_.transpose());
@@ -305,7 +313,7 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   q_out_ = q_new;
 
   out.joint_command = q_out_;
-  const Isometry3 x_out = chain_.forward(q_out_);
+  const Isometry3 x_out = kinematics_at(q_out_).pose;
   out.commanded_pose = to_pose(x_out);
   // Errors now (after this step): against the new command, or the measured pose this cycle.
   const Isometry3& x_now = commanded_feedback ? x_out : x_fb;

@@ -194,7 +194,19 @@ class TeleopController {
     Matrix3 master_rotation{Matrix3::Identity()};
     Vector3 slave_position{Vector3::Zero()};  ///< Xs0, base frame [m]
     Matrix3 slave_rotation{Matrix3::Identity()};
+    /// Rm0^T R_ms^T Rs0: the constant right-hand factor of R_des = R_ms Rm (Rm0^T R_ms^T Rs0).
+    Matrix3 rotation_tail{Matrix3::Identity()};
   };
+
+  /// Forward kinematics and Jacobian at `q`, kept for the next call: the pose computed for one
+  /// step's output is the next step's starting pose (the same joints, bit for bit), so each step
+  /// evaluates the chain once instead of twice.
+  struct Kinematics {
+    JointVector q{JointVector::Constant(std::numeric_limits<double>::quiet_NaN())};
+    Isometry3 pose{Isometry3::Identity()};
+    Matrix6 jacobian{Matrix6::Zero()};
+  };
+  const Kinematics& kinematics_at(const JointVector& q) noexcept;
 
   void take_anchor(const Vector3& master_position, const Matrix3& master_rotation,
                    const Isometry3& slave_pose) noexcept;
@@ -219,6 +231,7 @@ class TeleopController {
   JointVector q_int_{JointVector::Zero()};  ///< integrated command before the slave filter
   JointVector q_out_{JointVector::Zero()};  ///< command output (after the slave filter)
   Anchor anchor_{};
+  Kinematics kinematics_{};  ///< the chain at the last joints evaluated (NaN joints: none yet)
   Vector3 prev_master_filtered_{Vector3::Zero()};   ///< for the filtered difference [m]
   Vector3 prev_master_predicted_{Vector3::Zero()};  ///< the previous predicted master [m]
   Matrix3 prev_desired_rotation_{Matrix3::Identity()};
