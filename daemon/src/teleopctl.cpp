@@ -137,6 +137,10 @@ void print_status(const json& reply, std::ostream& out) {
       << num(loop.value("period_us", 0.0), 0) << " us\n";
   out << "  wake-up     p50 / p99 / max " << timing(loop.at("wake_latency")) << "\n";
   out << "  compute     p50 / p99 / max " << timing(loop.at("compute")) << "\n";
+  if (loop.contains("sample_age")) {
+    out << "  sample age  p50 / p99 / max " << timing(loop.at("sample_age"))
+        << " (master sample to the targets on the bus)\n";
+  }
   const json& e = s.at("tracking_error");
   if (e.contains("hand")) {
     const json& h = e.at("hand");

@@ -122,5 +122,44 @@ TEST(ServoLatency, ConfiguredIsUsedAsConfiguredAndOffCompensatesNothing) {
   EXPECT_LT(rms_configured, off->app().tracking().hand_measured_rms());
 }
 
+// The master sample's age when the targets leave for the bus (LoopStats::sample_age): with the
+// mock at 250 Hz and the loop at 1 kHz a sample is used by four cycles in a row, so the ages take
+// four values one period apart (the mock's phase against the loop, then +1, +2, +3 ms; simulated
+// time adds no compute time), and every cycle that sent targets from a valid sample is counted.
+TEST(SampleAge, IsTheSampleTimestampToTheSendOnEveryCycleThatSends) {
+  DaemonConfig cfg = test::default_config();
+  cfg.master.hal.rate_hz = 250.0;
+  cfg.master.stale_fault_ms = 50.0;
+  cfg.master.hal.stale_age_ms = 10.0;
+  test::AppRig rig(cfg);
+  rig.start();
+  rig.run(3.0);
+  const LoopStats s = rig.app().timing().summary();
+  std::uint64_t operational = 0;
+  for (const TelemetryRecord& r : rig.sink().records) {
+    operational += r.state == DaemonState::kReady || r.state == DaemonState::kFollowing ? 1U : 0U;
+  }
+  std::printf(
+      "sample age at 250 Hz: p50 %.1f p99 %.1f max %.1f us over %llu cycles (%llu ready or "
+      "following)\n",
+      s.sample_age.p50_us, s.sample_age.p99_us, s.sample_age.max_us,
+      static_cast<unsigned long long>(s.sample_age_count),
+      static_cast<unsigned long long>(operational));
+  EXPECT_GE(s.sample_age_count, operational);
+  EXPECT_GT(s.sample_age_count, 2500U);
+  const double phase_us = std::fmod(s.sample_age.max_us, 1000.0);
+  EXPECT_GE(s.sample_age.max_us, 3000.0);
+  EXPECT_LT(s.sample_age.max_us, 4000.0);
+  // p50: the second of the four values (bins of 10 us above 1 ms report their upper edge).
+  EXPECT_NEAR(s.sample_age.p50_us, 1000.0 + phase_us, 10.0);
+
+  DaemonConfig fast = test::default_config();
+  test::AppRig rig_fast(fast);
+  rig_fast.start();
+  rig_fast.run(1.0);
+  EXPECT_LT(rig_fast.app().timing().summary().sample_age.max_us, 1000.0)
+      << "a 1 kHz master's sample is never a period old in simulated time";
+}
+
 }  // namespace
 }  // namespace teleop::daemon

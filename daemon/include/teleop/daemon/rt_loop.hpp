@@ -13,9 +13,12 @@ namespace teleop::daemon {
 
 /// Timing statistics of the loop (written by the loop thread only).
 struct LoopTiming {
-  hal::TimeNs period_ns{1'000'000};    ///< configured period [ns]
-  TimingHistogram wake_latency;        ///< actual wake-up minus deadline
-  TimingHistogram compute;             ///< handler duration
+  hal::TimeNs period_ns{1'000'000};  ///< configured period [ns]
+  TimingHistogram wake_latency;      ///< actual wake-up minus deadline
+  TimingHistogram compute;           ///< handler duration
+  /// Age of the master sample a cycle used when its targets left for the bus (the sample's
+  /// timestamp to the return of the drive layer's send); recorded by the handler.
+  TimingHistogram sample_age;
   std::uint64_t cycles{0};             ///< cycles run
   std::uint64_t overruns{0};           ///< cycles that ended after the next deadline
   std::uint64_t skipped_deadlines{0};  ///< deadlines dropped to catch up after overruns
@@ -55,6 +58,8 @@ class RtLoop {
 
   /// Timing so far (read from the loop thread, or after run() returned).
   [[nodiscard]] const LoopTiming& timing() const noexcept { return timing_; }
+  /// Records one master sample age at send [ns] (the handler, on the loop thread).
+  void note_sample_age(hal::TimeNs age_ns) noexcept { timing_.sample_age.add(age_ns); }
 
  private:
   hal::Clock& clock_;

@@ -70,6 +70,9 @@ struct LoopStats {
   double period_us{1000.0};    ///< configured period [µs]
   TimingStats wake_latency{};  ///< wake-up latency after the absolute deadline [µs]
   TimingStats compute{};       ///< compute time of one cycle [µs]
+  /// Master sample age when the cycle's targets were sent (sample timestamp -> send) [µs].
+  TimingStats sample_age{};
+  std::uint64_t sample_age_count{0};  ///< cycles that sent targets from a valid sample
 };
 
 /// One drive as the loop reports it in the status snapshot (from hal::canopen::DriveStatus).

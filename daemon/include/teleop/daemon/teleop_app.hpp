@@ -133,6 +133,7 @@ class TeleopApp final : public CycleHandler {
                     const CycleInfo& info) noexcept;
   void update_tracking(hal::TimeNs now_ns) noexcept;
   void identify_latency(hal::TimeNs now_ns) noexcept;
+  void note_sample_age(const hal::MasterSample& sample) noexcept;
 
   void handle_commands(hal::TimeNs now_ns) noexcept;
   void check_drive_faults(const hal::canopen::CycleFeedback& fb) noexcept;

@@ -234,6 +234,15 @@ void TeleopApp::identify_latency(hal::TimeNs now_ns) noexcept {
   sent_prev_valid_ = sm_.operational();
 }
 
+// Step 6 (after the send): how old the master sample was when the targets computed from it left
+// for the bus. Counted in the cycles that sent targets (operational) from a valid sample.
+void TeleopApp::note_sample_age(const hal::MasterSample& sample) noexcept {
+  if (!stepped_this_cycle_ || sample.status != hal::MasterStatus::kOk) {
+    return;
+  }
+  loop_.note_sample_age(clock_.now_ns() - sample.timestamp_ns);
+}
+
 // The seven steps of docs/architecture.md, "The data path of one cycle".
 bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
   cycle_ = info.cycle;
@@ -244,8 +253,9 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
   const bool master_ok = judge_operator(sample, now);         // 4. commands, master, clutch
   control_step(sample, master_ok, info);                      // 5. control step, command guard
   rt_drives().write_commands(command_);                       // 6. targets, SYNC, heartbeat
-  update_tracking(now);                                       // 7. tracking, latency, status,
-  identify_latency(now);                                      //    telemetry
+  note_sample_age(sample);
+  update_tracking(now);   // 7. tracking, latency, status,
+  identify_latency(now);  //    telemetry
   publish(info, sample, fb);
   record(info, sample, fb);
   cycle_counter_.fetch_add(1, std::memory_order_release);

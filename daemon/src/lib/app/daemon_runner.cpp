@@ -71,6 +71,12 @@ void print_run_summary(const TeleopApp& app, const DaemonConfig& cfg, std::ostre
                 s.wake_latency.p99_us, s.wake_latency.max_us, s.compute.p50_us, s.compute.p99_us,
                 s.compute.max_us, static_cast<unsigned long long>(s.overruns));
   os << line;
+  std::snprintf(line, sizeof(line),
+                "summary: master sample age at send p50 %.1f us p99 %.1f us max %.1f us (%llu "
+                "cycles; sample timestamp to the targets leaving for the bus)\n",
+                s.sample_age.p50_us, s.sample_age.p99_us, s.sample_age.max_us,
+                static_cast<unsigned long long>(s.sample_age_count));
+  os << line;
   os << "summary: bus load";
   for (std::size_t i = 0; i < cfg.can.system.buses.size(); ++i) {
     std::snprintf(line, sizeof(line), " %s %.1f %%", cfg.can.system.buses[i].interface.c_str(),

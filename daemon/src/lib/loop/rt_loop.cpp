@@ -18,6 +18,8 @@ LoopStats LoopTiming::summary() const noexcept {
   s.period_us = static_cast<double>(period_ns) / 1000.0;
   s.wake_latency = stats_of(wake_latency);
   s.compute = stats_of(compute);
+  s.sample_age = stats_of(sample_age);
+  s.sample_age_count = sample_age.count();
   return s;
 }
 
