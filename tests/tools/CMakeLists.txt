@@ -8,3 +8,10 @@ target_compile_definitions(tools_plot_test PRIVATE
 teleop_add_test(NAME tools_probe_stats_test SOURCES probe_stats_test.cpp DEPS teleop_hal_master
                 LABELS unit)
 target_include_directories(tools_probe_stats_test PRIVATE ${CMAKE_SOURCE_DIR}/tools/master_probe)
+
+# scripts/bench end to end (it runs cyclictest and real-time teleopd runs: serial, ~40 s).
+if(TELEOP_BUILD_BENCHMARKS)
+  add_test(NAME tools_bench_smoke
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_smoke.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(tools_bench_smoke PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
+endif()
