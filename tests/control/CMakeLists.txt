@@ -5,8 +5,10 @@ find_package(orocos_kdl REQUIRED)
 teleop_add_test(NAME control_servo_plant_test SOURCES servo_plant_test.cpp
                 DEPS teleop_control LABELS unit)
 
-teleop_add_test(NAME control_kinematics_test SOURCES kinematics_test.cpp
+teleop_add_test(NAME control_kinematics_test SOURCES kinematics_test.cpp so3_test.cpp
                 DEPS teleop_control orocos-kdl LABELS unit)
+# so3_test.cpp checks the private SO(3) logarithm (control/src/so3.hpp).
+target_include_directories(control_kinematics_test PRIVATE ${CMAKE_SOURCE_DIR}/control/src)
 
 teleop_add_test(NAME control_filters_test SOURCES filters_test.cpp
                 DEPS teleop_control LABELS unit)
