@@ -18,7 +18,7 @@ constexpr KeyRange kScaleRange{kMinScale, kMaxScale, false};
 // clang-format off
 constexpr auto kKeys = std::to_array<ConfigKey>({
     {"loop.rate_hz", KeyType::kNumber, KeyRange{100.0, 4000.0, false}, "Hz", "1000", "100..4000",
-     "cycle rate [Hz]; also the SYNC period and the drives' interpolation period"},
+     "cycle rate [Hz]; also the SYNC period and the drives' interpolation period; above 1 kHz where the bus budget allows it (4000: CAN FD and `feedback_every_n_sync: 4`, as `scripts/bench` runs it)"},
     {"loop.cpu", KeyType::kInteger, KeyRange{-1.0, 1023.0, false}, "", "-1", "-1..1023",
      "CPU the loop thread is pinned to; -1 = no affinity"},
     {"loop.priority", KeyType::kInteger, KeyRange{1.0, 99.0, false}, "", "80", "1..99",
