@@ -164,8 +164,9 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   out.flags.engaged = true;
   out.master_filtered = pm;
 
-  // Copies: the cache is refreshed at the output below.
-  const Kinematics start = kinematics_at(q_int_);
+  // The cache itself: x_cmd and jac are last used before the output's kinematics_at() below
+  // refreshes it.
+  const Kinematics& start = kinematics_at(q_int_);
   const Isometry3& x_cmd = start.pose;
   const Matrix6& jac = start.jacobian;
   const bool commanded_feedback = config_.feedback == FeedbackSource::kCommanded;

@@ -236,7 +236,7 @@ int main(int argc, char** argv) {
         "TeleopController::step %.1f ns (MA15 + measured feedback %.1f ns)\n",
         cpu ? "CPU" : "wall", kdl, core, step, step_ma);
     std::printf(
-        "[%s time] ratio KDL / core = %.2fx; KDL / whole step = %.2fx (target >= 4x); "
+        "[%s time] ratio KDL / core = %.2fx; KDL / whole step = %.2fx (target >= 10x, issue 14); "
         "KDL / step(MA15, measured) = %.2fx\n",
         cpu ? "CPU" : "wall", kdl / core, kdl / step, kdl / step_ma);
     std::printf(
