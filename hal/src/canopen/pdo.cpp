@@ -22,12 +22,21 @@ bool PdoMapping::add(PdoEntry entry) noexcept {
   return true;
 }
 
+namespace {
+
+/// The entry is whole bytes at a byte boundary, inside a frame of `size` bytes (every mapping we
+/// produce): pack_bits / unpack_bits then go a byte at a time, little endian.
+bool whole_bytes(std::size_t size, int bit_offset, int bits) noexcept {
+  return bit_offset >= 0 && bits > 0 && bits <= 32 && bit_offset % 8 == 0 && bits % 8 == 0 &&
+         static_cast<std::size_t>((bit_offset + bits) / 8) <= size;
+}
+
+}  // namespace
+
 void pack_bits(std::span<std::uint8_t> data, int bit_offset, int bits,
                std::uint32_t value) noexcept {
-  // Byte-aligned whole bytes inside the frame (every mapping we produce): little endian, a byte at
-  // a time. Anything else goes bit by bit.
-  if (bit_offset >= 0 && bits > 0 && bits <= 32 && bit_offset % 8 == 0 && bits % 8 == 0 &&
-      static_cast<std::size_t>((bit_offset + bits) / 8) <= data.size()) {
+  // Anything but whole bytes goes bit by bit.
+  if (whole_bytes(data.size(), bit_offset, bits)) {
     const auto first = static_cast<std::size_t>(bit_offset / 8);
     for (int b = 0; b < bits / 8; ++b) {
       data[first + static_cast<std::size_t>(b)] =
@@ -52,8 +61,7 @@ void pack_bits(std::span<std::uint8_t> data, int bit_offset, int bits,
 
 std::uint32_t unpack_bits(std::span<const std::uint8_t> data, int bit_offset, int bits) noexcept {
   std::uint32_t value = 0;
-  if (bit_offset >= 0 && bits > 0 && bits <= 32 && bit_offset % 8 == 0 && bits % 8 == 0 &&
-      static_cast<std::size_t>((bit_offset + bits) / 8) <= data.size()) {
+  if (whole_bytes(data.size(), bit_offset, bits)) {
     const auto first = static_cast<std::size_t>(bit_offset / 8);
     for (int b = 0; b < bits / 8; ++b) {
       value |= static_cast<std::uint32_t>(data[first + static_cast<std::size_t>(b)])

@@ -10,13 +10,9 @@ namespace abort = hal::canopen::sdo_abort;
 
 namespace {
 
-/// Sort key of an entry: index, then sub-index.
+/// Hash key of an entry: index, then sub-index.
 constexpr std::uint32_t key_of(std::uint16_t index, std::uint8_t sub) noexcept {
   return (static_cast<std::uint32_t>(index) << 8U) | sub;
-}
-
-bool key_less(const OdEntry& e, std::uint32_t key) noexcept {
-  return key_of(e.index, e.sub) < key;
 }
 
 /// Slot of `key` in a table of `mask` + 1 slots (Fibonacci hashing).
@@ -38,15 +34,16 @@ void ObjectDictionary::add(std::uint16_t index, std::uint8_t sub, std::uint8_t s
   e.value = value;
   e.default_value = value;
   e.communication = index >= 0x1000 && index < 0x2000;
-  // Kept sorted (has_index() is a binary search) and hashed (find() is a probe or two: simulated
-  // runs look up several entries per PDO per cycle).
-  const std::uint32_t key = key_of(index, sub);
-  auto at = std::lower_bound(entries_.begin(), entries_.end(), key, key_less);
-  if (at != entries_.end() && key_of(at->index, at->sub) == key) {
+  // Hashed: find() is a probe or two (simulated runs look up several entries per PDO per cycle).
+  if (position(index, sub) < entries_.size()) {
     return;  // added again: the first definition stays (as lookups always found it)
   }
-  entries_.insert(at, e);
-  rebuild_slots();
+  entries_.push_back(e);
+  if (2 * entries_.size() > slots_.size()) {
+    rebuild_slots();  // at most half full
+  } else {
+    insert_slot(entries_.size() - 1);
+  }
 }
 
 ObjectDictionary::Callbacks* ObjectDictionary::callbacks(std::uint16_t index) {
@@ -83,12 +80,17 @@ void ObjectDictionary::rebuild_slots() {
   }
   slots_.assign(size, kNoSlot);
   for (std::size_t i = 0; i < entries_.size(); ++i) {
-    std::size_t at = slot_of(key_of(entries_[i].index, entries_[i].sub), size - 1);
-    while (slots_[at] != kNoSlot) {
-      at = (at + 1) & (size - 1);
-    }
-    slots_[at] = static_cast<std::uint32_t>(i);
+    insert_slot(i);
   }
+}
+
+void ObjectDictionary::insert_slot(std::size_t i) noexcept {
+  const std::size_t mask = slots_.size() - 1;
+  std::size_t at = slot_of(key_of(entries_[i].index, entries_[i].sub), mask);
+  while (slots_[at] != kNoSlot) {
+    at = (at + 1) & mask;
+  }
+  slots_[at] = static_cast<std::uint32_t>(i);
 }
 
 std::size_t ObjectDictionary::position(std::uint16_t index, std::uint8_t sub) const noexcept {
@@ -120,8 +122,9 @@ const OdEntry* ObjectDictionary::find(std::uint16_t index, std::uint8_t sub) con
 }
 
 bool ObjectDictionary::has_index(std::uint16_t index) const noexcept {
-  auto at = std::lower_bound(entries_.begin(), entries_.end(), key_of(index, 0), key_less);
-  return at != entries_.end() && at->index == index;
+  // Only asked after a failed lookup (to choose the SDO abort code): a scan is enough.
+  return std::any_of(entries_.begin(), entries_.end(),
+                     [index](const OdEntry& e) { return e.index == index; });
 }
 
 std::uint32_t ObjectDictionary::sdo_read(std::uint16_t index, std::uint8_t sub,

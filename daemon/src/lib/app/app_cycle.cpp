@@ -253,9 +253,9 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
   const bool master_ok = judge_operator(sample, now);         // 4. commands, master, clutch
   control_step(sample, master_ok, info);                      // 5. control step, command guard
   rt_drives().write_commands(command_);                       // 6. targets, SYNC, heartbeat
-  note_sample_age(sample);
-  update_tracking(now);   // 7. tracking, latency, status,
-  identify_latency(now);  //    telemetry
+  note_sample_age(sample);                                    //    the sample's age at send
+  update_tracking(now);                                       // 7. tracking, latency, status,
+  identify_latency(now);                                      //    telemetry
   publish(info, sample, fb);
   record(info, sample, fb);
   cycle_counter_.fetch_add(1, std::memory_order_release);

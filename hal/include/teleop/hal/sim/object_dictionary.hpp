@@ -75,12 +75,14 @@ class ObjectDictionary {
   };
   static constexpr std::uint32_t kNoSlot = 0xFFFFFFFFU;
   void rebuild_slots();
+  /// Puts entries_[i] into the table (which has a free slot).
+  void insert_slot(std::size_t i) noexcept;
   /// Position of the entry in entries_, entries_.size() when missing.
   [[nodiscard]] std::size_t position(std::uint16_t index, std::uint8_t sub) const noexcept;
   Callbacks* callbacks(std::uint16_t index);
   const Callbacks* callbacks(std::uint16_t index) const noexcept;
 
-  std::vector<OdEntry> entries_;      ///< sorted by index, then sub-index
+  std::vector<OdEntry> entries_;      ///< in the order added
   std::vector<std::uint32_t> slots_;  ///< hash table of positions in entries_ (kNoSlot: empty)
   std::vector<Callbacks> callbacks_;
 };
