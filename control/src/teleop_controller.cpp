@@ -47,6 +47,7 @@ void TeleopController::reset(const JointVector& measured) noexcept {
   slave_filter_.reset(q_out_);
   engaged_ = false;
   need_anchor_ = true;
+  refine_left_s_ = 0.0;  // the filter restarts at the next sample, and its smoother with it
   filters_primed_ = false;
 }
 
@@ -103,6 +104,7 @@ StepOutput TeleopController::hold(bool invalid) noexcept {
   q_int_ = q_out_;
   slave_filter_.reset(q_out_);
   need_anchor_ = true;
+  stop_anchor_refinement();
   StepOutput out;
   out.joint_command = q_out_;
   out.increment.setZero();
@@ -141,6 +143,43 @@ void TeleopController::master_motion(Vector3& v, Vector3& a) const noexcept {
   }
 }
 
+void TeleopController::refine_anchor(const Vector3& pm, bool anchored, double dt) noexcept {
+  if (!master_filter_.has_motion_model()) {
+    return;
+  }
+  if (anchored) {
+    master_filter_.begin_smoothing();
+    anchor_seed_ = pm;
+    refine_left_s_ = kAnchorRefineS;
+    return;
+  }
+  if (refine_left_s_ <= 0.0) {
+    return;
+  }
+  // The anchor moves to the smoothed estimate of the voluntary master at the anchoring instant.
+  // The feed-forward difference of a step uses one anchor, so the change enters through the PD
+  // error and reaches the slave at the error pole (Kp/Kd), spread over the smoother's settling.
+  Vector3 d = master_filter_.smoothed() - anchor_seed_;
+  const double n = d.norm();
+  if (!std::isfinite(n)) {
+    d.setZero();
+  } else if (n > kAnchorRefineMaxM) {
+    d *= kAnchorRefineMaxM / n;
+  }
+  anchor_.master_position = anchor_seed_ + d;
+  refine_left_s_ -= dt;
+  if (refine_left_s_ <= 0.0) {
+    master_filter_.end_smoothing();
+  }
+}
+
+void TeleopController::stop_anchor_refinement() noexcept {
+  if (refine_left_s_ > 0.0) {
+    master_filter_.end_smoothing();
+    refine_left_s_ = 0.0;
+  }
+}
+
 StepOutput TeleopController::step(const StepInput& in) noexcept {
   if (!input_valid(in)) {
     return hold(true);
@@ -152,6 +191,7 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   const Matrix3 rm = in.master_orientation.normalized().toRotationMatrix();
 
   if (!in.engaged) {
+    stop_anchor_refinement();
     engaged_ = false;
     prev_master_filtered_ = pm;
     prev_master_predicted_ = pm;
@@ -177,6 +217,7 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
     predictor_.restart();
     out.flags.anchored = true;
   }
+  refine_anchor(pm, out.flags.anchored, dt);
   engaged_ = true;
 
   const Matrix3& reg = config_.registration;

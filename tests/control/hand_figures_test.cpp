@@ -232,9 +232,8 @@ TEST(HandFigures, EveryShippedFilterWithAndWithoutCompensation) {
   EXPECT_LE(canceller_on.paper_cold_max_mm, 0.1);
 }
 
-// The same tremor figures on twelve other generated hands (seeds 4-15, in fours of three): how
-// far the targets above generalise. Reported in docs/performance.md; guarded loosely (the margins
-// are thin: the targets are missed by up to 0.3 dB and 0.007 mm on some of these hands).
+// The same tremor figures on twelve other generated hands (seeds 4-15, in fours of three): the
+// targets above hold on every group. Reported in docs/performance.md.
 TEST(HandFigures, TheCancellerOnOtherGeneratedHands) {
   std::printf(
       "| hands (seeds) | tremor 8-12 Hz off / on [dB] | rms cmd vs voluntary, off [mm] | rms meas "
@@ -254,8 +253,8 @@ TEST(HandFigures, TheCancellerOnOtherGeneratedHands) {
     worst_db = std::max(worst_db, on.attenuation_db);
     worst_rms = std::max({worst_rms, off.command_rms_mm, on.measured_rms_mm});
   }
-  EXPECT_LE(worst_db, -19.0);
-  EXPECT_LE(worst_rms, 0.08);
+  EXPECT_LE(worst_db, -20.0);
+  EXPECT_LE(worst_rms, 0.06);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <utility>
 
@@ -33,18 +34,19 @@ using test::TremorSpec;
 TEST(TremorEstimator, JacobianMatchesFiniteDifferencesOfTheTransition) {
   const double t = 1e-3;
   const double rho = std::exp(-t / 0.1);
+  const double jerk_decay = std::exp(-t / 0.3);
   TremorEstimator::State x;
-  x << 0.01, 0.05, -0.3, 2e-4, -1e-4, 2.0 * std::numbers::pi * 9.3;
-  const TremorEstimator::Covariance f = TremorEstimator::transition_jacobian(x, t, rho);
+  x << 0.01, 0.05, -0.3, 4.0, 2e-4, -1e-4, 2.0 * std::numbers::pi * 9.3;
+  const TremorEstimator::Covariance f = TremorEstimator::transition_jacobian(x, t, rho, jerk_decay);
   for (int j = 0; j < TremorEstimator::kStates; ++j) {
     const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
     TremorEstimator::State xp = x;
     TremorEstimator::State xm = x;
     xp[j] += h;
     xm[j] -= h;
-    const TremorEstimator::State d =
-        (TremorEstimator::transition(xp, t, rho) - TremorEstimator::transition(xm, t, rho)) /
-        (2.0 * h);
+    const TremorEstimator::State d = (TremorEstimator::transition(xp, t, rho, jerk_decay) -
+                                      TremorEstimator::transition(xm, t, rho, jerk_decay)) /
+                                     (2.0 * h);
     for (int i = 0; i < TremorEstimator::kStates; ++i) {
       EXPECT_NEAR(f(i, j), d[i], 1e-7 * (1.0 + std::abs(d[i]))) << i << "," << j;
     }
@@ -171,7 +173,18 @@ TEST(TremorCanceller, MinimumJerkReachStopsWithoutOvershoot) {
   fixed_cap.envelope_attack_s = 0.0;
   const auto [overshoot, max_err] = reach(fixed_cap, 0.25);
   std::printf("the same in 0.25 s with a fixed cap: overshoot %.4f mm\n", overshoot * 1e3);
-  EXPECT_GE(overshoot, 0.5e-3);
+  EXPECT_GE(overshoot, 0.2e-3);
+  // Without the jerk gate the envelope grows during the reach's start and stop as fast as under a
+  // tremor: the oscillator keeps more of the reach and rings past the target.
+  for (const double duration_s : {0.25, 0.4}) {
+    TremorModelConfig ungated;
+    ungated.envelope_jerk_m_s3 = 1000.0;
+    const double with_gate = reach(TremorModelConfig{}, duration_s).first;
+    const double without = reach(ungated, duration_s).first;
+    std::printf("in %.2f s without the jerk gate: overshoot %.4f mm (with it %.4f mm)\n",
+                duration_s, without * 1e3, with_gate * 1e3);
+    EXPECT_GE(without, 1.3 * with_gate) << duration_s;
+  }
 }
 
 TEST(TremorCanceller, ConvergesWithinASecondOfTremorOnsetAndAddsNothingAtRest) {
@@ -216,6 +229,45 @@ TEST(TremorCanceller, ConvergesWithinASecondOfTremorOnsetAndAddsNothingAtRest) {
   EXPECT_LE(after_1s_db, -20.0);
 }
 
+TEST(TremorCanceller, FixedPointSmootherRefinesAPastVoluntaryPosition) {
+  // At 20 instants of each of five generated hands, a copy of the running canceller starts its
+  // smoother and takes 0.5 s more samples: its estimate of the voluntary position at that instant
+  // against the truth, beside the filtered output the instant itself gave.
+  double filtered2 = 0.0;
+  double smoothed2 = 0.0;
+  int n = 0;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    TremorSpec spec;
+    spec.seed = seed;
+    const HandRecording rec = make_hand_recording(5.0, spec);
+    TremorCanceller<3> c{TremorModelConfig{}};
+    for (std::size_t k = 0; k < 4500; ++k) {
+      const Eigen::Vector3d out = c.filter(rec.measured[k]);
+      if (k < 1500 || k % 150 != 0) {
+        continue;
+      }
+      TremorCanceller<3> s = c;
+      s.begin_smoothing();
+      EXPECT_EQ(s.smoothed(), out);  // before any later sample: the filtered value itself
+      for (std::size_t j = k + 1; j <= k + 500; ++j) {
+        s.filter(rec.measured[j]);
+      }
+      filtered2 += (out - rec.voluntary[k]).squaredNorm();
+      smoothed2 += (s.smoothed() - rec.voluntary[k]).squaredNorm();
+      const Eigen::Vector3d held = s.smoothed();
+      s.end_smoothing();
+      s.filter(rec.measured[k + 501]);
+      EXPECT_EQ(s.smoothed(), held);  // ended: no longer refined
+      ++n;
+    }
+  }
+  const double filtered = std::sqrt(filtered2 / n);
+  const double smoothed = std::sqrt(smoothed2 / n);
+  std::printf("voluntary position at %d instants, rms error: filtered %.4f mm, smoothed %.4f mm\n",
+              n, filtered * 1e3, smoothed * 1e3);
+  EXPECT_LE(smoothed, 0.5 * filtered);
+}
+
 TEST(TremorCanceller, FiltersWithoutAllocatingAndIgnoresNonFiniteSamples) {
   TremorCanceller<3> c{TremorModelConfig{}};
   c.reset(Eigen::Vector3d(0.01, 0.02, 0.03));
@@ -252,6 +304,15 @@ TEST(TremorCanceller, RefusesParametersItCannotWorkWith) {
   EXPECT_EQ(tremor_model_issues(c).at(0).field, "tremor_envelope_attack_s");
   c.envelope_attack_s = 1e-4;  // shorter than two samples
   EXPECT_EQ(tremor_model_issues(c).at(0).field, "tremor_envelope_attack_s");
+  c = TremorModelConfig{};
+  c.jerk_time_s = 0.0;
+  EXPECT_EQ(tremor_model_issues(c).at(0).field, "jerk_time_s");
+  c.jerk_time_s = 1e-4;  // shorter than two samples
+  EXPECT_EQ(tremor_model_issues(c).at(0).field, "jerk_time_s");
+  c.jerk_time_s = 0.3;
+  c.envelope_jerk_m_s3 = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(tremor_model_issues(c).at(0).field, "envelope_jerk_m_s3");
+  c = TremorModelConfig{};
   c.envelope_attack_s = 0.0;  // fixed cap
   EXPECT_TRUE(tremor_model_issues(c).empty());
   EXPECT_TRUE(tremor_model_issues(TremorModelConfig{}).empty());

@@ -156,6 +156,12 @@ std::vector<FieldIssue> validate(const ChainDescription& chain,
 /// Jacobian + PD master-slave controller with clutch (increment control).
 class TeleopController {
  public:
+  /// How long after anchoring the master anchor is refined by the tremor canceller's fixed-point
+  /// smoother [s] (the filtered master at one instant carries that instant's filter error, which
+  /// would otherwise stay in the slave's offset for the whole stroke).
+  static constexpr double kAnchorRefineS = 0.5;
+  /// The largest anchor refinement [m of master motion].
+  static constexpr double kAnchorRefineMaxM = 0.5e-3;
   /// Builds from a chain and a configuration; throws ParameterError naming the bad field.
   TeleopController(const ChainDescription& chain, const TeleopControllerConfig& config);
 
@@ -216,6 +222,10 @@ class TeleopController {
   Vector3 filter_master(const Vector3& pm, double dt) noexcept;
   /// The voluntary velocity [m/s] and acceleration [m/s^2] of the filtered master.
   void master_motion(Vector3& v, Vector3& a) const noexcept;
+  /// Starts or continues the anchor refinement (kAnchorRefineS) at an engaged step.
+  void refine_anchor(const Vector3& pm, bool anchored, double dt) noexcept;
+  /// Ends it (clutch out, hold).
+  void stop_anchor_refinement() noexcept;
 
   SerialChain chain_;
   TeleopControllerConfig config_;
@@ -235,6 +245,8 @@ class TeleopController {
   Vector3 prev_master_filtered_{Vector3::Zero()};   ///< for the filtered difference [m]
   Vector3 prev_master_predicted_{Vector3::Zero()};  ///< the previous predicted master [m]
   Matrix3 prev_desired_rotation_{Matrix3::Identity()};
+  Vector3 anchor_seed_{Vector3::Zero()};  ///< the filtered master at the anchoring step [m]
+  double refine_left_s_{0.0};             ///< time left to refine the anchor [s]
   bool engaged_{false};
   bool need_anchor_{true};
   bool filters_primed_{false};

@@ -131,6 +131,23 @@ class VectorFilter {
   [[nodiscard]] Vec voluntary_acceleration() const noexcept {
     return tremor_ ? tremor_->voluntary_acceleration() : Vec::Zero();
   }
+  /// Starts refining the last output by fixed-point smoothing (has_motion_model(); otherwise
+  /// nothing: smoothed() then stays at zero).
+  void begin_smoothing() noexcept {
+    if (tremor_) {
+      tremor_->begin_smoothing();
+    }
+  }
+  /// Stops it.
+  void end_smoothing() noexcept {
+    if (tremor_) {
+      tremor_->end_smoothing();
+    }
+  }
+  /// The smoothed value of the output at begin_smoothing() (has_motion_model()).
+  [[nodiscard]] Vec smoothed() const noexcept {
+    return tremor_ ? tremor_->smoothed() : Vec::Zero();
+  }
 
  private:
   FilterKind kind_;

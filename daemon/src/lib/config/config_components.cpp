@@ -116,8 +116,10 @@ void add_filter_renames(std::vector<Rename>& table, const std::string& side) {
   table.push_back({f + "tremor.tremor_adapt_s", k + "adapt_s", false});
   table.push_back({f + "tremor.tremor_drift_hz_s", k + "frequency_drift_hz_s", false});
   table.push_back({f + "tremor.voluntary_bandwidth_hz", k + "voluntary_bandwidth_hz", false});
+  table.push_back({f + "tremor.jerk_time_s", k + "jerk_time_s", false});
   table.push_back({f + "tremor.noise_m", k + "noise_m", false});
   table.push_back({f + "tremor.tremor_envelope_attack_s", k + "envelope_attack_s", false});
+  table.push_back({f + "tremor.envelope_jerk_m_s3", k + "envelope_jerk_m_s3", false});
 }
 
 void validate_controller(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {

@@ -152,8 +152,10 @@ void parse_filter(MapReader& r, control::FilterConfig& out) {
   r.read("adapt_s", out.tremor.adapt_s);
   r.read("frequency_drift_hz_s", out.tremor.frequency_drift_hz_s);
   r.read("voluntary_bandwidth_hz", out.tremor.voluntary_bandwidth_hz);
+  r.read("jerk_time_s", out.tremor.jerk_time_s);
   r.read("noise_m", out.tremor.noise_m);
   r.read("envelope_attack_s", out.tremor.envelope_attack_s);
+  r.read("envelope_jerk_m_s3", out.tremor.envelope_jerk_m_s3);
   r.finish();
 }
 
