@@ -102,7 +102,9 @@ struct Figures {
   double rms_mm{0.0};          ///< rms |out - voluntary| [mm]
 };
 
-Figures figures(const HandRecording& rec, const std::vector<Eigen::Vector3d>& out) {
+/// The figures of `out` for `rec`; tremor band power over [band_lo, band_hi] [Hz].
+Figures figures(const HandRecording& rec, const std::vector<Eigen::Vector3d>& out,
+                double band_lo = 8.0, double band_hi = 12.0) {
   Figures fig;
   const auto from = static_cast<std::size_t>(rec.rate_hz);  // after 1 s of convergence
   double p_in = 0.0;
@@ -112,8 +114,8 @@ Figures figures(const HandRecording& rec, const std::vector<Eigen::Vector3d>& ou
   for (int a = 0; a < 3; ++a) {
     const std::vector<double> in = axis_of(rec.measured, a, from);
     const std::vector<double> o = axis_of(out, a, from);
-    p_in += band_power(in, rec.rate_hz, 8.0, 12.0);
-    p_out += band_power(o, rec.rate_hz, 8.0, 12.0);
+    p_in += band_power(in, rec.rate_hz, band_lo, band_hi);
+    p_out += band_power(o, rec.rate_hz, band_lo, band_hi);
     lag += least_squares_delay(axis_of(rec.voluntary, a, from), o, rec.rate_hz, 40) / 3.0;
   }
   for (std::size_t k = from; k < out.size(); ++k) {
@@ -137,6 +139,87 @@ TEST(TremorCanceller, CancelsDriftingTremorWithoutLaggingTheHand) {
     EXPECT_LE(f.attenuation_db, -20.0);
     EXPECT_LE(std::abs(f.lag_ms), 2.0);
     EXPECT_LE(f.rms_mm, 0.06);
+  }
+}
+
+// Beyond the scenario the defaults were tuned on: tremor lower and higher in the band, much larger
+// and smaller than tremor_amplitude_m, and a steady one; five hands each, the defaults unless
+// named. The figures go to docs/control.md ("Limits"); the bounds sit just outside what was
+// measured.
+TEST(TremorCanceller, OtherTremorBandsAndAmplitudes) {
+  struct Case {
+    const char* what;
+    TremorSpec spec;
+    double max_db;   ///< worst attenuation allowed [dB]
+    double max_rms;  ///< worst rms vs the voluntary truth allowed [m]
+    double amplitude_m{TremorModelConfig{}.amplitude_m};  ///< tremor_amplitude_m [m]
+  };
+  auto spec = [](double f_lo, double f_hi, double a_lo, double a_hi) {
+    TremorSpec t;
+    t.f_min_hz = f_lo;
+    t.f_max_hz = f_hi;
+    t.a_min_m = a_lo;
+    t.a_max_m = a_hi;
+    return t;
+  };
+  const Case cases[] = {
+      {"6-8 Hz (low in the band)", spec(6.0, 8.0, 0.06e-3, 0.38e-3), -14.0, 0.07e-3},
+      {"11-13.5 Hz", spec(11.0, 13.5, 0.06e-3, 0.38e-3), -22.0, 0.04e-3},
+      {"0.3-0.9 mm (3x tremor_amplitude_m)", spec(8.0, 12.0, 0.3e-3, 0.9e-3), -21.0, 0.16e-3},
+      {"0.3-0.9 mm, tremor_amplitude_m 0.6 mm", spec(8.0, 12.0, 0.3e-3, 0.9e-3), -23.0, 0.08e-3,
+       0.6e-3},
+      {"0.01-0.05 mm (below the 0.055 mm quantum)", spec(8.0, 12.0, 0.01e-3, 0.05e-3), -7.0,
+       0.035e-3},
+      {"steady 0.2 mm, 9.5-10.5 Hz", spec(9.5, 10.5, 0.2e-3, 0.2e-3), -30.0, 0.035e-3},
+  };
+  for (const Case& c : cases) {
+    double worst_db = -100.0;
+    double worst_rms = 0.0;
+    for (unsigned seed = 1; seed <= 5; ++seed) {
+      TremorSpec s = c.spec;
+      s.seed = seed;
+      const HandRecording rec = make_hand_recording(10.0, s);
+      TremorModelConfig config;
+      config.amplitude_m = c.amplitude_m;
+      const Figures f = figures(rec, run(rec, config), s.f_min_hz - 0.5, s.f_max_hz + 0.5);
+      worst_db = std::max(worst_db, f.attenuation_db);
+      worst_rms = std::max(worst_rms, f.rms_mm * 1e-3);
+    }
+    std::printf("%s: tremor worst %.1f dB, rms vs voluntary worst %.4f mm (5 hands)\n", c.what,
+                worst_db, worst_rms * 1e3);
+    EXPECT_LE(worst_db, c.max_db) << c.what;
+    EXPECT_LE(worst_rms, c.max_rms) << c.what;
+  }
+}
+
+// A known limit: with a tremor present the envelope is open, and a fast reach puts part of its
+// 6-8 Hz content into the oscillator. A still hand with the generated tremor (three hands), a 20 mm
+// minimum-jerk reach along x at 5 s, quantised: the largest |output - voluntary| from the reach's
+// start on. Guarded at what was measured (docs/control.md, "Limits").
+TEST(TremorCanceller, AFastReachThroughATremorKnownLimit) {
+  for (const double duration_s : {0.25, 0.4}) {
+    double worst = 0.0;
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+      TremorSpec spec;
+      spec.seed = seed;
+      spec.quantum_m = 0.0;
+      const HandRecording rec = make_hand_recording(7.0, spec, false);
+      TremorCanceller<3> c{TremorModelConfig{}};
+      for (std::size_t k = 0; k < rec.measured.size(); ++k) {
+        const double t = std::clamp((static_cast<double>(k) / 1000.0 - 5.0) / duration_s, 0.0, 1.0);
+        const double x = 0.02 * t * t * t * (10.0 - 15.0 * t + 6.0 * t * t);
+        Eigen::Vector3d y = rec.measured[k] + Eigen::Vector3d(x, 0.0, 0.0);
+        y = (y / 0.055e-3).array().round() * 0.055e-3;
+        const Eigen::Vector3d out = c.filter(y);
+        if (k >= 5000) {
+          worst = std::max(worst, (out - rec.voluntary[k] - Eigen::Vector3d(x, 0.0, 0.0)).norm());
+        }
+      }
+    }
+    std::printf(
+        "20 mm reach in %.2f s through the generated tremor: max |out - voluntary| %.3f mm\n",
+        duration_s, worst * 1e3);
+    EXPECT_LE(worst, duration_s < 0.3 ? 1.1e-3 : 0.45e-3) << duration_s;
   }
 }
 
