@@ -100,7 +100,7 @@ if(TARGET teleopd)
   teleop_check_config_rule(kp "s/kp: 0.3 /kp: 50 /"
                            "mapping.kp: kp/kd [*] nominal_period_s = 50 must be < 2")
   teleop_check_config_rule(radius "s/radius_m: 0.03 /radius_m: 0.19 /"
-                           "master.mock.radius_m: scenario 'conical_pendulum' reaches [(]0.19, 0, 0[)] m")
+                           "master.mock.radius_m: scenario 'conical_pendulum' reaches [(]0.188375, 0.000130885, 0.0248[)] m")
 endif()
 
 # Every exception type derives from teleop::Error; typical throw sites are caught as one.

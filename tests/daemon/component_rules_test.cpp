@@ -134,7 +134,7 @@ const std::vector<RuleCase>& cases() {
        "outside the Omni's reach",
        "radius_m: 0.19"},
       {"line out of reach",
-       {{kMock, "    scenario: line_x\n    amplitude_m: 0.2"}},
+       {{kMock, "    scenario: line_x\n    centre_m: [0.05, 0, 0]\n    amplitude_m: 0.2"}},
        "master.mock.amplitude_m",
        "scenario 'line_x' reaches",
        "amplitude_m: 0.2"},

@@ -256,7 +256,7 @@ TEST(MockMaster, ValidationMessagesNameTheField) {
   EXPECT_NE(message(c).find("master.rate_hz"), std::string::npos);
   c = MasterConfig{};
   c.mock.scenario = teleop::hal::MockScenario::kCircle;
-  c.mock.radius_m = 0.3;  // the Omni's links are 0.133 m
+  c.mock.radius_m = 0.3;  // the Omni reaches 0.2667 m from its shoulder, 0.17 m behind the origin
   EXPECT_NE(message(c).find("outside the Omni's reach"), std::string::npos) << message(c);
   c = MasterConfig{};
   c.mock.tremor.components = {{600.0, 10.0, 0.0, Vector3(1, 0, 0)}};
