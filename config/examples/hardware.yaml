@@ -18,7 +18,7 @@ master:
   stale_fault_ms: 20
   jump_threshold_m: 0.01
   openhaptics:
-    device_name: "Default Device"   # the name given in Geomagic Touch Setup
+    device_name: ""   # "" = the default device, or the name given in Geomagic Touch Setup
     force_enabled: false
 
 filters:

@@ -130,7 +130,18 @@ void print_status(const json& reply, std::ostream& out) {
   out << "\n";
   out << "scale k:      " << num(s.value("scale_k", 0.0), -1)
       << "    clutch: " << (s.value("clutch_engaged", false) ? "engaged" : "out")
-      << "    master: " << (s.value("master_valid", false) ? "valid" : "not valid") << "\n";
+      << "    master: " << (s.value("master_valid", false) ? "valid" : "not valid");
+  if (s.contains("master")) {
+    const json& m = s.at("master");
+    const std::string st = m.value("status", "");
+    if (!st.empty() && st != "ok") {
+      out << " (" << st << ")";
+    }
+    if (const std::string msg = m.value("message", ""); !msg.empty()) {
+      out << "\n  master:     " << msg;
+    }
+  }
+  out << "\n";
   const json& loop = s.at("loop");
   out << "loop:         " << loop.value("cycles", 0ULL) << " cycles, "
       << loop.value("overruns", 0ULL) << " overruns, period "
@@ -255,6 +266,9 @@ int run(int argc, char** argv) {
   auto* disengage =
       cli.add_subcommand(std::string(wire::kDisengage), "following -> ready (slave holds)");
   auto* reset = cli.add_subcommand(std::string(wire::kFaultReset), "fault -> ready (re-anchors)");
+  auto* force_reset =
+      cli.add_subcommand(std::string(wire::kForceReset),
+                         "re-enable the master's force output after a force fault (clutch out)");
   double k = 0.0;
   auto* scale =
       cli.add_subcommand(std::string(wire::kSetScale), "set the motion scale k (slave moves 1/k)");
@@ -279,6 +293,8 @@ int run(int argc, char** argv) {
     request = {{"cmd", wire::kDisengage}};
   } else if (*reset) {
     request = {{"cmd", wire::kFaultReset}};
+  } else if (*force_reset) {
+    request = {{"cmd", wire::kForceReset}};
   } else if (*scale) {
     request = {{"cmd", wire::kSetScale}, {"k", k}};
   } else if (*rec_start) {

@@ -102,6 +102,52 @@ TEST(Faults, MasterDeviceErrorWithinTwoCycles) {
   EXPECT_EQ(rig.app().counters().last_fault_reason, FaultReason::kMasterError);
 }
 
+TEST(Faults, AnUncalibratedMasterIsNotFollowedAndSaysWhatToDo) {
+  // Not calibrated for the first second of the master's time (an Omni before the inkwell); the
+  // surgeon presses the clutch at 0.5 s (refused: not valid) and holds it through the
+  // calibration, releases it at 1.2 s and presses again at 1.4 s. The master's clock starts
+  // before the run's t = 0 (start() enables the drives first): times below are taken from the
+  // "calibrated" event.
+  DaemonConfig cfg = test::default_config();
+  cfg.master.hal.mock.buttons = {{0.5, 1}, {1.2, 0}, {1.4, 1}};
+  cfg.master.hal.mock.faults = {{hal::MockFaultKind::kNotCalibrated, 0.0, 1.0, {}, ""}};
+  test::AppRig rig(cfg);
+  rig.start();
+  StatusSnapshot during;
+  StatusSnapshot after;
+  rig.at(0.5, [&] { during = rig.app().status().load(); });
+  rig.at(1.8, [&] { after = rig.app().status().load(); });
+  rig.run(2.0);
+  EXPECT_EQ(rig.first_in(DaemonState::kFault), nullptr);  // waiting is not a fault
+  EXPECT_FALSE(during.master_valid);
+  EXPECT_EQ(fixed_text(during.master_status), "not-calibrated");
+  EXPECT_EQ(fixed_text(during.master_message), "not calibrated: put the stylus in the inkwell");
+  EXPECT_EQ(fixed_text(after.master_status), "ok");
+  EXPECT_TRUE(fixed_text(after.master_message).empty());
+  // The journal hears both changes.
+  int uncalibrated = 0;
+  int calibrated = 0;
+  double calibrated_at = -1.0;
+  EventRecord e;
+  while (rig.events().pop(e)) {
+    if (e.code == EventCode::kMasterCalibration) {
+      const bool ok = event_text(e) == "calibrated";
+      (ok ? calibrated : uncalibrated) += 1;
+      if (ok) {
+        calibrated_at = static_cast<double>(e.t_ns - rig.sink().records.front().t_ns) * 1e-9;
+      }
+    }
+  }
+  EXPECT_EQ(uncalibrated, 1);
+  ASSERT_EQ(calibrated, 1);
+  ASSERT_GT(calibrated_at, 0.5);  // the snapshot `during` was taken before it
+  // Following only from the second press (0.4 s after the calibration), never on the held one.
+  const TelemetryRecord* follow = rig.first_in(DaemonState::kFollowing);
+  ASSERT_NE(follow, nullptr);
+  EXPECT_GE(rig.t_of(*follow), calibrated_at + 0.4 - 2 * kCycle);
+  EXPECT_LE(rig.t_of(*follow), calibrated_at + 0.4 + 2 * kCycle);
+}
+
 TEST(Faults, MasterStaleAfterStaleFaultTime) {
   DaemonConfig cfg = following_config();
   cfg.master.hal.mock.faults = {{hal::MockFaultKind::kStopProducing, 1.0, 0.0, {}, ""}};
@@ -246,6 +292,18 @@ TEST(Faults, ResetIsRejectedOutsideFault) {
   EXPECT_EQ(s.command_ack_id, 7U);
   EXPECT_EQ(s.command_ack_result, CommandResult::kRejected);
   EXPECT_EQ(rig.app().state(), DaemonState::kReady);
+}
+
+TEST(Faults, ForceResetIsRejectedWithoutAForceFault) {
+  test::AppRig rig(following_config());
+  rig.start();
+  ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{8, CommandType::kForceReset, 0.0}));
+  rig.run(0.2);
+  const StatusSnapshot s = rig.app().status().load();
+  EXPECT_EQ(s.command_ack_id, 8U);
+  EXPECT_EQ(s.command_ack_result, CommandResult::kRejected);
+  EXPECT_EQ(fixed_text(s.command_ack_message), "no force fault to reset");
+  EXPECT_FALSE(s.master_force_fault);
 }
 
 }  // namespace

@@ -36,7 +36,7 @@ TEST(DaemonNames, EveryEnumeratorHasItsOwnName) {
   expect_named(DaemonState::kInit, DaemonState::kStopped, "unknown");
   expect_named(FaultReason::kNone, FaultReason::kTrackingError, "unknown");
   expect_named(ServiceStep::kNone, ServiceStep::kExit, "?");
-  expect_named(CommandType::kEngage, CommandType::kSetScale, "unknown");
+  expect_named(CommandType::kEngage, CommandType::kForceReset, "unknown");
   expect_named(CommandResult::kOk, CommandResult::kInvalidValue, "unknown");
   expect_named(RequestKind::kStatus, RequestKind::kRecordStop, "unknown");
   EXPECT_EQ(to_string(FaultReason::kMasterStale), "master stale");
@@ -49,6 +49,8 @@ TEST(DaemonNames, CommandsAreNamedAsTheirRequestsAndParseBack) {
   EXPECT_EQ(to_string(CommandType::kFaultReset), to_string(RequestKind::kFaultReset));
   EXPECT_EQ(to_string(CommandType::kSetScale), to_string(RequestKind::kSetScale));
   EXPECT_EQ(to_string(CommandType::kSetScale), "set-scale");
+  EXPECT_EQ(to_string(CommandType::kForceReset), to_string(RequestKind::kForceReset));
+  EXPECT_EQ(to_string(CommandType::kForceReset), "force-reset");
   for (int i = 0; i <= static_cast<int>(RequestKind::kRecordStop); ++i) {
     const auto kind = static_cast<RequestKind>(i);
     const std::string extra = kind == RequestKind::kSetScale      ? R"(, "k": 2)"

@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "probe_stats.hpp"
-#include "teleop/control/enum_names.hpp"
 #include "teleop/hal/master/master_error.hpp"
 #include "teleop/hal/master/master_factory.hpp"
 #include "teleop/hal/master/replay_master.hpp"
@@ -16,15 +15,8 @@
 namespace teleop::tools {
 namespace {
 
-constexpr control::EnumNames<hal::MasterStatus, 4> kStatusNames{{
-    {hal::MasterStatus::kOk, "ok"},
-    {hal::MasterStatus::kStale, "stale"},
-    {hal::MasterStatus::kError, "error"},
-    {hal::MasterStatus::kNotStarted, "not-started"},
-}};
-
 const char* status_name(hal::MasterStatus s) {
-  return control::to_name(kStatusNames, s, "?").data();  // a literal: NUL-terminated
+  return hal::master_status_name(s).data();  // a literal: NUL-terminated
 }
 
 struct Options {
@@ -61,6 +53,8 @@ int run(const hal::MasterConfig& config, const Options& opt) {
   const hal::TimeNs end = start + static_cast<hal::TimeNs>(opt.duration_s * 1e9);
   std::uint64_t last_seq = 0;
   hal::TimeNs first_ts = -1;
+  bool said_calibration = false;
+  bool said_force_fault = false;
   int rc = 0;
   for (hal::TimeNs next = start; next < end; next += poll_ns) {
     clock.sleep_until_ns(next);
@@ -81,6 +75,17 @@ int run(const hal::MasterConfig& config, const Options& opt) {
                   static_cast<double>(s.timestamp_ns - start) * 1e-9,
                   static_cast<unsigned long long>(s.sequence), s.position_m[0] * 1e3,
                   s.position_m[1] * 1e3, s.position_m[2] * 1e3, s.buttons, status_name(s.status));
+    }
+    if (s.status == hal::MasterStatus::kNotCalibrated && !said_calibration) {
+      std::printf("not calibrated: %s\n", s.error.text);  // once; the status column repeats it
+      said_calibration = true;
+    } else if (s.status == hal::MasterStatus::kOk && said_calibration) {
+      std::printf("calibrated\n");
+      said_calibration = false;
+    }
+    if (s.force_fault && !said_force_fault) {
+      std::printf("force fault (force output off until re-enabled): %s\n", s.error.text);
+      said_force_fault = true;
     }
     if (s.status == hal::MasterStatus::kError) {
       std::fprintf(stderr, "teleop-master-probe: device error: %s\n", s.error.text);

@@ -228,6 +228,7 @@ bool MockMaster::produce(TimeNs t_ns, TimeNs stamp_ns, MasterSample& out) noexce
   const double t = static_cast<double>(t_ns) * 1e-9;
   bool nan = false;
   const MockFault* device_error = nullptr;
+  bool uncalibrated = false;
   control::Vector3 jump = control::Vector3::Zero();
   for (const MockFault& f : config_.faults) {
     if (t < f.t_s) {
@@ -244,6 +245,9 @@ bool MockMaster::produce(TimeNs t_ns, TimeNs stamp_ns, MasterSample& out) noexce
         break;
       case MockFaultKind::kDeviceError:
         device_error = &f;
+        break;
+      case MockFaultKind::kNotCalibrated:
+        uncalibrated = uncalibrated || f.duration_s <= 0.0 || t < f.t_s + f.duration_s;
         break;
       case MockFaultKind::kRamp:
         jump +=
@@ -287,6 +291,10 @@ bool MockMaster::produce(TimeNs t_ns, TimeNs stamp_ns, MasterSample& out) noexce
     out.position_m = {kNan, kNan, kNan};
     out.velocity_mps = {kNan, kNan, kNan};
     out.joint_angles_rad = {kNan, kNan, kNan};
+  }
+  if (uncalibrated) {
+    out.status = MasterStatus::kNotCalibrated;
+    set_error_text(out.error, "not calibrated: put the stylus in the inkwell");
   }
   if (device_error != nullptr) {
     out.status = MasterStatus::kError;

@@ -12,6 +12,9 @@ teleop_add_test(NAME mock_master_test
 teleop_add_test(NAME replay_master_test SOURCES replay_master_test.cpp
                 DEPS teleop_hal_master LABELS unit)
 
+teleop_add_test(NAME force_shaper_test SOURCES force_shaper_test.cpp
+                DEPS teleop_hal_master LABELS unit)
+
 # The OpenHaptics backend's own source, built against the project's HD API stand-in.
 add_library(teleop_hal_openhaptics_standin STATIC ${TELEOP_OPENHAPTICS_SOURCES}
             hd_standin/hd_standin.cpp)

@@ -15,6 +15,7 @@ enum class CommandType : std::uint8_t {
   kDisengage = 2,   ///< following → ready (slave holds)
   kFaultReset = 3,  ///< fault → ready (re-anchors); also resets drive faults
   kSetScale = 4,    ///< set the motion scale k to `value` (> 0); re-anchors
+  kForceReset = 5,  ///< re-enable the master's force output after a force fault (clutch out)
 };
 
 /// Outcome the loop reports for a command.

@@ -30,6 +30,7 @@ enum class RequestKind : std::uint8_t {
   kDisengage,
   kFaultReset,
   kSetScale,
+  kForceReset,
   kRecordStart,
   kRecordStop,
 };

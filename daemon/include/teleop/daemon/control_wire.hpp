@@ -17,6 +17,7 @@ inline constexpr std::string_view kEngage = "engage";             ///< CommandTy
 inline constexpr std::string_view kDisengage = "disengage";       ///< CommandType::kDisengage
 inline constexpr std::string_view kFaultReset = "fault-reset";    ///< CommandType::kFaultReset
 inline constexpr std::string_view kSetScale = "set-scale";        ///< CommandType::kSetScale
+inline constexpr std::string_view kForceReset = "force-reset";    ///< CommandType::kForceReset
 inline constexpr std::string_view kRecordStart = "record-start";  ///< RequestKind::kRecordStart
 inline constexpr std::string_view kRecordStop = "record-stop";    ///< RequestKind::kRecordStop
 }  // namespace command_name

@@ -45,7 +45,9 @@ enum class EventCode : std::uint16_t {
   kLatencyIdentified = 22,   ///< "servo latency identified: {0} ms (compensating {1} ms, ...)"
   kTipLimited = 23,          ///< "tip limited: joint {0} at its {4}"
   kOrientationLimited = 24,  ///< "orientation limited: joint {0} at its {4}"
-  kCount = 25,               ///< number of codes (not an event)
+  kMasterCalibration = 25,   ///< "master {4}" (not calibrated: what to do / calibrated)
+  kMasterForceFault = 26,    ///< "master force fault, force output off: {4}"
+  kCount = 27,               ///< number of codes (not an event)
 };
 
 /// Message template of a code ("{4}" for unknown codes).

@@ -120,10 +120,15 @@ struct StatusSnapshot {
   DaemonState state{DaemonState::kInit};        ///< current state
   std::array<char, kStatusTextBytes> reason{};  ///< why we are in this state (fault text, ...)
   bool master_valid{false};                     ///< a fresh, finite master sample is available
-  bool clutch_engaged{false};                   ///< clutch pressed (following when in kFollowing)
-  double scale_k{1.0};                          ///< motion scale k (slave moves 1/k of master)
-  LoopStats loop{};                             ///< timing statistics
-  double tracking_error_m{0.0};                 ///< |e| this cycle [m] (master units)
+  /// The master sample's status: "ok", "stale", "error", "not-started", "not-calibrated".
+  std::array<char, 16> master_status{};
+  /// The device's message with it (error text, what to do to calibrate, a force fault).
+  std::array<char, 96> master_message{};  // as long as the device's (MasterErrorText)
+  bool master_force_fault{false};         ///< the device latched a force fault (force output off)
+  bool clutch_engaged{false};             ///< clutch pressed (following when in kFollowing)
+  double scale_k{1.0};                    ///< motion scale k (slave moves 1/k of master)
+  LoopStats loop{};                       ///< timing statistics
+  double tracking_error_m{0.0};           ///< |e| this cycle [m] (master units)
   /// Measured slave tip vs the controller's reference (filtered master), while following [m].
   double tracking_error_rms_m{0.0};  ///< RMS
   double tracking_error_max_m{0.0};  ///< max

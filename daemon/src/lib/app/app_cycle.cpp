@@ -79,6 +79,15 @@ void TeleopApp::handle_commands(hal::TimeNs now_ns) noexcept {
           pending_reset_ = true;  // carried out between cycles (non-RT drive services)
         }
         break;
+      case CommandType::kForceReset:
+        if (sm_.following()) {
+          result = CommandResult::kRejected;
+          message = "force-reset needs the clutch out";
+        } else if (!master_->clear_force_fault()) {
+          result = CommandResult::kRejected;
+          message = "no force fault to reset";
+        }
+        break;
       case CommandType::kSetScale:
         if (!(cmd.value >= kMinScale && cmd.value <= kMaxScale) ||
             !controller_->set_scale(cmd.value)) {

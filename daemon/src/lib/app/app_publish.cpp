@@ -15,6 +15,28 @@ void TeleopApp::publish(const CycleInfo& info, const hal::MasterSample& sample,
   snapshot_.t_ns = info.wake_ns;
   snapshot_.state = sm_.state();
   snapshot_.master_valid = sample.status == hal::MasterStatus::kOk;
+  copy_fixed_text(snapshot_.master_status, hal::master_status_name(sample.status));
+  const bool has_message = sample.status == hal::MasterStatus::kError ||
+                           sample.status == hal::MasterStatus::kNotCalibrated || sample.force_fault;
+  copy_fixed_text(snapshot_.master_message, has_message ? sample.error.view() : std::string_view{});
+  snapshot_.master_force_fault = sample.force_fault;
+  const bool uncalibrated = sample.status == hal::MasterStatus::kNotCalibrated;
+  if (uncalibrated && !master_uncalibrated_) {
+    events_.emit(EventCode::kMasterCalibration, Severity::kWarning, info.wake_ns,
+                 sample.error.view());
+  } else if (!uncalibrated && master_uncalibrated_ && sample.status == hal::MasterStatus::kOk) {
+    events_.emit(EventCode::kMasterCalibration, Severity::kInfo, info.wake_ns, "calibrated");
+  }
+  if (uncalibrated || sample.status == hal::MasterStatus::kOk) {
+    master_uncalibrated_ = uncalibrated;
+  }
+  if (sample.force_fault != master_force_fault_) {
+    master_force_fault_ = sample.force_fault;
+    if (sample.force_fault) {
+      events_.emit(EventCode::kMasterForceFault, Severity::kError, info.wake_ns,
+                   sample.error.view());
+    }
+  }
   snapshot_.clutch_engaged = sm_.following();
   snapshot_.scale_k = scale_k_;
   if (info.cycle % kStatsEvery == 0) {

@@ -10,7 +10,10 @@ Clutch::Clutch(const MappingConfig& mapping) noexcept
 
 bool Clutch::request(const hal::MasterSample& sample) noexcept {
   bool pressed = button_prev_;
-  if (sample.status == hal::MasterStatus::kOk) {
+  if (sample.status == hal::MasterStatus::kOk ||
+      sample.status == hal::MasterStatus::kNotCalibrated) {
+    // An uncalibrated device's buttons are real: a press then is refused (the master is not
+    // valid) and must be released and pressed again once it is calibrated.
     pressed = (sample.buttons & bit_) != 0U;
   } else if (sample.status != hal::MasterStatus::kStale) {
     pressed = false;

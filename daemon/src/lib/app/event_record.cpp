@@ -39,6 +39,8 @@ constexpr std::array<CodeInfo, static_cast<std::size_t>(EventCode::kCount)> kCod
      "motion)"},
     {"tip-limited", "tip limited: joint {0} at its {4}"},
     {"orientation-limited", "orientation limited: joint {0} at its {4}"},
+    {"master-calibration", "master {4}"},
+    {"master-force-fault", "master force fault, force output off: {4}"},
 }};
 
 }  // namespace

@@ -15,6 +15,7 @@ MasterVerdict MasterMonitor::evaluate(const hal::MasterSample& sample,
     case hal::MasterStatus::kError:
       return {false, FaultReason::kMasterError};
     case hal::MasterStatus::kNotStarted:
+    case hal::MasterStatus::kNotCalibrated:  // not followed; waits for the surgeon (inkwell)
       return {false, FaultReason::kNone};
     case hal::MasterStatus::kStale:
       // A short gap holds (the slave keeps its command); a long one is a fault.

@@ -17,11 +17,12 @@ constexpr control::EnumNames<DaemonState, 8> kDaemonStateNames{{
     {DaemonState::kStopped, "stopped"},
 }};
 
-constexpr control::EnumNames<CommandType, 4> kCommandTypeNames{{
+constexpr control::EnumNames<CommandType, 5> kCommandTypeNames{{
     {CommandType::kEngage, command_name::kEngage},
     {CommandType::kDisengage, command_name::kDisengage},
     {CommandType::kFaultReset, command_name::kFaultReset},
     {CommandType::kSetScale, command_name::kSetScale},
+    {CommandType::kForceReset, command_name::kForceReset},
 }};
 
 constexpr control::EnumNames<CommandResult, 3> kCommandResultNames{{

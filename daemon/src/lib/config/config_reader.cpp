@@ -296,6 +296,17 @@ bool MapReader::read(const char* key, std::string& out, bool required) {
   return true;
 }
 
+bool MapReader::read_text_or_empty(const char* key, std::string& out) {
+  YAML::Node n;
+  if (!fetch_scalar(key, false, n)) {
+    return false;
+  }
+  if (n.IsDefined()) {
+    out = n.Scalar();
+  }
+  return true;
+}
+
 bool MapReader::read(const char* key, std::array<double, 3>& out, const Range& given,
                      bool required) {
   const Range range = range_for(path_of(key), given);

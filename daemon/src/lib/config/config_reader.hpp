@@ -82,6 +82,8 @@ class MapReader {
   bool read(const char* key, bool& out, bool required = false);
   /// Reads a non-empty string when present.
   bool read(const char* key, std::string& out, bool required = false);
+  /// A text that may be empty (`""` meaning "the default", e.g. a device name).
+  bool read_text_or_empty(const char* key, std::string& out);
   /// Reads a 3-vector [x, y, z] when present; checks each element against the range.
   bool read(const char* key, std::array<double, 3>& out, const Range& range = {},
             bool required = false);

@@ -130,9 +130,12 @@ void parse_master(MapReader& r, MasterSection& out) {
   }
   if (r.has("openhaptics")) {
     MapReader oh(r.ctx(), r.child("openhaptics"), r.path_of("openhaptics"));
-    oh.read("device_name", m.openhaptics.device_name);
+    oh.read_text_or_empty("device_name", m.openhaptics.device_name);
     oh.read("force_enabled", m.openhaptics.force_enabled);
     oh.read("max_force_n", m.openhaptics.max_force_n);
+    oh.read("force_rate_n_per_s", m.openhaptics.force_rate_n_per_s);
+    oh.read("force_stale_ms", m.openhaptics.force_stale_ms);
+    oh.read("disable_on_close", m.openhaptics.disable_on_close);
     oh.finish();
   }
   r.finish();

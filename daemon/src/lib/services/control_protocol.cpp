@@ -157,12 +157,13 @@ std::string printable_text(std::string_view text, std::size_t max_bytes) {
 }
 
 namespace {
-constexpr control::EnumNames<RequestKind, 7> kRequestKindNames{{
+constexpr control::EnumNames<RequestKind, 8> kRequestKindNames{{
     {RequestKind::kStatus, command_name::kStatus},
     {RequestKind::kEngage, command_name::kEngage},
     {RequestKind::kDisengage, command_name::kDisengage},
     {RequestKind::kFaultReset, command_name::kFaultReset},
     {RequestKind::kSetScale, command_name::kSetScale},
+    {RequestKind::kForceReset, command_name::kForceReset},
     {RequestKind::kRecordStart, command_name::kRecordStart},
     {RequestKind::kRecordStop, command_name::kRecordStop},
 }};
@@ -249,6 +250,10 @@ json status_to_json(const StatusSnapshot& s) {
           {"state", std::string(to_string(s.state))},
           {"reason", std::string(fixed_text(s.reason))},
           {"master_valid", s.master_valid},
+          {"master",
+           {{"status", std::string(fixed_text(s.master_status))},
+            {"message", std::string(fixed_text(s.master_message))},
+            {"force_fault", s.master_force_fault}}},
           {"clutch_engaged", s.clutch_engaged},
           {"scale_k", s.scale_k},
           {"loop",

@@ -34,6 +34,8 @@ CommandType command_type(RequestKind kind) {
       return CommandType::kDisengage;
     case RequestKind::kFaultReset:
       return CommandType::kFaultReset;
+    case RequestKind::kForceReset:
+      return CommandType::kForceReset;
     default:
       return CommandType::kSetScale;
   }

@@ -23,9 +23,18 @@ struct State {
   HDerror init_error{HD_SUCCESS};
   int init_internal{0};
   HDerror start_error{HD_SUCCESS};
-  bool comm_armed{false};
-  std::uint64_t comm_tick{0};
-  int comm_internal{0};
+  struct Raise {
+    std::uint64_t tick;
+    HDerror code;
+    int internal;
+  };
+  std::vector<Raise> raises;
+  std::vector<HDSchedulerHandle> finished;
+  std::size_t unschedules_of_finished{0};
+  int calibration_styles{HD_CALIBRATION_INKWELL};
+  HDenum calibration{HD_CALIBRATION_OK};
+  std::vector<HDenum> calibration_updates;
+  unsigned long scheduler_rate{0};
   std::uint64_t ticks{0};
   HHD device{HD_INVALID_HANDLE};
   bool scheduler_running{false};
@@ -44,10 +53,6 @@ struct State {
 State& state() {
   static State s;
   return s;
-}
-
-void push_error(HDerror code, int internal) {
-  state().errors.push_back(HDErrorInfo{code, internal, state().device});
 }
 
 void log_call(const char* name) {
@@ -85,9 +90,36 @@ void fail_start_scheduler(HDerror code) {
   state().start_error = code;
 }
 void fail_comm_at_tick(std::uint64_t tick, int internal_code) {
-  state().comm_armed = true;
-  state().comm_tick = tick;
-  state().comm_internal = internal_code;
+  raise_at_tick(tick, HD_COMM_ERROR, internal_code);
+}
+void raise_at_tick(std::uint64_t tick, HDerror code, int internal_code) {
+  state().raises.push_back(State::Raise{tick, code, internal_code});
+}
+void push_error(HDerror code, int internal_code) {
+  state().errors.push_back(HDErrorInfo{code, internal_code, state().device});
+}
+std::size_t pending_errors() {
+  return state().errors.size();
+}
+void set_calibration_styles(int mask) {
+  state().calibration_styles = mask;
+}
+void set_calibration(HDenum cal) {
+  state().calibration = cal;
+}
+void put_in_inkwell() {
+  if (state().calibration == HD_CALIBRATION_NEEDS_MANUAL_INPUT) {
+    state().calibration = HD_CALIBRATION_NEEDS_UPDATE;
+  }
+}
+const std::vector<HDenum>& calibration_updates() {
+  return state().calibration_updates;
+}
+unsigned long scheduler_rate() {
+  return state().scheduler_rate;
+}
+std::size_t unschedules_of_finished() {
+  return state().unschedules_of_finished;
 }
 void set_script(Script script) {
   state().script = std::move(script);
@@ -106,11 +138,21 @@ std::size_t tick(std::size_t n) {
     if (s.script) {
       s.current = s.script(s.ticks);
     }
+    if (s.calibration != HD_CALIBRATION_OK) {
+      // An uncalibrated Omni: encoders not referenced, the position of the zero pose.
+      s.current.joints_rad = {0.0, 0.0, 0.0};
+      s.current.position_mm = {0.0, -110.0, -35.0};
+      s.current.transform[12] = 0.0;
+      s.current.transform[13] = -110.0;
+      s.current.transform[14] = -35.0;
+    }
     std::vector<Scheduled> keep;
     for (const Scheduled& c : s.callbacks) {
       ++invoked;
       if (c.callback(c.user_data) == HD_CALLBACK_CONTINUE) {
         keep.push_back(c);
+      } else {
+        s.finished.push_back(c.handle);
       }
     }
     s.callbacks = std::move(keep);
@@ -163,6 +205,10 @@ HHD hdInitDevice(HDstring config_name) {
     sb::push_error(HD_DEVICE_FAULT, 0x1);
     return HD_INVALID_HANDLE;
   }
+  if (s.device != HD_INVALID_HANDLE) {
+    sb::push_error(HD_DEVICE_ALREADY_INITIATED, 0);
+    return HD_INVALID_HANDLE;
+  }
   s.device = 1;
   return s.device;
 }
@@ -211,9 +257,20 @@ HDSchedulerHandle hdScheduleAsynchronous(HDSchedulerCallback callback, void* use
   return h;
 }
 
+void hdSetSchedulerRate(HDulong rate_hz) {
+  sb::log_call("hdSetSchedulerRate");
+  sb::state().scheduler_rate = rate_hz;
+}
+
 void hdUnschedule(HDSchedulerHandle handle) {
   sb::log_call("hdUnschedule");
-  auto& cbs = sb::state().callbacks;
+  sb::State& s = sb::state();
+  if (std::find(s.finished.begin(), s.finished.end(), handle) != s.finished.end()) {
+    ++s.unschedules_of_finished;
+    sb::push_error(HD_INVALID_VALUE, 0);
+    return;
+  }
+  auto& cbs = s.callbacks;
   cbs.erase(std::remove_if(cbs.begin(), cbs.end(),
                            [handle](const sb::Scheduled& c) { return c.handle == handle; }),
             cbs.end());
@@ -228,9 +285,13 @@ void hdEndFrame(HHD /*hhd*/) {
   sb::log_call("hdEndFrame");
   sb::State& s = sb::state();
   s.in_frame = false;
-  if (s.comm_armed && s.ticks == s.comm_tick) {
-    s.comm_armed = false;
-    sb::push_error(HD_COMM_ERROR, s.comm_internal);
+  for (auto it = s.raises.begin(); it != s.raises.end();) {
+    if (it->tick == s.ticks) {
+      sb::push_error(it->code, it->internal);
+      it = s.raises.erase(it);
+    } else {
+      ++it;
+    }
   }
 }
 
@@ -257,7 +318,10 @@ void hdGetDoublev(HDenum name, HDdouble* value) {
       std::copy(d.gimbal_rad.begin(), d.gimbal_rad.end(), value);
       break;
     case HD_NOMINAL_MAX_FORCE:
-      value[0] = 3.3;
+      value[0] = 3.3;  // Phantom Omni peak force [N]
+      break;
+    case HD_NOMINAL_MAX_CONTINUOUS_FORCE:
+      value[0] = 0.88;  // its continuous rating [N]
       break;
     case HD_USABLE_WORKSPACE_DIMENSIONS: {
       const double ws[6] = {-80.0, -60.0, -35.0, 80.0, 60.0, 35.0};
@@ -276,6 +340,10 @@ void hdGetIntegerv(HDenum name, HDint* value) {
   }
   if (name == HD_CURRENT_BUTTONS) {
     *value = s.current.buttons;
+  } else if (name == HD_CALIBRATION_STYLE) {
+    *value = s.calibration_styles;
+  } else if (name == HD_UPDATE_RATE) {
+    *value = s.scheduler_rate != 0 ? static_cast<int>(s.scheduler_rate) : 1000;
   } else {
     sb::push_error(HD_INVALID_INPUT_TYPE, 0);
   }
@@ -326,8 +394,38 @@ HDstring hdGetErrorString(HDerror code) {
       return "Device fault: device not found (stand-in)";
     case HD_INVALID_INPUT_TYPE:
       return "Invalid input type (stand-in)";
+    case HD_WARM_MOTORS:
+      return "Warm motors (stand-in)";
+    case HD_EXCEEDED_MAX_FORCE:
+      return "Exceeded max force (stand-in)";
+    case HD_EXCEEDED_MAX_VELOCITY:
+      return "Exceeded max velocity (stand-in)";
+    case HD_FORCE_ERROR:
+      return "Force error (stand-in)";
+    case HD_SCHEDULER_FULL:
+      return "Scheduler full (stand-in)";
     default:
-      return "Unknown error (stand-in)";
+      return nullptr;  // the SDK has no text for some codes (e.g. HD_INVALID_LICENSE)
+  }
+}
+
+HDenum hdCheckCalibration(void) {
+  sb::log_call("hdCheckCalibration");
+  return sb::state().calibration;
+}
+
+void hdUpdateCalibration(HDenum style) {
+  sb::log_call("hdUpdateCalibration");
+  sb::State& s = sb::state();
+  s.calibration_updates.push_back(style);
+  if ((static_cast<int>(style) & s.calibration_styles) == 0) {
+    sb::push_error(HD_INVALID_VALUE, 0);
+    return;
+  }
+  if (s.calibration == HD_CALIBRATION_NEEDS_UPDATE ||
+      (style == HD_CALIBRATION_ENCODER_RESET &&
+       s.calibration == HD_CALIBRATION_NEEDS_MANUAL_INPUT)) {
+    s.calibration = HD_CALIBRATION_OK;
   }
 }
 

@@ -24,7 +24,8 @@ struct DeviceState {
 /// Script: device state for servo tick `tick` (0-based).
 using Script = std::function<DeviceState(std::uint64_t tick)>;
 
-/// Resets everything (no device, no callbacks, empty log, known device "Default Device").
+/// Resets everything (no device, no callbacks, empty log, known device "Default Device" as a
+/// Touch names it, calibrated, style inkwell).
 void reset();
 /// Device names hdInitDevice accepts (HD_DEFAULT_DEVICE always maps to the first).
 void set_known_devices(std::vector<std::string> names);
@@ -34,6 +35,28 @@ void fail_init(HDerror code, int internal_code);
 void fail_start_scheduler(HDerror code);
 /// Raises HD_COMM_ERROR (internal code `internal_code`) inside the frame of servo tick `tick`.
 void fail_comm_at_tick(std::uint64_t tick, int internal_code);
+/// Pushes `code` onto the error stack at the end of the frame of servo tick `tick` (any class:
+/// force errors such as HD_WARM_MOTORS, device, scheduler errors).
+void raise_at_tick(std::uint64_t tick, HDerror code, int internal_code);
+/// Pushes `code` onto the error stack now (e.g. a leftover from an earlier program step).
+void push_error(HDerror code, int internal_code);
+/// Entries on the error stack.
+std::size_t pending_errors();
+/// Calibration styles the device supports (HD_CALIBRATION_STYLE; default inkwell).
+void set_calibration_styles(int mask);
+/// The state hdCheckCalibration() reports: HD_CALIBRATION_OK, _NEEDS_UPDATE or
+/// _NEEDS_MANUAL_INPUT. While not OK the device reports what an uncalibrated Omni does: joint
+/// angles 0 and the position of the zero pose, (0, -110, -35) mm, whatever the script says.
+void set_calibration(HDenum state);
+/// The stylus goes into the inkwell: a device waiting for manual input then needs an update.
+void put_in_inkwell();
+/// Styles passed to hdUpdateCalibration, in order.
+const std::vector<HDenum>& calibration_updates();
+/// The rate passed to hdSetSchedulerRate (0: never called).
+unsigned long scheduler_rate();
+/// hdUnschedule calls on a callback that had already returned HD_CALLBACK_DONE (must stay 0: the
+/// SDK has no callback to remove then).
+std::size_t unschedules_of_finished();
 /// Sets the device data script.
 void set_script(Script script);
 /// Runs `n` servo ticks: each calls every scheduled callback once (only while the scheduler runs

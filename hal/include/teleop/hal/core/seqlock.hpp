@@ -66,6 +66,22 @@ class Seqlock {
     return out;
   }
 
+  /// Reader, wait-free: one attempt; false (and `out` untouched) when a write ended during it.
+  /// For a reader that must never repeat (a device's servo callback): it keeps its last value.
+  [[nodiscard]] bool try_load(T& out) const noexcept {
+    Words words{};
+    const std::uint64_t before = seq_.load(std::memory_order_acquire);
+    const std::size_t copy = (before & 1U) != 0U ? 1U : 0U;
+    for (std::size_t i = 0; i < kWords; ++i) {
+      words[i] = data_[copy][i].load(std::memory_order_acquire);
+    }
+    if (seq_.load(std::memory_order_relaxed) != before) {
+      return false;
+    }
+    std::memcpy(static_cast<void*>(&out), words.data(), sizeof(T));
+    return true;
+  }
+
   /// Number of writes whose value readers see (a write counts once its first copy is done, when
   /// readers switch to it).
   [[nodiscard]] std::uint64_t version() const noexcept {

@@ -57,6 +57,7 @@ class MasterSampleChannel {
 /// A commanded tip force [N], device frame (payload of MasterForceChannel).
 struct MasterForce {
   Vec3Array newton{};  ///< force [N]
+  TimeNs stamp_ns{0};  ///< when it was commanded [ns] (0: never)
 };
 
 /// Force command handed from the control thread to the producer (device) thread.
@@ -65,20 +66,23 @@ class MasterForceChannel {
   /// Channel clamping the force magnitude to `max_force_n` [N].
   explicit MasterForceChannel(double max_force_n) noexcept : max_force_n_(max_force_n) {}
 
-  /// Control thread: stores the force [N], clamped in magnitude (direction kept); a non-finite
-  /// force becomes zero. Returns the stored force.
-  Vec3Array command(const control::Vector3& force_n) noexcept {
+  /// Control thread: stores the force [N] commanded at `stamp_ns`, clamped in magnitude
+  /// (direction kept); a non-finite force becomes zero. Returns the stored force.
+  Vec3Array command(const control::Vector3& force_n, TimeNs stamp_ns = 0) noexcept {
     Vec3Array f{0.0, 0.0, 0.0};
     if (force_n.allFinite()) {
       const double norm = force_n.norm();
       const double scale = norm > max_force_n_ ? max_force_n_ / norm : 1.0;
       f = {force_n.x() * scale, force_n.y() * scale, force_n.z() * scale};
     }
-    lock_.store(MasterForce{f});
+    lock_.store(MasterForce{f, stamp_ns});
     return f;
   }
   /// Device thread: the latest commanded force [N].
   [[nodiscard]] Vec3Array current() const noexcept { return lock_.load().newton; }
+  /// Device thread, wait-free: the latest command into `out`, or `out` unchanged when a write
+  /// ended during the read (the servo callback then keeps its previous command for one tick).
+  bool try_current(MasterForce& out) const noexcept { return lock_.try_load(out); }
   /// Changes the clamp [N] (before the device starts).
   void set_max_force_n(double max_force_n) noexcept { max_force_n_ = max_force_n; }
   /// The clamp [N].

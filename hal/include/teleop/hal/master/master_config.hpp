@@ -55,7 +55,7 @@ struct ButtonEvent {
   std::uint32_t buttons{0};  ///< new bitmask from t_s on (bit 0 = button 1, bit 1 = button 2)
 };
 
-/// Kind of injected fault (YAML `kind: stop|nan|jump|device_error|ramp`).
+/// Kind of injected fault (YAML `kind: stop|nan|jump|device_error|ramp|not_calibrated`).
 enum class MockFaultKind : std::uint8_t {
   kStopProducing,  ///< `stop`: no new samples from t_s on (the reader sees stale)
   kNan,            ///< `nan`: position, velocity and joint angles NaN during [t_s, t_s+duration_s)
@@ -63,6 +63,9 @@ enum class MockFaultKind : std::uint8_t {
   kDeviceError,    ///< `device_error`: status error with `message` from t_s on
   kRamp,  ///< `ramp`: the position moves by jump_m at a constant speed over [t_s, t_s+duration_s)
           ///< (0 = at once, like jump) and stays offset
+  /// `not_calibrated`: status not-calibrated ("put the stylus in the inkwell") during
+  /// [t_s, t_s+duration_s) (0 = until the end), as an Omni that has not been calibrated
+  kNotCalibrated,
 };
 
 /// One injected fault (YAML `faults: [...]`).
@@ -88,7 +91,9 @@ struct MockMasterConfig {
   TremorConfig tremor;                                         ///< added tremor (none by default)
   std::vector<ButtonEvent> buttons;  ///< button schedule (all released before the first event)
   std::vector<MockFault> faults;     ///< injected faults
-  control::OmniGeometry geometry;    ///< Omni model for the joint / gimbal angles
+  /// Omni model for the joint / gimbal angles (default: the HD API's geometry,
+  /// docs/reference.md#phantom-omni-geometry; not in the file)
+  control::OmniGeometry geometry;
 };
 
 /// Where a replay's playback time 0 lies (YAML `master.replay.start: first_poll|start`).
@@ -103,14 +108,24 @@ struct ReplayMasterConfig {
   bool loop{false};                            ///< start again after the last row
   ProducerDrive drive{ProducerDrive::kAuto};   ///< producer thread or stepped
   ReplayStart start{ReplayStart::kFirstPoll};  ///< where playback time 0 lies
-  control::OmniGeometry geometry;              ///< Omni model for joint angles (not in the file)
+  /// Omni model for the joint / gimbal angles (default: the HD API's geometry,
+  /// docs/reference.md#phantom-omni-geometry; not in the file)
+  control::OmniGeometry geometry;
 };
 
 /// Settings of the OpenHaptics backend (YAML `master.openhaptics`).
 struct OpenHapticsConfig {
-  std::string device_name{"Default Device"};  ///< name in Geomagic Touch Setup ("" = default)
-  bool force_enabled{false};                  ///< hdEnable(HD_FORCE_OUTPUT) and send forces
-  double max_force_n{0.0};                    ///< force clamp [N]; 0 = the device's nominal maximum
+  /// Name in Geomagic Touch Setup; "" = the SDK's default device (HD_DEFAULT_DEVICE). A FireWire
+  /// Omni is usually "Default PHANToM", a Touch "Default Device".
+  std::string device_name;
+  bool force_enabled{false};  ///< hdEnable(HD_FORCE_OUTPUT) and send forces
+  /// Force clamp [N]; 0 = the device's continuous rating (HD_NOMINAL_MAX_CONTINUOUS_FORCE, 0.88 N
+  /// on an Omni); never above its peak (HD_NOMINAL_MAX_FORCE, 3.3 N): open() refuses more.
+  double max_force_n{0.0};
+  double force_rate_n_per_s{20.0};  ///< largest rise of the force output [N/s]
+  double force_stale_ms{10.0};      ///< a force command older than this gives zero force [ms]
+  /// hdDisableDevice() at close (off for FireWire models on which it is reported to crash).
+  bool disable_on_close{true};
 };
 
 /// The whole `master:` section.
@@ -150,12 +165,13 @@ inline constexpr control::EnumNames<ReplayStart, 2> kReplayStartNames{{
     {ReplayStart::kStart, "start"},
 }};
 /// YAML spellings of the injected fault kinds (`master.mock.faults[i].kind`).
-inline constexpr control::EnumNames<MockFaultKind, 5> kMockFaultKindNames{{
+inline constexpr control::EnumNames<MockFaultKind, 6> kMockFaultKindNames{{
     {MockFaultKind::kStopProducing, "stop"},
     {MockFaultKind::kNan, "nan"},
     {MockFaultKind::kJump, "jump"},
     {MockFaultKind::kDeviceError, "device_error"},
     {MockFaultKind::kRamp, "ramp"},
+    {MockFaultKind::kNotCalibrated, "not_calibrated"},
 }};
 
 /// Parses "mock" / "replay" / "openhaptics".
@@ -164,7 +180,7 @@ inline constexpr control::EnumNames<MockFaultKind, 5> kMockFaultKindNames{{
 [[nodiscard]] std::optional<MockScenario> parse_mock_scenario(std::string_view text) noexcept;
 /// Parses "auto" / "thread" / "stepped" / "sim_clock".
 [[nodiscard]] std::optional<ProducerDrive> parse_producer_drive(std::string_view text) noexcept;
-/// Parses "stop" / "nan" / "jump" / "device_error" / "ramp".
+/// Parses "stop" / "nan" / "jump" / "device_error" / "ramp" / "not_calibrated".
 [[nodiscard]] std::optional<MockFaultKind> parse_mock_fault_kind(std::string_view text) noexcept;
 /// YAML spelling of a backend.
 [[nodiscard]] std::string_view to_string(MasterBackend backend) noexcept;

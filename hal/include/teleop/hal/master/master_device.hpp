@@ -40,6 +40,10 @@ class MasterDevice {
   /// Commands a tip force [N] in the device frame, clamped to the maximum; no-op when force output
   /// is disabled. Real-time safe.
   virtual void set_force(const control::Vector3& force_n) noexcept = 0;
+  /// Re-enables force output after a latched force fault (MasterSample::force_fault); the fault
+  /// clears within one device tick. Real-time safe. Returns false when there is none to clear
+  /// (backends without force faults always).
+  virtual bool clear_force_fault() noexcept { return false; }
   /// Device information (valid after open()).
   [[nodiscard]] virtual const MasterDeviceInfo& info() const noexcept = 0;
 };

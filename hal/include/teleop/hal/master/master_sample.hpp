@@ -17,9 +17,30 @@ enum class MasterStatus : std::uint8_t {
   kStale,       ///< no new sample within the configured stale age
   kError,       ///< the device reported an error (see MasterSample::error)
   kNotStarted,  ///< the device has not produced a sample yet
+  /// The device is not calibrated: positions are not valid (MasterSample::error says what the
+  /// surgeon must do, e.g. put the stylus in the inkwell); no engagement, no force.
+  kNotCalibrated,
 };
 
-/// Button bits (HD_CURRENT_BUTTONS): bit 0 = button 1, bit 1 = button 2.
+/// A short name of `status` ("ok", "stale", "error", "not-started", "not-calibrated").
+[[nodiscard]] constexpr std::string_view master_status_name(MasterStatus status) noexcept {
+  switch (status) {
+    case MasterStatus::kOk:
+      return "ok";
+    case MasterStatus::kStale:
+      return "stale";
+    case MasterStatus::kError:
+      return "error";
+    case MasterStatus::kNotStarted:
+      return "not-started";
+    case MasterStatus::kNotCalibrated:
+      return "not-calibrated";
+  }
+  return "?";
+}
+
+/// Button bits (HD_CURRENT_BUTTONS, the SDK's HD_DEVICE_BUTTON_1/2 masks): bit 0 = button 1,
+/// bit 1 = button 2.
 inline constexpr std::uint32_t kMasterButton1 = 1U << 0;
 /// Second stylus button.
 inline constexpr std::uint32_t kMasterButton2 = 1U << 1;
@@ -47,7 +68,10 @@ struct MasterSample {
   Vec3Array gimbal_angles_rad{};                   ///< gimbal joints [rad]
   std::uint32_t buttons{0};                        ///< bitmask, see kMasterButton1/kMasterButton2
   MasterStatus status{MasterStatus::kNotStarted};  ///< set by the reader (stale check) or backend
-  MasterErrorText error{};                         ///< message when status == kError
+  /// The device latched a force fault (force output zero until cleared); samples stay valid.
+  bool force_fault{false};
+  /// Message when status is kError or kNotCalibrated, or (status kOk) of the latched force fault.
+  MasterErrorText error{};
 
   /// Tip position [m].
   [[nodiscard]] control::Vector3 position() const noexcept {
