@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <numbers>
 #include <string>
 
 #include "teleop/control/robots.hpp"
@@ -63,6 +64,20 @@ TEST(Config, PerAxisScaleAndOctalSocketMode) {
   EXPECT_DOUBLE_EQ(cfg.mapping.k[2], 5.0);
   EXPECT_EQ(cfg.control_socket.mode, 0640U);
   EXPECT_EQ(cfg.control_socket.path, "/tmp/t.sock");
+}
+
+TEST(Config, GimbalOffsetsReachTheOmniModelOfMockAndReplay) {
+  const DaemonConfig none = parse_config(test::base_config(), "g.yaml", ".");
+  EXPECT_EQ(none.master.hal.mock.geometry.gimbal_offset_rad, control::Vector3::Zero());
+  const std::string text = test::replaced(test::base_config(), "  backend: mock\n",
+                                          "  backend: mock\n  gimbal_offset_deg: [90, -45, 180]\n");
+  const DaemonConfig cfg = parse_config(text, "g.yaml", ".");
+  const control::Vector3 expect(std::numbers::pi / 2.0, -std::numbers::pi / 4.0, std::numbers::pi);
+  EXPECT_LT((cfg.master.hal.mock.geometry.gimbal_offset_rad - expect).norm(), 1e-15);
+  EXPECT_LT((cfg.master.hal.replay.geometry.gimbal_offset_rad - expect).norm(), 1e-15);
+  const std::string bad = test::replaced(test::base_config(), "  backend: mock\n",
+                                         "  backend: mock\n  gimbal_offset_deg: [400, 0, 0]\n");
+  EXPECT_THROW((void)parse_config(bad, "g.yaml", "."), std::exception);
 }
 
 TEST(Config, ReplayStartDefaultsToFirstPollAndReadsStart) {

@@ -41,6 +41,8 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
      "stale for longer than this while following -> fault [ms]"},
     {"master.jump_threshold_m", KeyType::kNumber, KeyRange{0.0, 1.0, true}, "m", "0.01", "> 0, <= 1",
      "sample-to-sample jump beyond this while following -> fault [m]"},
+    {"master.gimbal_offset_deg", KeyType::kVector, KeyRange{-360.0, 360.0, false}, "deg", "[0,0,0]", "each -360..360",
+     "the Omni model's gimbal zero offsets [deg] (device-dependent; the mock's and the replay's gimbal angles use them)"},
     {"master.mock.scenario", KeyType::kEnum, std::nullopt, "", "hold", "hold, line_x, circle, conical_pendulum, figure_eight",
      "mock motion"},
     {"master.mock.drive", KeyType::kEnum, std::nullopt, "", "auto", "auto, thread, stepped, sim_clock",

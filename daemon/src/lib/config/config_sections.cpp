@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cmath>
+#include <numbers>
 
 #include "teleop/control/config_names.hpp"
 
@@ -111,6 +112,12 @@ void parse_master(MapReader& r, MasterSection& out) {
   r.read("stale_age_ms", m.stale_age_ms);
   r.read("stale_fault_ms", out.stale_fault_ms);
   r.read("jump_threshold_m", out.jump_threshold_m);
+  control::Vector3 gimbal_offset_deg = control::Vector3::Zero();
+  if (read_vector3(r, "gimbal_offset_deg", gimbal_offset_deg)) {
+    const control::Vector3 rad = gimbal_offset_deg * (std::numbers::pi / 180.0);
+    m.mock.geometry.gimbal_offset_rad = rad;
+    m.replay.geometry.gimbal_offset_rad = rad;
+  }
   if (r.has("mock")) {
     MapReader mock(r.ctx(), r.child("mock"), r.path_of("mock"));
     if (mock.valid()) {
