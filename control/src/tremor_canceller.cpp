@@ -28,6 +28,14 @@ std::vector<FieldIssue> tremor_model_issues(const TremorModelConfig& c) {
     }
     return true;
   };
+  // A time constant [s]: positive, and at least two samples long.
+  auto time_constant = [&](double v, const char* field, const std::string& noun, bool rate_ok) {
+    if (positive(v, field, (noun + " [s]").c_str()) && rate_ok && !(v >= 2.0 / c.sample_rate_hz)) {
+      out.push_back({field, "tremor canceller " + noun + " " + format_number(v) +
+                                " s is not allowed; allowed: >= two samples (" +
+                                format_number(2.0 / c.sample_rate_hz) + " s)"});
+    }
+  };
   const bool rate_ok = positive(c.sample_rate_hz, "sample_rate_hz", "sample rate [Hz]");
   const bool min_ok = positive(c.band_min_hz, "tremor_band_min_hz", "band minimum [Hz]");
   const bool max_ok = positive(c.band_max_hz, "tremor_band_max_hz", "band maximum [Hz]");
@@ -43,13 +51,7 @@ std::vector<FieldIssue> tremor_model_issues(const TremorModelConfig& c) {
                                    format_number(0.25 * c.sample_rate_hz) + " Hz)"});
   }
   positive(c.amplitude_m, "tremor_amplitude_m", "tremor amplitude [m]");
-  if (positive(c.adapt_s, "tremor_adapt_s", "adaptation time [s]") && rate_ok &&
-      !(c.adapt_s >= 2.0 / c.sample_rate_hz)) {
-    out.push_back({"tremor_adapt_s", "tremor canceller adaptation time " +
-                                         format_number(c.adapt_s) +
-                                         " s is not allowed; allowed: >= two samples (" +
-                                         format_number(2.0 / c.sample_rate_hz) + " s)"});
-  }
+  time_constant(c.adapt_s, "tremor_adapt_s", "adaptation time", rate_ok);
   if (!(c.frequency_drift_hz_s >= 0.0) || !std::isfinite(c.frequency_drift_hz_s)) {
     out.push_back({"tremor_drift_hz_s", "tremor canceller frequency drift " +
                                             format_number(c.frequency_drift_hz_s) +
@@ -63,13 +65,7 @@ std::vector<FieldIssue> tremor_model_issues(const TremorModelConfig& c) {
                        " Hz is not allowed; allowed: < a quarter of the sample rate (" +
                        format_number(0.25 * c.sample_rate_hz) + " Hz)"});
   }
-  if (positive(c.jerk_time_s, "jerk_time_s", "voluntary jerk time [s]") && rate_ok &&
-      !(c.jerk_time_s >= 2.0 / c.sample_rate_hz)) {
-    out.push_back({"jerk_time_s", "tremor canceller voluntary jerk time " +
-                                      format_number(c.jerk_time_s) +
-                                      " s is not allowed; allowed: >= two samples (" +
-                                      format_number(2.0 / c.sample_rate_hz) + " s)"});
-  }
+  time_constant(c.jerk_time_s, "jerk_time_s", "voluntary jerk time", rate_ok);
   positive(c.envelope_jerk_m_s3, "envelope_jerk_m_s3", "envelope jerk [m/s^3]");
   positive(c.noise_m, "noise_m", "sensor noise [m]");
   if (!(c.envelope_attack_s >= 0.0) || !(c.envelope_attack_s <= 100.0)) {
@@ -152,7 +148,7 @@ void TremorEstimator::reset(double value) noexcept {
   p_prior_ = p0_;
   post_ = prior_;
   envelope_ = 0.0;
-  cross_next_ = p0_.col(0);
+  post_cov_p_ = p0_.col(0);
   if (!smoothing_) {
     smoothed_ = value;
   }
@@ -161,8 +157,10 @@ void TremorEstimator::reset(double value) noexcept {
 }
 
 void TremorEstimator::begin_smoothing() noexcept {
+  // Prior cross-covariance of the next state with p_e|e: F P_e|e e_0 (F taken at the posterior,
+  // as the last prediction did).
   smoothed_ = post_[0];
-  cross_ = cross_next_;
+  cross_ = transition_jacobian(post_, t_, rho_, jerk_decay_) * post_cov_p_;
   smoothing_ = started_;
 }
 
@@ -218,7 +216,7 @@ double TremorEstimator::update(double y) noexcept {
   prior_ = transition(post_, t_, rho_, jerk_decay_);
   const Covariance f = transition_jacobian(post_, t_, rho_, jerk_decay_);
   p_prior_ = f * p_post * f.transpose() + q_;
-  cross_next_ = f * p_post.col(0);
+  post_cov_p_ = p_post.col(0);
   if (smoothing_) {
     cross_ = (f * cross_).eval();
   }

@@ -142,7 +142,7 @@ class TremorEstimator {
   State prior_{State::Zero()};
   State post_{State::Zero()};
   Covariance p_prior_{Covariance::Zero()};
-  State cross_next_{State::Zero()};  ///< F P_k|k e_0: prior cross-covariance with p_k|k
+  State post_cov_p_{State::Zero()};  ///< P_k|k e_0: posterior covariance of the state with p
   State cross_{State::Zero()};       ///< prior cross-covariance of the state with the smoothed p
   double smoothed_{0.0};
   double envelope_{0.0};

@@ -160,9 +160,9 @@ class TeleopApp final : public CycleHandler {
   const DaemonConfig& cfg_;
   hal::Clock& clock_;
   EventQueue& events_;
-  /// The master's calibration and force-fault state last seen (their changes go to the journal).
+  /// The master was last seen not calibrated (the change goes to the journal; a force fault's
+  /// previous state is the snapshot's).
   bool master_uncalibrated_{false};
-  bool master_force_fault_{false};
   std::unique_ptr<hal::MasterDevice> master_;
   std::unique_ptr<BusSet> buses_;
   std::unique_ptr<hal::canopen::DriveSystem> drives_;

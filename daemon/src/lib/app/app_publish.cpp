@@ -19,6 +19,9 @@ void TeleopApp::publish(const CycleInfo& info, const hal::MasterSample& sample,
   const bool has_message = sample.status == hal::MasterStatus::kError ||
                            sample.status == hal::MasterStatus::kNotCalibrated || sample.force_fault;
   copy_fixed_text(snapshot_.master_message, has_message ? sample.error.view() : std::string_view{});
+  if (sample.force_fault && !snapshot_.master_force_fault) {
+    events_.emit(EventCode::kMasterForceFault, Severity::kError, info.wake_ns, sample.error.view());
+  }
   snapshot_.master_force_fault = sample.force_fault;
   const bool uncalibrated = sample.status == hal::MasterStatus::kNotCalibrated;
   if (uncalibrated && !master_uncalibrated_) {
@@ -29,13 +32,6 @@ void TeleopApp::publish(const CycleInfo& info, const hal::MasterSample& sample,
   }
   if (uncalibrated || sample.status == hal::MasterStatus::kOk) {
     master_uncalibrated_ = uncalibrated;
-  }
-  if (sample.force_fault != master_force_fault_) {
-    master_force_fault_ = sample.force_fault;
-    if (sample.force_fault) {
-      events_.emit(EventCode::kMasterForceFault, Severity::kError, info.wake_ns,
-                   sample.error.view());
-    }
   }
   snapshot_.clutch_engaged = sm_.following();
   snapshot_.scale_k = scale_k_;

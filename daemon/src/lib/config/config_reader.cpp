@@ -281,6 +281,14 @@ bool MapReader::read(const char* key, bool& out, bool required) {
 }
 
 bool MapReader::read(const char* key, std::string& out, bool required) {
+  return read_text(key, out, required, false);
+}
+
+bool MapReader::read_text_or_empty(const char* key, std::string& out) {
+  return read_text(key, out, false, true);
+}
+
+bool MapReader::read_text(const char* key, std::string& out, bool required, bool allow_empty) {
   YAML::Node n;
   if (!fetch_scalar(key, required, n)) {
     return false;
@@ -288,22 +296,11 @@ bool MapReader::read(const char* key, std::string& out, bool required) {
   if (!n.IsDefined()) {
     return true;
   }
-  if (n.Scalar().empty()) {
+  if (!allow_empty && n.Scalar().empty()) {
     ctx_.error(n, path_of(key), "empty text; allowed: a non-empty string");
     return false;
   }
   out = n.Scalar();
-  return true;
-}
-
-bool MapReader::read_text_or_empty(const char* key, std::string& out) {
-  YAML::Node n;
-  if (!fetch_scalar(key, false, n)) {
-    return false;
-  }
-  if (n.IsDefined()) {
-    out = n.Scalar();
-  }
   return true;
 }
 

@@ -122,6 +122,8 @@ class MapReader {
     bool allow_octal;  ///< a leading 0 means octal (file modes)
   };
   bool fetch_scalar(const char* key, bool required, YAML::Node& out);
+  /// read(key, std::string&) and read_text_or_empty(): an empty text is refused unless allowed.
+  bool read_text(const char* key, std::string& out, bool required, bool allow_empty);
   /// The integer at `key` into `out` (left empty when absent), checked against the type's bounds
   /// and the range; false on a problem (recorded).
   bool read_integer(const char* key, std::optional<long long>& out, const Range& given,

@@ -50,19 +50,9 @@ class Seqlock {
   /// Reader: the latest consistent value (never a torn one). Returns the value before the write
   /// under way, if any, instead of waiting for it.
   [[nodiscard]] T load() const noexcept {
-    Words words{};
-    for (;;) {
-      const std::uint64_t before = seq_.load(std::memory_order_acquire);
-      const std::size_t copy = (before & 1U) != 0U ? 1U : 0U;
-      for (std::size_t i = 0; i < kWords; ++i) {
-        words[i] = data_[copy][i].load(std::memory_order_acquire);
-      }
-      if (seq_.load(std::memory_order_relaxed) == before) {
-        break;
-      }
-    }
     T out{};
-    std::memcpy(static_cast<void*>(&out), words.data(), sizeof(T));
+    while (!try_load(out)) {
+    }
     return out;
   }
 
