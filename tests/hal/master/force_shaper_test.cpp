@@ -70,6 +70,9 @@ TEST(ForceShaper, ADirectionChangeIsRateLimitedAShrinkIsNot) {
   }
   out = t.next({0.2, 0.0, 0.0}, 10 * kMs, 10 * kMs, kDt);  // same direction, smaller: at once
   EXPECT_NEAR(out[0], 0.2, 1e-12);
+  // A reversal through zero (0.2 N -> -0.15 N) is a rise the other way: limited to 0.1 N.
+  out = t.next({-0.15, 0.0, 0.0}, 11 * kMs, 11 * kMs, kDt);
+  EXPECT_NEAR(out[0], 0.1, 1e-12);
 }
 
 TEST(ForceShaper, AFaultLatchesUntilCleared) {

@@ -10,7 +10,7 @@
 //                 zero is never delayed (removing force cannot inject energy).
 // Pure: no clock, no I/O, noexcept, allocation-free; the caller passes times. Header-only: the
 // OpenHaptics backend (a library of its own, below teleop_hal_master) uses it too.
-#include <algorithm>
+#include <Eigen/Core>
 #include <cmath>
 
 #include "teleop/hal/core/clock.hpp"
@@ -88,27 +88,25 @@ inline Vec3Array ForceShaper::next(const Vec3Array& command_n, TimeNs command_ns
     return out_;
   }
   // Clamp the target in magnitude.
-  Vec3Array target = command_n;
-  const double norm =
-      std::sqrt(target[0] * target[0] + target[1] * target[1] + target[2] * target[2]);
-  if (norm > limits_.max_force_n) {
-    const double s = limits_.max_force_n / norm;
-    target = {target[0] * s, target[1] * s, target[2] * s};
-  }
-  // Rate-limit the step toward it, except a step that only shrinks the force toward zero.
-  const Vec3Array step{target[0] - out_[0], target[1] - out_[1], target[2] - out_[2]};
-  const double step_norm = std::sqrt(step[0] * step[0] + step[1] * step[1] + step[2] * step[2]);
-  const double max_step = limits_.rate_n_per_s * dt_s;
-  const double target_norm = std::min(norm, limits_.max_force_n);
-  const double out_norm = std::sqrt(out_[0] * out_[0] + out_[1] * out_[1] + out_[2] * out_[2]);
+  const Eigen::Map<const control::Vector3> command(command_n.data());
+  const double norm = command.norm();
+  const control::Vector3 target = norm > limits_.max_force_n
+                                      ? control::Vector3(command * (limits_.max_force_n / norm))
+                                      : control::Vector3(command);
+  // Rate-limit the step toward it, except a step that only shrinks the force along its own line
+  // toward zero (target = l out, 0 <= l <= 1): removing force cannot inject energy. A reversal
+  // through zero is a rise in the other direction and is limited.
+  Eigen::Map<control::Vector3> out(out_.data());
+  const control::Vector3 step = target - out;
+  const double step_norm = step.norm();
+  const double out_norm = out.norm();
   const bool shrinking_only =
-      target_norm <= out_norm && step[0] * out_[0] + step[1] * out_[1] + step[2] * out_[2] <=
-                                     -step_norm * out_norm * (1.0 - 1e-9);
+      step_norm <= out_norm && step.dot(out) <= -step_norm * out_norm * (1.0 - 1e-9);
+  const double max_step = limits_.rate_n_per_s * dt_s;
   if (step_norm > max_step && !shrinking_only) {
-    const double s = max_step / step_norm;
-    out_ = {out_[0] + step[0] * s, out_[1] + step[1] * s, out_[2] + step[2] * s};
+    out += step * (max_step / step_norm);
   } else {
-    out_ = target;
+    out = target;
   }
   return out_;
 }
