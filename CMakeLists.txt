@@ -50,6 +50,7 @@ add_subdirectory(tools)
 if(TELEOP_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
+  find_package(rapidcheck REQUIRED)  # Debian librapidcheck-dev: the stateful property tests
   include(TeleopHil OPTIONAL)
   add_subdirectory(tests)
 endif()

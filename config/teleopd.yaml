@@ -19,6 +19,7 @@ master:
   stale_age_ms: 5            # a sample older than this is stale [ms]
   stale_fault_ms: 20         # stale for longer than this while following -> fault [ms]
   jump_threshold_m: 0.01     # sample-to-sample jump beyond this while following -> fault [m]
+  orientation_jump_rad: 0.2  # stylus turn between two samples beyond this -> fault [rad] (after a gap: max(this, angular speed limit x gap))
   mock:
     scenario: conical_pendulum   # hold | line_x | circle | conical_pendulum | figure_eight
     centre_m: [0.0, 0.0, 0.0]
@@ -86,6 +87,7 @@ safety:
   max_joint_error_rad: 0.2    # |command - measured| beyond this -> fault
   max_master_speed_m_s: 1.0   # master speed over the window above this -> fault [m/s]
   master_speed_window_ms: 15  # window the master speed is judged over [ms]
+  max_master_angular_speed_rad_s: 20  # stylus turn rate over the window above this -> fault [rad/s]
   max_tip_speed_m_s: 0.25     # commanded slave tip speed clamped to this [m/s]
   max_tracking_error_m: 0.02  # |reference - commanded or measured tip| beyond this -> fault [m]
 

@@ -28,7 +28,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   install(TARGETS teleopd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/teleopctl.cpp)
-  add_executable(teleopctl src/teleopctl.cpp src/teleopctl_fixture.cpp)
+  add_executable(teleopctl src/teleopctl.cpp src/teleopctl_fixture.cpp src/teleopctl_losses.cpp)
   target_link_libraries(teleopctl PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json teleop_error
                                           teleop_warnings)
   # Only the header-only wire vocabulary (teleop/daemon/control_wire.hpp), not the daemon library.

@@ -115,6 +115,12 @@ StepOutput TeleopController::hold(bool invalid) noexcept {
   out.flags.held = true;
   out.flags.input_invalid = invalid;
   out.flags.engaged = false;
+  // A held step tracks nothing: its references are NaN, never a zero that reads as a position.
+  const Vector3 none = Vector3::Constant(std::numeric_limits<double>::quiet_NaN());
+  out.reference_position = none;
+  out.hand_reference_position = none;
+  out.predicted_reference_position = none;
+  out.shaped_reference_position = none;
   return out;
 }
 

@@ -28,6 +28,7 @@
 #include "teleop/control/number_text.hpp"
 #include "teleop/daemon/control_wire.hpp"
 #include "teleopctl_fixture.hpp"
+#include "teleopctl_losses.hpp"
 
 namespace teleop::tools {
 namespace {
@@ -36,6 +37,8 @@ using nlohmann::json;
 namespace wire = teleop::daemon::command_name;
 
 constexpr const char* kDefaultSocket = "/run/teleopd/teleopd.sock";
+/// The reply timeout of fault-reset [ms]: above the daemon's default reset_timeout_ms (15000).
+constexpr int kResetTimeoutMs = 20000;
 constexpr std::size_t kMaxReplyBytes = 1U << 20U;  // the daemon's own output bound
 
 /// Failure to reach the daemon (exit status 2).
@@ -219,16 +222,10 @@ void print_status(const json& reply, std::ostream& out) {
     out << row.data();
   }
   if (reply.contains("recording")) {
-    const json& r = reply.at("recording");
-    out << "recording:    ";
-    if (!r.value("available", false)) {
-      out << "not available\n";
-    } else if (r.value("active", false)) {
-      out << r.value("path", "") << " (" << r.value("rows_written", 0ULL) << " rows, "
-          << r.value("dropped", 0ULL) << " dropped)\n";
-    } else {
-      out << "off\n";
-    }
+    print_recording_status(reply.at("recording"), out);
+  }
+  if (reply.contains("log")) {
+    print_log_status(reply.at("log"), out);
   }
 }
 
@@ -259,7 +256,11 @@ int run(int argc, char** argv) {
       "-s,--socket", socket,
       "control socket (default: $TELEOPD_SOCKET or " + std::string(kDefaultSocket) + ")");
   cli.add_flag("--json", as_json, "print the daemon's JSON reply as is");
-  cli.add_option("--timeout", timeout_ms, "reply timeout [ms]")->check(CLI::PositiveNumber);
+  auto* timeout_option =
+      cli.add_option("--timeout", timeout_ms,
+                     "reply timeout [ms] (default 3000; fault-reset: 20000, as the daemon waits "
+                     "up to control_socket.reset_timeout_ms for the reset's outcome)")
+          ->check(CLI::PositiveNumber);
   cli.require_subcommand(1);
   auto* status = cli.add_subcommand(std::string(wire::kStatus),
                                     "state, loop statistics, drives, tracking, buses");
@@ -288,6 +289,9 @@ int run(int argc, char** argv) {
   add_fixture_command(cli, fixture);
   CLI11_PARSE(cli, argc, argv);
 
+  if (*reset && timeout_option->count() == 0) {
+    timeout_ms = kResetTimeoutMs;  // the drive services run before the reset's outcome is known
+  }
   json request;
   if (*status) {
     request = {{"cmd", wire::kStatus}};
@@ -349,6 +353,9 @@ int run(int argc, char** argv) {
       out << "recording stopped: " << reply.value("path", "") << ", "
           << reply.value("rows_written", 0ULL) << " rows, " << reply.value("dropped", 0ULL)
           << " dropped\n";
+    } else if (reply.contains("message")) {
+      out << cmd << ": " << reply.value("result", "ok") << ", "
+          << reply.value("message", std::string()) << "\n";  // "not following (state enabling)"
     } else {
       out << cmd << ": " << reply.value("result", "ok") << ", state " << reply.value("state", "?")
           << "\n";

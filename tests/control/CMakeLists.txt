@@ -36,6 +36,10 @@ target_compile_definitions(control_robot_models_test PRIVATE
 teleop_add_test(NAME control_guard_test SOURCES guard_test.cpp
                 DEPS teleop_control LABELS unit)
 
+# The master's angular speed over a window and the rotation between two samples (closed forms).
+teleop_add_test(NAME control_angular_speed_test SOURCES angular_speed_test.cpp
+                DEPS teleop_control LABELS unit ALLOC_COUNTER)
+
 # Tremor attenuation vs voluntary lag of every shipped master filter on generated hands (the table
 # of docs/control.md), checked against the closed forms of the linear filters.
 teleop_add_test(NAME control_filter_tradeoff_test SOURCES filter_tradeoff_test.cpp

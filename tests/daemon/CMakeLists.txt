@@ -11,6 +11,15 @@ teleop_add_test(NAME daemon_state_machine_test
                 SOURCES state_machine_test.cpp timing_test.cpp names_test.cpp cycle_parts_test.cpp
                 DEPS teleop_daemon LABELS unit)
 
+# The master monitor's orientation checks in closed form (step limit, gap allowance, angular speed).
+teleop_add_test(NAME daemon_master_monitor_test SOURCES master_monitor_orientation_test.cpp
+                DEPS teleop_daemon LABELS unit)
+
+# Orientation plausibility in the whole daemon on replays, and a recorded hand (data/).
+teleop_add_test(NAME daemon_orientation_test SOURCES daemon_orientation_test.cpp
+                DEPS teleop_daemon LABELS integration TIMEOUT 300)
+target_compile_definitions(daemon_orientation_test PRIVATE ${daemon_test_defs})
+
 teleop_add_test(NAME daemon_tracking_test SOURCES daemon_tracking_test.cpp
                 DEPS teleop_daemon LABELS integration TIMEOUT 600)
 target_compile_definitions(daemon_tracking_test PRIVATE ${daemon_test_defs})
@@ -22,7 +31,7 @@ teleop_add_test(NAME daemon_latency_test SOURCES daemon_latency_test.cpp
 target_compile_definitions(daemon_latency_test PRIVATE ${daemon_test_defs})
 
 teleop_add_test(NAME daemon_fault_test SOURCES daemon_fault_test.cpp daemon_clutch_test.cpp
-                daemon_service_fault_test.cpp
+                daemon_service_fault_test.cpp daemon_stall_test.cpp daemon_operator_test.cpp
                 DEPS teleop_daemon LABELS integration TIMEOUT 600)
 target_compile_definitions(daemon_fault_test PRIVATE ${daemon_test_defs})
 
@@ -122,3 +131,11 @@ target_compile_definitions(daemon_tip_priority_test PRIVATE ${daemon_test_defs})
 teleop_add_test(NAME daemon_fixture_test SOURCES daemon_fixture_test.cpp
                 DEPS teleop_daemon LABELS integration)
 target_compile_definitions(daemon_fixture_test PRIVATE ${daemon_test_defs})
+
+# Random sequences of buttons, socket commands, faults and waits against the daemon in simulated
+# time (RapidCheck); the seed and the case count are fixed here so the verdict is reproducible.
+teleop_add_test(NAME daemon_operator_property_test SOURCES daemon_operator_property_test.cpp
+                DEPS teleop_daemon rapidcheck rapidcheck_gtest LABELS integration TIMEOUT 900)
+target_compile_definitions(daemon_operator_property_test PRIVATE ${daemon_test_defs})
+set_tests_properties(daemon_operator_property_test PROPERTIES
+                     ENVIRONMENT "RC_PARAMS=seed=20261225 max_success=200 max_size=80")

@@ -159,20 +159,35 @@ TEST(Clutch, DisengageWinsOverAHeldButtonUntilItIsPressedAgain) {
   EXPECT_TRUE(c.request(pressed));
 }
 
-TEST(Clutch, RemoteEngageLastsUntilUsedUpOrReleased) {
-  Clutch c(mapping(ClutchMode::kHold, 1));
+TEST(Clutch, RemoteEngageIsOneShotAndNeverOutvotesTheButton) {
+  // Hold mode: refused without the button; with it, one request lets a latched-out press count.
+  Clutch hold(mapping(ClutchMode::kHold, 1));
   const auto released = ok_sample(1, 0, {0, 0, 0}, 0);
-  c.engage_remote();
-  EXPECT_TRUE(c.request(released));
-  EXPECT_TRUE(c.request(released));
-  c.end_remote();
-  EXPECT_FALSE(c.request(released));
-  c.engage_remote();
-  c.release();
-  EXPECT_FALSE(c.request(released));
-  c.engage_remote();
-  c.disengage(false);
-  EXPECT_FALSE(c.request(released));
+  const auto pressed = ok_sample(2, 0, {0, 0, 0}, hal::kMasterButton1);
+  EXPECT_FALSE(hold.request(released));
+  EXPECT_NE(hold.engage_remote(), nullptr);
+  EXPECT_FALSE(hold.request(released));
+  EXPECT_TRUE(hold.request(pressed));
+  hold.disengage(true);
+  EXPECT_FALSE(hold.request(pressed));
+  EXPECT_EQ(hold.engage_remote(), nullptr);
+  EXPECT_TRUE(hold.request(pressed));
+  EXPECT_FALSE(hold.request(released)) << "the release ends it, whatever the socket said";
+  EXPECT_FALSE(hold.request(released));
+  // Toggle mode: the request turns the toggle on once; a press turns it off; a refusal clears it.
+  Clutch toggle(mapping(ClutchMode::kToggle, 1));
+  EXPECT_EQ(toggle.engage_remote(), nullptr);
+  EXPECT_TRUE(toggle.request(released));
+  EXPECT_TRUE(toggle.request(released));
+  EXPECT_FALSE(toggle.request(pressed));
+  EXPECT_FALSE(toggle.request(released));
+  EXPECT_EQ(toggle.engage_remote(), nullptr);
+  EXPECT_TRUE(toggle.request(released));
+  toggle.refused();
+  EXPECT_FALSE(toggle.request(released));
+  EXPECT_EQ(toggle.engage_remote(), nullptr);
+  toggle.release();
+  EXPECT_FALSE(toggle.request(released));
 }
 
 control::JointLimits limits() {

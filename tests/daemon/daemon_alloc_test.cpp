@@ -57,8 +57,8 @@ TEST(LoopAllocations, NoneWithFixturesTheForceAndFixtureCommands) {
   add.fixture = region;
   ControlCommand clear{2, CommandType::kFixture, 0.0};
   clear.fixture.kind = FixtureChangeKind::kClearRegions;
-  rig.at(5.4, [&rig, add] { EXPECT_TRUE(rig.app().commands().try_push(add)); });
-  rig.at(5.6, [&rig, clear] { EXPECT_TRUE(rig.app().commands().try_push(clear)); });
+  rig.at(5.4, [&rig, add] { EXPECT_TRUE(rig.app().commands().submit(add)); });
+  rig.at(5.6, [&rig, clear] { EXPECT_TRUE(rig.app().commands().submit(clear)); });
   const std::uint64_t cycles_before = rig.app().timing().cycles;
   teleop::test::AllocationScope scope;
   rig.run(10.0);

@@ -25,7 +25,7 @@ void expect_disengage_wins_until_a_new_press(ClutchMode mode) {
   ASSERT_EQ(rig.app().state(), DaemonState::kFollowing);
   ASSERT_EQ(rig.app().counters().engagements, 1U);
   const std::size_t at_command = rig.sink().records.size();
-  ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{5, CommandType::kDisengage, 0.0}));
+  ASSERT_TRUE(rig.app().commands().submit(ControlCommand{5, CommandType::kDisengage, 0.0}));
   rig.run(0.002);
   // The acknowledgement carries the state after the command: ready, not following.
   const StatusSnapshot ack = rig.app().status().load();
@@ -70,7 +70,7 @@ TEST(ClutchAndSocket, DisengageWhenNotFollowingLeavesTheButtonAlone) {
   // Ready, button not yet pressed: a disengage changes nothing, and the press at 0.5 s engages.
   test::AppRig rig(press_release_press(ClutchMode::kHold));
   rig.start();
-  ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{9, CommandType::kDisengage, 0.0}));
+  ASSERT_TRUE(rig.app().commands().submit(ControlCommand{9, CommandType::kDisengage, 0.0}));
   rig.run(0.002);
   const StatusSnapshot ack = rig.app().status().load();
   EXPECT_EQ(ack.command_ack_id, 9U);
@@ -85,14 +85,14 @@ TEST(ClutchAndSocket, SetScaleOutsideTheRangeIsRefusedNamingTheRange) {
   test::AppRig rig(test::default_config());
   rig.start();
   const double k_before = rig.app().status().load().scale_k;
-  ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{4, CommandType::kSetScale, 101.0}));
+  ASSERT_TRUE(rig.app().commands().submit(ControlCommand{4, CommandType::kSetScale, 101.0}));
   rig.run(0.002);
   StatusSnapshot ack = rig.app().status().load();
   EXPECT_EQ(ack.command_ack_id, 4U);
   EXPECT_EQ(ack.command_ack_result, CommandResult::kInvalidValue);
   EXPECT_STREQ(ack.command_ack_message.data(), "k must be 0.01..100");
   EXPECT_EQ(ack.scale_k, k_before);
-  ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{5, CommandType::kSetScale, 2.0}));
+  ASSERT_TRUE(rig.app().commands().submit(ControlCommand{5, CommandType::kSetScale, 2.0}));
   rig.run(0.002);
   ack = rig.app().status().load();
   EXPECT_EQ(ack.command_ack_result, CommandResult::kOk);

@@ -267,7 +267,7 @@ TEST(Faults, ResetNeedsTheCommandAndAFreshClutchPress) {
   rig.run(1.3);
   ASSERT_EQ(rig.app().state(), DaemonState::kFault);
   ControlCommand reset{1, CommandType::kFaultReset, 0.0};
-  ASSERT_TRUE(rig.app().commands().try_push(reset));
+  ASSERT_TRUE(rig.app().commands().submit(reset));
   rig.run(0.5);
   EXPECT_EQ(rig.app().counters().fault_resets, 1U);
   // The clutch button is still held: ready, not following.
@@ -276,9 +276,9 @@ TEST(Faults, ResetNeedsTheCommandAndAFreshClutchPress) {
   EXPECT_EQ(s.command_ack_id, 1U);
   EXPECT_EQ(s.command_ack_result, CommandResult::kOk);
   // A remote engage is a fresh request: following again.
-  ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{2, CommandType::kDisengage, 0.0}));
+  ASSERT_TRUE(rig.app().commands().submit(ControlCommand{2, CommandType::kDisengage, 0.0}));
   rig.run(0.01);
-  ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{3, CommandType::kEngage, 0.0}));
+  ASSERT_TRUE(rig.app().commands().submit(ControlCommand{3, CommandType::kEngage, 0.0}));
   rig.run(0.01);
   EXPECT_EQ(rig.app().state(), DaemonState::kReady);  // button still held: no edge
 }
@@ -286,7 +286,7 @@ TEST(Faults, ResetNeedsTheCommandAndAFreshClutchPress) {
 TEST(Faults, ResetIsRejectedOutsideFault) {
   test::AppRig rig(following_config());
   rig.start();
-  ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{7, CommandType::kFaultReset, 0.0}));
+  ASSERT_TRUE(rig.app().commands().submit(ControlCommand{7, CommandType::kFaultReset, 0.0}));
   rig.run(0.2);
   const StatusSnapshot s = rig.app().status().load();
   EXPECT_EQ(s.command_ack_id, 7U);
@@ -297,7 +297,7 @@ TEST(Faults, ResetIsRejectedOutsideFault) {
 TEST(Faults, ForceResetIsRejectedWithoutAForceFault) {
   test::AppRig rig(following_config());
   rig.start();
-  ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{8, CommandType::kForceReset, 0.0}));
+  ASSERT_TRUE(rig.app().commands().submit(ControlCommand{8, CommandType::kForceReset, 0.0}));
   rig.run(0.2);
   const StatusSnapshot s = rig.app().status().load();
   EXPECT_EQ(s.command_ack_id, 8U);

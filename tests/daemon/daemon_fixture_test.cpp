@@ -236,7 +236,7 @@ TEST(DaemonFixtures, TheForceIsZeroInTheCycleOfEveryFaultAndOfDisengaging) {
   const std::vector<Case> cases = {
       {"disengage command", [](DaemonConfig&) {},
        [](test::AppRig& r) {
-         EXPECT_TRUE(r.app().commands().try_push(ControlCommand{1, CommandType::kDisengage, 0.0}));
+         EXPECT_TRUE(r.app().commands().submit(ControlCommand{1, CommandType::kDisengage, 0.0}));
        }},
       {"drive EMCY", [](DaemonConfig&) {},
        [](test::AppRig& r) { r.app().buses().emulated_drive(3)->inject_fault(0x2310); }},
@@ -279,7 +279,7 @@ TEST(DaemonFixtures, FixtureCommandsNeedTheClutchOutAndATipClearOfTheFixture) {
   const auto command = [&rig](std::uint64_t id, FixtureChange change) {
     ControlCommand c{id, CommandType::kFixture, 0.0};
     c.fixture = change;
-    EXPECT_TRUE(rig.app().commands().try_push(c));
+    EXPECT_TRUE(rig.app().commands().submit(c));
   };
   FixtureChange axis;
   axis.kind = FixtureChangeKind::kSetAxis;

@@ -80,16 +80,26 @@ can:
     - {name: j4, bus: bus1, node_id: 4, counts_per_unit: 20860.756700940907}
     - {name: j5, bus: bus1, node_id: 5, counts_per_unit: 20860.756700940907, offset: 1.2}
     - {name: j6, bus: bus1, node_id: 6, counts_per_unit: 20860.756700940907}
-  # Heartbeats every 50 ms (hil.yaml: 20 ms): fewer wake-ups in the guest; timeout 3 periods as
-  # in hil.yaml. Fault bound checked by the test: 150 ms + 1 cycle (4 ms) after the kill.
+  # Heartbeats every 50 ms (hil.yaml: 20 ms): fewer wake-ups in the guest. The consumer timeout
+  # is not 3 periods as in hil.yaml but what the guest needs (docs/testing.md, "hil_teleopd: the
+  # guest's timing and the heartbeat margins"). drivesim's producer keeps absolute deadlines, but
+  # in the one-CPU guest it sends nothing while it does not run: measured inside the guest
+  # (2026-12-25, 12 runs) the whole guest stalled up to 101 ms, and drivesim (FIFO 70) was kept
+  # off the CPU by work above its priority (teleopd's FIFO 80 loop: compute up to 105 ms in one
+  # cycle) for up to 200 ms, so its heartbeat gaps reached 212 ms; after a stall teleopd runs
+  # before drivesim and judges the heartbeat that is due before it can be sent. Period 50 ms +
+  # timeout 150 ms tolerated 95-100 ms of silence: 3 of 12 runs faulted a live drive (issue 25:
+  # "drive 2: heartbeat timeout (154.1 ms ...)"). 500 ms tolerates 450 ms: over 2x the worst
+  # measured. drivesim above the loop (FIFO 85) is no way out: the loop then overran 250 cycles in
+  # a row ("loop overruns"). A drive that really goes silent still faults: the test kills the
+  # drivesim of vcan1 and requires "heartbeat lost" of a node 4-6 within 500 ms + 1 cycle of it.
   master_heartbeat_ms: 50
-  drive_master_timeout_ms: 500
+  drive_master_timeout_ms: 500  # drivesim's consumer of teleopd's heartbeat (10 periods)
   drive_heartbeat_ms: 50
-  heartbeat_timeout_ms: 150
-  # Position TPDOs stop together with the heartbeats when drivesim dies; 100 cycles >
-  # heartbeat_timeout_ms (400 ms > 150 ms), so the fault reported is "heartbeat lost", the check
-  # under test.
-  tpdo_miss_limit: 100
+  heartbeat_timeout_ms: 500
+  # Position TPDOs stop together with the heartbeats when drivesim dies; 200 cycles = 800 ms >
+  # heartbeat_timeout_ms (500 ms), so the fault reported is "heartbeat lost", the check under test.
+  tpdo_miss_limit: 200
   sdo_timeout_ms: 2000         # lenient (UML); real drives answer within a few ms
   enable_timeout_ms: 5000
   boot_timeout_ms: 10000

@@ -7,8 +7,14 @@
 #          engages, makes one clutch stroke (release, press) and engages again; `teleopctl status`
 #          while following; SIGTERM -> exit 0, "6 drives disabled" (every drive acknowledged
 #          'switch on disabled' / 'ready to switch on'); measured tracking within the bound below;
-#   run 2: engaged by `teleopctl engage`; the drivesim of bus vcan1 (nodes 4-6) is killed while
-#          following -> fault "heartbeat lost" within can.heartbeat_timeout_ms + 1 cycle.
+#   run 2: `teleopctl engage` without the button does not engage (hold mode); engaged by the
+#          button; the drivesim of bus vcan1 (nodes 4-6) is killed while
+#          following -> fault "heartbeat lost" for a node of vcan1, after the kill and within
+#          can.heartbeat_timeout_ms + 1 cycle of it; no heartbeat timeout of a live drive before.
+# Heartbeat margins (can.drive_heartbeat_ms / heartbeat_timeout_ms in hil-uml.yaml): chosen from
+# what the guest does, docs/testing.md "hil_teleopd: the guest's timing and the heartbeat margins".
+# Each drivesim reports every time it did not run for more than 20 ms (--stall-report-ms), and at
+# exit its longest heartbeat gap; a heartbeat fault of a live drive is shown with those reports.
 # Usage: hil_teleopd.sh TELEOPD DRIVESIM TELEOPCTL CONFIG
 set -uo pipefail
 teleopd=${1:?teleopd}; drivesim=${2:?drivesim}; teleopctl=${3:?teleopctl}; config=${4:?config}
@@ -36,7 +42,9 @@ ip link show vcan1 > /dev/null 2>&1 || fail "vcan1 missing"
 cfgval() { sed -n "s/^ *$1: *\([0-9.]*\).*/\1/p" "$config" | head -1; }
 rate_hz=$(cfgval rate_hz)
 hb_timeout_ms=$(cfgval heartbeat_timeout_ms)
-[[ -n $rate_hz && -n $hb_timeout_ms ]] || fail "cannot read loop.rate_hz / can.heartbeat_timeout_ms from $config"
+hb_period_ms=$(cfgval drive_heartbeat_ms)
+[[ -n $rate_hz && -n $hb_timeout_ms && -n $hb_period_ms ]] ||
+  fail "cannot read loop.rate_hz / can.heartbeat_timeout_ms / can.drive_heartbeat_ms from $config"
 "$teleopd" --check-config --config "$config" > "$out/check-config.txt" 2>&1 ||
   fail "--check-config: $(cat "$out/check-config.txt")"
 
@@ -52,7 +60,7 @@ drivesim_rt=${TELEOP_HIL_DRIVESIM_RT:-70}
 declare -A dpid=()
 start_bus() {  # start_bus IFACE NODES
   "$drivesim" --bus "$1:$2" --initial-position 0 --rt-priority "$drivesim_rt" --lag-ms 1 --delay-cycles 1 \
-    --period-us 5000 > "$out/drivesim-$1.log" 2>&1 &
+    --period-us 5000 --stall-report-ms 20 > "$out/drivesim-$1.log" 2>&1 &
   dpid[$1]=$!
   pids+=($!)
 }
@@ -71,6 +79,23 @@ wait_log() {  # wait_log FILE PATTERN SECONDS: stops early when teleopd ($tp) ha
   return 1
 }
 log_t() { sed -n "/$2/{s/.*\[t=\([0-9.]*\) s\].*/\1/p;q}" "$1"; }  # first [t=...] of a line
+# live_hb_fault LOG [T_KILL]: fails when LOG has a heartbeat timeout of a drive that was alive (any
+# before T_KILL, or of a vcan0 node 1-3 at any time), naming what each drivesim reported about its
+# own stalls in the second before it (an emulator that did not run sends no heartbeat: the guest
+# stalled or the loop starved it; teleopd saw the gap correctly).
+live_hb_fault() {
+  local line t
+  line=$(awk -v k="${2:-1e18}" '/heartbeat timeout/ {
+      t = $0; sub(/.*\[t=/, "", t); sub(/ s\].*/, "", t); n = $0; sub(/.*drive /, "", n); sub(/:.*/, "", n)
+      if (t + 0 < k + 0 || n + 0 <= 3) { print; exit } }' "$1")
+  [[ -z $line ]] && return 0
+  t=$(sed -n 's/.*\[t=\([0-9.]*\) s\].*/\1/p' <<< "$line")
+  local stalls
+  stalls=$(cat "$out"/drivesim-*.log 2>/dev/null | awk -v t="$t" '/did not run/ {
+      u = $0; sub(/.*until t=/, "", u); sub(/ s.*/, "", u); if (u + 0 >= t - 1 && u + 0 <= t + 0.1) print }' |
+    tr '\n' ';')
+  fail "heartbeat timeout of a live drive: $line; drivesim in the second before: ${stalls:-no stall over 20 ms reported}"
+}
 
 # ---- run 1: clutch by the mock's button schedule ----
 "$teleopd" -c "$config" > "$out/teleopd1.out" 2> "$out/teleopd1.log" &
@@ -99,6 +124,7 @@ wait "$tp"
 rc=$?
 [[ $rc -eq 0 ]] || fail "run 1: teleopd exit status $rc after SIGTERM"
 cat "$out/teleopd1.out"
+live_hb_fault "$out/teleopd1.log"
 grep -q "engagements 2," "$out/teleopd1.out" || fail "run 1: expected 2 engagements (one clutch stroke)"
 grep -q "faults 0," "$out/teleopd1.out" || fail "run 1: faults while following"
 grep -q "following -> stopping" "$out/teleopd1.log" || fail "run 1: SIGTERM while following did not stop"
@@ -123,6 +149,15 @@ awk -v m="$rms_mm" -v b="$bound_mm" 'BEGIN { exit !(m != "" && m + 0 > 0 && m < 
 stall_ms=$(sed -n 's/.*wake-up latency p50 [0-9.]* us p99 [0-9.]* us max \([0-9.]*\) us; compute p50 [0-9.]* us p99 [0-9.]* us max \([0-9.]*\) us.*/\1 \2/p' "$out/teleopd1.out" |
   awk '{ m = ($1 > $2 ? $1 : $2) / 1000; printf "%.1f", m }')
 [[ -n $stall_ms ]] || fail "run 1: no loop timing in teleopd's summary"
+# The measured tip is drivesim's feedback, so a drivesim kept off the guest's CPU while teleopd ran
+# on (seen: 73 ms, teleopd's own maxima 18 ms) holds the slave back as well: its longest stall
+# while run 1 followed counts too (drivesim reports those over 20 ms; below, teleopd's cover it).
+t_f1=$(log_t "$out/teleopd1.log" "ready -> following")
+t_s1=$(log_t "$out/teleopd1.log" "following -> stopping")
+ds_stall_ms=$(cat "$out"/drivesim-*.log | awk -v a="$t_f1" -v b="$t_s1" '/did not run/ {
+    u = $0; sub(/.*until t=/, "", u); sub(/ s.*/, "", u); d = $0; sub(/.*for /, "", d); sub(/ ms.*/, "", d)
+    if (u + 0 >= a && u + 0 <= b + 0.1 && d + 0 > m) m = d + 0 } END { printf "%.1f", m }')
+stall_ms=$(awk -v s="$stall_ms" -v d="$ds_stall_ms" 'BEGIN { printf "%.1f", (d > s ? d : s) }')
 max_bound_mm=$(awk -v b="$bound_mm" -v s="$stall_ms" 'BEGIN { printf "%.2f", 2 * b + 0.0942 * s }')
 awk -v m="$max_mm" -v b="$max_bound_mm" 'BEGIN { exit !(m != "" && m + 0 > 0 && m < b) }' ||
   fail "run 1: measured tracking max '$max_mm' mm not in (0, $max_bound_mm) mm (longest stall $stall_ms ms)"
@@ -148,8 +183,13 @@ echo "hil_teleopd: run 1 servo latency identified $lat_ms ms (bound $lat_lo..$la
 tp=$!
 pids+=($tp)
 wait_log "$out/teleopd2.log" "enabling -> ready" 60 || fail "run 2 never reached ready"
-ctl engage || fail "run 2: teleopctl engage"
-wait_log "$out/teleopd2.log" "ready -> following" 10 || fail "run 2 never reached following"
+# The clutch is the operator's: in hold mode a socket engage without the button held does not make
+# the slave follow (refused, docs/safety.md); the mock's button engages at its first press.
+ctl engage > "$out/engage2.txt" 2>&1
+sleep 0.5
+grep -q "ready -> following" "$out/teleopd2.log" &&
+  fail "run 2: teleopctl engage made the slave follow in hold mode without the button: $(cat "$out/engage2.txt")"
+wait_log "$out/teleopd2.log" "ready -> following" 30 || fail "run 2 never reached following (button)"
 sleep 1
 # The time is read immediately before the kill, in the same process (CLOCK_MONOTONIC, the clock
 # of teleopd's log timestamps).
@@ -160,12 +200,16 @@ wait_log "$out/teleopd2.log" "following -> fault" 10
 TELEOPD_SOCKET=$socket "$teleopctl" status > "$out/status2.txt" 2>&1
 kill -TERM "$tp"
 wait "$tp"
+live_hb_fault "$out/teleopd2.log" "$t_kill"
 line=$(grep "following -> fault" "$out/teleopd2.log" | head -1)
 [[ -n "$line" ]] || fail "run 2: no fault after drivesim was killed"
 grep -q "following -> fault: heartbeat lost" <<< "$line" || fail "run 2: fault reason is not heartbeat lost: $line"
 grep -qi "heartbeat" "$out/status2.txt" || fail "run 2: teleopctl status does not show the heartbeat fault: $(cat "$out/status2.txt")"
 echo "hil_teleopd: status after the kill:"; sed 's/^/  /' "$out/status2.txt" | head -12
 grep "since its last heartbeat" "$out/teleopd2.log" | head -3
+hb_node=$(sed -n 's/.*\] drive \([0-9]*\): heartbeat timeout.*/\1/p' "$out/teleopd2.log" | head -1)
+[[ $hb_node =~ ^[456]$ ]] ||
+  fail "run 2: the first heartbeat timeout is of node '${hb_node}', not of a killed drive (vcan1: 4-6)"
 t_fault=$(sed -n 's/.*\[t=\([0-9.]*\) s\].*/\1/p' <<< "$line")
 # Bound: can.heartbeat_timeout_ms + 1 cycle after the kill (the last heartbeat came before it).
 awk -v a="$t_kill" -v b="$t_fault" -v h="$hb_timeout_ms" -v r="$rate_hz" 'BEGIN {

@@ -34,7 +34,7 @@ std::vector<std::string> expect_named(E first, E last, std::string_view fallback
 
 TEST(DaemonNames, EveryEnumeratorHasItsOwnName) {
   expect_named(DaemonState::kInit, DaemonState::kStopped, "unknown");
-  expect_named(FaultReason::kNone, FaultReason::kTrackingError, "unknown");
+  expect_named(FaultReason::kNone, FaultReason::kMasterAngularSpeed, "unknown");
   expect_named(ServiceStep::kNone, ServiceStep::kExit, "?");
   expect_named(CommandType::kEngage, CommandType::kFixture, "unknown");
   expect_named(CommandResult::kOk, CommandResult::kInvalidValue, "unknown");

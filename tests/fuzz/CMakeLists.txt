@@ -40,3 +40,6 @@ teleop_add_fuzz_target(NAME replay_csv DEPS teleop_hal_master)
 teleop_add_fuzz_target(NAME control_request DEPS teleop_daemon)
 teleop_add_fuzz_target(NAME can_decoders DEPS teleop_hal_canopen teleop_hal_can)
 teleop_add_fuzz_target(NAME drive_system DEPS teleop_hal_canopen teleop_hal_sim teleop_hal_can)
+teleop_add_fuzz_target(NAME control_server DEPS teleop_daemon Threads::Threads)
+# The tests' fake loop end (tests/daemon/services/fake_loop.hpp).
+target_include_directories(fuzz_control_server PRIVATE ${CMAKE_SOURCE_DIR}/tests/daemon/services)

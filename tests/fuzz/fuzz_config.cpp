@@ -48,6 +48,7 @@ void check_loaded(const td::DaemonConfig& c) {
   FUZZ_CHECK(c.master.stale_fault_ms >= c.master.hal.stale_age_ms,
              "master.stale_fault_ms >= master.stale_age_ms");
   FUZZ_KEY(c.master.jump_threshold_m, "master.jump_threshold_m");
+  FUZZ_KEY(c.master.orientation_jump_rad, "master.orientation_jump_rad");
   for (const teleop::control::FilterConfig* f : {&c.master_filter, &c.slave_filter}) {
     FUZZ_KEY(f->moving_average_order, "filters.*.order");
     FUZZ_KEY(f->butterworth_cutoff_hz, "filters.*.cutoff_hz");
@@ -78,6 +79,7 @@ void check_loaded(const td::DaemonConfig& c) {
   FUZZ_KEY(c.safety.max_joint_error_rad, "safety.max_joint_error_rad");
   FUZZ_KEY(c.safety.max_master_speed_m_s, "safety.max_master_speed_m_s");
   FUZZ_KEY(c.safety.master_speed_window_ms, "safety.master_speed_window_ms");
+  FUZZ_KEY(c.safety.max_master_angular_speed_rad_s, "safety.max_master_angular_speed_rad_s");
   FUZZ_KEY(c.safety.max_tip_speed_m_s, "safety.max_tip_speed_m_s");
   FUZZ_KEY(c.safety.max_tracking_error_m, "safety.max_tracking_error_m");
   FUZZ_KEY(c.recording.decimation, "recording.decimation");

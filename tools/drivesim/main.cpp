@@ -1,7 +1,7 @@
 // drivesim: emulates CiA 402 drives (CSP) on SocketCAN interfaces, for HIL tests and bench use.
 //
 //   drivesim --bus vcan0:1,2,3 --bus vcan1:4,5,6 [--lag-ms 2] [--fault 2:fault=0x2310@3.5] [--log]
-//            [--slow-stop-ms N]
+//            [--slow-stop-ms N] [--stall-report-ms N]
 //
 // Faults (NODE:KIND[=ARG][@SECONDS after start | @usr1 = on SIGUSR1]): mute, fault[=EMCY code],
 // following (motor stalls, a real following error develops), drop=N (every N-th TPDO), tpdo-length
@@ -10,6 +10,7 @@
 #include <sched.h>
 
 #include <CLI/CLI.hpp>
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <csignal>
@@ -33,6 +34,24 @@ extern "C" void on_usr1(int /*sig*/) {
 extern "C" void on_signal(int /*sig*/) {
   g_stop.store(true);
 }
+
+/// The emulator's own timing, for telling a stalled emulator from a late consumer: the longest gap
+/// between two iterations of the loop (how long it did not run) and, per bus, the longest gap
+/// between two heartbeats it sent (CLOCK_MONOTONIC, the clock of teleopd's log stamps).
+struct TimingStats {
+  teleop::hal::TimeNs last_loop_ns{-1};
+  teleop::hal::TimeNs max_loop_gap_ns{0};
+  teleop::hal::TimeNs max_loop_gap_at_ns{0};
+};
+
+/// Heartbeat producer statistics of one bus (every node on it).
+struct HeartbeatStats {
+  std::array<teleop::hal::TimeNs, 128> last_ns{};  ///< per node, 0 = none sent yet
+  teleop::hal::TimeNs max_gap_ns{0};
+  teleop::hal::TimeNs max_gap_at_ns{0};
+  int max_gap_node{0};
+  std::uint64_t sent{0};
+};
 
 struct BusSpec {
   std::string interface;
@@ -132,6 +151,7 @@ int main(int argc, char** argv) {
   int period_us = 1000;
   double boot_delay_ms = 2.0;
   int slow_stop_ms = 0;
+  int stall_report_ms = 0;
   app.add_option("--bus", bus_texts, "IFACE:NODE[,NODE...] (repeatable), e.g. vcan0:1,2,3")
       ->required();
   app.add_option("--delay-cycles", motor.delay_cycles, "motor transport delay [SYNC cycles]");
@@ -150,6 +170,10 @@ int main(int argc, char** argv) {
   app.add_option("--rt-priority", rt_priority, "SCHED_FIFO priority (0 = normal scheduling)");
   app.add_option("--duration", duration_s, "exit after this many seconds (0 = until SIGTERM)");
   app.add_option("--period-us", period_us, "longest wait between two polls [µs]");
+  app.add_option("--stall-report-ms", stall_report_ms,
+                 "print a line to stderr whenever the loop did not run for longer than this "
+                 "(0 = only the longest, in the summary at exit) [ms]")
+      ->check(CLI::Range(0, 600'000));
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -178,6 +202,8 @@ int main(int argc, char** argv) {
     std::vector<std::unique_ptr<teleop::hal::SocketCanChannel>> channels;
     std::vector<std::unique_ptr<DriveSimulator>> sims;
     std::vector<pollfd> fds;
+    std::vector<std::unique_ptr<HeartbeatStats>> hb_stats;
+    TimingStats timing{};
     teleop::hal::MonotonicClock clock;
     for (const BusSpec& b : buses) {
       teleop::hal::SocketCanConfig cfg{};
@@ -194,15 +220,35 @@ int main(int argc, char** argv) {
         drives.push_back(p);
       }
       sims.push_back(std::make_unique<DriveSimulator>(*channels.back(), drives));
-      if (log) {
-        const std::string iface = b.interface;
-        const teleop::hal::TimeNs t0 = clock.now_ns();
-        sims.back()->set_log(
-            [iface, t0](const teleop::hal::CanFrame& f, bool tx, teleop::hal::TimeNs now) {
-              std::printf("(%.6f) %s %s\n", static_cast<double>(now - t0) * 1e-9, tx ? "TX" : "RX",
-                          teleop::hal::sim::format_frame(iface, f).c_str());
-            });
-      }
+      hb_stats.push_back(std::make_unique<HeartbeatStats>());
+      const std::string iface = b.interface;
+      const teleop::hal::TimeNs t0 = clock.now_ns();
+      sims.back()->set_log([iface, t0, log, st = hb_stats.back().get()](
+                               const teleop::hal::CanFrame& f, bool tx, teleop::hal::TimeNs now) {
+        if (log) {
+          std::printf("(%.6f) %s %s\n", static_cast<double>(now - t0) * 1e-9, tx ? "TX" : "RX",
+                      teleop::hal::sim::format_frame(iface, f).c_str());
+        }
+        if (!tx || f.extended || (f.id & 0x780U) != 0x700U || (f.id & 0x7FU) == 0) {
+          return;  // only the heartbeats (and boot-ups) this emulator sent
+        }
+        // Gaps between two operational heartbeats only: a reset (boot-up, pre-operational)
+        // between two daemon runs is not a late heartbeat.
+        const std::uint32_t node = f.id & 0x7FU;
+        ++st->sent;
+        const teleop::hal::TimeNs last = st->last_ns[node];
+        const bool operational = f.len == 1 && f.data[0] == 0x05U;
+        st->last_ns[node] = operational ? now : 0;
+        if (last == 0 || !operational) {
+          return;
+        }
+        const teleop::hal::TimeNs gap = now - last;
+        if (gap > st->max_gap_ns) {
+          st->max_gap_ns = gap;
+          st->max_gap_at_ns = now;
+          st->max_gap_node = static_cast<int>(node);
+        }
+      });
       fds.push_back(pollfd{channels.back()->fd(), POLLIN, 0});
     }
     if (std::signal(SIGINT, on_signal) == SIG_ERR || std::signal(SIGTERM, on_signal) == SIG_ERR ||
@@ -220,6 +266,19 @@ int main(int argc, char** argv) {
     while (!g_stop.load()) {
       ++loops;
       const teleop::hal::TimeNs now = clock.now_ns();
+      if (timing.last_loop_ns >= 0) {
+        const teleop::hal::TimeNs gap = now - timing.last_loop_ns;
+        if (gap > timing.max_loop_gap_ns) {
+          timing.max_loop_gap_ns = gap;
+          timing.max_loop_gap_at_ns = now;
+        }
+        if (stall_report_ms > 0 &&
+            gap > static_cast<teleop::hal::TimeNs>(stall_report_ms) * 1'000'000) {
+          std::fprintf(stderr, "drivesim: did not run for %.1f ms (until t=%.3f s)\n",
+                       static_cast<double>(gap) * 1e-6, static_cast<double>(now) * 1e-9);
+        }
+      }
+      timing.last_loop_ns = now;
       const double t = static_cast<double>(now - start) * 1e-9;
       if (duration_s > 0.0 && t >= duration_s) {
         break;
@@ -260,8 +319,15 @@ int main(int argc, char** argv) {
                    static_cast<unsigned long long>(c.received),
                    static_cast<unsigned long long>(c.sent),
                    static_cast<unsigned long long>(sims[i]->send_failures()));
+      const HeartbeatStats& h = *hb_stats[i];
+      std::fprintf(stderr, ", %llu heartbeats, longest gap %.1f ms (node %d, until t=%.3f s)",
+                   static_cast<unsigned long long>(h.sent),
+                   static_cast<double>(h.max_gap_ns) * 1e-6, h.max_gap_node,
+                   static_cast<double>(h.max_gap_at_ns) * 1e-9);
     }
-    std::fprintf(stderr, "\n");
+    std::fprintf(stderr, "; longest time not running %.1f ms (until t=%.3f s)\n",
+                 static_cast<double>(timing.max_loop_gap_ns) * 1e-6,
+                 static_cast<double>(timing.max_loop_gap_at_ns) * 1e-9);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "drivesim: %s\n", e.what());

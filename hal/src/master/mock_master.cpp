@@ -236,7 +236,10 @@ bool MockMaster::produce(TimeNs t_ns, TimeNs stamp_ns, MasterSample& out) noexce
     }
     switch (f.kind) {
       case MockFaultKind::kStopProducing:
-        return false;
+        if (f.duration_s <= 0.0 || t < f.t_s + f.duration_s) {
+          return false;
+        }
+        break;
       case MockFaultKind::kNan:
         nan = nan || f.duration_s <= 0.0 || t < f.t_s + f.duration_s;
         break;

@@ -59,6 +59,8 @@ class ControlClient {
       buf_.append(tmp, static_cast<std::size_t>(n));
     }
   }
+  /// Half-closes: the server sees EOF on its side, replies can still come.
+  void shutdown_write() const { (void)::shutdown(fd_, SHUT_WR); }
   /// send_raw(line + '\n') then read_line().
   std::optional<std::string> request(const std::string& line, int timeout_ms = 2000) {
     send_raw(line + "\n");

@@ -104,8 +104,11 @@ TEST(ControlServer, CommandsReachTheLoopAndCarryItsAnswer) {
   EXPECT_EQ(b["id"], 2);
   EXPECT_EQ(b["status"]["state"], "ready");
   EXPECT_DOUBLE_EQ(b["status"]["scale_k"].get<double>(), 2.5);
-  EXPECT_EQ(loop.received(), 4);
-  EXPECT_EQ(server.stats().commands_sent, 4U);
+  // The disengage took the stop lane, not the command queue.
+  EXPECT_EQ(loop.received(), 3);
+  EXPECT_EQ(server.stats().commands_sent, 3U);
+  EXPECT_EQ(server.stats().stops_requested, 1U);
+  EXPECT_EQ(loop.stops_acted(), 1U);
 }
 
 TEST(ControlServer, BadRequestsGetErrorsAndNeverReachTheLoop) {
@@ -149,8 +152,8 @@ TEST(ControlServer, BadRequestsGetErrorsAndNeverReachTheLoop) {
   EXPECT_EQ(ask(c, R"({"cmd":"status"})")["ok"], true);
 }
 
-TEST(ControlServer, LoopThatDoesNotAnswerTimesOut) {
-  FakeLoop loop(/*ack=*/false);
+TEST(ControlServer, ALoopThatDoesNotTakeACommandGetsItWithdrawnNeverApplied) {
+  FakeLoop loop(FakeLoop::Mode::kIgnore);
   ControlServerConfig cfg;
   cfg.socket_path = socket_path();
   cfg.ack_timeout = std::chrono::milliseconds(100);
@@ -159,9 +162,15 @@ TEST(ControlServer, LoopThatDoesNotAnswerTimesOut) {
   test::ControlClient c(cfg.socket_path);
   const json r = ask(c, R"({"cmd":"fault-reset"})");
   EXPECT_EQ(r["ok"], false);
-  EXPECT_NE(r["error"].get<std::string>().find("did not acknowledge 'fault-reset' within 100 ms"),
-            std::string::npos);
+  EXPECT_EQ(r["error"].get<std::string>(),
+            "'fault-reset' not applied: the control loop did not take it within 100 ms (state "
+            "ready); it was withdrawn and will never be applied");
+  // The loop recovers: the withdrawn command is skipped, never applied.
+  loop.set_mode(FakeLoop::Mode::kAck);
+  EXPECT_EQ(ask(c, R"({"cmd":"set-scale","k":3})")["ok"], true);
   EXPECT_EQ(loop.received(), 1);
+  EXPECT_EQ(loop.last_command().type, CommandType::kSetScale);
+  EXPECT_EQ(server.stats().withdrawn, 1U);
 }
 
 TEST(ControlServer, ManyClientsConcurrentlyAndAClientLimit) {
@@ -169,6 +178,7 @@ TEST(ControlServer, ManyClientsConcurrentlyAndAClientLimit) {
   ControlServerConfig cfg;
   cfg.socket_path = socket_path();
   cfg.max_clients = 8;
+  cfg.max_clients_per_peer = 16;  // all of them are this process: the table limit applies
   ControlServer server(cfg, loop.commands(), loop.status(), nullptr);
   server.start();
   std::atomic<int> ok{0};
@@ -192,17 +202,23 @@ TEST(ControlServer, ManyClientsConcurrentlyAndAClientLimit) {
   }
   EXPECT_EQ(ok.load(), 8 * 25);
   EXPECT_EQ(loop.received(), 8 * 5);
-  // A ninth concurrent client is refused with a message.
+  // A ninth concurrent client gets in: the longest-idle one is evicted, with a message.
   std::vector<std::unique_ptr<test::ControlClient>> held;
   for (int i = 0; i < 8; ++i) {
     held.push_back(std::make_unique<test::ControlClient>(cfg.socket_path));
     ASSERT_TRUE(held.back()->request(R"({"cmd":"status"})").has_value());
   }
   test::ControlClient extra(cfg.socket_path);
-  const auto r = extra.read_line();
+  EXPECT_EQ(ask(extra, R"({"cmd":"status"})")["ok"], true);
+  const auto r = held.front()->read_line();
   ASSERT_TRUE(r.has_value());
-  EXPECT_NE(r->find("too many clients (max 8)"), std::string::npos);
-  EXPECT_EQ(server.stats().rejected_clients, 1U);
+  EXPECT_NE(r->find("connection closed to make room: more than 8 clients "
+                    "(control_socket.max_clients) and this one was the longest idle"),
+            std::string::npos)
+      << *r;
+  EXPECT_FALSE(held.front()->read_line(200).has_value());  // closed
+  EXPECT_EQ(server.stats().evicted, 1U);
+  EXPECT_EQ(server.stats().rejected_clients, 0U);
 }
 
 TEST(ControlServer, RecordStartStopThroughTheSocket) {
@@ -367,11 +383,11 @@ TEST(ControlServer, ClientsThatLeaveBeforeTheirReplyDoNotKillTheServer) {
   (void)std::signal(SIGPIPE, previous);
 }
 
-TEST(ControlServer, AFloodBehindAPendingCommandIsBounded) {
+TEST(ControlServer, AFloodBehindAPendingCommandIsBoundedAndAnsweredInOrder) {
   FakeLoop loop(/*ack=*/false);
   ControlServerConfig cfg;
   cfg.socket_path = socket_path();
-  cfg.ack_timeout = std::chrono::milliseconds(2000);
+  cfg.ack_timeout = std::chrono::milliseconds(300);
   ControlServer server(cfg, loop.commands(), loop.status(), nullptr);
   server.start();
   test::ControlClient c(cfg.socket_path);
@@ -380,6 +396,16 @@ TEST(ControlServer, AFloodBehindAPendingCommandIsBounded) {
     flood += std::string(R"({"cmd":"status"})") + "\n";
   }
   c.send_raw(flood);
+  // The engage's reply, the 64 requests queued behind it, then why the connection closes.
+  const json first = json::parse(c.read_line().value());
+  EXPECT_NE(first.value("error", "").find("took 'engage' but reported no outcome"),
+            std::string::npos)
+      << first.dump();
+  for (int i = 0; i < 64; ++i) {
+    const auto r = c.read_line();
+    ASSERT_TRUE(r.has_value()) << i;
+    EXPECT_EQ(json::parse(*r)["cmd"], "status");
+  }
   const auto r = c.read_line();
   ASSERT_TRUE(r.has_value());
   EXPECT_NE(r->find("more than 64 requests sent while a command is pending"), std::string::npos)

@@ -1,12 +1,14 @@
 #pragma once
-// Test helper: the loop's end of the control interface (commands in, status out), with a tiny
-// state machine: engage only from ready, disengage to ready, set-scale stores k, a fixture change
-// is applied to the snapshot's fixtures (refused while following or with 8 regions in use).
+// Test helper: the loop's end of the control interface (commands in through a CommandChannel,
+// status out), with a tiny state machine: engage only from ready, disengage (the stop lane) to
+// ready, set-scale stores k, a fixture change is applied to the snapshot's fixtures (refused while
+// following or with 8 regions in use), a fault-reset is acknowledged after reset_delay().
 #include <atomic>
 #include <chrono>
 #include <mutex>
 #include <thread>
 
+#include "teleop/daemon/command_channel.hpp"
 #include "teleop/daemon/control_command.hpp"
 #include "teleop/daemon/status_snapshot.hpp"
 #include "teleop/hal/core/seqlock.hpp"
@@ -16,7 +18,17 @@ namespace teleop::daemon {
 // The loop's end of the interface: consumes commands, runs a tiny state machine, publishes status.
 class FakeLoop {
  public:
-  explicit FakeLoop(bool ack = true) : ack_(ack) {
+  /// What the fake does with a command.
+  enum class Mode : std::uint8_t {
+    kAck,           ///< take it, apply it, acknowledge it
+    kTakeSilently,  ///< take it, never acknowledge it
+    kIgnore,        ///< never take it (a stalled loop)
+  };
+  using Clock = std::chrono::steady_clock;
+
+  explicit FakeLoop(bool ack = true) : FakeLoop(ack ? Mode::kAck : Mode::kTakeSilently) {}
+  explicit FakeLoop(Mode mode) : mode_(mode) {
+    commands_.set_accepting(true);
     snapshot_.state = DaemonState::kReady;
     snapshot_.scale_k = 1.0;
     snapshot_.loop.cycles = 1234;
@@ -46,7 +58,24 @@ class FakeLoop {
     done_ = true;
     thread_.join();
   }
-  ControlCommandRing& commands() { return commands_; }
+  CommandChannel& commands() { return commands_; }
+  /// What it does with the next commands.
+  void set_mode(Mode mode) { mode_ = mode; }
+  /// The loop stops or starts taking commands (as during a start-up or a fault reset); queued
+  /// commands are dropped.
+  void set_accepting(bool accepting) { accepting_request_ = accepting ? 1 : 0; }
+  /// The state the fake reports.
+  void set_state(DaemonState state) { state_request_ = static_cast<int>(state); }
+  /// How long a taken fault-reset runs before its acknowledgement.
+  void set_reset_delay(std::chrono::milliseconds d) {
+    reset_delay_ms_ = static_cast<int>(d.count());
+  }
+  /// Stop requests acted on so far, and when the last one was acted on.
+  std::uint64_t stops_acted() const { return stop_acted_.load(); }
+  Clock::time_point last_stop_at() const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return last_stop_at_;
+  }
   const hal::Seqlock<StatusSnapshot>& status() const { return status_; }
   int received() const { return received_.load(); }
   double last_value() const { return last_value_.load(); }
@@ -59,15 +88,41 @@ class FakeLoop {
  private:
   void run() {
     while (!done_) {
+      if (const int a = accepting_request_.exchange(-1); a >= 0) {
+        commands_.set_accepting(a == 1);
+      }
+      if (const int st = state_request_.exchange(-1); st >= 0) {
+        snapshot_.state = static_cast<DaemonState>(st);
+      }
+      if (const std::uint64_t stops = commands_.stop_requests(); stops > snapshot_.stop_ack) {
+        snapshot_.state =
+            snapshot_.state == DaemonState::kFollowing ? DaemonState::kReady : snapshot_.state;
+        snapshot_.stop_ack = stops;
+        stop_acted_ = stops;
+        const std::lock_guard<std::mutex> lock(mutex_);
+        last_stop_at_ = Clock::now();
+      }
+      if (pending_reset_id_ != 0 && Clock::now() >= reset_done_at_) {
+        snapshot_.state = DaemonState::kReady;
+        snapshot_.command_ack_id = pending_reset_id_;
+        snapshot_.command_ack_result = CommandResult::kOk;
+        copy_fixed_text(snapshot_.command_ack_message, "");
+        pending_reset_id_ = 0;
+      }
       ControlCommand c;
-      while (commands_.try_pop(c)) {
+      while (mode_.load() != Mode::kIgnore && commands_.take(c)) {
         {
           const std::lock_guard<std::mutex> lock(mutex_);
           last_command_ = c;
         }
         received_.fetch_add(1);
         last_value_ = c.value;
-        if (!ack_) {
+        if (mode_.load() == Mode::kTakeSilently) {
+          continue;
+        }
+        if (c.type == CommandType::kFaultReset && reset_delay_ms_.load() > 0) {
+          pending_reset_id_ = c.id;
+          reset_done_at_ = Clock::now() + std::chrono::milliseconds(reset_delay_ms_.load());
           continue;
         }
         CommandResult result = CommandResult::kOk;
@@ -126,8 +181,15 @@ class FakeLoop {
     }
     return "";
   }
-  bool ack_;
-  ControlCommandRing commands_;
+  std::atomic<Mode> mode_;
+  std::atomic<int> accepting_request_{-1};
+  std::atomic<int> state_request_{-1};
+  std::atomic<int> reset_delay_ms_{0};
+  std::uint64_t pending_reset_id_{0};
+  Clock::time_point reset_done_at_{};
+  std::atomic<std::uint64_t> stop_acted_{0};
+  Clock::time_point last_stop_at_{};
+  CommandChannel commands_;
   hal::Seqlock<StatusSnapshot> status_;
   StatusSnapshot snapshot_;
   std::atomic<bool> done_{false};

@@ -1,6 +1,5 @@
 // Logging: allocation-free push from the loop side, drop counting, rate-limit numbers, formatting.
 #include <gtest/gtest.h>
-#include <spdlog/sinks/base_sink.h>
 
 #include <chrono>
 #include <mutex>
@@ -9,6 +8,7 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "log_capture_sink.hpp"
 #include "teleop/daemon/config_error.hpp"
 #include "teleop/daemon/event_queue.hpp"
 #include "teleop/daemon/log_rate_limiter.hpp"
@@ -19,32 +19,7 @@ namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
 
-// Collects formatted lines (thread-safe) so the test can read what the async logger wrote.
-class CaptureSink final : public spdlog::sinks::base_sink<std::mutex> {
- public:
-  std::vector<std::string> lines() {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    return lines_;
-  }
-  bool wait_for(std::size_t n) {
-    for (int i = 0; i < 2000; ++i) {
-      if (lines().size() >= n) {
-        return true;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
-    return false;
-  }
-
- protected:
-  void sink_it_(const spdlog::details::log_msg& msg) override {
-    lines_.emplace_back(msg.payload.data(), msg.payload.size());
-  }
-  void flush_() override {}
-
- private:
-  std::vector<std::string> lines_;
-};
+using log_test::CaptureSink;
 
 TEST(EventQueue, PushIsAllocationFreeAndDropsAreCounted) {
   auto queue = std::make_unique<EventQueue>();

@@ -1,17 +1,23 @@
 #pragma once
 // Helpers of the Recorder tests: a per-test temporary directory, a deterministic record, CSV
-// reading.
+// reading, a lowered file size limit, a collector of the recorder's notices.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <csignal>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "teleop/daemon/recorder.hpp"
 #include "teleop/daemon/telemetry_record.hpp"
 
 namespace teleop::daemon::recorder_test {
@@ -89,5 +95,89 @@ inline std::vector<std::uint64_t> cycles_of(const std::vector<std::vector<std::s
   }
   return out;
 }
+
+/// Lowers the file size limit for this process (writes beyond it fail with EFBIG instead of
+/// raising SIGXFSZ) and restores it.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    (void)::getrlimit(RLIMIT_FSIZE, &saved_);
+    previous_handler_ = std::signal(SIGXFSZ, SIG_IGN);
+    rlimit lowered = saved_;
+    lowered.rlim_cur = bytes;
+    ok_ = ::setrlimit(RLIMIT_FSIZE, &lowered) == 0;
+  }
+  ~FileSizeLimit() {
+    (void)::setrlimit(RLIMIT_FSIZE, &saved_);
+    (void)std::signal(SIGXFSZ, previous_handler_);
+  }
+  FileSizeLimit(const FileSizeLimit&) = delete;
+  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+  FileSizeLimit(FileSizeLimit&&) = delete;
+  FileSizeLimit& operator=(FileSizeLimit&&) = delete;
+  [[nodiscard]] bool ok() const { return ok_; }
+
+ private:
+  rlimit saved_{};
+  void (*previous_handler_)(int){nullptr};
+  bool ok_{false};
+};
+
+/// Collects the notices of a recorder (RecorderConfig::on_notice) for a test to wait on.
+class Notices {
+ public:
+  /// The callback to put into RecorderConfig::on_notice (this must outlive the recorder).
+  RecorderNotice callback() {
+    return [this](Severity severity, const std::string& text) {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      lines_.push_back({severity, text});
+      changed_.notify_all();
+    };
+  }
+  /// Waits (at most `timeout`) for a notice containing `part`; returns it, or "" on timeout.
+  std::string wait_for(const std::string& part,
+                       std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    std::string found;
+    changed_.wait_for(lock, timeout, [&] {
+      for (const auto& l : lines_) {
+        if (l.text.find(part) != std::string::npos) {
+          found = l.text;
+          return true;
+        }
+      }
+      return false;
+    });
+    return found;
+  }
+  /// The severity of the first notice containing `part` (kDebug when none).
+  Severity severity_of(const std::string& part) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& l : lines_) {
+      if (l.text.find(part) != std::string::npos) {
+        return l.severity;
+      }
+    }
+    return Severity::kDebug;
+  }
+  /// Every notice so far, one a line.
+  std::string all() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    std::string out;
+    for (const auto& l : lines_) {
+      out += l.text + "\n";
+    }
+    return out;
+  }
+
+ private:
+  struct Line {
+    Severity severity;
+    std::string text;
+  };
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::vector<Line> lines_;
+};
 
 }  // namespace teleop::daemon::recorder_test

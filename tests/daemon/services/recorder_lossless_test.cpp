@@ -2,10 +2,8 @@
 // allocation-free; a writer that fails (a file size limit) ends the wait instead of hanging it.
 // The default mode's drops without waiting are in recorder_test.cpp (CountsDropsWhen...).
 #include <gtest/gtest.h>
-#include <sys/resource.h>
 
 #include <chrono>
-#include <csignal>
 #include <cstdint>
 #include <string>
 
@@ -17,6 +15,7 @@ namespace teleop::daemon {
 namespace {
 
 using recorder_test::cycles_of;
+using recorder_test::FileSizeLimit;
 using recorder_test::read_csv;
 using recorder_test::sample;
 using recorder_test::temp_dir;
@@ -52,33 +51,6 @@ TEST(RecorderLossless, WaitsForASlowWriterAndWritesEveryRecordInOrder) {
   }
   std::filesystem::remove_all(dir);
 }
-
-/// Lowers the file size limit for this process (writes beyond it fail with EFBIG instead of
-/// raising SIGXFSZ) and restores it.
-class FileSizeLimit {
- public:
-  explicit FileSizeLimit(rlim_t bytes) {
-    (void)::getrlimit(RLIMIT_FSIZE, &saved_);
-    previous_handler_ = std::signal(SIGXFSZ, SIG_IGN);
-    rlimit lowered = saved_;
-    lowered.rlim_cur = bytes;
-    ok_ = ::setrlimit(RLIMIT_FSIZE, &lowered) == 0;
-  }
-  ~FileSizeLimit() {
-    (void)::setrlimit(RLIMIT_FSIZE, &saved_);
-    (void)std::signal(SIGXFSZ, previous_handler_);
-  }
-  FileSizeLimit(const FileSizeLimit&) = delete;
-  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
-  FileSizeLimit(FileSizeLimit&&) = delete;
-  FileSizeLimit& operator=(FileSizeLimit&&) = delete;
-  [[nodiscard]] bool ok() const { return ok_; }
-
- private:
-  rlimit saved_{};
-  void (*previous_handler_)(int){nullptr};
-  bool ok_{false};
-};
 
 TEST(RecorderLossless, AFailedWriterEndsTheWaitAndIsReported) {
   const auto dir = temp_dir();

@@ -190,7 +190,7 @@ TEST(TeleopAppServiceSteps, FaultResetAndShutdownReportEachStep) {
   rig.run(1.3);
   ASSERT_EQ(rig.app().state(), DaemonState::kFault);
   EXPECT_TRUE(listener.seen.empty());
-  ASSERT_TRUE(rig.app().commands().try_push(ControlCommand{1, CommandType::kFaultReset, 0.0}));
+  ASSERT_TRUE(rig.app().commands().submit(ControlCommand{1, CommandType::kFaultReset, 0.0}));
   rig.run(0.5);
   ASSERT_EQ(rig.app().counters().fault_resets, 1U);
   EXPECT_EQ(listener.seen, (std::vector<std::string>{"fault reset", "end"}));

@@ -4,15 +4,19 @@
 #include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "fake_loop.hpp"
+#include "recorder_helpers.hpp"
 #include "teleop/daemon/control_server.hpp"
+#include "teleop/daemon/recorder.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -259,6 +263,82 @@ TEST_F(TeleopctlTest, NoDaemonIsExitStatusTwoWithAHint) {
   EXPECT_NE(r.out.find("is teleopd running?"), std::string::npos) << r.out;
   const CtlRun usage = teleopctl(sock() + " explode");
   EXPECT_NE(usage.status, 0);
+}
+
+/// Waits (bounded) until `rec` no longer records.
+void wait_until_ended(const Recorder& rec) {
+  for (int i = 0; i < 2000 && rec.status().active; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+// Before: "recording:    off" for a capped or failed recording, the error not shown, and no
+// journal counters at all.
+TEST(TeleopctlStatus, ShowsTheRecordingStateItsErrorAndTheJournalLosses) {
+  const auto dir = recorder_test::temp_dir();
+  FakeLoop loop;
+  ControlServerConfig cfg;
+  cfg.socket_path = (dir / "ctl.sock").string();
+  RecorderConfig rc{dir.string(), std::chrono::milliseconds(5)};
+  rc.max_bytes = 4096;
+  Recorder rec(rc);
+  const auto extra = [] {
+    return nlohmann::json{{"log",
+                           {{"events_logged", 120},
+                            {"events_suppressed", 7},
+                            {"events_dropped", 3},
+                            {"lines_lost", 25},
+                            {"summaries", 2}}}};
+  };
+  ControlServer server(cfg, loop.commands(), loop.status(), &rec, extra);
+  server.start();
+  const std::string sock = "--socket " + cfg.socket_path;
+  const std::string capped = rec.start("capped.csv");
+  for (std::uint64_t i = 0; i < 100; ++i) {
+    (void)rec.push(recorder_test::sample(i));
+  }
+  wait_until_ended(rec);
+  CtlRun r = teleopctl(sock + " status");
+  EXPECT_EQ(r.status, 0) << r.out;
+  const RecorderStatus st = rec.status();
+  EXPECT_NE(r.out.find("recording:    stopped: size cap 4096 bytes reached " + capped + " (" +
+                       std::to_string(st.rows_written) + " rows, 0.0 MiB, 0 dropped)"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("journal:      120 events logged, 7 suppressed (rate limit), 3 dropped "
+                       "(event queue full), 25 lines lost (log queue overrun)"),
+            std::string::npos)
+      << r.out;
+  const auto j = nlohmann::json::parse(teleopctl(sock + " --json status").out);
+  EXPECT_EQ(j["recording"]["state"], "stopped: size cap 4096 bytes reached");
+  EXPECT_EQ(j["recording"]["bytes"], st.bytes);
+  EXPECT_EQ(j["log"]["lines_lost"], 25);
+
+  (void)rec.stop();
+  rc.max_bytes = 0;
+  Recorder failing(rc);
+  ControlServerConfig cfg2;
+  cfg2.socket_path = (dir / "ctl2.sock").string();
+  ControlServer server2(cfg2, loop.commands(), loop.status(), &failing);
+  server2.start();
+  const std::string path = failing.start("full-disk.csv");
+  {
+    const recorder_test::FileSizeLimit limit(rlim_t{16} * 1024);
+    ASSERT_TRUE(limit.ok());
+    for (std::uint64_t i = 0; i < 1000; ++i) {
+      (void)failing.push(recorder_test::sample(i));
+    }
+    wait_until_ended(failing);
+  }
+  r = teleopctl("--socket " + cfg2.socket_path + " status");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("recording:    failed: write to " + path + " failed: File too large " +
+                       path + " ("),
+            std::string::npos)
+      << r.out;
+  server2.stop();
+  server.stop();
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -137,21 +137,21 @@ struct StepOutput {
   TaskOutcome tip_outcome{};
   TaskOutcome orientation_outcome{};  ///< see tip_outcome
   /// The slave tip's reference from the filtered master, Xs0 + R (Xm - Xm0) / k (per axis),
-  /// through the fixtures [m, base frame]: what the controller tracks (control accuracy). Zero
-  /// when not engaged.
-  Vector3 reference_position{Vector3::Zero()};
+  /// through the fixtures [m, base frame]: what the controller tracks (control accuracy). NaN
+  /// when the step held (not engaged, or an invalid input): a held step has no reference.
+  Vector3 reference_position{Vector3::Constant(std::numeric_limits<double>::quiet_NaN())};
   /// The same from the raw master sample, Xs0 + R (Xm,raw - Xm0) / k, through the fixtures [m,
   /// base frame]: what the hand did, scaled (filter lag and removed tremor show against it).
-  /// Zero when not engaged.
-  Vector3 hand_reference_position{Vector3::Zero()};
+  /// NaN when the step held.
+  Vector3 hand_reference_position{Vector3::Constant(std::numeric_limits<double>::quiet_NaN())};
   /// The reference the hand demands: Xs0 + R (Xm - Xm0) / k from the filtered master predicted
   /// the compensated latency ahead, before the fixtures (the haptic force compares the slave
-  /// with it) [m, base frame]. Zero when not engaged.
-  Vector3 predicted_reference_position{Vector3::Zero()};
+  /// with it) [m, base frame]. NaN when the step held.
+  Vector3 predicted_reference_position{Vector3::Constant(std::numeric_limits<double>::quiet_NaN())};
   /// The reference the command aims at: FixtureSet::shape() of predicted_reference_position plus
   /// the capture offset that brings an anchor off a fixture onto it (equal to it where no fixture
-  /// acts) [m, base frame]. Zero when not engaged.
-  Vector3 shaped_reference_position{Vector3::Zero()};
+  /// acts) [m, base frame]. NaN when the step held.
+  Vector3 shaped_reference_position{Vector3::Constant(std::numeric_limits<double>::quiet_NaN())};
   /// The prediction horizon in use this step [s] (0 when not engaged or no compensation).
   double prediction_horizon_s{0.0};
   /// The master position after the master (tremor) filter, as this step used it [m, master

@@ -43,6 +43,9 @@ struct MasterSection {
   double stale_fault_ms{
       20.0};  ///< no fresh sample for longer than this while following -> fault [ms]
   double jump_threshold_m{0.01};  ///< sample-to-sample jump beyond this -> fault [m]
+  /// Stylus turn between two consecutive samples beyond this -> fault [rad]; after a gap longer
+  /// than this / safety.max_master_angular_speed_rad_s the limit is that speed times the gap.
+  double orientation_jump_rad{0.2};
 };
 
 /// Defaults of `filters.master:` / `filters.slave:`: control::FilterConfig's own (one set of
@@ -136,6 +139,8 @@ struct SafetyConfig {
   double master_speed_window_ms{15.0};  ///< window the master speed is judged over [ms]
   double max_tip_speed_m_s{0.25};       ///< commanded slave tip speed clamped to this [m/s]
   double max_tracking_error_m{0.02};    ///< |reference - commanded/measured tip| above -> fault
+  /// Stylus angular speed over the master speed window above this -> fault [rad/s].
+  double max_master_angular_speed_rad_s{20.0};
 };
 
 /// `logging:`.
@@ -150,6 +155,10 @@ struct RecordingConfig {
   bool enabled{false};  ///< record from start
   std::string path;     ///< CSV file (relative: to the working directory)
   int decimation{1};    ///< record every n-th cycle
+  /// Size cap of one recording, header included [bytes]; 0 = none (docs/recording.md).
+  std::uint64_t max_bytes{std::uint64_t{1} << 30U};
+  /// Duration cap of one recording [s of loop time]; 0 = none (docs/recording.md).
+  double max_duration_s{3600.0};
 };
 
 /// `control_socket:`.
@@ -157,6 +166,13 @@ struct ControlSocketConfig {
   bool enabled{true};                             ///< serve the control socket
   std::string path{"/run/teleopd/teleopd.sock"};  ///< socket path
   std::uint32_t mode{0660};                       ///< file mode (octal)
+  int max_clients{16};          ///< concurrent connections (the longest idle is evicted)
+  int max_clients_per_peer{8};  ///< connections of one uid
+  int ack_timeout_ms{1000};     ///< a loop command not taken by then is withdrawn [ms]
+  int reset_timeout_ms{15000};  ///< a taken fault-reset's outcome is waited for this long [ms]
+  int idle_timeout_ms{30000};   ///< a connection without a request for this long is closed [ms]
+  std::string operator_group;   ///< members may command besides root and the daemon's user
+  bool record_while_following{false};  ///< record-start allowed while following
 };
 
 /// The whole file.

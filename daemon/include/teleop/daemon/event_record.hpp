@@ -50,7 +50,12 @@ enum class EventCode : std::uint16_t {
   kFixtureChanged = 27,      ///< "fixtures: {4} ({0} regions)"
   kFixtureContact = 28,      ///< "fixture {4}: {0} mm to the stop, {1} mm off the axis"
   kPassivity = 29,           ///< "passivity controller acting: energy {0} mJ, damping {1} N s/m"
-  kCount = 30,               ///< number of codes (not an event)
+  kLoopStall = 30,           ///< "loop stalled {0} ms ({1} cycles missed): {4}" (limit {2} ms)
+  /// "master orientation jumped {0} rad in one sample, {1} ms after the previous (limit {2} rad)"
+  kMasterOrientationJump = 31,
+  /// "master turned at {0} rad/s over {1} ms (limit {2} rad/s)"
+  kMasterAngularSpeed = 32,
+  kCount = 33,  ///< number of codes (not an event)
 };
 
 /// Message template of a code ("{4}" for unknown codes).

@@ -25,6 +25,11 @@ enum class FaultReason : std::uint8_t {
   kOperatorRequest,  ///< asked for (control socket) — not a fault
   kMasterSpeed,      ///< master faster than safety.max_master_speed_m_s over the window
   kTrackingError,    ///< |reference - commanded or measured tip| beyond max_tracking_error_m
+  kLoopStall,        ///< the loop was blind (wake-to-wake) longer than master.stale_fault_ms
+  /// the stylus turned more than master.orientation_jump_rad (or the gap's allowance) in one sample
+  kMasterOrientationJump,
+  /// the stylus turned faster than safety.max_master_angular_speed_rad_s over the window
+  kMasterAngularSpeed,
 };
 
 /// Short lower-case name ("master stale", "heartbeat lost", ...).

@@ -1,12 +1,26 @@
 #pragma once
-// Rate limiting of repeated log messages: per key (event code + text), at most `burst` messages
-// pass in each window; the rest are counted and summarised as "repeated N times" when the window
-// ends. Fixed-size table, no allocation; deterministic (time is passed in).
+// Rate limiting of repeated log messages: per key (event code + text + subject: the node and
+// drive of a drive event, the joint or axis of a limit), at most `burst` messages pass in each
+// window; the rest are counted and summarised as "repeated N times" when the window ends.
+// Fixed-size table, no allocation; deterministic (time is passed in).
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <string>
+
+#include "teleop/daemon/event_record.hpp"
 
 namespace teleop::daemon {
+
+/// The rate-limit key of an event: a hash of its code, its text and its subject
+/// (rate_limit_subject()), so the same message about two drives (or joints) is two keys and
+/// neither hides the other; the same message about one drive repeated is one key.
+[[nodiscard]] std::uint64_t rate_limit_key(const EventRecord& event) noexcept;
+
+/// What an event is about, as summaries name it: "node 5, drive 2" (drive fault, EMCY),
+/// "node 5" (heartbeat), "joint 3" (joint limit, tip/orientation limited), "axis 1" (workspace
+/// clamp); "" for codes without a subject (the text, if any, says it).
+[[nodiscard]] std::string rate_limit_subject(const EventRecord& event);
 
 /// Rate-limit settings.
 struct RateLimitConfig {

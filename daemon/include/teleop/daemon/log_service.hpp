@@ -2,6 +2,9 @@
 // Logging for teleopd: an spdlog async logger (journald under systemd, console otherwise) for the
 // non-real-time threads, and a logger thread that drains the loop's EventQueue, rate-limits
 // repeated events and formats them. The loop only ever touches events() (EventQueue::push/emit).
+// Losses are counted live and said at the time: events the queue dropped and lines the async
+// logger overwrote (its queue overruns its oldest line when the sink cannot keep up) each get a
+// line naming how many, at most once per kLossReportPeriodNs.
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -33,7 +36,11 @@ struct LogConfig {
   RateLimitConfig rate_limit{};               ///< repeated-event limiting
   std::chrono::milliseconds drain_period{5};  ///< how often the logger thread wakes [ms]
   std::string ident{"teleopd"};               ///< SYSLOG_IDENTIFIER / logger name
+  std::size_t queue_lines{8192};              ///< capacity of the async logger's queue [lines]
 };
+
+/// Shortest time between two loss lines [ns] (losses in between are summed into the next).
+inline constexpr std::int64_t kLossReportPeriodNs = 1'000'000'000;
 
 /// Counters of the logging path.
 struct LogStats {
@@ -41,6 +48,10 @@ struct LogStats {
   std::uint64_t events_suppressed{0};  ///< events held back by the rate limiter
   std::uint64_t events_dropped{0};     ///< events lost because the EventQueue was full
   std::uint64_t summaries{0};          ///< "repeated N times" lines written
+  /// Lines the async logger lost: its queue was full and overwrote its oldest line (spdlog
+  /// thread_pool overrun counter).
+  std::uint64_t lines_lost{0};
+  std::uint64_t loss_reports{0};  ///< "log: N ... dropped/lost" lines written
 };
 
 /// True when stderr is connected to the journal (JOURNAL_STREAM names stderr's device:inode).
@@ -82,6 +93,11 @@ class LogService {
   void drain_once(std::int64_t now_ns);
   /// Flushes the spdlog logger (waits for the async queue to be written).
   void flush();
+  /// Logs a warning for the events dropped and the lines lost since the last such line, unless
+  /// one was written less than kLossReportPeriodNs before `steady_now_ns` (then they wait for
+  /// the next call); `force` writes regardless of time (at stop). The drain thread calls it on
+  /// every wake-up with the steady clock; tests pass the time.
+  void report_losses(std::int64_t steady_now_ns, bool force = false);
 
   /// Counters (events_dropped read from the queue).
   [[nodiscard]] LogStats stats() const noexcept;
@@ -103,6 +119,11 @@ class LogService {
   std::atomic<std::uint64_t> summaries_{0};
   std::atomic<std::uint64_t> suppressed_{0};
   std::int64_t last_event_ns_{0};
+  std::uint64_t reported_dropped_{0};  // events dropped as of the last loss line
+  std::uint64_t reported_lost_{0};     // lines lost as of the last loss line
+  std::int64_t last_loss_report_ns_{0};
+  bool have_loss_report_{false};
+  std::atomic<std::uint64_t> loss_reports_{0};
   std::unordered_map<std::uint64_t, std::string> key_names_;  // key -> "code-name: text"
 };
 

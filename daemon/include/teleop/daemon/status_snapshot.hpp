@@ -74,6 +74,9 @@ struct LoopStats {
   /// Master sample age when the cycle's targets were sent (sample timestamp -> send) [µs].
   TimingStats sample_age{};
   std::uint64_t sample_age_count{0};  ///< cycles that sent targets from a valid sample
+  /// Wake-to-wake gaps longer than the master's stale age (the loop was blind; TeleopApp).
+  std::uint64_t stalls{0};
+  double longest_stall_ms{0.0};  ///< the longest such gap [ms]
 };
 
 /// One drive as the loop reports it in the status snapshot (from hal::canopen::DriveStatus).
@@ -186,6 +189,9 @@ struct StatusSnapshot {
   std::uint64_t command_ack_id{0};                     ///< id of the last ControlCommand processed
   CommandResult command_ack_result{CommandResult::kOk};      ///< its outcome
   std::array<char, kStatusTextBytes> command_ack_message{};  ///< why it was rejected, if it was
+  /// The last stop request (CommandChannel::request_stop) the loop acted on: a disengage is
+  /// answered once this reaches its sequence number.
+  std::uint64_t stop_ack{0};
 };
 
 }  // namespace teleop::daemon

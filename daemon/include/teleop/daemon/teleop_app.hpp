@@ -21,6 +21,7 @@
 #include "teleop/daemon/clutch.hpp"
 #include "teleop/daemon/command_guard.hpp"
 #include "teleop/daemon/config.hpp"
+#include "teleop/daemon/command_channel.hpp"
 #include "teleop/daemon/control_command.hpp"
 #include "teleop/daemon/event_queue.hpp"
 #include "teleop/daemon/ik_limit_report.hpp"
@@ -55,6 +56,9 @@ struct AppCounters {
   std::uint64_t limited_cycles{0};        ///< following cycles in which a controller limit acted
   std::uint64_t near_singular_cycles{0};  ///< following cycles with DLS damping active
   std::uint64_t tip_speed_limited_cycles{0};  ///< cycles the tip speed clamp (safety) acted in
+  std::uint64_t loop_stalls{0};      ///< wake-to-wake gaps past the master's stale age
+  hal::TimeNs longest_stall_ns{0};   ///< the longest such gap [ns]
+  std::uint64_t refused_commands{0};  ///< socket commands answered with a refusal
   hal::TimeNs last_fault_ns{0};               ///< loop time of the last fault transition [ns]
   std::uint64_t last_fault_cycle{0};          ///< cycle of the last fault transition
   FaultReason last_fault_reason{FaultReason::kNone};  ///< its reason
@@ -85,8 +89,8 @@ class TeleopApp final : public CycleHandler {
 
   /// Published status (read from any thread).
   [[nodiscard]] const hal::Seqlock<StatusSnapshot>& status() const noexcept { return status_; }
-  /// Commands for the loop (the control socket is the single producer).
-  [[nodiscard]] ControlCommandRing& commands() noexcept { return commands_; }
+  /// Commands for the loop (the control socket is the single producer; command_channel.hpp).
+  [[nodiscard]] CommandChannel& commands() noexcept { return commands_; }
   /// Non-RT messages (start-up, fault reset, shutdown errors) go here in full; without one they
   /// go to the event queue (truncated to an event's text size).
   void set_message_sink(std::function<void(Severity, const std::string&)> sink) {
@@ -147,7 +151,17 @@ class TeleopApp final : public CycleHandler {
   /// Zero force now (renderer and device).
   void zero_force() noexcept;
 
+  // The operator's commands (app_commands.cpp).
   void handle_commands(hal::TimeNs now_ns) noexcept;
+  void handle_stop_requests(hal::TimeNs now_ns) noexcept;
+  /// Answers command `id` in the snapshot (the server replies from it) and logs it.
+  void ack(std::uint64_t id, CommandType type, CommandResult result, std::string_view message,
+           hal::TimeNs now_ns) noexcept;
+  /// Answers a remote engage taken this cycle with what the clutch step made of it.
+  void finish_engage_request(const Transition& t, const hal::MasterSample& sample,
+                             hal::TimeNs now_ns) noexcept;
+  /// Step 1: the wake-to-wake gap (loop stalls: re-anchor or fault).
+  void note_loop_gap(const CycleInfo& info) noexcept;
   void check_drive_faults(const hal::canopen::CycleFeedback& fb) noexcept;
   void enter_fault(FaultReason reason, hal::TimeNs now_ns, const char* detail) noexcept;
   void tracking_fault(hal::TimeNs now_ns, const char* which, double error_m) noexcept;
@@ -157,6 +171,12 @@ class TeleopApp final : public CycleHandler {
   void record(const CycleInfo& info, const hal::MasterSample& sample,
               const hal::canopen::CycleFeedback& fb) noexcept;
   void perform_fault_reset();
+  /// command_ := the target each drive holds now (after enable: its actual position); the
+  /// controller restarts from it.
+  void hold_drive_targets() noexcept;
+  /// The cycles take commands from now on (end of start-up, end of a fault reset); what was
+  /// queued before is dropped.
+  void begin_taking_commands() noexcept;
   void message(Severity severity, const std::string& text);
   void log_stop_outcomes(const char* what, const hal::canopen::StopReport& report);
   /// The two sides of drives_, kept apart by type: the cycle (app_cycle.cpp) uses only the
@@ -190,7 +210,7 @@ class TeleopApp final : public CycleHandler {
   StateMachine sm_;
   RtLoop loop_;
   hal::Seqlock<StatusSnapshot> status_;
-  ControlCommandRing commands_;
+  CommandChannel commands_;
   TelemetrySink* telemetry_{nullptr};
   ServiceListener* service_{nullptr};
   std::function<void(Severity, const std::string&)> message_sink_;
@@ -206,6 +226,12 @@ class TeleopApp final : public CycleHandler {
   control::StepOutput last_output_{};
   control::Vector3 measured_tip_{control::Vector3::Zero()};  ///< FK of measured_ [m]
   bool pending_reset_{false};
+  std::uint64_t reset_ack_id_{0};   ///< the fault-reset command, answered once the reset ran
+  std::uint64_t engage_ack_id_{0};  ///< a remote engage, answered after this cycle's clutch step
+  std::uint64_t stop_seen_{0};      ///< the stop requests acted on (CommandChannel stop lane)
+  hal::TimeNs prev_wake_ns_{0};     ///< the previous cycle's wake-up (0: none since run began)
+  hal::TimeNs stall_hold_ns_{0};    ///< a longer wake-to-wake gap is a stall (re-anchor) [ns]
+  hal::TimeNs stall_fault_ns_{0};   ///< a longer one while following faults [ns]
   double scale_k_{1.0};
   std::string scale_refusal_;  // set-scale answer for k out of range (built in the constructor)
   hal::TimeNs start_ns_{0};

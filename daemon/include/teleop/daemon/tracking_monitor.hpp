@@ -62,15 +62,23 @@ class TrackingMonitor {
   explicit TrackingMonitor(double max_error_m, std::uint64_t settle_cycles = 0) noexcept
       : max_error_m_(max_error_m), settle_cycles_(settle_cycles) {}
 
-  /// One following cycle: `out` is the controller's last step (its shaped_reference_position,
-  /// reference_position and hand_reference_position), `measured_tip` [m] the forward kinematics of
-  /// the feedback read this cycle.
+  /// One following cycle: `out` is the controller's step of this cycle (its
+  /// shaped_reference_position, reference_position and hand_reference_position), `measured_tip`
+  /// [m] the forward kinematics of the feedback read this cycle. A held step (or one whose
+  /// references are not finite) has no reference: it counts as gap().
   TrackingCheck follow(const control::StepOutput& out,
                        const control::Vector3& measured_tip) noexcept;
   /// One cycle not following: the next following cycle starts without a reference.
   void idle() noexcept {
     have_reference_ = false;
     following_cycles_ = 0;
+  }
+  /// One following cycle without a controller step (a short master gap, a held step after a
+  /// loop stall): nothing is judged, and the next step's measured tip is compared with that
+  /// step's reference only from the cycle after it (the engagement's settling count goes on).
+  void gap() noexcept {
+    have_reference_ = false;
+    ++following_cycles_;
   }
 
   /// The statistics so far.

@@ -1,10 +1,35 @@
 // TeleopApp: the real-time cycle. Nothing here allocates, locks, logs or blocks: events go to the
 // EventQueue, the status to a seqlock, telemetry to the sink's ring (tests count operator new).
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+
 #include "drive_fault_policy.hpp"
 #include "teleop/daemon/control_protocol.hpp"
 #include "teleop/daemon/teleop_app.hpp"
 
 namespace teleop::daemon {
+namespace {
+
+/// "loop stalled N ms" into `out`, without allocating.
+template <std::size_t N>
+void format_stall(std::array<char, N>& out, double gap_ms) noexcept {
+  std::array<char, 24> num{};
+  const auto r = std::to_chars(num.data(), num.data() + num.size(), std::llround(gap_ms));
+  std::size_t n = 0;
+  for (std::string_view part : {std::string_view("loop stalled "),
+                                std::string_view(num.data(), static_cast<std::size_t>(r.ptr - num.data())),
+                                std::string_view(" ms")}) {
+    for (char c : part) {
+      if (n + 1 < N) {
+        out[n++] = c;
+      }
+    }
+  }
+  out[n] = '\0';
+}
+
+}  // namespace
 
 void TeleopApp::enter_fault(FaultReason reason, hal::TimeNs now_ns, const char* detail) noexcept {
   const Transition t = sm_.fault(reason);
@@ -53,62 +78,53 @@ void TeleopApp::check_drive_faults(const hal::canopen::CycleFeedback& fb) noexce
       enter_fault(reason, fb.time_ns, f.name);
     }
   }
+  if (fb.faults.overflow > 0) {
+    // Faults that did not fit this cycle's list are not known: any of them may have been one
+    // that stops the arm, so the overflow itself is a fault, with the count.
+    events_.emit(EventCode::kGeneric, Severity::kError, fb.time_ns,
+                 "drive fault list overflow: faults lost");
+    enter_fault(FaultReason::kDriveFault, fb.time_ns, "more drive faults in one cycle than it holds");
+  }
 }
 
-void TeleopApp::handle_commands(hal::TimeNs now_ns) noexcept {
-  ControlCommand cmd;
-  while (commands_.try_pop(cmd)) {
-    CommandResult result = CommandResult::kOk;
-    const char* message = "";
-    switch (cmd.type) {
-      case CommandType::kEngage:
-        if (sm_.state() != DaemonState::kReady && sm_.state() != DaemonState::kFollowing) {
-          result = CommandResult::kRejected;
-          message = "engage needs state ready";
-        } else {
-          clutch_.engage_remote();
-        }
-        break;
-      case CommandType::kDisengage:
-        clutch_.disengage(sm_.following());  // a held button must be pressed again
-        break;
-      case CommandType::kFaultReset:
-        if (sm_.state() != DaemonState::kFault) {
-          result = CommandResult::kRejected;
-          message = "fault-reset needs state fault";
-        } else {
-          pending_reset_ = true;  // carried out between cycles (non-RT drive services)
-        }
-        break;
-      case CommandType::kForceReset:
-        if (sm_.following()) {
-          result = CommandResult::kRejected;
-          message = "force-reset needs the clutch out";
-        } else if (!master_->clear_force_fault()) {
-          result = CommandResult::kRejected;
-          message = "no force fault to reset";
-        }
-        break;
-      case CommandType::kFixture:
-        message = change_fixtures(cmd.fixture, now_ns, result);
-        break;
-      case CommandType::kSetScale:
-        if (!(cmd.value >= kMinScale && cmd.value <= kMaxScale) ||
-            !controller_->set_scale(cmd.value)) {
-          result = CommandResult::kInvalidValue;
-          message = scale_refusal_.c_str();
-        } else {
-          scale_k_ = cmd.value;
-          snapshot_.scale_k = cmd.value;
-        }
-        break;
-    }
-    snapshot_.command_ack_id = cmd.id;
-    snapshot_.command_ack_result = result;
-    copy_fixed_text(snapshot_.command_ack_message, message);
-    events_.emit(EventCode::kCommand, Severity::kInfo, now_ns, to_string(cmd.type),
-                 static_cast<double>(cmd.id), static_cast<double>(result));
+// Step 1 (after the wake-up): the gap since the previous cycle's wake-up. A loop that was blind
+// (a stall: preempted, stopped, swapped) longer than the master may be silent is judged like a
+// silent master: past master.stale_age_ms a following slave re-anchors (the controller restarts
+// from the command it holds: no catch-up step, no jump), past master.stale_fault_ms it faults
+// with that reason. Each bound is at least 2.5 periods (one whole cycle missed).
+void TeleopApp::note_loop_gap(const CycleInfo& info) noexcept {
+  const hal::TimeNs prev = prev_wake_ns_;
+  prev_wake_ns_ = info.wake_ns;
+  if (prev == 0) {
+    return;
   }
+  const hal::TimeNs gap = info.wake_ns - prev;
+  if (gap <= stall_hold_ns_) {
+    return;
+  }
+  ++counters_.loop_stalls;
+  counters_.longest_stall_ns = std::max(counters_.longest_stall_ns, gap);
+  const double gap_ms = static_cast<double>(gap) * 1e-6;
+  const double missed = std::floor(static_cast<double>(gap) / static_cast<double>(loop_.timing().period_ns)) - 1.0;
+  const double limit_ms = static_cast<double>(stall_fault_ns_) * 1e-6;
+  if (!sm_.following()) {
+    events_.emit(EventCode::kLoopStall, Severity::kWarning, info.wake_ns, "not following",
+                 gap_ms, missed, limit_ms);
+    return;
+  }
+  if (gap > stall_fault_ns_) {
+    events_.emit(EventCode::kLoopStall, Severity::kError, info.wake_ns, "fault", gap_ms, missed,
+                 limit_ms);
+    std::array<char, kStatusTextBytes> detail{};
+    format_stall(detail, gap_ms);
+    enter_fault(FaultReason::kLoopStall, info.wake_ns, detail.data());
+    return;
+  }
+  events_.emit(EventCode::kLoopStall, Severity::kWarning, info.wake_ns,
+               "following: held and re-anchored", gap_ms, missed, limit_ms);
+  controller_->reset(command_);  // the next step anchors afresh at the hand's position now
+  tracking_.idle();
+  zero_force();
 }
 
 // Step 3: the drives' feedback of the previous SYNC, their faults, and the loop's overruns.
@@ -139,12 +155,23 @@ bool TeleopApp::judge_operator(const hal::MasterSample& sample, hal::TimeNs now_
                    master_monitor_.speed_m_s(),
                    static_cast<double>(master_monitor_.speed_span_ns()) * 1e-6,
                    master_monitor_.speed_limit_m_s());
+    } else if (verdict.fault == FaultReason::kMasterOrientationJump) {
+      events_.emit(EventCode::kMasterOrientationJump, Severity::kError, now_ns, {},
+                   master_monitor_.orientation_step_rad(),
+                   static_cast<double>(master_monitor_.orientation_gap_ns()) * 1e-6,
+                   master_monitor_.orientation_step_limit_rad());
+    } else if (verdict.fault == FaultReason::kMasterAngularSpeed) {
+      events_.emit(EventCode::kMasterAngularSpeed, Severity::kError, now_ns, {},
+                   master_monitor_.angular_speed_rad_s(),
+                   static_cast<double>(master_monitor_.angular_speed_span_ns()) * 1e-6,
+                   master_monitor_.angular_speed_limit_rad_s());
     }
     enter_fault(verdict.fault, now_ns, nullptr);
   }
   const Transition t = sm_.update_clutch(engage, verdict.usable);
   if (t.refused_engage) {
     ++counters_.refused_engagements;
+    clutch_.refused();  // a refused request does not engage later by itself
     events_.emit(EventCode::kDisengaged, Severity::kWarning, now_ns,
                  "engage refused: master invalid");
   }
@@ -153,11 +180,11 @@ bool TeleopApp::judge_operator(const hal::MasterSample& sample, hal::TimeNs now_
       ++counters_.engagements;
       events_.emit(EventCode::kEngaged, Severity::kInfo, now_ns, {}, scale_k_);
     } else {
-      clutch_.end_remote();
       events_.emit(EventCode::kDisengaged, Severity::kInfo, now_ns, "clutch released");
     }
     log_transition(t, now_ns);
   }
+  finish_engage_request(t, sample, now_ns);
   return verdict.usable;
 }
 
@@ -195,7 +222,9 @@ void TeleopApp::control_step(const hal::MasterSample& sample, bool master_ok,
 // the tip speed clamp's edge.
 void TeleopApp::update_tracking(hal::TimeNs now_ns) noexcept {
   measured_tip_ = controller_->chain().forward(measured_).translation();
-  if (sm_.following()) {
+  if (sm_.following() && !stepped_this_cycle_) {
+    tracking_.gap();  // no step, no reference: last_output_ is an earlier cycle's
+  } else if (sm_.following()) {
     const TrackingCheck check = tracking_.follow(last_output_, measured_tip_);
     if (check.exceeded) {
       tracking_fault(now_ns, "measured", check.error_m);
@@ -262,6 +291,7 @@ bool TeleopApp::on_cycle(const CycleInfo& info) noexcept {
   const hal::TimeNs now = info.wake_ns;  // 1. woken by RtLoop at the cycle's deadline
   master_->poll(now);                    // 2. the master sample (a stepped mock/replay produces)
   const hal::MasterSample sample = master_->latest(now);
+  note_loop_gap(info);                                        //    how long the loop was blind
   const hal::canopen::CycleFeedback& fb = read_drives(info);  // 3. drive feedback and faults
   const bool master_ok = judge_operator(sample, now);         // 4. commands, master, clutch
   control_step(sample, master_ok, info);                      // 5. control step, command guard

@@ -41,6 +41,8 @@ void TeleopApp::publish(const CycleInfo& info, const hal::MasterSample& sample,
     snapshot_.loop.cycles = loop_.timing().cycles;
     snapshot_.loop.overruns = loop_.timing().overruns;
   }
+  snapshot_.loop.stalls = counters_.loop_stalls;
+  snapshot_.loop.longest_stall_ms = static_cast<double>(counters_.longest_stall_ns) * 1e-6;
   snapshot_.tracking_error_m = sm_.following() ? last_output_.error_master.norm() : 0.0;
   snapshot_.tracking_error_rms_m = tracking_.stats().measured_rms();
   snapshot_.tracking_error_max_m = tracking_.stats().measured_max;

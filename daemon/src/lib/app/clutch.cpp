@@ -1,5 +1,5 @@
-// The clutch: button level or toggle, remote engage / disengage, a disengage latched over a held
-// button.
+// The clutch: button level or toggle, a one-shot remote engage, remote disengage, a disengage
+// latched over a held button.
 #include "teleop/daemon/clutch.hpp"
 
 namespace teleop::daemon {
@@ -23,19 +23,36 @@ bool Clutch::request(const hal::MasterSample& sample) noexcept {
   if (!pressed) {
     latched_out_ = false;
   }
+  const bool remote = remote_engage_;
+  remote_engage_ = false;  // one-shot: used by this step, whatever it becomes
   if (mode_ == ClutchMode::kToggle) {
     if (rising && !latched_out_) {
       toggle_state_ = !toggle_state_;
+    } else if (remote) {
+      toggle_state_ = true;  // as a press that turns it on; the next press turns it off
     }
-    return toggle_state_ || remote_engage_;
+    return toggle_state_;
   }
-  return (pressed && !latched_out_) || remote_engage_;
+  if (remote && pressed) {
+    latched_out_ = false;  // the held button counts again
+  }
+  return pressed && !latched_out_;
+}
+
+const char* Clutch::engage_remote() noexcept {
+  if (mode_ == ClutchMode::kHold && !button_prev_) {
+    return "clutch_mode hold: the slave follows only while the clutch button is held; hold it";
+  }
+  remote_engage_ = true;
+  return nullptr;
 }
 
 void Clutch::disengage(bool following) noexcept {
   remote_engage_ = false;
   toggle_state_ = false;
-  latched_out_ = following;
+  // A second disengage (not following any more) must not lift the latch of the first: the held
+  // button would count again and engage.
+  latched_out_ = latched_out_ || following;
 }
 
 void Clutch::release() noexcept {

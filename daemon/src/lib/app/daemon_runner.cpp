@@ -4,6 +4,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cstdio>
 #include <exception>
 #include <memory>
@@ -154,13 +156,30 @@ class RecorderSink final : public TelemetrySink {
 /// The control socket, or null when it cannot be opened: not safety-relevant, the daemon runs
 /// without it (teleopctl will not connect) and says why.
 std::unique_ptr<ControlServer> open_control_socket(const DaemonConfig& cfg, TeleopApp& app,
-                                                   Recorder& recorder, spdlog::logger& logger) {
+                                                   Recorder& recorder, spdlog::logger& logger,
+                                                   ControlServer::StatusExtra extra) {
   ControlServerConfig sc;
   sc.socket_path = cfg.control_socket.path;
   sc.mode = static_cast<mode_t>(cfg.control_socket.mode);
   sc.workspace_min_m = cfg.slave.workspace_min_m;  // fixture requests are checked against it
   sc.workspace_max_m = cfg.slave.workspace_max_m;
-  auto server = std::make_unique<ControlServer>(sc, app.commands(), app.status(), &recorder);
+  const ControlSocketConfig& k = cfg.control_socket;
+  sc.max_clients = static_cast<std::size_t>(k.max_clients);
+  sc.max_clients_per_peer = static_cast<std::size_t>(k.max_clients_per_peer);
+  sc.ack_timeout = std::chrono::milliseconds(k.ack_timeout_ms);
+  sc.reset_timeout = std::chrono::milliseconds(k.reset_timeout_ms);
+  sc.idle_timeout = std::chrono::milliseconds(k.idle_timeout_ms);
+  sc.operator_group = k.operator_group;
+  sc.record_while_following = k.record_while_following;
+  // Who commanded what, every refusal, eviction and timeout: to the journal.
+  auto journal = [&logger](Severity severity, const std::string& text) {
+    static constexpr std::array<spdlog::level::level_enum, 5> kLevels{
+        spdlog::level::debug, spdlog::level::info, spdlog::level::warn, spdlog::level::err,
+        spdlog::level::critical};
+    logger.log(kLevels.at(static_cast<std::size_t>(severity)), "{}", text);
+  };
+  auto server = std::make_unique<ControlServer>(sc, app.commands(), app.status(), &recorder,
+                                                std::move(extra), journal);
   try {
     server->start();
     logger.info("control socket {}", sc.socket_path);
@@ -202,6 +221,15 @@ int DaemonRunner::run() {
   recorder_config.decimation = cfg_.recording.decimation;
   // Simulated time has no deadline: the loop waits for the writer rather than drop a row.
   recorder_config.lossless = options_.sim_time;
+  recorder_config.max_bytes = cfg_.recording.max_bytes;  // every recording: --record, YAML, socket
+  recorder_config.max_duration_s = cfg_.recording.max_duration_s;
+  // Write errors, drops, stalls and caps reach the journal when they happen (docs/recording.md).
+  recorder_config.on_notice = [&logger](Severity severity, const std::string& text) {
+    logger.log(severity >= Severity::kError     ? spdlog::level::err
+               : severity == Severity::kWarning ? spdlog::level::warn
+                                                : spdlog::level::info,
+               "{}", text);
+  };
   Recorder recorder(recorder_config);
   RecorderSink sink(recorder);
   app->set_telemetry_sink(&sink);
@@ -217,7 +245,17 @@ int DaemonRunner::run() {
   }
   std::unique_ptr<ControlServer> server;
   if (cfg_.control_socket.enabled && !options_.sim_time) {
-    server = open_control_socket(cfg_, *app, recorder, logger);
+    // The journal's losses in the status reply (teleopctl status prints them).
+    auto log_counters = [&log] {
+      const LogStats ls = log.stats();
+      return nlohmann::json{{"log",
+                             {{"events_logged", ls.events_logged},
+                              {"events_suppressed", ls.events_suppressed},
+                              {"events_dropped", ls.events_dropped},
+                              {"lines_lost", ls.lines_lost},
+                              {"summaries", ls.summaries}}}};
+    };
+    server = open_control_socket(cfg_, *app, recorder, logger, log_counters);
   }
   const hal::MonotonicClock service_clock;
   ServiceProgress progress(options_.sim_time ? *clock
@@ -288,13 +326,18 @@ int DaemonRunner::run() {
   }
   const bool recording = recorder.active();
   const RecorderStatus rs = recorder.stop();
-  if (recording || !rs.error.empty()) {  // a failed recording is reported too
+  // The recording of this run, and a failed, capped or stuck one too.
+  if (recording || (rs.state != RecordingState::kOff && rs.state != RecordingState::kStopped)) {
     out_ << "recording: " << rs.path << " (" << rs.rows_written << " rows, " << rs.dropped
          << " dropped";
     if (recorder_config.lossless) {
       out_ << ", lossless: the loop waited for the writer " << rs.waits << " times";
     }
-    out_ << ")" << (rs.error.empty() ? "" : "; error: " + rs.error) << "\n";
+    out_ << ")";
+    if (rs.error.empty() && rs.state != RecordingState::kStopped) {
+      out_ << "; " << rs.state_text;  // e.g. "stopped: size cap 1024 MiB reached"
+    }
+    out_ << (rs.error.empty() ? "" : "; error: " + rs.error) << "\n";
   }
   print_run_summary(*app, cfg_, out_);
   const WatchdogStats ws = watchdog.stats();

@@ -44,6 +44,11 @@ constexpr std::array<CodeInfo, static_cast<std::size_t>(EventCode::kCount)> kCod
     {"fixture-changed", "fixtures: {4} ({0} regions)"},
     {"fixture-contact", "fixture {4}: {0:.3f} mm to the stop, {1:.3f} mm off the axis"},
     {"passivity", "passivity controller acting: energy {0:.4f} mJ, damping {1:.2f} N s/m"},
+    {"loop-stall", "loop stalled {0:.1f} ms ({1} cycles missed, fault limit {2} ms): {4}"},
+    {"master-orientation-jump",
+     "master orientation jumped {0:.3f} rad in one sample, {1:.1f} ms after the previous (limit "
+     "{2:.3f} rad)"},
+    {"master-angular-speed", "master turned at {0:.2f} rad/s over {1:.1f} ms (limit {2} rad/s)"},
 }};
 
 }  // namespace

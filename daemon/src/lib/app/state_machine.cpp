@@ -6,7 +6,7 @@ namespace teleop::daemon {
 
 namespace {
 
-constexpr control::EnumNames<FaultReason, 18> kFaultReasonNames{{
+constexpr control::EnumNames<FaultReason, 21> kFaultReasonNames{{
     {FaultReason::kNone, "none"},
     {FaultReason::kMasterStale, "master stale"},
     {FaultReason::kMasterInvalid, "master sample not finite"},
@@ -25,6 +25,9 @@ constexpr control::EnumNames<FaultReason, 18> kFaultReasonNames{{
     {FaultReason::kOperatorRequest, "operator request"},
     {FaultReason::kMasterSpeed, "master too fast"},
     {FaultReason::kTrackingError, "cartesian tracking error"},
+    {FaultReason::kLoopStall, "loop stalled"},
+    {FaultReason::kMasterOrientationJump, "master orientation jump"},
+    {FaultReason::kMasterAngularSpeed, "master turned too fast"},
 }};
 
 }  // namespace

@@ -1,8 +1,10 @@
 // TeleopApp: construction, start-up, the run loop with fault reset, and shutdown (non-RT parts).
 #include "teleop/daemon/teleop_app.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <string>
 #include <string_view>
 
@@ -55,6 +57,12 @@ TeleopApp::TeleopApp(const DaemonConfig& cfg, hal::Clock& clock, EventQueue& eve
         hal::canopen::fault_stops_service(fault) ? Severity::kError : Severity::kWarning,
         std::string("drive fault during ") + hal::canopen::service_phase_name(phase) + ": " + text);
   });
+  // Loop stalls are judged like master gaps (app_cycle.cpp, note_loop_gap): at least 2.5 periods.
+  const auto at_least = [&cfg](double ms) {
+    return static_cast<hal::TimeNs>(std::max(ms * 1e6, 2.5 * static_cast<double>(cfg.loop.period_ns())));
+  };
+  stall_hold_ns_ = at_least(cfg.master.hal.stale_age_ms);
+  stall_fault_ns_ = at_least(cfg.master.stale_fault_ms);
   scale_k_ = cfg.mapping.k[0];
   scale_refusal_ = "k must be " + scale_range_text("..");
   const hal::canopen::BudgetReport budget = hal::canopen::compute_bus_budget(cfg.can.system);
@@ -149,12 +157,8 @@ void TeleopApp::start() {
     status_.store(snapshot_);
     throw;
   }
-  const auto positions = rt_drives().commanded_positions();
-  for (int j = 0; j < control::kSlaveJoints; ++j) {
-    command_(j) = positions[static_cast<std::size_t>(j)];
-  }
+  hold_drive_targets();
   measured_ = command_;
-  controller_->reset(command_);
   events_.emit(EventCode::kDrivesEnabled, Severity::kInfo, clock_.now_ns(), {},
                static_cast<double>(rt_drives().joints()));
   // A clutch already held now must be released and pressed again before the slave follows. The
@@ -163,40 +167,76 @@ void TeleopApp::start() {
   master_->poll(enabled_ns);
   (void)sm_.update_clutch(clutch_.request(master_->latest(enabled_ns)), false);
   log_transition(sm_.drives_enabled(), clock_.now_ns());
+  begin_taking_commands();
   status_.store(snapshot_);
 }
 
-void TeleopApp::perform_fault_reset() {
-  pending_reset_ = false;
-  const hal::TimeNs now = clock_.now_ns();
-  try {
-    drive_services().fault_reset();
-    drive_services().enable();
-  } catch (const std::exception& e) {
-    (void)now;
-    message(Severity::kError, std::string("fault reset failed: ") + e.what());
-    snapshot_.command_ack_result = CommandResult::kRejected;
-    copy_fixed_text(snapshot_.command_ack_message, "drives did not re-enable (see the log)");
-    status_.store(snapshot_);
-    return;
-  }
+void TeleopApp::begin_taking_commands() noexcept {
+  // Whatever was queued during the start-up or the fault reset is dropped, and a stop request
+  // from then is not acted on later (the server answered it then: "not following").
+  stop_seen_ = commands_.stop_requests();
+  snapshot_.stop_ack = stop_seen_;
+  engage_ack_id_ = 0;
+  commands_.set_accepting(true);
+}
+
+void TeleopApp::hold_drive_targets() noexcept {
   const auto positions = rt_drives().commanded_positions();
   for (int j = 0; j < control::kSlaveJoints; ++j) {
     command_(j) = positions[static_cast<std::size_t>(j)];
   }
   controller_->reset(command_);  // the next engagement re-anchors
+}
+
+void TeleopApp::perform_fault_reset() {
+  pending_reset_ = false;
+  const std::uint64_t id = reset_ack_id_;
+  reset_ack_id_ = 0;
+  try {
+    drive_services().fault_reset();
+    drive_services().enable();
+  } catch (const std::exception& e) {
+    // Drives that did re-enable must not stay in operation enabled while the others are not:
+    // every energised drive gets a quick stop, and the target the loop re-sends is the one each
+    // drive holds now (the drive layer's target := actual), not the pre-fault command.
+    message(Severity::kError, std::string("fault reset failed: ") + e.what());
+    try {
+      const hal::canopen::StopReport qs = drive_services().quick_stop();
+      log_stop_outcomes("quick stop after the failed fault reset", qs);
+    } catch (const std::exception& q) {
+      message(Severity::kError, std::string("quick stop after the failed fault reset: ") + q.what());
+    }
+    rt_drives().request_quick_stop();
+    hold_drive_targets();
+    clutch_.release();
+    if (id != 0) {
+      ack(id, CommandType::kFaultReset, CommandResult::kRejected,
+          short_reason("fault reset failed: ", e.what(), kStatusTextBytes - 1), clock_.now_ns());
+    }
+    begin_taking_commands();
+    status_.store(snapshot_);
+    return;
+  }
+  hold_drive_targets();
   master_monitor_.forget_position();
   clutch_.release();
   ++counters_.fault_resets;
   events_.emit(EventCode::kFaultReset, Severity::kInfo, clock_.now_ns(), "operator");
   log_transition(sm_.reset_fault(), clock_.now_ns());
-  snapshot_.command_ack_result = CommandResult::kOk;
+  if (id != 0) {
+    ack(id, CommandType::kFaultReset, CommandResult::kOk, "", clock_.now_ns());
+  }
+  begin_taking_commands();
   status_.store(snapshot_);
 }
 
 void TeleopApp::run(const std::atomic<bool>& stop, double duration_s) {
   start_ns_ = clock_.now_ns();
-  end_ns_ = duration_s > 0.0 ? start_ns_ + static_cast<hal::TimeNs>(duration_s * 1e9) : 0;
+  // A duration past what the clock can count (1e10 s ...) is no limit, not an overflow.
+  const double left_s = static_cast<double>(std::numeric_limits<hal::TimeNs>::max() - start_ns_) * 1e-9;
+  end_ns_ = duration_s > 0.0 && duration_s < left_s
+                ? start_ns_ + static_cast<hal::TimeNs>(duration_s * 1e9)
+                : 0;
   busy_at_start_ns_.assign(cfg_.can.system.buses.size(), 0);
   for (std::size_t i = 0; i < busy_at_start_ns_.size(); ++i) {
     if (const hal::sim::EmulatedBus* bus = buses_->emulated(i)) {
@@ -204,8 +244,10 @@ void TeleopApp::run(const std::atomic<bool>& stop, double duration_s) {
     }
   }
   while (!stop.load(std::memory_order_acquire)) {
+    prev_wake_ns_ = 0;
     loop_.run(*this, stop);
     if (pending_reset_) {
+      commands_.set_accepting(false);
       service_step(ServiceStep::kFaultReset);
       perform_fault_reset();
       if (service_ != nullptr) {
@@ -220,6 +262,7 @@ void TeleopApp::run(const std::atomic<bool>& stop, double duration_s) {
 void TeleopApp::shutdown() noexcept {
   const hal::TimeNs now = clock_.now_ns();
   log_transition(sm_.begin_stopping(), now);
+  commands_.set_accepting(false);  // the server refuses loop commands from now on
   zero_force();  // before anything that may block: the hand is released first
   status_.store(snapshot_);
   // Only drives that were energised are stopped (a failed start-up leaves most untouched), each

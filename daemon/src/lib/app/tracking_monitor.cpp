@@ -30,6 +30,11 @@ double TrackingStats::hand_measured_rms() const noexcept {
 
 TrackingCheck TrackingMonitor::follow(const control::StepOutput& out,
                                       const control::Vector3& measured_tip) noexcept {
+  if (out.flags.held || !out.reference_position.allFinite() ||
+      !out.hand_reference_position.allFinite() || !out.shaped_reference_position.allFinite()) {
+    gap();
+    return {};
+  }
   const control::Vector3& commanded = out.commanded_pose.position;
   const double ec = (commanded - out.shaped_reference_position).norm();
   const double hc = (commanded - out.hand_reference_position).norm();

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "config_sections.hpp"
+#include "teleop/control/master_angular_speed_monitor.hpp"
 #include "teleop/control/master_speed_monitor.hpp"
 #include "teleop/control/teleop_controller.hpp"
 #include "teleop/daemon/controller_setup.hpp"
@@ -203,7 +204,7 @@ void validate_master(ConfigContext& ctx, const YAML::Node& root, const DaemonCon
   }
 }
 
-/// The Cartesian guard's master speed monitor (built by TeleopApp from safety.*).
+/// The master monitor's speed and angular speed monitors (built by TeleopApp from safety.*).
 void validate_speed_monitor(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
   const std::vector<Rename> table{
       {"window_ns", "safety.master_speed_window_ms", false},
@@ -213,6 +214,15 @@ void validate_speed_monitor(ConfigContext& ctx, const YAML::Node& root, const Da
            static_cast<std::int64_t>(cfg.safety.master_speed_window_ms * 1e6),
            cfg.safety.max_master_speed_m_s)) {
     report(ctx, root, rename(issue.field, table, "safety"), issue.message);
+  }
+  const std::vector<Rename> angular{
+      {"window_ns", "safety.master_speed_window_ms", false},
+      {"limit_rad_s", "safety.max_master_angular_speed_rad_s", false},
+  };
+  for (const control::FieldIssue& issue : control::MasterAngularSpeedMonitor::validate(
+           static_cast<std::int64_t>(cfg.safety.master_speed_window_ms * 1e6),
+           cfg.safety.max_master_angular_speed_rad_s)) {
+    report(ctx, root, rename(issue.field, angular, "safety"), issue.message);
   }
 }
 

@@ -112,6 +112,7 @@ void parse_master(MapReader& r, MasterSection& out) {
   r.read("stale_age_ms", m.stale_age_ms);
   r.read("stale_fault_ms", out.stale_fault_ms);
   r.read("jump_threshold_m", out.jump_threshold_m);
+  r.read("orientation_jump_rad", out.orientation_jump_rad);
   control::Vector3 gimbal_offset_deg = control::Vector3::Zero();
   if (read_vector3(r, "gimbal_offset_deg", gimbal_offset_deg)) {
     const control::Vector3 rad = gimbal_offset_deg * (std::numbers::pi / 180.0);

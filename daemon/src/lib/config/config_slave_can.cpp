@@ -264,6 +264,7 @@ void parse_safety(MapReader& r, SafetyConfig& out) {
   r.read("max_joint_error_rad", out.max_joint_error_rad);
   r.read("max_master_speed_m_s", out.max_master_speed_m_s);
   r.read("master_speed_window_ms", out.master_speed_window_ms);
+  r.read("max_master_angular_speed_rad_s", out.max_master_angular_speed_rad_s);
   r.read("max_tip_speed_m_s", out.max_tip_speed_m_s);
   r.read("max_tracking_error_m", out.max_tracking_error_m);
   r.finish();
@@ -280,6 +281,19 @@ void parse_recording(MapReader& r, RecordingConfig& out) {
   r.read("enabled", out.enabled);
   r.read("path", out.path);
   r.read("decimation", out.decimation);
+  // A byte count past int: read as a number, which must be whole (the key table's range).
+  if (double max_bytes = 0.0; r.read("max_bytes", max_bytes)) {
+    if (!r.has("max_bytes")) {
+      // absent: the default stays
+    } else if (max_bytes != std::floor(max_bytes)) {
+      r.ctx().error(r.child("max_bytes"), r.path_of("max_bytes"),
+                    "'" + r.child("max_bytes").Scalar() +
+                        "' is not an integer; allowed: an integer 0..1099511627776 (0 = no cap)");
+    } else {
+      out.max_bytes = static_cast<std::uint64_t>(max_bytes);
+    }
+  }
+  r.read("max_duration_s", out.max_duration_s);
   if (out.enabled && out.path.empty()) {
     r.ctx().error(r.node(), r.path_of("path"), "recording is enabled but no 'path' is given");
   }
@@ -300,6 +314,22 @@ void parse_control_socket(MapReader& r, ControlSocketConfig& out) {
                       "within 0660 (0660, 0640, 0600, ...), no bit for others, no execute, "
                       "setuid, setgid or sticky bit");
   }
+  r.read("max_clients", out.max_clients);
+  r.read("max_clients_per_peer", out.max_clients_per_peer);
+  r.read("ack_timeout_ms", out.ack_timeout_ms);
+  r.read("reset_timeout_ms", out.reset_timeout_ms);
+  r.read("idle_timeout_ms", out.idle_timeout_ms);
+  if (r.read_text_or_empty("operator_group", out.operator_group) && !out.operator_group.empty() &&
+      (out.operator_group.size() > 32 ||
+       out.operator_group.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                            "0123456789_.-") != std::string::npos ||
+       out.operator_group.front() == '-')) {
+    r.ctx().error(r.child("operator_group"), r.path_of("operator_group"),
+                  "'" + out.operator_group +
+                      "' is not a group name; allowed: 1..32 characters from A-Z a-z 0-9 _ . -, "
+                      "not starting with '-' (a group in /etc/group, e.g. teleop-operators)");
+  }
+  r.read("record_while_following", out.record_while_following);
   r.finish();
 }
 

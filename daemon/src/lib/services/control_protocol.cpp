@@ -270,6 +270,8 @@ json status_to_json(const StatusSnapshot& s) {
           {"loop",
            {{"cycles", s.loop.cycles},
             {"overruns", s.loop.overruns},
+            {"stalls", s.loop.stalls},
+            {"longest_stall_ms", s.loop.longest_stall_ms},
             {"period_us", s.loop.period_us},
             {"wake_latency", timing_json(s.loop.wake_latency)},
             {"compute", timing_json(s.loop.compute)},

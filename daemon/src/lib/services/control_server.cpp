@@ -15,13 +15,17 @@
 #include <cstring>
 #include <filesystem>
 
+#include "control_peer.hpp"
 #include "control_server_connection.hpp"
 
 namespace teleop::daemon {
 namespace {
 
-constexpr std::size_t kMaxOutputBytes = 1U << 20U;  // a client that does not read is dropped
-constexpr std::size_t kMaxDeferredLines = 64;       // requests queued behind a pending command
+/// Poll timeout while a command or a stop waits for the loop [ms]: a stop is answered within
+/// about this of the loop acting on it.
+constexpr int kBusyPollMs = 1;
+/// Poll timeout otherwise [ms] (idle deadlines may shorten it).
+constexpr int kIdlePollMs = 200;
 
 std::string errno_text(int err) {
   return std::strerror(err);  // NOLINT(concurrency-mt-unsafe)
@@ -40,14 +44,17 @@ sockaddr_un make_address(const std::string& path) {
 
 }  // namespace
 
-ControlServer::ControlServer(ControlServerConfig config, ControlCommandRing& commands,
+ControlServer::ControlServer(ControlServerConfig config, CommandChannel& commands,
                              const hal::Seqlock<StatusSnapshot>& status, Recorder* recorder,
-                             StatusExtra extra)
+                             StatusExtra extra, LogFn log)
     : config_(std::move(config)),
       commands_(commands),
       status_(status),
       recorder_(recorder),
-      extra_(std::move(extra)) {}
+      extra_(std::move(extra)),
+      log_(std::move(log)),
+      roles_(std::make_unique<detail::OperatorPolicy>(config_.operator_group,
+                                                      config_.daemon_uid.value_or(::geteuid()))) {}
 
 ControlServer::~ControlServer() {
   stop();
@@ -112,6 +119,9 @@ void ControlServer::start() {
     ::unlink(config_.socket_path.c_str());
     throw ControlServerError("control socket: eventfd: " + errno_text(err));
   }
+  if (!roles_->problem().empty()) {
+    log(Severity::kWarning, "control: " + roles_->problem());
+  }
   running_.store(true);
   thread_ = std::thread([this] { run(); });
 }
@@ -140,8 +150,20 @@ void ControlServer::stop() {
 }
 
 ControlServerStats ControlServer::stats() const noexcept {
-  return {connections_.load(), requests_.load(), errors_.load(), commands_sent_.load(),
-          rejected_clients_.load()};
+  ControlServerStats s;
+  s.connections = connections_.load();
+  s.requests = requests_.load();
+  s.errors = errors_.load();
+  s.commands_sent = commands_sent_.load();
+  s.rejected_clients = rejected_clients_.load();
+  s.evicted = evicted_.load();
+  s.idle_closed = idle_closed_.load();
+  s.refused = refused_.load();
+  s.withdrawn = withdrawn_.load();
+  s.dropped = dropped_.load();
+  s.stops_requested = stops_requested_.load();
+  s.poll_iterations = poll_iterations_.load();
+  return s;
 }
 
 void ControlServer::run() {
@@ -157,171 +179,62 @@ void ControlServer::run() {
   }
 }
 
+bool ControlServer::busy() const noexcept {
+  return in_flight_.has_value() || !queued_.empty() || !stops_.empty();
+}
+
+int ControlServer::poll_timeout_ms(Clock::time_point now) const {
+  if (busy()) {
+    return kBusyPollMs;
+  }
+  auto timeout = std::chrono::milliseconds(kIdlePollMs);
+  for (const auto& c : clients_) {
+    if (c->pending == 0) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          c->last_active + config_.idle_timeout - now);
+      timeout = std::min(
+          timeout, std::max(left + std::chrono::milliseconds(1), std::chrono::milliseconds(1)));
+    }
+  }
+  return static_cast<int>(timeout.count());
+}
+
 void ControlServer::serve_once(std::vector<pollfd>& fds) {
   fds.clear();
   fds.push_back({listen_fd_, POLLIN, 0});
   fds.push_back({wake_fd_, POLLIN, 0});
   for (const auto& c : clients_) {
-    const short events = static_cast<short>(POLLIN | (c->out.empty() ? 0 : POLLOUT));
+    // A half-closed peer is not polled for input: its EOF would be readable forever.
+    const short in = c->read_closed ? short{0} : short{POLLIN};
+    const short events = static_cast<short>(in | (c->out.empty() ? 0 : POLLOUT));
     fds.push_back({c->fd, events, 0});
   }
-  const bool busy = in_flight_.has_value() || !queued_.empty();
-  const int rc = ::poll(fds.data(), fds.size(), busy ? 2 : 200);
+  const int rc = ::poll(fds.data(), fds.size(), poll_timeout_ms(Clock::now()));
+  poll_iterations_.fetch_add(1, std::memory_order_relaxed);
   if (rc < 0 && errno != EINTR) {
     // poll on our own descriptors cannot fail otherwise; do not spin if it ever does.
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
     return;
   }
   if (rc > 0) {
+    // Clients first: their replies and stop requests do not wait behind new connections.
+    const std::size_t polled = fds.size() - 2;
+    for (std::size_t i = 0; i < polled; ++i) {
+      serve_client(*clients_[i], fds[i + 2].revents);
+    }
     if ((fds[0].revents & POLLIN) != 0) {
       accept_clients();
     }
-    for (std::size_t i = 2; i < fds.size(); ++i) {
-      serve_client(*clients_[i - 2], fds[i].revents);
-    }
   }
   serve_queued_commands();
+  close_idle(Clock::now());
   for (auto& c : clients_) {
-    if (c->dead || (c->close_after_flush && c->out.empty())) {
+    const bool drained = c->pending == 0 && c->deferred.empty() && c->out.empty();
+    if (c->dead || (drained && (c->close_after_flush || c->read_closed))) {
       close_client(*c);
     }
   }
   std::erase_if(clients_, [](const auto& c) { return c->fd < 0; });
-}
-
-void ControlServer::serve_client(Connection& c, short revents) noexcept {
-  try {
-    if ((revents & (POLLIN | POLLHUP | POLLERR)) != 0) {
-      read_client(c);
-    }
-    if (!c.dead && (revents & POLLOUT) != 0) {
-      flush_client(c);
-    }
-  } catch (const std::exception& e) {
-    // Whatever this client sent, it ends only its own connection.
-    errors_.fetch_add(1);
-    try {
-      c.out += error_reply(std::string("internal error serving this connection: ") + e.what());
-      flush_client(c);
-    } catch (const std::exception&) {
-      // nothing more to tell it
-    }
-    c.dead = true;
-  }
-}
-
-void ControlServer::accept_clients() {
-  for (;;) {
-    const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
-    if (fd < 0) {
-      return;  // EAGAIN (no more), or a transient error such as ECONNABORTED / EMFILE
-    }
-    if (clients_.size() >= config_.max_clients) {
-      rejected_clients_.fetch_add(1);
-      const std::string msg =
-          error_reply("too many clients (max " + std::to_string(config_.max_clients) + ")");
-      (void)::send(fd, msg.data(), msg.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
-      ::close(fd);
-      continue;
-    }
-    connections_.fetch_add(1);
-    auto c = std::make_unique<Connection>();
-    c->fd = fd;
-    c->id = next_connection_id_++;
-    clients_.push_back(std::move(c));
-  }
-}
-
-void ControlServer::read_client(Connection& c) {
-  std::array<char, 4096> buf{};
-  for (;;) {
-    const ssize_t n = ::recv(c.fd, buf.data(), buf.size(), 0);
-    if (n == 0) {
-      c.close_after_flush = true;  // peer closed its side; answer what we have
-      if (c.pending == 0) {
-        c.dead = c.out.empty();
-      }
-      return;
-    }
-    if (n < 0) {
-      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
-        c.dead = true;
-      }
-      return;
-    }
-    if (c.close_after_flush) {
-      continue;  // discarding the rest of an oversized request
-    }
-    c.in.append(buf.data(), static_cast<std::size_t>(n));
-    std::size_t pos = 0;
-    while ((pos = c.in.find('\n')) != std::string::npos) {
-      std::string line = c.in.substr(0, pos);
-      c.in.erase(0, pos + 1);
-      if (!line.empty() && line.back() == '\r') {
-        line.pop_back();
-      }
-      if (line.size() > config_.max_request_bytes) {
-        errors_.fetch_add(1);
-        reply(c, error_reply("request longer than " + std::to_string(config_.max_request_bytes) +
-                             " bytes"));
-        c.close_after_flush = true;
-        c.in.clear();
-        return;
-      }
-      if (line.empty()) {
-        continue;
-      }
-      if (c.pending > 0) {
-        if (c.deferred.size() >= kMaxDeferredLines) {
-          errors_.fetch_add(1);
-          reply(c, error_reply("more than " + std::to_string(kMaxDeferredLines) +
-                               " requests sent while a command is pending; wait for replies"));
-          c.close_after_flush = true;
-          c.in.clear();
-          return;
-        }
-        c.deferred.push_back(std::move(line));
-      } else {
-        handle_line(c, line);
-      }
-    }
-    if (c.in.size() > config_.max_request_bytes) {
-      errors_.fetch_add(1);
-      reply(c, error_reply("request longer than " + std::to_string(config_.max_request_bytes) +
-                           " bytes"));
-      c.close_after_flush = true;
-      c.in.clear();
-    }
-  }
-}
-
-void ControlServer::reply(Connection& c, const std::string& line) {
-  if (c.out.size() + line.size() > kMaxOutputBytes) {
-    c.dead = true;  // not reading its replies
-    return;
-  }
-  c.out += line;
-  flush_client(c);
-}
-
-void ControlServer::flush_client(Connection& c) {
-  while (!c.out.empty()) {
-    const ssize_t n = ::send(c.fd, c.out.data(), c.out.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
-    if (n < 0) {
-      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
-        c.dead = true;
-      }
-      return;
-    }
-    c.out.erase(0, static_cast<std::size_t>(n));
-  }
-}
-
-void ControlServer::close_client(Connection& c) {
-  if (c.fd >= 0) {
-    ::close(c.fd);
-    c.fd = -1;
-  }
 }
 
 }  // namespace teleop::daemon

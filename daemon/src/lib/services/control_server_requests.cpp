@@ -1,9 +1,9 @@
-// Control socket server: answering one request line, and the commands handed to the loop and
-// their acknowledgements (see control_server.hpp).
-#include <chrono>
+// Control socket server: answering one request line, and who may ask what (the roles, see
+// control_server.hpp and docs/control-interface.md, "Roles").
 #include <string>
 #include <utility>
 
+#include "control_peer.hpp"
 #include "control_server_connection.hpp"
 #include "teleop/daemon/recorder.hpp"
 
@@ -20,36 +20,30 @@ json recorder_json(const Recorder* recorder) {
   if (recorder == nullptr) {
     return {{"available", false}};
   }
-  const RecorderStatus r = recorder->status();
-  return {{"available", true},    {"active", r.active},
-          {"path", r.path},       {"rows_written", r.rows_written},
-          {"dropped", r.dropped}, {"error", r.error}};
+  const RecorderStatus r = recorder->status();  // never waits for the writer's I/O
+  return {{"available", true},
+          {"active", r.active},
+          {"state", r.state_text},
+          {"path", r.path},
+          {"rows_written", r.rows_written},
+          {"bytes", r.bytes},
+          {"dropped", r.dropped},
+          {"writer_blocked_s", r.writer_blocked_s},
+          {"error", r.error}};
 }
 
-CommandType command_type(RequestKind kind) {
-  switch (kind) {
-    case RequestKind::kEngage:
-      return CommandType::kEngage;
-    case RequestKind::kDisengage:
-      return CommandType::kDisengage;
-    case RequestKind::kFaultReset:
-      return CommandType::kFaultReset;
-    case RequestKind::kForceReset:
-      return CommandType::kForceReset;
-    case RequestKind::kFixtureAxis:
-    case RequestKind::kFixtureRegion:
-    case RequestKind::kFixtureClear:
-      return CommandType::kFixture;
-    default:
-      return CommandType::kSetScale;
-  }
+/// Whether a request needs the operator role: everything but reading and the stop.
+bool needs_operator(RequestKind kind) {
+  return kind != RequestKind::kStatus && kind != RequestKind::kFixtureList &&
+         kind != RequestKind::kDisengage;
 }
 
 }  // namespace
 
-void ControlServer::handle_line(Connection& c, const std::string& line) noexcept {
+void ControlServer::handle_line(Connection& c, const std::string& line,
+                                std::uint64_t stop_seq) noexcept {
   try {
-    serve_request(c, line);
+    serve_request(c, line, stop_seq);
   } catch (const std::exception& e) {
     // A bug or memory exhaustion while answering: this request fails, the server goes on.
     errors_.fetch_add(1);
@@ -61,7 +55,32 @@ void ControlServer::handle_line(Connection& c, const std::string& line) noexcept
   }
 }
 
-void ControlServer::serve_request(Connection& c, const std::string& line) {
+void ControlServer::refuse(Connection& c, const ControlRequest& req, const std::string& why) {
+  refused_.fetch_add(1);
+  errors_.fetch_add(1);
+  const std::string cmd(to_string(req.kind));
+  log(Severity::kWarning, "control: " + cmd + " from " + who(c) + ": refused: " + why);
+  reply(c, error_reply(why, req.id));
+}
+
+bool ControlServer::refuse_by_role(Connection& c, const ControlRequest& req) {
+  if (!needs_operator(req.kind)) {
+    return false;
+  }
+  if (!c.is_operator) {
+    c.is_operator = roles_->is_operator(c.peer);
+  }
+  if (*c.is_operator) {
+    return false;
+  }
+  refuse(c, req,
+         std::string(to_string(req.kind)) + " needs " + roles_->requirement() + "; " + who(c) +
+             " has none of these (reading status and fixture-list, and disengage, need only the "
+             "socket)");
+  return true;
+}
+
+void ControlServer::serve_request(Connection& c, const std::string& line, std::uint64_t stop_seq) {
   requests_.fetch_add(1);
   ControlRequest req;
   try {
@@ -75,6 +94,9 @@ void ControlServer::serve_request(Connection& c, const std::string& line) {
   json out = {{"ok", true}, {"cmd", cmd}};
   if (!req.id.is_null()) {
     out["id"] = req.id;
+  }
+  if (refuse_by_role(c, req)) {
+    return;
   }
   switch (req.kind) {
     case RequestKind::kStatus: {
@@ -90,6 +112,31 @@ void ControlServer::serve_request(Connection& c, const std::string& line) {
       reply(c, dump_line(out));
       return;
     }
+    case RequestKind::kFixtureList: {
+      // What the loop uses now, from its snapshot: nothing goes to the loop.
+      out["fixtures"] = fixtures_to_json(status_.load().fixtures);
+      reply(c, dump_line(out));
+      return;
+    }
+    case RequestKind::kDisengage: {
+      if (stop_seq == 0 && !commands_.accepting()) {
+        // Nothing follows while the loop takes no commands (start-up, fault reset, shutdown).
+        const std::string state(to_string(status_.load().state));
+        out["result"] = "ok";
+        out["state"] = state;
+        out["message"] = "not following (state " + state + ")";
+        log(Severity::kInfo,
+            "control: disengage from " + who(c) + ": ok, not following (state " + state + ")");
+        reply(c, dump_line(out));
+        return;
+      }
+      if (stop_seq == 0) {
+        stop_seq = commands_.request_stop();
+        stops_requested_.fetch_add(1);
+      }
+      queue_stop(c, req, stop_seq);
+      return;
+    }
     case RequestKind::kFixtureAxis:
     case RequestKind::kFixtureRegion: {
       // The workspace is the server's to check (the loop checks what only it knows: the tip).
@@ -97,125 +144,61 @@ void ControlServer::serve_request(Connection& c, const std::string& line) {
           fixture_change_problem(req.fixture, config_.workspace_min_m, config_.workspace_max_m);
       if (!problem.empty()) {
         errors_.fetch_add(1);
+        log(Severity::kWarning, "control: " + cmd + " from " + who(c) + ": rejected: " + problem);
         reply(c, error_reply(problem, req.id));
         return;
       }
       break;
     }
-    case RequestKind::kFixtureList: {
-      // What the loop uses now, from its snapshot: nothing goes to the loop.
-      out["fixtures"] = fixtures_to_json(status_.load().fixtures);
-      reply(c, dump_line(out));
-      return;
-    }
     case RequestKind::kRecordStart:
-    case RequestKind::kRecordStop: {
-      if (recorder_ == nullptr) {
-        errors_.fetch_add(1);
-        reply(c, error_reply("recording is not available in this configuration", req.id));
-        return;
-      }
-      try {
-        if (req.kind == RequestKind::kRecordStart) {
-          out["path"] = recorder_->start_named(req.file);
-        } else {
-          const RecorderStatus r = recorder_->stop();
-          out["path"] = r.path;
-          out["rows_written"] = r.rows_written;
-          out["dropped"] = r.dropped;
-        }
-      } catch (const RecorderError& e) {
-        errors_.fetch_add(1);
-        reply(c, error_reply(e.what(), req.id));
-        return;
-      }
-      reply(c, dump_line(out));
+    case RequestKind::kRecordStop:
+      serve_recording(c, req, std::move(out));
       return;
-    }
     default:
       break;
   }
-  PendingCommand p;
-  p.connection = c.id;
-  p.command.id = next_command_id_++;
-  p.command.type = command_type(req.kind);
-  p.command.value = req.k;
-  p.command.fixture = req.fixture;
-  p.id = req.id;
-  ++c.pending;
-  queued_.push_back(std::move(p));
+  queue_command(c, req);
 }
 
-ControlServer::Connection* ControlServer::find(std::uint64_t id) {
-  for (auto& c : clients_) {
-    if (c->id == id && c->fd >= 0) {
-      return c.get();
+void ControlServer::serve_recording(Connection& c, const ControlRequest& req, json out) {
+  const std::string cmd(to_string(req.kind));
+  if (recorder_ == nullptr) {
+    errors_.fetch_add(1);
+    reply(c, error_reply("recording is not available in this configuration", req.id));
+    return;
+  }
+  if (req.kind == RequestKind::kRecordStart && !config_.record_while_following &&
+      status_.load().state == DaemonState::kFollowing) {
+    refuse(c, req,
+           "record-start is refused while following (the clutch is in); disengage first, or set "
+           "control_socket.record_while_following: true");
+    return;
+  }
+  try {
+    if (req.kind == RequestKind::kRecordStart) {
+      out["path"] = recorder_->start_named(req.file);
+      log(Severity::kInfo, "control: record-start from " + who(c) + ": ok, recording to " +
+                               out["path"].get<std::string>());
+    } else {
+      // Bounded: this thread must answer a disengage at once, also when the disk is stalled
+      // (the writer closes the file on its own; the state says "stopping" until then).
+      const RecorderStatus r = recorder_->stop(std::chrono::milliseconds(20));
+      out["path"] = r.path;
+      out["rows_written"] = r.rows_written;
+      out["dropped"] = r.dropped;
+      out["state"] = r.state_text;
+      out["error"] = r.error;
+      log(Severity::kInfo, "control: record-stop from " + who(c) + ": ok, " + r.path + " (" +
+                               std::to_string(r.rows_written) + " rows, " +
+                               std::to_string(r.dropped) + " dropped)");
     }
+  } catch (const RecorderError& e) {
+    errors_.fetch_add(1);
+    log(Severity::kWarning, "control: " + cmd + " from " + who(c) + ": failed: " + e.what());
+    reply(c, error_reply(e.what(), req.id));
+    return;
   }
-  return nullptr;
-}
-
-void ControlServer::finish_command(const PendingCommand& p, const std::string& line) {
-  Connection* c = find(p.connection);
-  if (c == nullptr) {
-    return;  // the client went away; the command was still handled by the loop
-  }
-  reply(*c, line);
-  --c->pending;
-  while (c->pending == 0 && !c->deferred.empty()) {
-    const std::string next = std::move(c->deferred.front());
-    c->deferred.pop_front();
-    handle_line(*c, next);
-  }
-}
-
-void ControlServer::serve_queued_commands() {
-  if (in_flight_) {
-    const StatusSnapshot s = status_.load();
-    const PendingCommand& p = *in_flight_;
-    const std::string cmd(reply_name(p.command));
-    if (s.command_ack_id >= p.command.id) {
-      json out = {{"cmd", cmd}, {"state", std::string(to_string(s.state))}};
-      if (!p.id.is_null()) {
-        out["id"] = p.id;
-      }
-      if (s.command_ack_id == p.command.id) {
-        out["result"] = std::string(to_string(s.command_ack_result));
-        out["ok"] = s.command_ack_result == CommandResult::kOk;
-        if (s.command_ack_result != CommandResult::kOk) {
-          out["error"] = std::string(fixed_text(s.command_ack_message));
-          errors_.fetch_add(1);
-        }
-      } else {
-        out["ok"] = true;
-        out["result"] = "acknowledged";
-      }
-      const PendingCommand done = std::move(*in_flight_);
-      in_flight_.reset();
-      finish_command(done, dump_line(out));
-    } else if (std::chrono::steady_clock::now() > p.deadline) {
-      errors_.fetch_add(1);
-      const PendingCommand done = std::move(*in_flight_);
-      in_flight_.reset();
-      finish_command(done,
-                     error_reply("the control loop did not acknowledge '" + cmd + "' within " +
-                                     std::to_string(config_.ack_timeout.count()) + " ms (state " +
-                                     std::string(to_string(s.state)) + "); it may still apply it",
-                                 done.id));
-    }
-  }
-  while (!in_flight_ && !queued_.empty()) {
-    PendingCommand p = std::move(queued_.front());
-    queued_.pop_front();
-    if (!commands_.try_push(p.command)) {
-      errors_.fetch_add(1);
-      finish_command(p, error_reply("command queue to the loop is full; try again", p.id));
-      continue;
-    }
-    commands_sent_.fetch_add(1);
-    p.deadline = std::chrono::steady_clock::now() + config_.ack_timeout;
-    in_flight_ = std::move(p);
-  }
+  reply(c, dump_line(out));
 }
 
 }  // namespace teleop::daemon

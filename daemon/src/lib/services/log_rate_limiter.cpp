@@ -1,7 +1,92 @@
 // Windowed per-key rate limiting (see log_rate_limiter.hpp).
 #include "teleop/daemon/log_rate_limiter.hpp"
 
+#include <cmath>
+
 namespace teleop::daemon {
+namespace {
+
+/// Which arguments of an event name its subject, and how (-1: none).
+struct Subject {
+  const char* first_name{nullptr};   // "node", "joint", "axis"; nullptr: no subject
+  int first{-1};                     // argument index
+  const char* second_name{nullptr};  // "drive"
+  int second{-1};
+};
+
+Subject subject_of(EventCode code) noexcept {
+  switch (code) {
+    case EventCode::kDriveFault:
+    case EventCode::kDriveEmcy:
+      return {"node", 0, "drive", 3};  // {3} is the drive's index in the config
+    case EventCode::kHeartbeatLost:
+      return {"node", 0, nullptr, -1};  // {3} is the NMT state, {1} the time: not the subject
+    case EventCode::kLimitClamped:
+    case EventCode::kTipLimited:
+    case EventCode::kOrientationLimited:
+      return {"joint", 0, nullptr, -1};
+    case EventCode::kWorkspaceClamp:
+      return {"axis", 0, nullptr, -1};
+    default:
+      return {};
+  }
+}
+
+/// An argument as an integer for the key (a non-finite one as a fixed value).
+std::int64_t integral(double v) noexcept {
+  return std::isfinite(v) && std::abs(v) < 9e18 ? static_cast<std::int64_t>(v) : std::int64_t{-1};
+}
+
+std::string integral_text(double v) {
+  return std::isfinite(v) ? std::to_string(integral(v)) : std::string("nan");
+}
+
+}  // namespace
+
+std::uint64_t rate_limit_key(const EventRecord& event) noexcept {
+  // FNV-1a over the code, the text and the subject.
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&h](std::uint8_t b) {
+    h ^= b;
+    h *= 1099511628211ULL;
+  };
+  const auto code = static_cast<std::uint16_t>(event.code);
+  mix(static_cast<std::uint8_t>(code & 0xFFU));
+  mix(static_cast<std::uint8_t>(code >> 8U));
+  for (const char c : event.text) {
+    if (c == '\0') {
+      break;
+    }
+    mix(static_cast<std::uint8_t>(c));
+  }
+  const Subject s = subject_of(event.code);
+  for (const int index : {s.first, s.second}) {
+    if (index < 0) {
+      continue;
+    }
+    const auto v =
+        static_cast<std::uint64_t>(integral(event.args[static_cast<std::size_t>(index)]));
+    mix(0xFFU);  // separates the subject from the text
+    for (unsigned shift = 0; shift < 64; shift += 8) {
+      mix(static_cast<std::uint8_t>((v >> shift) & 0xFFU));
+    }
+  }
+  return h;
+}
+
+std::string rate_limit_subject(const EventRecord& event) {
+  const Subject s = subject_of(event.code);
+  if (s.first_name == nullptr) {
+    return {};
+  }
+  std::string text = std::string(s.first_name) + " " +
+                     integral_text(event.args[static_cast<std::size_t>(s.first)]);
+  if (s.second_name != nullptr) {
+    text += std::string(", ") + s.second_name + " " +
+            integral_text(event.args[static_cast<std::size_t>(s.second)]);
+  }
+  return text;
+}
 
 RateLimiter::Verdict RateLimiter::admit(std::uint64_t key, std::int64_t now_ns) noexcept {
   Verdict verdict;

@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -34,25 +35,6 @@ spdlog::level::level_enum to_spdlog(Severity severity) noexcept {
       return spdlog::level::critical;
   }
   return spdlog::level::info;
-}
-
-// FNV-1a over the code and the text: the rate-limit key of an event.
-std::uint64_t event_key(const EventRecord& event) noexcept {
-  std::uint64_t h = 1469598103934665603ULL;
-  auto mix = [&h](std::uint8_t b) {
-    h ^= b;
-    h *= 1099511628211ULL;
-  };
-  const auto code = static_cast<std::uint16_t>(event.code);
-  mix(static_cast<std::uint8_t>(code & 0xFFU));
-  mix(static_cast<std::uint8_t>(code >> 8U));
-  for (const char c : event.text) {
-    if (c == '\0') {
-      break;
-    }
-    mix(static_cast<std::uint8_t>(c));
-  }
-  return h;
 }
 
 std::string hex_arg(double v) {
@@ -135,7 +117,8 @@ LogService::LogService(LogConfig config, std::shared_ptr<spdlog::sinks::sink> si
       sink->set_pattern("%Y-%m-%d %H:%M:%S.%e %^%-8l%$ %v");
     }
   }
-  pool_ = std::make_shared<spdlog::details::thread_pool>(8192, 1);
+  pool_ = std::make_shared<spdlog::details::thread_pool>(
+      std::max<std::size_t>(config_.queue_lines, 1), 1);
   logger_ = std::make_shared<spdlog::async_logger>(config_.ident, std::move(sink), pool_,
                                                    spdlog::async_overflow_policy::overrun_oldest);
   logger_->set_level(to_spdlog(config_.level));
@@ -165,9 +148,7 @@ void LogService::stop() {
   while (limiter_.next_pending(summary)) {
     log_summary(summary);
   }
-  if (events_.dropped() > 0) {
-    logger_->warn("{} log events were dropped because the event queue was full", events_.dropped());
-  }
+  report_losses(steady_ns(), true);
   flush();
 }
 
@@ -181,6 +162,7 @@ void LogService::run() {
       seen_at_steady = steady_ns();
     }
     drain_once(seen_event_ns + (steady_ns() - seen_at_steady));
+    report_losses(steady_ns());
     std::this_thread::sleep_for(config_.drain_period);
   }
 }
@@ -191,13 +173,19 @@ void LogService::drain_once(std::int64_t now_ns) {
     if (event.t_ns > last_event_ns_) {
       last_event_ns_ = event.t_ns;
     }
-    const std::uint64_t key = event_key(event);
+    const std::uint64_t key = rate_limit_key(event);
     const RateLimiter::Verdict verdict = limiter_.admit(key, event.t_ns);
     if (verdict.summary.suppressed > 0) {
       log_summary(verdict.summary);
     }
     if (verdict.pass) {
-      key_names_.try_emplace(key, fmt::format("{}: {}", event_name(event.code), event_text(event)));
+      if (key_names_.find(key) == key_names_.end()) {
+        const std::string subject = rate_limit_subject(event);
+        key_names_.emplace(
+            key, subject.empty() ? fmt::format("{}: {}", event_name(event.code), event_text(event))
+                                 : fmt::format("{}, {}: {}", event_name(event.code), subject,
+                                               event_text(event)));
+      }
       log_event(event);
     } else {
       suppressed_.fetch_add(1, std::memory_order_relaxed);
@@ -232,12 +220,41 @@ void LogService::flush() {
   }
 }
 
+void LogService::report_losses(std::int64_t steady_now_ns, bool force) {
+  const std::uint64_t dropped = events_.dropped();
+  const std::uint64_t lost = pool_->overrun_counter();
+  if (dropped == reported_dropped_ && lost == reported_lost_) {
+    return;
+  }
+  if (!force && have_loss_report_ && steady_now_ns - last_loss_report_ns_ < kLossReportPeriodNs) {
+    return;  // at most one loss line a second; these are counted into the next
+  }
+  if (dropped > reported_dropped_) {
+    logger_->warn("log: {} events dropped (the loop's event queue was full; {} in all)",
+                  dropped - reported_dropped_, dropped);
+    loss_reports_.fetch_add(1, std::memory_order_relaxed);
+  }
+  if (lost > reported_lost_) {
+    logger_->warn(
+        "log: {} log lines lost (the log queue was full and overwrote its oldest lines: the "
+        "journal or console did not keep up; {} in all)",
+        lost - reported_lost_, lost);
+    loss_reports_.fetch_add(1, std::memory_order_relaxed);
+  }
+  reported_dropped_ = dropped;
+  reported_lost_ = lost;
+  last_loss_report_ns_ = steady_now_ns;
+  have_loss_report_ = true;
+}
+
 LogStats LogService::stats() const noexcept {
   LogStats s;
   s.events_logged = logged_.load(std::memory_order_relaxed);
   s.events_suppressed = suppressed_.load(std::memory_order_relaxed);
   s.events_dropped = events_.dropped();
   s.summaries = summaries_.load(std::memory_order_relaxed);
+  s.lines_lost = pool_->overrun_counter();
+  s.loss_reports = loss_reports_.load(std::memory_order_relaxed);
   return s;
 }
 

@@ -1,15 +1,121 @@
-// Telemetry ring + CSV writer thread (see recorder.hpp).
+// Telemetry ring + CSV writer thread: the loop side, start/stop and the status (see recorder.hpp;
+// the writer is recorder_writer.cpp, the monitor recorder_monitor.cpp).
 #include "teleop/daemon/recorder.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <array>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 
+#include "recorder_core.hpp"
+#include "teleop/control/number_text.hpp"
 #include "teleop/daemon/control_protocol.hpp"
-#include "teleop/daemon/telemetry_csv.hpp"
 
 namespace teleop::daemon {
+
+using recorder_detail::errno_text;
+using recorder_detail::RecorderCore;
+
+namespace recorder_detail {
+
+std::int64_t steady_now_ns() noexcept {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+std::string errno_text(int err) {
+  std::array<char, 256> buf{};
+  // GNU strerror_r: returns the message (maybe a static string, maybe buf).
+  const char* text = ::strerror_r(err, buf.data(), buf.size());
+  return text != nullptr ? std::string(text) : "errno " + std::to_string(err);
+}
+
+std::string size_text(std::uint64_t bytes) {
+  constexpr std::uint64_t kMiB = std::uint64_t{1} << 20U;
+  if (bytes >= kMiB && bytes % kMiB == 0) {
+    return std::to_string(bytes / kMiB) + " MiB";
+  }
+  return std::to_string(bytes) + " bytes";
+}
+
+void RecorderCore::notify(Severity severity, const std::string& text) noexcept {
+  try {
+    const std::lock_guard<std::mutex> lock(notice_mutex);
+    if (config.on_notice) {
+      config.on_notice(severity, text);
+    }
+  } catch (...) {  // NOLINT(bugprone-empty-catch) a notice that cannot be delivered is dropped
+  }
+}
+
+RecorderStatus RecorderCore::status() {
+  RecorderStatus s;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    s.state = state;
+    s.state_text = state_text;
+    s.path = path;
+    s.error = error;
+  }
+  s.active = s.state == RecordingState::kRecording;
+  s.rows_written = rows.load(std::memory_order_acquire);
+  s.bytes = bytes.load(std::memory_order_acquire);
+  s.dropped = dropped.load(std::memory_order_relaxed);
+  s.waits = waits.load(std::memory_order_relaxed);
+  const std::int64_t began = write_began_ns.load(std::memory_order_acquire);
+  if (began != 0) {
+    s.writer_blocked_s =
+        static_cast<double>(std::max<std::int64_t>(0, steady_now_ns() - began)) * 1e-9;
+  }
+  if (s.error.empty() && stalled.load(std::memory_order_relaxed)) {
+    s.error = "lossless recording to " + s.path + ": the writer took no row for " +
+              std::to_string(kLosslessStallTimeout.count()) +
+              " s (disk stuck?); later rows were dropped and counted instead of waiting";
+  }
+  return s;
+}
+
+}  // namespace recorder_detail
+
+namespace {
+
+/// Opens `path` for a new recording: a new file (never an existing one), or an existing FIFO
+/// that has a reader (a live consumer of the rows). Throws RecorderError.
+int open_recording(const std::string& path) {
+  int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  int err = fd < 0 ? errno : 0;
+  struct stat st {};
+  if (fd < 0 && err == EEXIST && ::stat(path.c_str(), &st) == 0 && S_ISFIFO(st.st_mode)) {
+    // O_NONBLOCK: fail at once (ENXIO) instead of waiting for a reader; then blocking writes.
+    fd = ::open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
+      err = errno;
+      throw RecorderError("record start: cannot open the FIFO " + path + ": " + errno_text(err) +
+                          (err == ENXIO ? " (nobody is reading it)" : ""));
+    }
+    const int flags = ::fcntl(fd, F_GETFL);
+    if (flags < 0 || ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0) {
+      err = errno;
+      (void)::close(fd);
+      throw RecorderError("record start: cannot set up the FIFO " + path + ": " + errno_text(err));
+    }
+    return fd;
+  }
+  if (fd < 0) {
+    throw RecorderError("record start: cannot create " + path + ": " + errno_text(err) +
+                        (err == EEXIST ? " (choose a new name)" : ""));
+  }
+  return fd;
+}
+
+}  // namespace
 
 std::string recording_name_problem(std::string_view name) {
   const auto allowed = [](char ch) {
@@ -37,59 +143,88 @@ std::string recording_name_problem(std::string_view name) {
          " characters of A-Z a-z 0-9 . _ -, not starting with '.' or '-', e.g. run-01.csv";
 }
 
-Recorder::Recorder(RecorderConfig config)
-    : config_(std::move(config)),
-      ring_(std::make_unique<hal::SpscRing<TelemetryRecord, kRingCapacity>>()) {
-  if (config_.decimation < 1) {
+Recorder::Recorder(RecorderConfig config) {
+  if (config.decimation < 1) {
     throw RecorderError("recording decimation must be at least 1 (every cycle), not " +
-                        std::to_string(config_.decimation));
+                        std::to_string(config.decimation));
   }
-  buffer_.reserve(1U << 17U);
-  thread_ = std::thread([this] { run(); });
+  if (!(config.max_duration_s >= 0.0)) {
+    throw RecorderError("recording max_duration_s must be >= 0 (0 = no cap), not " +
+                        format_number(config.max_duration_s));
+  }
+  core_ = std::make_shared<RecorderCore>(std::move(config));
+  writer_ = std::thread([core = core_] { recorder_detail::run_writer(*core); });
+  monitor_ = std::thread([core = core_] { recorder_detail::run_monitor(*core); });
 }
 
 Recorder::~Recorder() {
-  (void)stop();
-  quit_.store(true, std::memory_order_release);
-  thread_.join();
+  RecorderCore& c = *core_;
+  try {
+    (void)stop();
+  } catch (...) {  // NOLINT(bugprone-empty-catch) a destructor must not throw
+  }
+  {
+    const std::lock_guard<std::mutex> lock(c.mutex);
+    c.quit = true;
+    c.monitor_quit = true;
+  }
+  c.wake.notify_all();
+  c.monitor_wake.notify_all();
+  monitor_.join();
+  bool done = false;
+  {
+    std::unique_lock<std::mutex> lock(c.mutex);
+    done = c.wake.wait_for(lock, c.config.stop_timeout, [&c] { return c.writer_done; });
+  }
+  if (done) {
+    writer_.join();
+    return;
+  }
+  // Blocked in write(): the writer keeps the core alive and ends when the write returns; it
+  // must not call back into whoever owned this recorder.
+  {
+    const std::lock_guard<std::mutex> lock(c.notice_mutex);
+    c.config.on_notice = nullptr;
+  }
+  writer_.detach();
+}
+
+bool Recorder::active() const noexcept {
+  return core_->active.load(std::memory_order_acquire);
 }
 
 bool Recorder::push(const TelemetryRecord& record) noexcept {
-  if (!active_.load(std::memory_order_acquire)) {
+  RecorderCore& c = *core_;
+  if (!c.active.load(std::memory_order_acquire)) {
     return false;
   }
-  if (ring_->try_push(record)) {
+  if (c.ring.try_push(record)) {
     return true;
   }
-  if (config_.lossless && !stalled_.load(std::memory_order_relaxed)) {
-    return push_waiting(record);
-  }
-  dropped_.fetch_add(1, std::memory_order_relaxed);
-  return false;
-}
-
-bool Recorder::push_waiting(const TelemetryRecord& record) noexcept {
-  // Simulated time only (RecorderConfig::lossless): the loop has no deadline, so it may sleep.
-  constexpr std::chrono::microseconds kSlice{200};
-  waits_.fetch_add(1, std::memory_order_relaxed);
-  std::uint64_t seen = popped_.load(std::memory_order_acquire);
-  auto progress_at = std::chrono::steady_clock::now();
-  while (active_.load(std::memory_order_acquire) && !failed_.load(std::memory_order_acquire)) {
-    std::this_thread::sleep_for(kSlice);
-    if (ring_->try_push(record)) {
-      return true;
-    }
-    const std::uint64_t popped = popped_.load(std::memory_order_acquire);
-    const auto now = std::chrono::steady_clock::now();
-    if (popped != seen) {
-      seen = popped;
-      progress_at = now;
-    } else if (now - progress_at >= kLosslessStallTimeout) {
-      stalled_.store(true, std::memory_order_relaxed);  // drop from now on, never hang
-      break;
+  if (c.config.lossless && !c.stalled.load(std::memory_order_relaxed)) {
+    // Simulated time only (RecorderConfig::lossless): the loop has no deadline, so it may sleep.
+    constexpr std::chrono::microseconds kSlice{200};
+    c.waits.fetch_add(1, std::memory_order_relaxed);
+    std::uint64_t seen = c.popped.load(std::memory_order_acquire);
+    auto progress_at = std::chrono::steady_clock::now();
+    while (c.active.load(std::memory_order_acquire) && !c.failed.load(std::memory_order_acquire)) {
+      std::this_thread::sleep_for(kSlice);
+      if (c.ring.try_push(record)) {
+        return true;
+      }
+      const std::uint64_t popped = c.popped.load(std::memory_order_acquire);
+      const auto now = std::chrono::steady_clock::now();
+      if (popped != seen) {
+        seen = popped;
+        progress_at = now;
+      } else if (now - progress_at >= kLosslessStallTimeout) {
+        c.stalled.store(true, std::memory_order_relaxed);  // drop from now on, never hang
+        break;
+      }
     }
   }
-  dropped_.fetch_add(1, std::memory_order_relaxed);
+  c.dropped.fetch_add(1, std::memory_order_relaxed);
+  c.dropped_all.fetch_add(1, std::memory_order_relaxed);
   return false;
 }
 
@@ -97,166 +232,107 @@ std::string Recorder::start(const std::string& file) {
   if (file.empty()) {
     throw RecorderError("record start: no file name given");
   }
-  const std::lock_guard<std::mutex> lock(mutex_);
-  if (file_ != nullptr) {
-    throw RecorderError("record start: already recording to " + path_ +
-                        " (run 'record stop' first)");
+  RecorderCore& c = *core_;
+  {
+    const std::lock_guard<std::mutex> lock(c.mutex);
+    if (c.session_open) {
+      if (c.state == RecordingState::kStopping) {
+        throw RecorderError("record start: the previous recording " + c.path +
+                            " is still being closed (its writer is blocked in write(): disk "
+                            "stalled?); try again when 'teleopctl status' no longer says "
+                            "stopping");
+      }
+      throw RecorderError("record start: already recording to " + c.path +
+                          " (run 'record stop' first)");
+    }
+    c.session_open = true;  // claimed: a concurrent start() is refused
   }
-  std::filesystem::path p(file);
-  if (p.is_relative()) {
-    p = std::filesystem::path(config_.directory) / p;
+  int fd = -1;
+  std::string path;
+  try {
+    std::filesystem::path p(file);
+    if (p.is_relative()) {
+      p = std::filesystem::path(c.config.directory) / p;
+    }
+    std::error_code ec;
+    const std::filesystem::path abs = std::filesystem::absolute(p, ec);
+    path = ec ? p.string() : abs.lexically_normal().string();
+    fd = open_recording(path);
+  } catch (...) {
+    const std::lock_guard<std::mutex> lock(c.mutex);
+    c.session_open = false;
+    throw;
   }
-  std::error_code ec;
-  const std::filesystem::path abs = std::filesystem::absolute(p, ec);
-  const std::string path = ec ? p.string() : abs.lexically_normal().string();
-  std::FILE* f = std::fopen(path.c_str(), "wx");  // never overwrite an existing recording
-  if (f == nullptr) {
-    const int err = errno;
-    throw RecorderError("record start: cannot create " + path + ": " +
-                        std::strerror(err) +  // NOLINT(concurrency-mt-unsafe)
-                        (err == EEXIST ? " (choose a new name)" : ""));
+  {
+    const std::lock_guard<std::mutex> lock(c.mutex);
+    c.pending_fd = fd;
+    c.path = path;
+    c.error.clear();
+    c.state = RecordingState::kRecording;
+    c.state_text = "recording";
+    c.rows.store(0, std::memory_order_relaxed);
+    c.bytes.store(0, std::memory_order_relaxed);
+    c.dropped.store(0, std::memory_order_relaxed);
+    c.waits.store(0, std::memory_order_relaxed);
+    c.failed.store(false, std::memory_order_relaxed);
+    c.stalled.store(false, std::memory_order_relaxed);
+    c.active.store(true, std::memory_order_release);
   }
-  const std::string header = telemetry_csv_header();
-  if (std::fwrite(header.data(), 1, header.size(), f) != header.size()) {
-    const int err = errno;
-    (void)std::fclose(f);
-    throw RecorderError("record start: cannot write " + path + ": " +
-                        std::strerror(err));  // NOLINT(concurrency-mt-unsafe)
-  }
-  // Discard anything a racing push left in the ring after the previous stop.
-  TelemetryRecord stale;
-  while (ring_->try_pop(stale)) {
-  }
-  file_ = f;
-  path_ = path;
-  rows_ = 0;
-  have_t0_ = false;
-  have_previous_ = false;
-  error_.clear();
-  dropped_.store(0, std::memory_order_relaxed);
-  waits_.store(0, std::memory_order_relaxed);
-  failed_.store(false, std::memory_order_relaxed);
-  stalled_.store(false, std::memory_order_relaxed);
-  active_.store(true, std::memory_order_release);
-  return path_;
+  c.wake.notify_all();
+  return path;
 }
 
 std::string Recorder::start_named(const std::string& name) {
   if (const std::string problem = recording_name_problem(name); !problem.empty()) {
     throw RecorderError("record start: " + problem);
   }
-  return start((std::filesystem::path(config_.directory) / name).string());
+  return start((std::filesystem::path(core_->config.directory) / name).string());
 }
 
 RecorderStatus Recorder::stop() {
-  active_.store(false, std::memory_order_release);
-  const std::lock_guard<std::mutex> lock(mutex_);
-  while (file_ != nullptr && ring_->size_approx() > 0) {
-    (void)drain_locked();  // write everything that is left
+  return stop(core_->config.stop_timeout);
+}
+
+RecorderStatus Recorder::stop(std::chrono::milliseconds max_wait) {
+  RecorderCore& c = *core_;
+  c.active.store(false, std::memory_order_release);
+  std::string notice;
+  {
+    std::unique_lock<std::mutex> lock(c.mutex);
+    if (c.session_open) {
+      c.stop_requested = true;
+      c.wake.notify_all();
+      const bool closed = c.wake.wait_for(lock, max_wait, [&c] { return !c.session_open; });
+      const std::int64_t began = c.write_began_ns.load(std::memory_order_acquire);
+      const double blocked_s =
+          began == 0 ? 0.0 : static_cast<double>(recorder_detail::steady_now_ns() - began) * 1e-9;
+      const double stall_s = static_cast<double>(c.config.stall_report_after.count()) * 1e-3;
+      if (closed) {
+        // done: the writer published the final state
+      } else if (blocked_s < stall_s) {
+        c.state = RecordingState::kStopping;  // a healthy writer finishing: not an error
+        c.state_text = "stopping: writing the last rows";
+      } else if (c.error.empty()) {  // stalled, said once
+        const std::string why = "the writer has been blocked in write() to " + c.path + " for " +
+                                format_fixed(blocked_s, 1) + " s (disk stalled?)";
+        c.state = RecordingState::kStopping;
+        c.state_text = "stopping: " + why +
+                       "; the file is closed when the write returns, later rows are dropped";
+        c.error = "record stop: gave up waiting " +
+                  format_number(static_cast<double>(max_wait.count()) * 1e-3) +
+                  " s for the writer: " + why;
+        notice = "recording: " + c.error;
+      }
+    }
   }
-  close_locked();
-  return status_locked();
+  if (!notice.empty()) {
+    c.notify(Severity::kError, notice);
+  }
+  return c.status();
 }
 
 RecorderStatus Recorder::status() const {
-  const std::lock_guard<std::mutex> lock(mutex_);
-  return status_locked();
-}
-
-RecorderStatus Recorder::status_locked() const {
-  RecorderStatus s;
-  s.active = file_ != nullptr;
-  s.path = path_;
-  s.rows_written = rows_;
-  s.dropped = dropped_.load(std::memory_order_relaxed);
-  s.waits = waits_.load(std::memory_order_relaxed);
-  s.error = error_;
-  if (s.error.empty() && stalled_.load(std::memory_order_relaxed)) {
-    s.error = "lossless recording to " + path_ + ": the writer took no row for " +
-              std::to_string(kLosslessStallTimeout.count()) +
-              " s (disk stuck?); later rows were dropped and counted instead of waiting";
-  }
-  return s;
-}
-
-void Recorder::run() {
-  while (!quit_.load(std::memory_order_acquire)) {
-    bool behind = false;
-    {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      if (file_ != nullptr) {
-        behind = drain_locked();
-      }
-    }
-    // Lossless mode with more than one round queued: go on at once (the loop may be waiting).
-    // Otherwise one round per period, as on the real clock.
-    if (!(behind && config_.lossless)) {
-      std::this_thread::sleep_for(config_.writer_period);
-    }
-  }
-}
-
-bool Recorder::drain_locked() {
-  TelemetryRecord record;
-  buffer_.clear();
-  std::uint64_t rows = 0;
-  std::uint64_t popped = 0;
-  bool bounded = false;
-  while (ring_->try_pop(record)) {
-    ++popped;
-    if (!keep_locked(record)) {
-      continue;
-    }
-    if (!have_t0_) {
-      t0_ns_ = record.t_ns;
-      have_t0_ = true;
-    }
-    append_telemetry_csv_row(record, t0_ns_, buffer_);
-    ++rows;
-    if (buffer_.size() > (1U << 16U)) {
-      bounded = true;  // bounded work per lock hold; the rest comes next round
-      break;
-    }
-  }
-  popped_.fetch_add(popped, std::memory_order_release);
-  if (buffer_.empty()) {
-    return false;
-  }
-  if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
-    error_ =
-        "write to " + path_ + " failed: " + std::strerror(errno);  // NOLINT(concurrency-mt-unsafe)
-    failed_.store(true, std::memory_order_release);  // a waiting lossless push gives up
-    active_.store(false, std::memory_order_release);
-    close_locked();
-    return false;
-  }
-  rows_ += rows;
-  return bounded;
-}
-
-bool Recorder::keep_locked(const TelemetryRecord& record) noexcept {
-  const bool first = !have_previous_;
-  const bool changed =
-      !first && (record.state != previous_state_ || record.clutch != previous_clutch_);
-  if (first) {
-    first_cycle_ = record.cycle;
-  }
-  have_previous_ = true;
-  previous_state_ = record.state;
-  previous_clutch_ = record.clutch;
-  const auto n = static_cast<std::uint64_t>(config_.decimation);
-  return first || changed || n == 1 || (record.cycle - first_cycle_) % n == 0;
-}
-
-void Recorder::close_locked() {
-  if (file_ == nullptr) {
-    return;
-  }
-  if (std::fclose(file_) != 0 && error_.empty()) {
-    error_ =
-        "closing " + path_ + " failed: " + std::strerror(errno);  // NOLINT(concurrency-mt-unsafe)
-  }
-  file_ = nullptr;
+  return core_->status();
 }
 
 }  // namespace teleop::daemon

@@ -57,7 +57,9 @@ struct ButtonEvent {
 
 /// Kind of injected fault (YAML `kind: stop|nan|jump|device_error|ramp|not_calibrated`).
 enum class MockFaultKind : std::uint8_t {
-  kStopProducing,  ///< `stop`: no new samples from t_s on (the reader sees stale)
+  /// `stop`: no new samples during [t_s, t_s+duration_s) (0 = until the end; the reader sees
+  /// stale, then fresh samples of the motion as it went on)
+  kStopProducing,
   kNan,            ///< `nan`: position, velocity and joint angles NaN during [t_s, t_s+duration_s)
   kJump,           ///< `jump`: the position jumps by jump_m at t_s and stays offset
   kDeviceError,    ///< `device_error`: status error with `message` from t_s on
@@ -72,7 +74,8 @@ enum class MockFaultKind : std::uint8_t {
 struct MockFault {
   MockFaultKind kind{MockFaultKind::kStopProducing};  ///< what happens
   double t_s{0.0};                                    ///< when, since start [s]
-  double duration_s{0.0};  ///< kNan: how long [s], 0 = until the end; kRamp: ramp time [s]
+  /// kStopProducing, kNan, kNotCalibrated: how long [s], 0 = until the end; kRamp: ramp time [s]
+  double duration_s{0.0};
   control::Vector3 jump_m{0.0, 0.0, 0.0};  ///< kJump, kRamp: position offset [m], device frame
   std::string message{"injected device error"};  ///< kDeviceError only: the error text
 };
