@@ -149,7 +149,8 @@ void print_status(const json& reply, std::ostream& out) {
   const json& loop = s.at("loop");
   out << "loop:         " << loop.value("cycles", 0ULL) << " cycles, "
       << loop.value("overruns", 0ULL) << " overruns, period "
-      << num(loop.value("period_us", 0.0), 0) << " us\n";
+      << num(loop.value("period_us", 0.0), 0) << " us, " << loop.value("stalls", 0ULL)
+      << " stalls (longest " << num(loop.value("longest_stall_ms", 0.0), 1) << " ms)\n";
   out << "  wake-up     p50 / p99 / max " << timing(loop.at("wake_latency")) << "\n";
   out << "  compute     p50 / p99 / max " << timing(loop.at("compute")) << "\n";
   if (loop.contains("sample_age")) {

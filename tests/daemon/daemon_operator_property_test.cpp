@@ -44,15 +44,15 @@ enum class OpKind : int {
 
 struct Op {
   OpKind kind{OpKind::kWait};
-  int ms{1};         // kWait: how long; otherwise the time to the next op (>= 2 ms)
+  int ms{1};          // kWait: how long; otherwise the time to the next op (>= 2 ms)
   bool level{false};  // kButton: pressed or released
 };
 
 std::string to_text(const Op& op) {
-  static const char* const kNames[] = {"wait",  "button",    "engage",    "stop",        "disengage",
-                                       "reset", "set-scale", "give-up",   "master-fault"};
-  return std::string(kNames[static_cast<int>(op.kind)]) + (op.kind == OpKind::kButton ? (op.level ? "+" : "-") : "") +
-         "/" + std::to_string(op.ms);
+  static const char* const kNames[] = {"wait",  "button",    "engage",  "stop",        "disengage",
+                                       "reset", "set-scale", "give-up", "master-fault"};
+  return std::string(kNames[static_cast<int>(op.kind)]) +
+         (op.kind == OpKind::kButton ? (op.level ? "+" : "-") : "") + "/" + std::to_string(op.ms);
 }
 
 /// The command lane as the control server drives it: one command in flight, the previous one
@@ -85,7 +85,9 @@ class ServerStandIn {
 };
 
 /// Shown by RapidCheck for a failing sequence.
-void showValue(const Op& op, std::ostream& os) { os << to_text(op); }
+void showValue(const Op& op, std::ostream& os) {
+  os << to_text(op);
+}
 
 struct CommandEvent {
   double t_s;
@@ -123,7 +125,8 @@ void play(ClutchMode mode, const std::vector<Op>& ops) {
     if (e.op.kind == OpKind::kButton) {
       cfg.master.hal.mock.buttons.push_back({e.t_s + offset_s, e.op.level ? 1U : 0U});
     } else if (e.op.kind == OpKind::kMasterFault) {
-      cfg.master.hal.mock.faults.push_back({hal::MockFaultKind::kNan, e.t_s + offset_s, 0.005, {}, ""});
+      cfg.master.hal.mock.faults.push_back(
+          {hal::MockFaultKind::kNan, e.t_s + offset_s, 0.005, {}, ""});
     }
   }
   test::AppRig rig(cfg);
@@ -209,10 +212,12 @@ void play(ClutchMode mode, const std::vector<Op>& ops) {
       continue;
     }
     const double ti = rig.t_of(recs[i]);
-    const bool pressed = (recs[i].master_buttons & 1U) != 0U && (recs[i - 1].master_buttons & 1U) == 0U;
-    const bool engaged_remotely = std::any_of(commands.begin(), commands.end(), [ti](const CommandEvent& c) {
-      return c.text == "engage" && c.result == 0 && std::abs(c.t_s - ti) < 1e-6;
-    });
+    const bool pressed =
+        (recs[i].master_buttons & 1U) != 0U && (recs[i - 1].master_buttons & 1U) == 0U;
+    const bool engaged_remotely =
+        std::any_of(commands.begin(), commands.end(), [ti](const CommandEvent& c) {
+          return c.text == "engage" && c.result == 0 && std::abs(c.t_s - ti) < 1e-6;
+        });
     RC_ASSERT(pressed || engaged_remotely);
   }
   // 3.: 2 ms after a stop the slave is not following, unless engaged again since.
@@ -221,7 +226,8 @@ void play(ClutchMode mode, const std::vector<Op>& ops) {
     const TelemetryRecord* after = nullptr;
     for (std::size_t i = 1; i < recs.size(); ++i) {
       const double ti = rig.t_of(recs[i]);
-      if (ti > ts && recs[i].state == DaemonState::kFollowing && recs[i - 1].state != DaemonState::kFollowing) {
+      if (ti > ts && recs[i].state == DaemonState::kFollowing &&
+          recs[i - 1].state != DaemonState::kFollowing) {
         last_engage = ti;
       }
       if (ti >= ts + 0.002) {

@@ -35,8 +35,8 @@ void command_at(test::AppRig& rig, double t_s, std::uint64_t id, CommandType typ
 void expect_never_following_without_the_button(test::AppRig& rig) {
   for (const auto& r : rig.sink().records) {
     if (r.state == DaemonState::kFollowing) {
-      ASSERT_EQ(r.master_buttons & 1U, 1U) << "following at t = " << rig.t_of(r)
-                                           << " s with the clutch button released";
+      ASSERT_EQ(r.master_buttons & 1U, 1U)
+          << "following at t = " << rig.t_of(r) << " s with the clutch button released";
     }
   }
 }
@@ -60,10 +60,10 @@ TEST(OperatorClutch, HoldModeReleaseDisengagesAfterARemoteEngage) {
 
 struct Order {
   ClutchMode mode;
-  CommandType type;   // engage or disengage
-  double at_s;        // 0.3 before the press, 1.0 during it, 3.5 after the release
+  CommandType type;  // engage or disengage
+  double at_s;       // 0.3 before the press, 1.0 during it, 3.5 after the release
   CommandResult result;
-  const char* message;  // the ack's message ("" = none)
+  const char* message;    // the ack's message ("" = none)
   bool following_at_2_s;  // state at 2.0 s (during the press)
   bool following_at_4_s;  // state at 4.0 s (after the release)
 };
@@ -98,22 +98,19 @@ INSTANTIATE_TEST_SUITE_P(
     EveryModeAndOrder, ClutchOrder,
     ::testing::Values(
         // Hold mode: a remote engage never engages without the button.
-        Order{ClutchMode::kHold, CommandType::kEngage, 0.3, CommandResult::kRejected, kHoldIt,
-              true, false},
-        Order{ClutchMode::kHold, CommandType::kEngage, 1.0, CommandResult::kOk,
-              "already following", true, false},
-        Order{ClutchMode::kHold, CommandType::kEngage, 3.5, CommandResult::kRejected, kHoldIt,
-              true, false},
-        Order{ClutchMode::kHold, CommandType::kDisengage, 0.3, CommandResult::kOk, "", true,
+        Order{ClutchMode::kHold, CommandType::kEngage, 0.3, CommandResult::kRejected, kHoldIt, true,
               false},
+        Order{ClutchMode::kHold, CommandType::kEngage, 1.0, CommandResult::kOk, "already following",
+              true, false},
+        Order{ClutchMode::kHold, CommandType::kEngage, 3.5, CommandResult::kRejected, kHoldIt, true,
+              false},
+        Order{ClutchMode::kHold, CommandType::kDisengage, 0.3, CommandResult::kOk, "", true, false},
         Order{ClutchMode::kHold, CommandType::kDisengage, 1.0, CommandResult::kOk, "", false,
               false},
-        Order{ClutchMode::kHold, CommandType::kDisengage, 3.5, CommandResult::kOk, "", true,
-              false},
+        Order{ClutchMode::kHold, CommandType::kDisengage, 3.5, CommandResult::kOk, "", true, false},
         // Toggle mode: a remote engage is a press that turns the toggle on; the next press turns
         // it off.
-        Order{ClutchMode::kToggle, CommandType::kEngage, 0.3, CommandResult::kOk, "", false,
-              false},
+        Order{ClutchMode::kToggle, CommandType::kEngage, 0.3, CommandResult::kOk, "", false, false},
         Order{ClutchMode::kToggle, CommandType::kEngage, 1.0, CommandResult::kOk,
               "already following", true, true},
         Order{ClutchMode::kToggle, CommandType::kEngage, 3.5, CommandResult::kOk,
@@ -310,7 +307,8 @@ TEST(OperatorCommands, AFailedFaultResetRepliesItAndQuickStopsEveryDrive) {
       << fixed_text(s.command_ack_message);
   EXPECT_EQ(rig.app().state(), DaemonState::kFault);
   for (std::size_t j = 0; j < s.drive_count; ++j) {
-    EXPECT_FALSE(s.drives.at(j).enabled) << "drive " << j << " " << fixed_text(s.drives.at(j).state);
+    EXPECT_FALSE(s.drives.at(j).enabled)
+        << "drive " << j << " " << fixed_text(s.drives.at(j).state);
     EXPECT_NEAR(s.drives.at(j).command, s.drives.at(j).position, 1e-3) << "drive " << j;
   }
 }

@@ -43,9 +43,9 @@ double largest_command_step(test::AppRig& rig) {
 }
 
 struct StallCase {
-  double stall_ms;    // how long the loop's clock jumps inside one cycle
-  bool reanchors;     // longer than the stale age: the slave re-anchors
-  bool faults;        // longer than the stale fault limit: fault "loop stalled"
+  double stall_ms;  // how long the loop's clock jumps inside one cycle
+  bool reanchors;   // longer than the stale age: the slave re-anchors
+  bool faults;      // longer than the stale fault limit: fault "loop stalled"
 };
 
 class LoopStall : public ::testing::TestWithParam<StallCase> {};
@@ -60,12 +60,13 @@ TEST_P(LoopStall, HoldsOrFaultsWithTheTrueReasonNeverAPhantomError) {
   rig.run(4.0);
   const AppCounters& n = rig.app().counters();
   const TrackingStats& t = rig.app().tracking();
-  std::printf("stall %6.1f ms: stalls %llu, faults %llu (%s), measured max %.4f mm, largest "
-              "command step %.4f mm\n",
-              c.stall_ms, static_cast<unsigned long long>(n.loop_stalls),
-              static_cast<unsigned long long>(n.faults),
-              std::string(to_string(n.last_fault_reason)).c_str(), t.measured_max * 1e3,
-              largest_command_step(rig) * 1e3);
+  std::printf(
+      "stall %6.1f ms: stalls %llu, faults %llu (%s), measured max %.4f mm, largest "
+      "command step %.4f mm\n",
+      c.stall_ms, static_cast<unsigned long long>(n.loop_stalls),
+      static_cast<unsigned long long>(n.faults),
+      std::string(to_string(n.last_fault_reason)).c_str(), t.measured_max * 1e3,
+      largest_command_step(rig) * 1e3);
   EXPECT_NE(n.last_fault_reason, FaultReason::kTrackingError);
   EXPECT_LT(t.measured_max, 1e-3) << "a tracking error against a reference that is not there";
   EXPECT_EQ(n.loop_stalls, c.reanchors || c.faults ? 1U : 0U);
@@ -94,17 +95,13 @@ TEST_P(LoopStall, HoldsOrFaultsWithTheTrueReasonNeverAPhantomError) {
 }
 
 // Stale age 5 ms, stale fault 20 ms; the wake-to-wake gap is the stall plus one period.
-INSTANTIATE_TEST_SUITE_P(AroundTheStaleLimits, LoopStall,
-                         ::testing::Values(StallCase{0.5, false, false},
-                                           StallCase{1.0, false, false},
-                                           StallCase{3.0, false, false},
-                                           StallCase{3.9, false, false},
-                                           StallCase{4.5, true, false},
-                                           StallCase{10.0, true, false},
-                                           StallCase{18.9, true, false},
-                                           StallCase{19.5, true, true},
-                                           StallCase{100.0, true, true},
-                                           StallCase{250.0, true, true}));
+INSTANTIATE_TEST_SUITE_P(
+    AroundTheStaleLimits, LoopStall,
+    ::testing::Values(StallCase{0.5, false, false}, StallCase{1.0, false, false},
+                      StallCase{3.0, false, false}, StallCase{3.9, false, false},
+                      StallCase{4.5, true, false}, StallCase{10.0, true, false},
+                      StallCase{18.9, true, false}, StallCase{19.5, true, true},
+                      StallCase{100.0, true, true}, StallCase{250.0, true, true}));
 
 // The reproduction: lenient limits (the HIL guest's: stale fault 300 ms, heartbeat
 // timeouts 500 ms, so the drives' silence during the stall is no fault either), a 250 ms stall
@@ -130,7 +127,8 @@ TEST(LoopStall, LongStallUnderLenientLimitsReanchorsAndFollowsOn) {
   ASSERT_GT(recs.size(), 1000U);
   const auto& a = recs[recs.size() - 1000];
   const auto& b = recs.back();
-  EXPECT_GT(std::abs(b.slave_cmd_m[1] - a.slave_cmd_m[1]) + std::abs(b.slave_cmd_m[0] - a.slave_cmd_m[0]) +
+  EXPECT_GT(std::abs(b.slave_cmd_m[1] - a.slave_cmd_m[1]) +
+                std::abs(b.slave_cmd_m[0] - a.slave_cmd_m[0]) +
                 std::abs(b.slave_cmd_m[2] - a.slave_cmd_m[2]),
             5e-3);
   // No recorded reference reads as a position when the step held: NaN, never (0, 0, 0).

@@ -149,8 +149,9 @@ class Recorder {
   /// recording_name_problem(), and the file is created in config.directory. Throws RecorderError
   /// naming the rule otherwise.
   std::string start_named(const std::string& name);
-  /// Stops recording: the writer writes every queued row and closes the file; waits for that at
-  /// most config.stop_timeout (then the state is kStopping and the error says why). Returns the
+  /// Stops recording: the writer writes every queued row and closes the file; waits for that as
+  /// long as the writer makes progress, and gives up when it writes nothing for
+  /// config.stop_timeout (then the state is kStopping and the error says why). Returns the
   /// status. No-op (returns the last status) when not recording.
   RecorderStatus stop();
   /// stop() that waits at most `max_wait` (the control socket's thread, which must answer a
@@ -162,6 +163,8 @@ class Recorder {
   [[nodiscard]] RecorderStatus status() const;
 
  private:
+  RecorderStatus stop_waiting(std::chrono::milliseconds max_wait, bool while_progress);
+
   std::shared_ptr<recorder_detail::RecorderCore> core_;
   std::thread writer_;
   std::thread monitor_;

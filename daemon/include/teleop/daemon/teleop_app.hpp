@@ -19,9 +19,9 @@
 #include "teleop/control/teleop_controller.hpp"
 #include "teleop/daemon/bus_setup.hpp"
 #include "teleop/daemon/clutch.hpp"
+#include "teleop/daemon/command_channel.hpp"
 #include "teleop/daemon/command_guard.hpp"
 #include "teleop/daemon/config.hpp"
-#include "teleop/daemon/command_channel.hpp"
 #include "teleop/daemon/control_command.hpp"
 #include "teleop/daemon/event_queue.hpp"
 #include "teleop/daemon/ik_limit_report.hpp"
@@ -56,9 +56,9 @@ struct AppCounters {
   std::uint64_t limited_cycles{0};        ///< following cycles in which a controller limit acted
   std::uint64_t near_singular_cycles{0};  ///< following cycles with DLS damping active
   std::uint64_t tip_speed_limited_cycles{0};  ///< cycles the tip speed clamp (safety) acted in
-  std::uint64_t loop_stalls{0};      ///< wake-to-wake gaps past the master's stale age
-  hal::TimeNs longest_stall_ns{0};   ///< the longest such gap [ns]
-  std::uint64_t refused_commands{0};  ///< socket commands answered with a refusal
+  std::uint64_t loop_stalls{0};               ///< wake-to-wake gaps past the master's stale age
+  hal::TimeNs longest_stall_ns{0};            ///< the longest such gap [ns]
+  std::uint64_t refused_commands{0};          ///< socket commands answered with a refusal
   hal::TimeNs last_fault_ns{0};               ///< loop time of the last fault transition [ns]
   std::uint64_t last_fault_cycle{0};          ///< cycle of the last fault transition
   FaultReason last_fault_reason{FaultReason::kNone};  ///< its reason

@@ -76,7 +76,7 @@ void TeleopApp::handle_commands(hal::TimeNs now_ns) noexcept {
           result = CommandResult::kRejected;
           message = "fault-reset needs state fault";
         } else {
-          pending_reset_ = true;  // carried out between cycles (non-RT drive services)
+          pending_reset_ = true;   // carried out between cycles (non-RT drive services)
           reset_ack_id_ = cmd.id;  // answered with the reset's real outcome
           events_.emit(EventCode::kCommand, Severity::kInfo, now_ns, "fault-reset",
                        static_cast<double>(cmd.id), -1.0);

@@ -17,9 +17,10 @@ void format_stall(std::array<char, N>& out, double gap_ms) noexcept {
   std::array<char, 24> num{};
   const auto r = std::to_chars(num.data(), num.data() + num.size(), std::llround(gap_ms));
   std::size_t n = 0;
-  for (std::string_view part : {std::string_view("loop stalled "),
-                                std::string_view(num.data(), static_cast<std::size_t>(r.ptr - num.data())),
-                                std::string_view(" ms")}) {
+  for (std::string_view part :
+       {std::string_view("loop stalled "),
+        std::string_view(num.data(), static_cast<std::size_t>(r.ptr - num.data())),
+        std::string_view(" ms")}) {
     for (char c : part) {
       if (n + 1 < N) {
         out[n++] = c;
@@ -83,7 +84,8 @@ void TeleopApp::check_drive_faults(const hal::canopen::CycleFeedback& fb) noexce
     // that stops the arm, so the overflow itself is a fault, with the count.
     events_.emit(EventCode::kGeneric, Severity::kError, fb.time_ns,
                  "drive fault list overflow: faults lost");
-    enter_fault(FaultReason::kDriveFault, fb.time_ns, "more drive faults in one cycle than it holds");
+    enter_fault(FaultReason::kDriveFault, fb.time_ns,
+                "more drive faults in one cycle than it holds");
   }
 }
 
@@ -105,11 +107,12 @@ void TeleopApp::note_loop_gap(const CycleInfo& info) noexcept {
   ++counters_.loop_stalls;
   counters_.longest_stall_ns = std::max(counters_.longest_stall_ns, gap);
   const double gap_ms = static_cast<double>(gap) * 1e-6;
-  const double missed = std::floor(static_cast<double>(gap) / static_cast<double>(loop_.timing().period_ns)) - 1.0;
+  const double missed =
+      std::floor(static_cast<double>(gap) / static_cast<double>(loop_.timing().period_ns)) - 1.0;
   const double limit_ms = static_cast<double>(stall_fault_ns_) * 1e-6;
   if (!sm_.following()) {
-    events_.emit(EventCode::kLoopStall, Severity::kWarning, info.wake_ns, "not following",
-                 gap_ms, missed, limit_ms);
+    events_.emit(EventCode::kLoopStall, Severity::kWarning, info.wake_ns, "not following", gap_ms,
+                 missed, limit_ms);
     return;
   }
   if (gap > stall_fault_ns_) {

@@ -64,7 +64,8 @@ MasterVerdict MasterMonitor::evaluate(const hal::MasterSample& sample,
   const hal::TimeNs gap_ns =
       std::min(std::max<hal::TimeNs>(sample.timestamp_ns - last_timestamp_ns_, 0),
                now_ns - last_new_ns_ + stale_age_ns_);
-  jump_limit_m_ = std::max(jump_threshold_m_, speed_.limit_m_s() * static_cast<double>(gap_ns) * 1e-9);
+  jump_limit_m_ =
+      std::max(jump_threshold_m_, speed_.limit_m_s() * static_cast<double>(gap_ns) * 1e-9);
   const bool jumped = have_last_ && (p - last_position_).norm() > jump_limit_m_;
   const bool turned = have_last_ && !jumped && turned_too_far(q, sample.timestamp_ns, now_ns);
   last_position_ = p;

@@ -59,7 +59,8 @@ TeleopApp::TeleopApp(const DaemonConfig& cfg, hal::Clock& clock, EventQueue& eve
   });
   // Loop stalls are judged like master gaps (app_cycle.cpp, note_loop_gap): at least 2.5 periods.
   const auto at_least = [&cfg](double ms) {
-    return static_cast<hal::TimeNs>(std::max(ms * 1e6, 2.5 * static_cast<double>(cfg.loop.period_ns())));
+    return static_cast<hal::TimeNs>(
+        std::max(ms * 1e6, 2.5 * static_cast<double>(cfg.loop.period_ns())));
   };
   stall_hold_ns_ = at_least(cfg.master.hal.stale_age_ms);
   stall_fault_ns_ = at_least(cfg.master.stale_fault_ms);
@@ -204,7 +205,8 @@ void TeleopApp::perform_fault_reset() {
       const hal::canopen::StopReport qs = drive_services().quick_stop();
       log_stop_outcomes("quick stop after the failed fault reset", qs);
     } catch (const std::exception& q) {
-      message(Severity::kError, std::string("quick stop after the failed fault reset: ") + q.what());
+      message(Severity::kError,
+              std::string("quick stop after the failed fault reset: ") + q.what());
     }
     rt_drives().request_quick_stop();
     hold_drive_targets();
@@ -233,7 +235,8 @@ void TeleopApp::perform_fault_reset() {
 void TeleopApp::run(const std::atomic<bool>& stop, double duration_s) {
   start_ns_ = clock_.now_ns();
   // A duration past what the clock can count (1e10 s ...) is no limit, not an overflow.
-  const double left_s = static_cast<double>(std::numeric_limits<hal::TimeNs>::max() - start_ns_) * 1e-9;
+  const double left_s =
+      static_cast<double>(std::numeric_limits<hal::TimeNs>::max() - start_ns_) * 1e-9;
   end_ns_ = duration_s > 0.0 && duration_s < left_s
                 ? start_ns_ + static_cast<hal::TimeNs>(duration_s * 1e9)
                 : 0;
@@ -263,7 +266,7 @@ void TeleopApp::shutdown() noexcept {
   const hal::TimeNs now = clock_.now_ns();
   log_transition(sm_.begin_stopping(), now);
   commands_.set_accepting(false);  // the server refuses loop commands from now on
-  zero_force();  // before anything that may block: the hand is released first
+  zero_force();                    // before anything that may block: the hand is released first
   status_.store(snapshot_);
   // Only drives that were energised are stopped (a failed start-up leaves most untouched), each
   // stop waits at most enable_timeout_ms in all, and a drive in fault is counted as such.

@@ -290,10 +290,14 @@ std::string Recorder::start_named(const std::string& name) {
 }
 
 RecorderStatus Recorder::stop() {
-  return stop(core_->config.stop_timeout);
+  return stop_waiting(core_->config.stop_timeout, true);
 }
 
 RecorderStatus Recorder::stop(std::chrono::milliseconds max_wait) {
+  return stop_waiting(max_wait, false);
+}
+
+RecorderStatus Recorder::stop_waiting(std::chrono::milliseconds max_wait, bool while_progress) {
   RecorderCore& c = *core_;
   c.active.store(false, std::memory_order_release);
   std::string notice;
@@ -302,7 +306,18 @@ RecorderStatus Recorder::stop(std::chrono::milliseconds max_wait) {
     if (c.session_open) {
       c.stop_requested = true;
       c.wake.notify_all();
-      const bool closed = c.wake.wait_for(lock, max_wait, [&c] { return !c.session_open; });
+      // A writer that makes progress (a slow disk, a long queue under a sanitizer) is waited
+      // for; one that writes nothing for max_wait is given up on.
+      bool closed = false;
+      std::uint64_t seen = c.bytes.load(std::memory_order_acquire);
+      for (;;) {
+        closed = c.wake.wait_for(lock, max_wait, [&c] { return !c.session_open; });
+        const std::uint64_t now_bytes = c.bytes.load(std::memory_order_acquire);
+        if (closed || !while_progress || now_bytes == seen) {
+          break;
+        }
+        seen = now_bytes;
+      }
       const std::int64_t began = c.write_began_ns.load(std::memory_order_acquire);
       const double blocked_s =
           began == 0 ? 0.0 : static_cast<double>(recorder_detail::steady_now_ns() - began) * 1e-9;

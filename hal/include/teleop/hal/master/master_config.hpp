@@ -60,9 +60,9 @@ enum class MockFaultKind : std::uint8_t {
   /// `stop`: no new samples during [t_s, t_s+duration_s) (0 = until the end; the reader sees
   /// stale, then fresh samples of the motion as it went on)
   kStopProducing,
-  kNan,            ///< `nan`: position, velocity and joint angles NaN during [t_s, t_s+duration_s)
-  kJump,           ///< `jump`: the position jumps by jump_m at t_s and stays offset
-  kDeviceError,    ///< `device_error`: status error with `message` from t_s on
+  kNan,          ///< `nan`: position, velocity and joint angles NaN during [t_s, t_s+duration_s)
+  kJump,         ///< `jump`: the position jumps by jump_m at t_s and stays offset
+  kDeviceError,  ///< `device_error`: status error with `message` from t_s on
   kRamp,  ///< `ramp`: the position moves by jump_m at a constant speed over [t_s, t_s+duration_s)
           ///< (0 = at once, like jump) and stays offset
   /// `not_calibrated`: status not-calibrated ("put the stylus in the inkwell") during
