@@ -180,9 +180,10 @@ void ControlServer::serve_recording(Connection& c, const ControlRequest& req, js
       log(Severity::kInfo, "control: record-start from " + who(c) + ": ok, recording to " +
                                out["path"].get<std::string>());
     } else {
-      // Bounded: this thread must answer a disengage at once, also when the disk is stalled
+      // Bounded (5 ms): this thread must answer a disengage within 10 ms, also when the disk stalls
       // (the writer closes the file on its own; the state says "stopping" until then).
-      const RecorderStatus r = recorder_->stop(std::chrono::milliseconds(20));
+      const RecorderStatus r =
+          recorder_->stop(std::chrono::milliseconds(5));  // < the 10 ms stop bound
       out["path"] = r.path;
       out["rows_written"] = r.rows_written;
       out["dropped"] = r.dropped;
