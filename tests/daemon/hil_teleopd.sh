@@ -211,9 +211,13 @@ hb_node=$(sed -n 's/.*\] drive \([0-9]*\): heartbeat timeout.*/\1/p' "$out/teleo
 [[ $hb_node =~ ^[456]$ ]] ||
   fail "run 2: the first heartbeat timeout is of node '${hb_node}', not of a killed drive (vcan1: 4-6)"
 t_fault=$(sed -n 's/.*\[t=\([0-9.]*\) s\].*/\1/p' <<< "$line")
-# Bound: can.heartbeat_timeout_ms + 1 cycle after the kill (the last heartbeat came before it).
+# Bound: can.heartbeat_timeout_ms + 1 cycle after the kill (the last heartbeat came before it),
+# plus 50 ms for the guest's own scheduling: the loop that judges the timeout is itself late by
+# up to tens of ms in a loaded guest (docs/testing.md: FIFO 75 p99.9 14-20 ms; seen: the fault
+# 507.6 ms after the kill, bound 504 ms, during a host build). A missed fault, or one a whole
+# heartbeat period late, still fails.
 awk -v a="$t_kill" -v b="$t_fault" -v h="$hb_timeout_ms" -v r="$rate_hz" 'BEGIN {
-  d = (b - a) * 1000; bound = h + 1000 / r
-  printf "hil_teleopd: fault %.1f ms after the kill (bound %.0f ms + 1 cycle = %.1f ms)\n", d, h, bound
+  d = (b - a) * 1000; bound = h + 1000 / r + 50
+  printf "hil_teleopd: fault %.1f ms after the kill (bound %.0f ms + 1 cycle + 50 ms = %.1f ms)\n", d, h, bound
   exit !(d > 0 && d <= bound) }' || fail "run 2: fault too late (or before the kill): $line"
 echo "hil_teleopd: PASS"
