@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -247,9 +248,19 @@ TEST(ControlServer, RecordStartStopThroughTheSocket) {
   EXPECT_EQ(ask(c, R"({"cmd":"status"})")["recording"]["active"], true);
   r = ask(c, R"({"cmd":"record-stop"})");
   EXPECT_EQ(r["ok"], true);
-  EXPECT_EQ(r["rows_written"], 100);
   EXPECT_EQ(r["dropped"], 0);
   EXPECT_FALSE(recorder.active());
+  // The reply waits at most 5 ms for the writer (this thread answers a disengage within 10 ms);
+  // every row is written once the state says "stopped" (a sanitizer build takes longer).
+  json rec = json::object();
+  for (int i = 0; i < 500 && rec.value("state", "") != "stopped"; ++i) {
+    rec = ask(c, R"({"cmd":"status"})")["recording"];
+    if (rec.value("state", "") != "stopped") {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  EXPECT_EQ(rec.value("state", ""), "stopped") << rec.dump();
+  EXPECT_EQ(rec["rows_written"], 100) << rec.dump();
   fs::remove_all(dir);
 }
 
