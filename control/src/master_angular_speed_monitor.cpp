@@ -9,7 +9,11 @@
 namespace teleop::control {
 
 MasterAngularSpeedMonitor::MasterAngularSpeedMonitor(std::int64_t window_ns, double limit_rad_s)
-    : window_ns_(window_ns), limit_rad_s_(limit_rad_s) {
+    : window_ns_(window_ns),
+      limit_rad_s_(limit_rad_s),
+      window_((throw_if_invalid(window_ns, limit_rad_s), window_ns), limit_rad_s) {}
+
+void MasterAngularSpeedMonitor::throw_if_invalid(std::int64_t window_ns, double limit_rad_s) {
   const std::vector<FieldIssue> issues = validate(window_ns, limit_rad_s);
   if (!issues.empty()) {
     throw ParameterError(describe(issues));
@@ -45,49 +49,27 @@ Vector3 MasterAngularSpeedMonitor::rotation_between(const Quaternion& from,
 }
 
 void MasterAngularSpeedMonitor::reset() noexcept {
-  head_ = 0;
-  size_ = 0;
-  speed_rad_s_ = 0.0;
-  span_ns_ = 0;
+  window_.reset();
+  turned_rad_.setZero();
+  have_last_ = false;
 }
 
 double MasterAngularSpeedMonitor::update(std::int64_t t_ns,
                                          const Quaternion& orientation) noexcept {
   if (!orientation.coeffs().allFinite()) {
     reset();
-    return speed_rad_s_;
+    return speed_rad_s();
   }
-  Vector3 turned = Vector3::Zero();
-  if (size_ > 0) {
-    const Sample& newest = at(size_ - 1);
-    if (t_ns <= newest.t_ns) {
-      return speed_rad_s_;
+  if (have_last_) {
+    if (t_ns <= last_t_ns_) {
+      return speed_rad_s();
     }
-    turned = newest.turned_rad + rotation_between(last_, orientation);
+    turned_rad_ += rotation_between(last_, orientation);
   }
   last_ = orientation;
-  if (size_ == kCapacity) {
-    head_ = (head_ + 1) % kCapacity;
-    --size_;
-  }
-  ring_[(head_ + size_) % kCapacity] = Sample{t_ns, turned};
-  ++size_;
-  // Keep exactly one sample at or before t - window: the base of the rotation.
-  const std::int64_t base_ns = t_ns - window_ns_;
-  while (size_ >= 2 && at(1).t_ns <= base_ns) {
-    head_ = (head_ + 1) % kCapacity;
-    --size_;
-  }
-  const Sample& base = at(0);
-  const bool covered = size_ >= 2 && (base.t_ns <= base_ns || size_ == kCapacity);
-  if (!covered) {
-    speed_rad_s_ = 0.0;
-    span_ns_ = 0;
-    return speed_rad_s_;
-  }
-  span_ns_ = t_ns - base.t_ns;
-  speed_rad_s_ = (turned - base.turned_rad).norm() / (static_cast<double>(span_ns_) * 1e-9);
-  return speed_rad_s_;
+  last_t_ns_ = t_ns;
+  have_last_ = true;
+  return window_.update(t_ns, turned_rad_);
 }
 
 }  // namespace teleop::control

@@ -5,13 +5,14 @@
 // sample-to-sample rotation vectors (device frame) from the newest sample back to the newest
 // sample at least one window old, so a turn of more than half a revolution within the window is
 // not folded back, and noise of one sample against the next cancels instead of adding up; the
-// speed is its norm over the time between the two samples. Fixed-size ring: no allocation at all.
-#include <array>
+// speed is its norm over the time between the two samples. The window is a MasterSpeedMonitor over
+// that running sum (its fixed-size ring: no allocation at all).
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
 #include "teleop/control/field_issue.hpp"
+#include "teleop/control/master_speed_monitor.hpp"
 #include "teleop/control/types.hpp"
 
 namespace teleop::control {
@@ -20,7 +21,7 @@ namespace teleop::control {
 class MasterAngularSpeedMonitor {
  public:
   /// Samples kept (as MasterSpeedMonitor::kCapacity).
-  static constexpr std::size_t kCapacity = 256;
+  static constexpr std::size_t kCapacity = MasterSpeedMonitor::kCapacity;
 
   /// `window_ns` [ns] > 0 and `limit_rad_s` [rad/s] > 0, both finite; throws ParameterError
   /// naming the bad argument.
@@ -43,33 +44,28 @@ class MasterAngularSpeedMonitor {
   void reset() noexcept;
 
   /// Angular speed of the last update [rad/s] (0 while the window is not covered).
-  [[nodiscard]] double speed_rad_s() const noexcept { return speed_rad_s_; }
+  [[nodiscard]] double speed_rad_s() const noexcept { return window_.speed_m_s(); }
   /// True if the last speed is above the limit.
-  [[nodiscard]] bool over_limit() const noexcept { return speed_rad_s_ > limit_rad_s_; }
+  [[nodiscard]] bool over_limit() const noexcept { return speed_rad_s() > limit_rad_s_; }
   /// Time the last speed was judged over [ns] (0 while not covered).
-  [[nodiscard]] std::int64_t span_ns() const noexcept { return span_ns_; }
+  [[nodiscard]] std::int64_t span_ns() const noexcept { return window_.span_ns(); }
   /// The configured window [ns].
   [[nodiscard]] std::int64_t window_ns() const noexcept { return window_ns_; }
   /// The configured limit [rad/s].
   [[nodiscard]] double limit_rad_s() const noexcept { return limit_rad_s_; }
 
  private:
-  struct Sample {
-    std::int64_t t_ns{0};
-    Vector3 turned_rad{Vector3::Zero()};  ///< sum of the rotation vectors since the first sample
-  };
-  [[nodiscard]] const Sample& at(std::size_t i) const noexcept {
-    return ring_[(head_ + i) % kCapacity];
-  }
+  /// Throws ParameterError for what validate() refuses (before the window is built).
+  static void throw_if_invalid(std::int64_t window_ns, double limit_rad_s);
 
   std::int64_t window_ns_;
   double limit_rad_s_;
-  std::array<Sample, kCapacity> ring_{};
-  std::size_t head_{0};  // index of the oldest sample
-  std::size_t size_{0};
+  /// The window over the running sum of rotation vectors, judged as a displacement [rad].
+  MasterSpeedMonitor window_;
+  Vector3 turned_rad_{Vector3::Zero()};      // sum of the rotation vectors since the first sample
   Quaternion last_{Quaternion::Identity()};  // orientation of the newest sample
-  double speed_rad_s_{0.0};
-  std::int64_t span_ns_{0};
+  std::int64_t last_t_ns_{0};                // its time
+  bool have_last_{false};
 };
 
 }  // namespace teleop::control
