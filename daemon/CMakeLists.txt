@@ -29,9 +29,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/teleopctl.cpp)
   add_executable(teleopctl src/teleopctl.cpp src/teleopctl_fixture.cpp src/teleopctl_losses.cpp)
-  target_link_libraries(teleopctl PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json teleop_error
+  target_link_libraries(teleopctl PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json teleop_core
                                           teleop_warnings)
-  # Only the header-only wire vocabulary (teleop/daemon/control_wire.hpp), not the daemon library.
+  # Only the header-only wire vocabulary (teleop/daemon/exchange/control_wire.hpp), not the daemon library.
   target_include_directories(teleopctl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
   install(TARGETS teleopctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -14,22 +14,22 @@ teleop_add_library(NAME teleop_hal_core DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/core
 add_library(teleop::hal_core ALIAS teleop_hal_core)
 
 teleop_add_library(NAME teleop_hal_io DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/io
-                   PUBLIC_INCLUDE ${hal_include} DEPS teleop_error)
+                   PUBLIC_INCLUDE ${hal_include} DEPS teleop_core)
 add_library(teleop::hal_io ALIAS teleop_hal_io)
 
 teleop_add_library(NAME teleop_hal_can DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/can
-                   PUBLIC_INCLUDE ${hal_include} DEPS teleop_hal_core teleop_error Threads::Threads)
+                   PUBLIC_INCLUDE ${hal_include} DEPS teleop_hal_core teleop_core Threads::Threads)
 add_library(teleop::hal_can ALIAS teleop_hal_can)
 
 teleop_add_library(NAME teleop_hal_master DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/master
                    PUBLIC_INCLUDE ${hal_include}
-                   DEPS teleop_control teleop_hal_core teleop_hal_io Threads::Threads
+                   DEPS teleop_core teleop_hal_core teleop_hal_io Threads::Threads
                    PRIVATE_DEPS yaml-cpp)
 add_library(teleop::hal_master ALIAS teleop_hal_master)
 
 teleop_add_library(NAME teleop_hal_canopen DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/canopen
                    PUBLIC_INCLUDE ${hal_include}
-                   DEPS teleop_hal_can teleop_control Threads::Threads)
+                   DEPS teleop_hal_can teleop_core Threads::Threads)
 add_library(teleop::hal_canopen ALIAS teleop_hal_canopen)
 
 teleop_add_library(NAME teleop_hal_sim DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/sim

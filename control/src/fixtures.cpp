@@ -7,7 +7,7 @@
 #include <limits>
 #include <string>
 
-#include "teleop/control/number_text.hpp"
+#include "teleop/core/number_text.hpp"
 
 namespace teleop::control {
 

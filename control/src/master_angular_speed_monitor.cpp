@@ -3,7 +3,7 @@
 #include <cmath>
 #include <string>
 
-#include "teleop/control/number_text.hpp"
+#include "teleop/core/number_text.hpp"
 #include "teleop/control/parameter_error.hpp"
 
 namespace teleop::control {

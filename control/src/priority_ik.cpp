@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "teleop/control/filter_rules.hpp"
-#include "teleop/control/number_text.hpp"
+#include "teleop/core/number_text.hpp"
 
 namespace teleop::control {
 namespace {

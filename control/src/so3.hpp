@@ -2,7 +2,7 @@
 // Private SO(3) helpers: the logarithmic map (rotation matrix -> rotation vector).
 #include <cmath>
 
-#include "teleop/control/types.hpp"
+#include "teleop/core/types.hpp"
 
 namespace teleop::control::detail {
 

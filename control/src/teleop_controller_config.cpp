@@ -4,7 +4,7 @@
 #include <numbers>
 #include <string>
 
-#include "teleop/control/number_text.hpp"
+#include "teleop/core/number_text.hpp"
 #include "teleop/control/parameter_error.hpp"
 #include "teleop/control/teleop_controller.hpp"
 

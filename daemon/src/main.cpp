@@ -10,11 +10,11 @@
 #include <ostream>
 #include <string>
 
-#include "teleop/daemon/config_loader.hpp"
-#include "teleop/daemon/daemon_runner.hpp"
-#include "teleop/daemon/log_sink.hpp"
-#include "teleop/daemon/service_phase.hpp"
-#include "teleop/daemon/stop_signals.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
+#include "teleop/daemon/app/daemon_runner.hpp"
+#include "teleop/daemon/config/log_sink.hpp"
+#include "teleop/daemon/services/service_phase.hpp"
+#include "teleop/daemon/loop/stop_signals.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
 
 #ifndef TELEOP_VERSION
@@ -28,9 +28,9 @@ using namespace teleop::daemon;
 
 /// --log-level accepts the spellings of logging.level.
 std::string check_log_level(const std::string& text) {
-  return control::from_name(kLogLevelNames, text)
+  return teleop::from_name(kLogLevelNames, text)
              ? std::string()
-             : text + " not in {" + control::joined_names(kLogLevelNames) + "}";
+             : text + " not in {" + teleop::joined_names(kLogLevelNames) + "}";
 }
 
 /// The --check-config summary: what would run, and the bus budget.
@@ -54,7 +54,7 @@ void print_summary(const DaemonConfig& cfg, std::ostream& os) {
      << " drives" << (cfg.can.emulation.enabled ? ", emulated in-process" : "") << "\n";
   for (std::size_t i = 0; i < cfg.can.system.buses.size(); ++i) {
     const auto& b = cfg.can.system.buses[i];
-    os << "    " << b.name << ": " << control::to_name(kBusBackendNames, cfg.can.bus_backends[i])
+    os << "    " << b.name << ": " << teleop::to_name(kBusBackendNames, cfg.can.bus_backends[i])
        << " " << b.interface << " at " << b.bitrate_bps << " bit/s\n";
   }
   char line[200];
@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (!opt.log_level.empty()) {
-    cfg.logging.level = control::from_name(kLogLevelNames, opt.log_level).value_or(Severity::kInfo);
+    cfg.logging.level = teleop::from_name(kLogLevelNames, opt.log_level).value_or(Severity::kInfo);
   }
   if (opt.check_config) {
     print_summary(cfg, std::cout);

@@ -24,9 +24,9 @@
 #include <sstream>
 #include <string>
 
-#include "teleop/control/error.hpp"
-#include "teleop/control/number_text.hpp"
-#include "teleop/daemon/control_wire.hpp"
+#include "teleop/core/error.hpp"
+#include "teleop/core/number_text.hpp"
+#include "teleop/daemon/exchange/control_wire.hpp"
 #include "teleopctl_fixture.hpp"
 #include "teleopctl_losses.hpp"
 

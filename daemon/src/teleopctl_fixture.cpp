@@ -7,8 +7,8 @@
 #include <cstdlib>
 #include <string_view>
 
-#include "teleop/control/number_text.hpp"
-#include "teleop/daemon/control_wire.hpp"
+#include "teleop/core/number_text.hpp"
+#include "teleop/daemon/exchange/control_wire.hpp"
 
 namespace teleop::tools {
 namespace {

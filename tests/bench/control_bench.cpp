@@ -27,6 +27,7 @@
 
 namespace {
 
+using namespace teleop;           // NOLINT(google-build-using-namespace)
 using namespace teleop::control;  // NOLINT(google-build-using-namespace)
 
 JointVector nominal() {

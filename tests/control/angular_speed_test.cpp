@@ -16,8 +16,8 @@
 namespace {
 
 using teleop::control::MasterAngularSpeedMonitor;
-using teleop::control::Quaternion;
-using teleop::control::Vector3;
+using teleop::Quaternion;
+using teleop::Vector3;
 
 constexpr std::int64_t kMs = 1'000'000;
 constexpr double kPi = std::numbers::pi;

@@ -7,7 +7,7 @@
 #include <kdl/jntarray.hpp>
 
 #include "teleop/control/chain_description.hpp"
-#include "teleop/control/types.hpp"
+#include "teleop/core/types.hpp"
 
 namespace teleop::control::test {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "teleop/daemon/config_loader.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
 #include "test_configs.hpp"
 
 namespace teleop::daemon {

@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "teleop/daemon/config_loader.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
 #include "teleop/hal/master/master_factory.hpp"
 #include "test_configs.hpp"
 

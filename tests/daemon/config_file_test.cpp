@@ -11,7 +11,7 @@
 #include <fstream>
 #include <string>
 
-#include "teleop/daemon/config_loader.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
 #include "test_configs.hpp"
 
 namespace teleop::daemon {

@@ -1,9 +1,9 @@
-// The key table (teleop/daemon/config_keys.hpp) against docs/configuration.md and the loader:
+// The key table (teleop/daemon/config/config_keys.hpp) against docs/configuration.md and the loader:
 // the docs list exactly the table's keys with the same default, allowed values and meaning; each
 // range the loader checks is the one the docs write; the docs give each key the table's type (by
 // its allowed and default texts) and unit (in [...] in its meaning); and the loader reads exactly
 // the table's keys (found from its unknown-key errors, which list every key read in a map).
-#include "teleop/daemon/config_keys.hpp"
+#include "teleop/daemon/config/config_keys.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "teleop/daemon/config_error.hpp"
-#include "teleop/daemon/config_loader.hpp"
-#include "teleop/daemon/control_protocol.hpp"
+#include "teleop/daemon/config/config_error.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
 
 namespace {
 

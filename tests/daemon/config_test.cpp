@@ -7,7 +7,7 @@
 #include <string>
 
 #include "teleop/control/robots.hpp"
-#include "teleop/daemon/config_loader.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
 #include "teleop/hal/master/master_factory.hpp"
 #include "test_configs.hpp"
 
@@ -68,11 +68,11 @@ TEST(Config, PerAxisScaleAndOctalSocketMode) {
 
 TEST(Config, GimbalOffsetsReachTheOmniModelOfMockAndReplay) {
   const DaemonConfig none = parse_config(test::base_config(), "g.yaml", ".");
-  EXPECT_EQ(none.master.hal.mock.geometry.gimbal_offset_rad, control::Vector3::Zero());
+  EXPECT_EQ(none.master.hal.mock.geometry.gimbal_offset_rad, teleop::Vector3::Zero());
   const std::string text = test::replaced(test::base_config(), "  backend: mock\n",
                                           "  backend: mock\n  gimbal_offset_deg: [90, -45, 180]\n");
   const DaemonConfig cfg = parse_config(text, "g.yaml", ".");
-  const control::Vector3 expect(std::numbers::pi / 2.0, -std::numbers::pi / 4.0, std::numbers::pi);
+  const teleop::Vector3 expect(std::numbers::pi / 2.0, -std::numbers::pi / 4.0, std::numbers::pi);
   EXPECT_LT((cfg.master.hal.mock.geometry.gimbal_offset_rad - expect).norm(), 1e-15);
   EXPECT_LT((cfg.master.hal.replay.geometry.gimbal_offset_rad - expect).norm(), 1e-15);
   const std::string bad = test::replaced(test::base_config(), "  backend: mock\n",
@@ -140,8 +140,8 @@ haptics:
                                         "f.yaml", ".");
   const control::InsertionAxis& a = cfg.fixtures.axis;
   EXPECT_EQ(a.mode, control::AxisMode::kConstrain);
-  EXPECT_EQ(a.entry_m, control::Vector3(0.5, 0.1, 0.4));
-  EXPECT_EQ(a.target_m, control::Vector3(0.5, 0.1, 0.3));
+  EXPECT_EQ(a.entry_m, teleop::Vector3(0.5, 0.1, 0.4));
+  EXPECT_EQ(a.target_m, teleop::Vector3(0.5, 0.1, 0.3));
   EXPECT_DOUBLE_EQ(a.guide_factor, 0.4);
   EXPECT_FALSE(a.depth_stop);
   EXPECT_DOUBLE_EQ(a.depth_margin_m, 0.002);
@@ -151,14 +151,14 @@ haptics:
   ASSERT_EQ(cfg.fixtures.region_count, 3);
   const auto& r = cfg.fixtures.regions;
   EXPECT_EQ(r[0].shape, control::RegionShape::kSphere);
-  EXPECT_EQ(r[0].a, control::Vector3(0.4, 0.0, 0.25));
+  EXPECT_EQ(r[0].a, teleop::Vector3(0.4, 0.0, 0.25));
   EXPECT_DOUBLE_EQ(r[0].radius_m, 0.02);
   EXPECT_EQ(r[1].shape, control::RegionShape::kBox);
-  EXPECT_EQ(r[1].a, control::Vector3(0.3, -0.1, 0.0));
-  EXPECT_EQ(r[1].b, control::Vector3(0.4, 0.1, 0.1));
+  EXPECT_EQ(r[1].a, teleop::Vector3(0.3, -0.1, 0.0));
+  EXPECT_EQ(r[1].b, teleop::Vector3(0.4, 0.1, 0.1));
   EXPECT_EQ(r[2].shape, control::RegionShape::kHalfSpace);
-  EXPECT_EQ(r[2].a, control::Vector3(0.0, 0.0, 0.05));
-  EXPECT_EQ(r[2].b, control::Vector3(0.0, 0.0, -0.5));  // as written; normalised on use
+  EXPECT_EQ(r[2].a, teleop::Vector3(0.0, 0.0, 0.05));
+  EXPECT_EQ(r[2].b, teleop::Vector3(0.0, 0.0, -0.5));  // as written; normalised on use
   for (int i = 0; i < 3; ++i) {
     EXPECT_FALSE(r.at(static_cast<std::size_t>(i)).keep_in);
   }

@@ -7,18 +7,18 @@
 #include <limits>
 
 #include "teleop/control/joint_limits.hpp"
-#include "teleop/daemon/clutch.hpp"
-#include "teleop/daemon/command_guard.hpp"
-#include "teleop/daemon/config.hpp"
-#include "teleop/daemon/master_monitor.hpp"
-#include "teleop/daemon/tracking_monitor.hpp"
+#include "teleop/daemon/app/clutch.hpp"
+#include "teleop/daemon/app/command_guard.hpp"
+#include "teleop/daemon/config/config.hpp"
+#include "teleop/daemon/app/master_monitor.hpp"
+#include "teleop/daemon/app/tracking_monitor.hpp"
 
 namespace teleop::daemon {
 namespace {
 
 constexpr hal::TimeNs kMs = 1'000'000;
 
-hal::MasterSample ok_sample(std::uint64_t seq, hal::TimeNs t_ns, const control::Vector3& p,
+hal::MasterSample ok_sample(std::uint64_t seq, hal::TimeNs t_ns, const teleop::Vector3& p,
                             std::uint32_t buttons = 0) {
   hal::MasterSample s;
   s.status = hal::MasterStatus::kOk;
@@ -192,8 +192,8 @@ TEST(Clutch, RemoteEngageIsOneShotAndNeverOutvotesTheButton) {
 
 control::JointLimits limits() {
   control::JointLimits l;
-  l.position_min = control::JointVector::Constant(-1.0);
-  l.position_max = control::JointVector::Constant(2.0);
+  l.position_min = teleop::JointVector::Constant(-1.0);
+  l.position_max = teleop::JointVector::Constant(2.0);
   return l;
 }
 
@@ -206,7 +206,7 @@ SafetyConfig safety() {
 
 TEST(CommandGuard, ACommandWithinTheToleranceIsClampedOntoTheLimitExactly) {
   const CommandGuard g(limits(), safety());
-  control::JointVector q = control::JointVector::Constant(1.9);
+  teleop::JointVector q = teleop::JointVector::Constant(1.9);
   q[2] = 2.0 + 0.5 * control::kPositionLimitTolerance;
   q[4] = -1.0 - 0.5 * control::kPositionLimitTolerance;
   const GuardVerdict v = g.check(q, q, 0.0, true);
@@ -218,23 +218,23 @@ TEST(CommandGuard, ACommandWithinTheToleranceIsClampedOntoTheLimitExactly) {
 
 TEST(CommandGuard, PastTheToleranceOrNotFiniteIsAnInvalidCommand) {
   const CommandGuard g(limits(), safety());
-  control::JointVector q = control::JointVector::Constant(1.9);
+  teleop::JointVector q = teleop::JointVector::Constant(1.9);
   q[5] = 2.0 + 2.0 * control::kPositionLimitTolerance;
   GuardVerdict v = g.check(q, q, 0.0, false);
   EXPECT_EQ(v.fault, FaultReason::kCommandInvalid);
   EXPECT_STREQ(v.detail, "joint command not finite or past a limit");
   q[5] = std::numeric_limits<double>::quiet_NaN();
-  v = g.check(q, control::JointVector::Constant(1.9), 0.0, false);
+  v = g.check(q, teleop::JointVector::Constant(1.9), 0.0, false);
   EXPECT_EQ(v.fault, FaultReason::kCommandInvalid);
   q[5] = -std::numeric_limits<double>::infinity();
-  v = g.check(q, control::JointVector::Constant(1.9), 0.0, false);
+  v = g.check(q, teleop::JointVector::Constant(1.9), 0.0, false);
   EXPECT_EQ(v.fault, FaultReason::kCommandInvalid);
 }
 
 TEST(CommandGuard, JointErrorThenTrackingErrorOnlyWhileFollowing) {
   const CommandGuard g(limits(), safety());
-  const control::JointVector measured = control::JointVector::Zero();
-  control::JointVector q = control::JointVector::Zero();
+  const teleop::JointVector measured = teleop::JointVector::Zero();
+  teleop::JointVector q = teleop::JointVector::Zero();
   q[1] = 0.2;  // exactly the bound: allowed
   EXPECT_EQ(g.check(q, measured, 0.0, true).fault, FaultReason::kNone);
   q[1] = 0.2001;
@@ -251,8 +251,8 @@ TEST(CommandGuard, JointErrorThenTrackingErrorOnlyWhileFollowing) {
 
 /// A step whose controller reference is `commanded` + `error` and whose hand reference is that
 /// plus `hand_offset`.
-control::StepOutput step_output(const control::Vector3& commanded, const control::Vector3& error,
-                                const control::Vector3& hand_offset = control::Vector3::Zero()) {
+control::StepOutput step_output(const teleop::Vector3& commanded, const teleop::Vector3& error,
+                                const teleop::Vector3& hand_offset = teleop::Vector3::Zero()) {
   control::StepOutput out;
   out.commanded_pose.position = commanded;
   out.error_slave.head<3>() = error;
@@ -313,9 +313,9 @@ TEST(TrackingMonitor, TheCommandIsJudgedAgainstThePredictedReference) {
 
 TEST(TrackingMonitor, SettledMaximaLeaveOutTheStartOfEachEngagement) {
   TrackingMonitor t(0.005, 2);
-  const control::Vector3 ref{0.1, 0, 0};
+  const teleop::Vector3 ref{0.1, 0, 0};
   const auto follow = [&](double measured_error_m) {
-    (void)t.follow(step_output(ref, {0, 0, 0}), ref + control::Vector3{0, measured_error_m, 0});
+    (void)t.follow(step_output(ref, {0, 0, 0}), ref + teleop::Vector3{0, measured_error_m, 0});
   };
   follow(0.0);    // engagement cycle 0: no reference yet
   follow(0.003);  // cycle 1: inside the settling

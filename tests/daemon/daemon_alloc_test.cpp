@@ -33,17 +33,17 @@ TEST(LoopAllocations, NoneWithFixturesTheForceAndFixtureCommands) {
   // A constrain axis from the home tip along the master's +x (the pendulum presses its stop), a
   // sphere beside it, the force on; fixture commands while the clutch is out (5 s .. 6 s).
   const control::SerialChain chain(cfg.slave.robot);
-  control::JointVector q;
-  for (int i = 0; i < control::kSlaveJoints; ++i) {
+  teleop::JointVector q;
+  for (int i = 0; i < teleop::kSlaveJoints; ++i) {
     q[i] = cfg.slave.home_rad[static_cast<std::size_t>(i)];
   }
-  const control::Vector3 e = chain.forward(q).translation();
+  const teleop::Vector3 e = chain.forward(q).translation();
   cfg.fixtures.axis.mode = control::AxisMode::kConstrain;
   cfg.fixtures.axis.entry_m = e;
-  cfg.fixtures.axis.target_m = e + control::Vector3(0.02, 0.0, 0.0);
+  cfg.fixtures.axis.target_m = e + teleop::Vector3(0.02, 0.0, 0.0);
   cfg.fixtures.region_count = 1;
-  cfg.fixtures.regions[0] = {control::RegionShape::kSphere, e + control::Vector3(0.0, 0.03, 0.0),
-                             control::Vector3::Zero(), 0.01, false};
+  cfg.fixtures.regions[0] = {control::RegionShape::kSphere, e + teleop::Vector3(0.0, 0.03, 0.0),
+                             teleop::Vector3::Zero(), 0.01, false};
   cfg.haptics.enabled = true;
   test::AppRig rig(cfg);
   rig.start();

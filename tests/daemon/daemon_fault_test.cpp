@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "app_rig.hpp"
-#include "teleop/daemon/log_service.hpp"
+#include "teleop/daemon/services/log_service.hpp"
 #include "teleop/hal/can/in_memory_bus.hpp"
 #include "teleop/hal/sim/emulated_bus.hpp"
 

@@ -9,13 +9,13 @@
 
 #include "app_rig.hpp"
 #include "teleop/control/serial_chain.hpp"
-#include "teleop/daemon/controller_setup.hpp"
+#include "teleop/daemon/config/controller_setup.hpp"
 #include "teleop/hal/sim/emulated_bus.hpp"
 
 namespace teleop::daemon {
 namespace {
 
-using control::Vector3;
+using teleop::Vector3;
 
 Vector3 v3(const std::array<double, 3>& a) {
   return {a[0], a[1], a[2]};
@@ -29,8 +29,8 @@ struct AxisFrame {
 
 AxisFrame axis_frame(const DaemonConfig& cfg) {
   const control::SerialChain chain(cfg.slave.robot);
-  control::JointVector q;
-  for (int i = 0; i < control::kSlaveJoints; ++i) {
+  teleop::JointVector q;
+  for (int i = 0; i < teleop::kSlaveJoints; ++i) {
     q[i] = cfg.slave.home_rad[static_cast<std::size_t>(i)];
   }
   return {chain.forward(q).translation(),
@@ -69,7 +69,7 @@ TEST(DaemonFixtures, TheTipStaysOnTheLineAndShortOfTheStopAndTheForceIsBounded) 
   int wrong_sign = 0;
   int along = 0;
   int forced = 0;
-  const control::Matrix3 reg = registration_from_rpy_deg(cfg.mapping.registration_rpy_deg);
+  const teleop::Matrix3 reg = registration_from_rpy_deg(cfg.mapping.registration_rpy_deg);
   for (const TelemetryRecord& r : rig.sink().records) {
     const double f = v3(r.force_n).norm();
     ASSERT_TRUE(std::isfinite(f));

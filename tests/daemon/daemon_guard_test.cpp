@@ -24,19 +24,19 @@ struct SlaveMotion {
   const TelemetryRecord* fault{nullptr};  ///< first record in fault, or nullptr
 };
 
-control::Vector3 vec(const std::array<double, 3>& a) {
+teleop::Vector3 vec(const std::array<double, 3>& a) {
   return {a[0], a[1], a[2]};
 }
 
 SlaveMotion motion_after(test::AppRig& rig, const TelemetryRecord& from) {
   SlaveMotion m;
-  const control::Vector3 start = vec(from.slave_cmd_m);
-  control::Vector3 prev = start;
+  const teleop::Vector3 start = vec(from.slave_cmd_m);
+  teleop::Vector3 prev = start;
   for (const auto& r : rig.sink().records) {
     if (r.t_ns < from.t_ns) {
       continue;
     }
-    const control::Vector3 c = vec(r.slave_cmd_m);
+    const teleop::Vector3 c = vec(r.slave_cmd_m);
     m.displacement_m = std::max(m.displacement_m, (c - start).norm());
     m.final_displacement_m = (c - start).norm();
     m.max_step_m = std::max(m.max_step_m, (c - prev).norm());
@@ -139,7 +139,7 @@ TEST(Guard, TrackingErrorFaultsInTheCycleItExceedsTheBound) {
   double ec = 0.0;
   double em = 0.0;
   for (std::size_t i = 1; i < recs.size() && over == nullptr; ++i) {
-    const control::Vector3 reference = vec(recs[i - 1].slave_ref_m);
+    const teleop::Vector3 reference = vec(recs[i - 1].slave_ref_m);
     ec = vec(recs[i].error_m).norm();  // vs the predicted reference; k = 1: master = slave units
     em = recs[i - 1].state == DaemonState::kFollowing
              ? (vec(recs[i].slave_meas_m) - reference).norm()
@@ -175,7 +175,7 @@ TEST(Guard, MeasuredTrackingErrorFaultsInTheCycleItExceedsTheBound) {
     if (p.state != DaemonState::kFollowing || recs[i].state == DaemonState::kReady) {
       continue;
     }
-    const control::Vector3 reference = vec(p.slave_ref_m);
+    const teleop::Vector3 reference = vec(p.slave_ref_m);
     if ((vec(recs[i].slave_meas_m) - reference).norm() > cfg.safety.max_tracking_error_m) {
       over = &recs[i];
       break;

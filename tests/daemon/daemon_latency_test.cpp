@@ -15,7 +15,7 @@
 namespace teleop::daemon {
 namespace {
 
-control::Vector3 vec(const std::array<double, 3>& a) {
+teleop::Vector3 vec(const std::array<double, 3>& a) {
   return {a[0], a[1], a[2]};
 }
 
@@ -35,7 +35,7 @@ double delay_cost(const std::vector<TelemetryRecord>& recs, double d) {
     if (!following) {
       continue;
     }
-    const control::Vector3 cmd =
+    const teleop::Vector3 cmd =
         (1.0 - frac) * vec(recs[a].slave_cmd_m) + frac * vec(recs[a - 1].slave_cmd_m);
     sum += (vec(recs[i].slave_meas_m) - cmd).squaredNorm();
   }

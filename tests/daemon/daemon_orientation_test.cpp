@@ -19,7 +19,7 @@
 
 #include "app_rig.hpp"
 #include "teleop/control/master_angular_speed_monitor.hpp"
-#include "teleop/daemon/master_monitor.hpp"
+#include "teleop/daemon/app/master_monitor.hpp"
 #include "teleop/hal/master/replay_master.hpp"
 
 namespace teleop::daemon {
@@ -180,7 +180,7 @@ TEST(Orientation, ASustainedTurnOf25RadPerSecondUnderTheStepLimitFaultsOnTheAngu
 // A Geomagic Touch moved by hand: WPI-AIM/ros_geomagic (new BSD licence),
 // geomagic_control/geomagic1_2016-11-29-21-49-47.bag, /Geomagic/joint_states at 100 Hz (27.4 s)
 // with HD_CURRENT_POSITION, the stylus orientation from its joint and gimbal angles through
-// control::OmniKinematics (the driver's convention: j1 = -waist, j3 = elbow + shoulder, gimbal
+// teleop::hal::OmniKinematics (the driver's convention: j1 = -waist, j3 = elbow + shoulder, gimbal
 // = (pi - yaw, -pitch - 3 pi / 4, roll - pi)). At 25.20 s the stylus is in the inkwell and the
 // encoders re-zero: a 0.090 rad step in one sample, the largest of the recording.
 TEST(Orientation, ATouchMovedByHandPassesTheMasterMonitor) {

@@ -1,7 +1,7 @@
 // DaemonRunner, the wiring main() uses: a whole run in simulated time on the default configuration
 // (start-up, the cycle, shutdown, the summary), a start-up that fails, and a simulated run's
 // recording, complete to the row (lossless recorder under --sim-time).
-#include "teleop/daemon/daemon_runner.hpp"
+#include "teleop/daemon/app/daemon_runner.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

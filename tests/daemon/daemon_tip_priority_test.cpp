@@ -13,7 +13,7 @@
 #include <string>
 
 #include "app_rig.hpp"
-#include "teleop/daemon/daemon_runner.hpp"
+#include "teleop/daemon/app/daemon_runner.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -1,6 +1,6 @@
 // TaskLimitReporter (ik_limit_report.hpp): the status, the cycle count, and when the journal line
 // is due (rising edge or a new cause, at most once per second), and the texts.
-#include "teleop/daemon/ik_limit_report.hpp"
+#include "teleop/daemon/app/ik_limit_report.hpp"
 
 #include <gtest/gtest.h>
 

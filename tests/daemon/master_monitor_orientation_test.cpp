@@ -11,8 +11,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "teleop/daemon/config.hpp"
-#include "teleop/daemon/master_monitor.hpp"
+#include "teleop/daemon/config/config.hpp"
+#include "teleop/daemon/app/master_monitor.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -20,11 +20,11 @@ namespace {
 constexpr hal::TimeNs kMs = 1'000'000;
 constexpr double kLimitRad = 0.2;  // master.orientation_jump_rad default
 
-control::Quaternion about(const control::Vector3& axis, double angle_rad) {
-  return control::Quaternion(Eigen::AngleAxisd(angle_rad, axis.normalized()));
+teleop::Quaternion about(const teleop::Vector3& axis, double angle_rad) {
+  return teleop::Quaternion(Eigen::AngleAxisd(angle_rad, axis.normalized()));
 }
 
-hal::MasterSample sample(std::uint64_t seq, hal::TimeNs t_ns, const control::Quaternion& q) {
+hal::MasterSample sample(std::uint64_t seq, hal::TimeNs t_ns, const teleop::Quaternion& q) {
   hal::MasterSample s;
   s.status = hal::MasterStatus::kOk;
   s.sequence = seq;
@@ -44,19 +44,19 @@ MasterMonitor default_monitor() {
 }
 
 /// Feeds `q` as sample `seq` produced at `t_ms` and read 1 ms later.
-MasterVerdict feed(MasterMonitor& m, std::uint64_t seq, double t_ms, const control::Quaternion& q) {
+MasterVerdict feed(MasterMonitor& m, std::uint64_t seq, double t_ms, const teleop::Quaternion& q) {
   const auto t = static_cast<hal::TimeNs>(t_ms * 1e6);
   return m.evaluate(sample(seq, t, q), t + kMs);
 }
 
 TEST(MasterMonitorOrientation, AStepOfTheLimitPassesAndEpsilonMoreFaultsAboutEachAxis) {
-  const control::Quaternion base = about({0.4, 0.5, -0.3}, 1.1);  // any starting orientation
-  const std::array<control::Vector3, 3> axes{control::Vector3::UnitX(), control::Vector3::UnitY(),
-                                             control::Vector3::UnitZ()};
-  for (const control::Vector3& axis : axes) {
+  const teleop::Quaternion base = about({0.4, 0.5, -0.3}, 1.1);  // any starting orientation
+  const std::array<teleop::Vector3, 3> axes{teleop::Vector3::UnitX(), teleop::Vector3::UnitY(),
+                                             teleop::Vector3::UnitZ()};
+  for (const teleop::Vector3& axis : axes) {
     MasterMonitor m = default_monitor();
     ASSERT_TRUE(feed(m, 1, 1.0, base).usable);
-    const control::Quaternion q2 = about(axis, kLimitRad - 1e-9) * base;
+    const teleop::Quaternion q2 = about(axis, kLimitRad - 1e-9) * base;
     MasterVerdict v = feed(m, 2, 2.0, q2);
     EXPECT_TRUE(v.usable) << axis.transpose();
     EXPECT_EQ(v.fault, FaultReason::kNone);
@@ -72,20 +72,20 @@ TEST(MasterMonitorOrientation, AStepOfTheLimitPassesAndEpsilonMoreFaultsAboutEac
 
 TEST(MasterMonitorOrientation, NinetyDegreesInOneSampleFaultsWhateverTheSign) {
   MasterMonitor m = default_monitor();
-  const control::Quaternion q = about(control::Vector3::UnitZ(), 0.3);
+  const teleop::Quaternion q = about(teleop::Vector3::UnitZ(), 0.3);
   ASSERT_TRUE(feed(m, 1, 1.0, q).usable);
-  control::Quaternion neg = q;
+  teleop::Quaternion neg = q;
   neg.coeffs() = -q.coeffs();
   MasterVerdict v = feed(m, 2, 2.0, neg);  // -q: the same orientation, no step at all
   EXPECT_TRUE(v.usable);
   EXPECT_NEAR(m.orientation_step_rad(), 0.0, 1e-12);
-  control::Quaternion turned = about(control::Vector3::UnitZ(), std::numbers::pi / 2.0) * q;
+  teleop::Quaternion turned = about(teleop::Vector3::UnitZ(), std::numbers::pi / 2.0) * q;
   turned.coeffs() = -turned.coeffs();  // sign-flipped as well: still 90 deg
   v = feed(m, 3, 3.0, turned);
   EXPECT_EQ(v.fault, FaultReason::kMasterOrientationJump);
   EXPECT_NEAR(m.orientation_step_rad(), std::numbers::pi / 2.0, 1e-12);
   m.forget_position();  // fault reset: the next sample starts a new history
-  EXPECT_TRUE(feed(m, 4, 4.0, control::Quaternion::Identity()).usable);
+  EXPECT_TRUE(feed(m, 4, 4.0, teleop::Quaternion::Identity()).usable);
 }
 
 // After a stale spell the hand had the gap to turn: 20 rad/s × 18 ms = 0.36 rad is allowed (a
@@ -93,10 +93,10 @@ TEST(MasterMonitorOrientation, NinetyDegreesInOneSampleFaultsWhateverTheSign) {
 TEST(MasterMonitorOrientation, AfterAStaleGapTheAllowanceIsTheFastestHandOverTheGap) {
   for (const double step : {0.34, 0.38}) {
     MasterMonitor m = default_monitor();
-    const control::Vector3 y = control::Vector3::UnitY();
+    const teleop::Vector3 y = teleop::Vector3::UnitY();
     for (int i = 0; i <= 20; ++i) {
       ASSERT_TRUE(
-          feed(m, static_cast<std::uint64_t>(i + 1), i, control::Quaternion::Identity()).usable);
+          feed(m, static_cast<std::uint64_t>(i + 1), i, teleop::Quaternion::Identity()).usable);
     }
     hal::MasterSample stale;
     stale.status = hal::MasterStatus::kStale;
@@ -123,16 +123,16 @@ TEST(MasterMonitorOrientation, AfterAStaleGapTheAllowanceIsTheFastestHandOverThe
 // 0.2 rad floor applies.
 TEST(MasterMonitorOrientation, ADeviceTimestampGapAloneDoesNotWidenTheAllowance) {
   MasterMonitor m = default_monitor();
-  ASSERT_TRUE(m.evaluate(sample(1, 1 * kMs, control::Quaternion::Identity()), 2 * kMs).usable);
+  ASSERT_TRUE(m.evaluate(sample(1, 1 * kMs, teleop::Quaternion::Identity()), 2 * kMs).usable);
   const MasterVerdict v = m.evaluate(
-      sample(2, 1001 * kMs, about(control::Vector3::UnitX(), std::numbers::pi / 2.0)), 3 * kMs);
+      sample(2, 1001 * kMs, about(teleop::Vector3::UnitX(), std::numbers::pi / 2.0)), 3 * kMs);
   EXPECT_EQ(v.fault, FaultReason::kMasterOrientationJump);
   EXPECT_EQ(m.orientation_gap_ns(), 6 * kMs);
   EXPECT_DOUBLE_EQ(m.orientation_step_limit_rad(), kLimitRad);
 }
 
 TEST(MasterMonitorOrientation, ASteady15RadPerSecondTurnPassesAnd25Faults) {
-  const control::Vector3 axis = control::Vector3(1.0, 1.0, 0.0).normalized();
+  const teleop::Vector3 axis = teleop::Vector3(1.0, 1.0, 0.0).normalized();
   {
     MasterMonitor m = default_monitor();
     for (int i = 0; i < 300; ++i) {  // 0.3 s at 15 rad/s: 4.5 rad, 15 mrad per sample
@@ -162,8 +162,8 @@ TEST(MasterMonitorOrientation, ASteady15RadPerSecondTurnPassesAnd25Faults) {
 
 TEST(MasterMonitorOrientation, AQuaternionThatIsNotAUnitOneIsInvalid) {
   MasterMonitor m = default_monitor();
-  ASSERT_TRUE(feed(m, 1, 1.0, control::Quaternion::Identity()).usable);
-  hal::MasterSample s = sample(2, 2 * kMs, control::Quaternion::Identity());
+  ASSERT_TRUE(feed(m, 1, 1.0, teleop::Quaternion::Identity()).usable);
+  hal::MasterSample s = sample(2, 2 * kMs, teleop::Quaternion::Identity());
   s.orientation_wxyz = {0.0, 0.0, 0.0, 0.0};
   EXPECT_EQ(m.evaluate(s, 3 * kMs).fault, FaultReason::kMasterInvalid);
   s.sequence = 3;

@@ -1,4 +1,4 @@
-// The daemon's name tables (control::EnumNames): every enumerator has a name of its own, not the
+// The daemon's name tables (teleop::EnumNames): every enumerator has a name of its own, not the
 // fallback; the loop's commands are named as the control protocol's requests; and every request
 // name parses back to its request.
 #include <gtest/gtest.h>
@@ -7,11 +7,11 @@
 #include <string>
 #include <string_view>
 
-#include "teleop/daemon/control_command.hpp"
-#include "teleop/daemon/control_protocol.hpp"
-#include "teleop/daemon/fault_reason.hpp"
-#include "teleop/daemon/service_phase.hpp"
-#include "teleop/daemon/status_snapshot.hpp"
+#include "teleop/daemon/exchange/control_command.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
+#include "teleop/daemon/exchange/fault_reason.hpp"
+#include "teleop/daemon/services/service_phase.hpp"
+#include "teleop/daemon/exchange/status_snapshot.hpp"
 
 namespace teleop::daemon {
 namespace {

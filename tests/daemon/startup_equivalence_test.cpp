@@ -18,9 +18,9 @@
 #include <vector>
 
 #include "teleop/control/config_names.hpp"
-#include "teleop/daemon/config_keys.hpp"
-#include "teleop/daemon/config_loader.hpp"
-#include "teleop/daemon/teleop_app.hpp"
+#include "teleop/daemon/config/config_keys.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
+#include "teleop/daemon/app/teleop_app.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -108,9 +108,9 @@ struct Key {
 
 /// The spellings of an enum table, in its order.
 template <typename E, std::size_t N>
-std::vector<std::string_view> spellings(const control::EnumNames<E, N>& table) {
+std::vector<std::string_view> spellings(const teleop::EnumNames<E, N>& table) {
   std::vector<std::string_view> out;
-  for (const control::EnumName<E>& entry : table) {
+  for (const teleop::EnumName<E>& entry : table) {
     out.push_back(entry.name);
   }
   return out;
@@ -118,7 +118,7 @@ std::vector<std::string_view> spellings(const control::EnumNames<E, N>& table) {
 
 /// The entry of `table` a choice `v` (an index) stands for.
 template <typename E, std::size_t N>
-E choice(const control::EnumNames<E, N>& table, double v) {
+E choice(const teleop::EnumNames<E, N>& table, double v) {
   return table.at(static_cast<std::size_t>(v)).value;
 }
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "teleop/daemon/config_loader.hpp"
-#include "teleop/daemon/teleop_app.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
+#include "teleop/daemon/app/teleop_app.hpp"
 #include "test_configs.hpp"
 
 namespace teleop::daemon {
@@ -37,7 +37,7 @@ TEST(StartupEquivalence, FixturesAndHaptics) {
     bool accepted;
     std::function<void(DaemonConfig&)> set;  // the same values on the parsed base
   };
-  const auto axis = [](control::Vector3 e, control::Vector3 t, double margin) {
+  const auto axis = [](teleop::Vector3 e, teleop::Vector3 t, double margin) {
     return [=](DaemonConfig& c) {
       c.fixtures.axis.mode = AxisMode::kConstrain;
       c.fixtures.axis.entry_m = e;
@@ -70,7 +70,7 @@ TEST(StartupEquivalence, FixturesAndHaptics) {
       {"fixtures: {regions: [{shape: box, min_m: [0.2, 0, 0], max_m: [0.1, 0.5, 0.5]}]}\n", false,
        region({RegionShape::kBox, {0.2, 0, 0}, {0.1, 0.5, 0.5}, 0.0})},
       {"fixtures: {regions: [{shape: sphere, centre_m: [0, 0, 1.5], radius_m: 0.1}]}\n", false,
-       region({RegionShape::kSphere, {0, 0, 1.5}, control::Vector3::Zero(), 0.1})},
+       region({RegionShape::kSphere, {0, 0, 1.5}, teleop::Vector3::Zero(), 0.1})},
       {"haptics: {max_force_n: 5}\n", false, [](DaemonConfig& c) { c.haptics.max_force_n = 5.0; }},
       {"haptics: {stiffness_n_per_m: 2000}\n", false,
        [](DaemonConfig& c) { c.haptics.stiffness_n_per_m = 2000.0; }},

@@ -1,6 +1,6 @@
 // The state machine's transitions (docs/operation.md), including the safety rules: edge-triggered
 // engagement, only an explicit reset leaves fault, a clutch held through a reset does not engage.
-#include "teleop/daemon/state_machine.hpp"
+#include "teleop/daemon/app/state_machine.hpp"
 
 #include <gtest/gtest.h>
 

@@ -8,8 +8,8 @@
 #include <random>
 #include <vector>
 
-#include "teleop/daemon/rt_loop.hpp"
-#include "teleop/daemon/timing_histogram.hpp"
+#include "teleop/daemon/loop/rt_loop.hpp"
+#include "teleop/daemon/loop/timing_histogram.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -13,8 +13,8 @@
 #include <utility>
 
 #include "fuzz_check.hpp"
-#include "teleop/daemon/config_keys.hpp"
-#include "teleop/daemon/config_loader.hpp"
+#include "teleop/daemon/config/config_keys.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
 
 namespace {
 

@@ -11,7 +11,7 @@
 #include <string_view>
 
 #include "fuzz_check.hpp"
-#include "teleop/daemon/control_protocol.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
 
 namespace {
 

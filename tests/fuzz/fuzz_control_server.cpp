@@ -25,7 +25,7 @@
 
 #include "fake_loop.hpp"
 #include "fuzz_check.hpp"
-#include "teleop/daemon/control_server.hpp"
+#include "teleop/daemon/services/control_server.hpp"
 
 namespace {
 

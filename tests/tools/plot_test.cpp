@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "teleop/daemon/recorder.hpp"
+#include "teleop/daemon/services/recorder.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -34,8 +34,8 @@ Cia402State decode_statusword(std::uint16_t statusword) noexcept {
 const char* cia402_state_name(Cia402State state) noexcept {
   // A value outside the enum reads as kUnknown; every name is a literal, so NUL-terminated.
   constexpr std::string_view kUnknownName =
-      control::to_name(kCia402StateNames, Cia402State::kUnknown);
-  return control::to_name(kCia402StateNames, state, kUnknownName).data();
+      teleop::to_name(kCia402StateNames, Cia402State::kUnknown);
+  return teleop::to_name(kCia402StateNames, state, kUnknownName).data();
 }
 
 std::uint16_t statusword::for_state(Cia402State state) noexcept {

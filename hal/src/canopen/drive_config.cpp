@@ -6,7 +6,7 @@
 #include <set>
 #include <sstream>
 
-#include "teleop/control/number_text.hpp"
+#include "teleop/core/number_text.hpp"
 #include "teleop/hal/canopen/errors.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
 
@@ -46,7 +46,7 @@ std::string drive_field(std::size_t i, const char* key) {
 }
 
 void bus_issues(const DriveSystemConfig& config, std::set<std::string>& bus_names,
-                std::vector<control::FieldIssue>& out) {
+                std::vector<teleop::FieldIssue>& out) {
   for (std::size_t i = 0; i < config.buses.size(); ++i) {
     const BusConfig& bus = config.buses[i];
     if (bus.name.empty() || !bus_names.insert(bus.name).second) {
@@ -89,7 +89,7 @@ void bus_issues(const DriveSystemConfig& config, std::set<std::string>& bus_name
 }
 
 void drive_issues(const DriveSystemConfig& config, const std::set<std::string>& bus_names,
-                  std::vector<control::FieldIssue>& out) {
+                  std::vector<teleop::FieldIssue>& out) {
   std::set<int> joints;
   std::set<std::pair<std::string, int>> nodes;
   const int n = static_cast<int>(config.drives.size());
@@ -145,7 +145,7 @@ void drive_issues(const DriveSystemConfig& config, const std::set<std::string>& 
   }
 }
 
-void timing_issues(const DriveSystemConfig& config, std::vector<control::FieldIssue>& out) {
+void timing_issues(const DriveSystemConfig& config, std::vector<teleop::FieldIssue>& out) {
   if (config.heartbeat_timeout_ms != 0 && config.drive_heartbeat_ms != 0 &&
       config.heartbeat_timeout_ms <= config.drive_heartbeat_ms) {
     out.push_back({"heartbeat_timeout_ms", "heartbeat_timeout_ms (" +
@@ -183,8 +183,8 @@ void timing_issues(const DriveSystemConfig& config, std::vector<control::FieldIs
 
 }  // namespace
 
-std::vector<control::FieldIssue> validate(const DriveSystemConfig& config) {
-  std::vector<control::FieldIssue> out;
+std::vector<teleop::FieldIssue> validate(const DriveSystemConfig& config) {
+  std::vector<teleop::FieldIssue> out;
   if (!(config.cycle_period_s >= 1e-4 && config.cycle_period_s <= 0.1)) {
     out.push_back(
         {"cycle_period_s", "cycle_period_s = " + teleop::format_number(config.cycle_period_s) +
@@ -208,9 +208,9 @@ std::vector<control::FieldIssue> validate(const DriveSystemConfig& config) {
 }
 
 void require_valid(const DriveSystemConfig& config) {
-  const std::vector<control::FieldIssue> issues = validate(config);
+  const std::vector<teleop::FieldIssue> issues = validate(config);
   if (!issues.empty()) {
-    throw DriveConfigError("drive config: " + control::describe(issues));
+    throw DriveConfigError("drive config: " + teleop::describe(issues));
   }
 }
 

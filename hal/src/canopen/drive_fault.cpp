@@ -3,7 +3,7 @@
 namespace teleop::hal::canopen {
 
 const char* fault_kind_name(FaultKind kind) noexcept {
-  return control::to_name(kFaultKindNames, kind, "unknown fault")
+  return teleop::to_name(kFaultKindNames, kind, "unknown fault")
       .data();  // a literal: NUL-terminated
 }
 

@@ -13,11 +13,11 @@ namespace teleop::hal::canopen {
 
 // The names are string literals, so each view's data() ends in a NUL.
 const char* service_phase_name(ServicePhase phase) noexcept {
-  return control::to_name(kServicePhaseNames, phase, "service").data();
+  return teleop::to_name(kServicePhaseNames, phase, "service").data();
 }
 
 const char* stop_outcome_name(StopOutcome outcome) noexcept {
-  return control::to_name(kStopOutcomeNames, outcome).data();
+  return teleop::to_name(kStopOutcomeNames, outcome).data();
 }
 
 bool fault_stops_service(const DriveFault& fault) noexcept {

@@ -11,9 +11,9 @@ constexpr std::uint32_t kBusErrorFlags =
     kCanErrAck | kCanErrRxOverflow | kCanErrTxOverflow | kCanErrTxTimeout | kCanErrBusError;
 }  // namespace
 
-control::JointVector CycleFeedback::joint_vector() const noexcept {
-  control::JointVector q = control::JointVector::Zero();
-  for (int j = 0; j < control::kSlaveJoints && j < joints; ++j) {
+teleop::JointVector CycleFeedback::joint_vector() const noexcept {
+  teleop::JointVector q = teleop::JointVector::Zero();
+  for (int j = 0; j < teleop::kSlaveJoints && j < joints; ++j) {
     q[j] = positions[static_cast<std::size_t>(j)];
   }
   return q;
@@ -391,8 +391,8 @@ int DriveSystem::write_commands(std::span<const double> joint_targets) noexcept 
   return m.pending_.count + m.pending_.overflow - before;
 }
 
-int DriveSystem::write_commands(const control::JointVector& joint_targets) noexcept {
-  return write_commands(std::span<const double>(joint_targets.data(), control::kSlaveJoints));
+int DriveSystem::write_commands(const teleop::JointVector& joint_targets) noexcept {
+  return write_commands(std::span<const double>(joint_targets.data(), teleop::kSlaveJoints));
 }
 
 void DriveSystem::request_quick_stop() noexcept {

@@ -1,6 +1,6 @@
 #include "teleop/hal/canopen/emcy.hpp"
 
-#include "teleop/control/enum_names.hpp"
+#include "teleop/core/enum_names.hpp"
 #include "teleop/hal/can/can_codec.hpp"
 
 namespace teleop::hal::canopen {
@@ -42,7 +42,7 @@ namespace {
 
 /// The EMCY codes named one by one (docs/reference.md#cia-301-emcy); others are named by their
 /// class (the high byte) below.
-constexpr control::EnumNames<std::uint16_t, 23> kEmcyCodeNames{{
+constexpr teleop::EnumNames<std::uint16_t, 23> kEmcyCodeNames{{
     {emcy_code::kErrorReset, "error reset or no error"},
     {emcy_code::kGeneric, "generic error"},
     {emcy_code::kOverCurrent, "continuous over-current"},
@@ -71,7 +71,7 @@ constexpr control::EnumNames<std::uint16_t, 23> kEmcyCodeNames{{
 }  // namespace
 
 const char* emcy_code_name(std::uint16_t code) noexcept {
-  const std::string_view name = control::to_name(kEmcyCodeNames, code, {});
+  const std::string_view name = teleop::to_name(kEmcyCodeNames, code, {});
   if (!name.empty()) {
     return name.data();  // a literal: NUL-terminated
   }

@@ -3,7 +3,7 @@
 namespace teleop::hal::canopen {
 
 const char* nmt_state_name(NmtState state) noexcept {
-  return control::to_name(kNmtStateNames, state).data();  // a literal: NUL-terminated
+  return teleop::to_name(kNmtStateNames, state).data();  // a literal: NUL-terminated
 }
 
 }  // namespace teleop::hal::canopen

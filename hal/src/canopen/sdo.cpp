@@ -1,6 +1,6 @@
 #include "teleop/hal/canopen/sdo.hpp"
 
-#include "teleop/control/enum_names.hpp"
+#include "teleop/core/enum_names.hpp"
 #include "teleop/hal/can/can_codec.hpp"
 
 namespace teleop::hal::canopen {
@@ -8,7 +8,7 @@ namespace teleop::hal::canopen {
 namespace {
 
 /// Abort codes and their texts (docs/reference.md#cia-301-sdo-expedited-transfer).
-constexpr control::EnumNames<std::uint32_t, 26> kSdoAbortMessages{{
+constexpr teleop::EnumNames<std::uint32_t, 26> kSdoAbortMessages{{
     {sdo_abort::kToggleBit, "toggle bit not alternated"},
     {sdo_abort::kTimeout, "SDO protocol timed out (no reply from the node)"},
     {sdo_abort::kBadCommand, "client/server command specifier not valid or unknown"},
@@ -41,7 +41,7 @@ constexpr control::EnumNames<std::uint32_t, 26> kSdoAbortMessages{{
 }  // namespace
 
 const char* sdo_abort_message(std::uint32_t code) noexcept {
-  return control::to_name(kSdoAbortMessages, code, "unknown abort code").data();  // a literal
+  return teleop::to_name(kSdoAbortMessages, code, "unknown abort code").data();  // a literal
 }
 
 SdoMessage decode_sdo(const CanFrame& frame) noexcept {

@@ -4,7 +4,7 @@
 #include <string>
 #include <system_error>
 
-#include "teleop/control/number_text.hpp"
+#include "teleop/core/number_text.hpp"
 #include "teleop/hal/master/master_error.hpp"
 
 namespace teleop::hal {
@@ -12,11 +12,11 @@ namespace teleop::hal {
 GeneratedMaster::GeneratedMaster(Clock& clock, double rate_hz, double stale_age_ms,
                                  ProducerDrive drive)
     : clock_(clock), period_ns_(0), drive_(drive), channel_(stale_age_ns_from_ms(stale_age_ms)) {
-  const std::vector<control::FieldIssue> issues = validate(rate_hz, stale_age_ms);
+  const std::vector<teleop::FieldIssue> issues = validate(rate_hz, stale_age_ms);
   if (!issues.empty()) {
-    std::vector<control::FieldIssue> named;
-    control::append_prefixed(named, "master.", issues);
-    throw MasterError(control::describe(named));
+    std::vector<teleop::FieldIssue> named;
+    teleop::append_prefixed(named, "master.", issues);
+    throw MasterError(teleop::describe(named));
   }
   period_ns_ = static_cast<TimeNs>(std::llround(1e9 / rate_hz));
   auto* sim = dynamic_cast<SimClock*>(&clock_);
@@ -30,8 +30,8 @@ GeneratedMaster::GeneratedMaster(Clock& clock, double rate_hz, double stale_age_
   }
 }
 
-std::vector<control::FieldIssue> GeneratedMaster::validate(double rate_hz, double stale_age_ms) {
-  std::vector<control::FieldIssue> out;
+std::vector<teleop::FieldIssue> GeneratedMaster::validate(double rate_hz, double stale_age_ms) {
+  std::vector<teleop::FieldIssue> out;
   if (!std::isfinite(rate_hz) || rate_hz <= 0.0 || rate_hz > 100000.0) {
     out.push_back({"rate_hz", "'" + teleop::format_number(rate_hz) +
                                   "' is not allowed; allowed: > 0 and <= 100000 Hz (the Omni runs "
@@ -117,7 +117,7 @@ MasterSample GeneratedMaster::latest(TimeNs now_ns) const noexcept {
   return channel_.read(now_ns);
 }
 
-void GeneratedMaster::set_force(const control::Vector3& force_n) noexcept {
+void GeneratedMaster::set_force(const teleop::Vector3& force_n) noexcept {
   if (!force_n.allFinite()) {
     non_finite_forces_.fetch_add(1, std::memory_order_relaxed);
   }
@@ -144,7 +144,7 @@ void GeneratedMaster::record_forces(std::size_t capacity) {
   forces_not_recorded_.store(0, std::memory_order_relaxed);
 }
 
-control::Vector3 GeneratedMaster::commanded_force() const noexcept {
+teleop::Vector3 GeneratedMaster::commanded_force() const noexcept {
   const Vec3Array f = force_.current();
   return {f[0], f[1], f[2]};
 }

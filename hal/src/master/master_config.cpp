@@ -4,28 +4,28 @@
 namespace teleop::hal {
 
 std::optional<MasterBackend> parse_master_backend(std::string_view text) noexcept {
-  return control::from_name(kMasterBackendNames, text);
+  return teleop::from_name(kMasterBackendNames, text);
 }
 std::optional<MockScenario> parse_mock_scenario(std::string_view text) noexcept {
-  return control::from_name(kMockScenarioNames, text);
+  return teleop::from_name(kMockScenarioNames, text);
 }
 std::optional<ProducerDrive> parse_producer_drive(std::string_view text) noexcept {
-  return control::from_name(kProducerDriveNames, text);
+  return teleop::from_name(kProducerDriveNames, text);
 }
 std::optional<MockFaultKind> parse_mock_fault_kind(std::string_view text) noexcept {
-  return control::from_name(kMockFaultKindNames, text);
+  return teleop::from_name(kMockFaultKindNames, text);
 }
 std::string_view to_string(MasterBackend backend) noexcept {
-  return control::to_name(kMasterBackendNames, backend, "?");
+  return teleop::to_name(kMasterBackendNames, backend, "?");
 }
 std::string_view to_string(MockScenario scenario) noexcept {
-  return control::to_name(kMockScenarioNames, scenario, "?");
+  return teleop::to_name(kMockScenarioNames, scenario, "?");
 }
 std::string_view to_string(ProducerDrive drive) noexcept {
-  return control::to_name(kProducerDriveNames, drive, "?");
+  return teleop::to_name(kProducerDriveNames, drive, "?");
 }
 std::string_view to_string(MockFaultKind kind) noexcept {
-  return control::to_name(kMockFaultKindNames, kind, "?");
+  return teleop::to_name(kMockFaultKindNames, kind, "?");
 }
 
 }  // namespace teleop::hal

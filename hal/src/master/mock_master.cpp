@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string>
 
-#include "teleop/control/number_text.hpp"
+#include "teleop/core/number_text.hpp"
 #include "teleop/hal/master/master_error.hpp"
 
 namespace teleop::hal {
@@ -25,7 +25,7 @@ class Rules {
                                              "' is not allowed; allowed: " + allowed});
     }
   }
-  std::vector<control::FieldIssue> issues;
+  std::vector<teleop::FieldIssue> issues;
 };
 
 bool finite_nonneg(double v) {
@@ -33,13 +33,13 @@ bool finite_nonneg(double v) {
 }
 
 /// The noise-free scenario (see MockMaster::reference).
-void scenario_reference(const MockMasterConfig& m, double t_s, control::Vector3& position_m,
-                        control::Vector3& velocity_mps) noexcept {
+void scenario_reference(const MockMasterConfig& m, double t_s, teleop::Vector3& position_m,
+                        teleop::Vector3& velocity_mps) noexcept {
   const double w = kTwoPi * m.frequency_hz;
   const double s = std::sin(w * t_s);
   const double c = std::cos(w * t_s);
-  control::Vector3 d = control::Vector3::Zero();
-  control::Vector3 v = control::Vector3::Zero();
+  teleop::Vector3 d = teleop::Vector3::Zero();
+  teleop::Vector3 v = teleop::Vector3::Zero();
   switch (m.scenario) {
     case MockScenario::kHold:
       break;
@@ -86,8 +86,8 @@ const char* motion_field(MockScenario scenario) {
 }
 
 /// The whole motion must stay inside the Omni's reach, or joint angles would be meaningless.
-void check_reach(const MockMasterConfig& m, std::vector<control::FieldIssue>& out) {
-  const control::OmniKinematics model(m.geometry);
+void check_reach(const MockMasterConfig& m, std::vector<teleop::FieldIssue>& out) {
+  const teleop::hal::OmniKinematics model(m.geometry);
   double span_s = 1.0;
   if (m.frequency_hz > 0.0) {
     span_s = std::max(span_s, 1.0 / m.frequency_hz);
@@ -98,8 +98,8 @@ void check_reach(const MockMasterConfig& m, std::vector<control::FieldIssue>& ou
   constexpr int kChecks = 720;
   for (int i = 0; i <= kChecks; ++i) {
     const double t = span_s * i / kChecks;
-    control::Vector3 p;
-    control::Vector3 v;
+    teleop::Vector3 p;
+    teleop::Vector3 v;
     scenario_reference(m, t, p, v);
     if (!model.inverse_position(p).reachable) {
       const Eigen::IOFormat fmt(6, Eigen::DontAlignCols, ", ", ", ", "", "", "(", ")");
@@ -117,7 +117,7 @@ void check_reach(const MockMasterConfig& m, std::vector<control::FieldIssue>& ou
 
 }  // namespace
 
-std::vector<control::FieldIssue> MockMaster::validate(const MasterConfig& config) {
+std::vector<teleop::FieldIssue> MockMaster::validate(const MasterConfig& config) {
   Rules r;
   r.issues = GeneratedMaster::validate(config.rate_hz, config.stale_age_ms);
   const MockMasterConfig& m = config.mock;
@@ -129,7 +129,7 @@ std::vector<control::FieldIssue> MockMaster::validate(const MasterConfig& config
             ">= 0 [m]");
   r.require(finite_nonneg(m.height_frequency_hz), "height_frequency_hz", m.height_frequency_hz,
             ">= 0 [Hz]");
-  const control::Quaternion q(m.orientation_wxyz[0], m.orientation_wxyz[1], m.orientation_wxyz[2],
+  const teleop::Quaternion q(m.orientation_wxyz[0], m.orientation_wxyz[1], m.orientation_wxyz[2],
                               m.orientation_wxyz[3]);
   r.require(q.coeffs().allFinite() && q.norm() > 1e-6, "orientation_wxyz", q.norm(),
             "a non-zero finite quaternion (w, x, y, z)");
@@ -168,11 +168,11 @@ namespace {
 
 /// `config` when MockMaster::validate() finds nothing; throws MasterError naming every issue.
 const MasterConfig& validated(const MasterConfig& config) {
-  const std::vector<control::FieldIssue> issues = MockMaster::validate(config);
+  const std::vector<teleop::FieldIssue> issues = MockMaster::validate(config);
   if (!issues.empty()) {
-    std::vector<control::FieldIssue> named;
-    control::append_prefixed(named, "master.", issues);
-    throw MasterError(control::describe(named));
+    std::vector<teleop::FieldIssue> named;
+    teleop::append_prefixed(named, "master.", issues);
+    throw MasterError(teleop::describe(named));
   }
   return config;
 }
@@ -183,9 +183,9 @@ MockMaster::MockMaster(const MasterConfig& config, Clock& clock)
     : GeneratedMaster(clock, validated(config).rate_hz, config.stale_age_ms, config.mock.drive),
       config_(config.mock),
       model_(config.mock.geometry),
-      orientation_(control::Matrix3::Identity()),
+      orientation_(teleop::Matrix3::Identity()),
       rng_(config.mock.tremor.seed) {
-  orientation_ = control::Quaternion(config_.orientation_wxyz[0], config_.orientation_wxyz[1],
+  orientation_ = teleop::Quaternion(config_.orientation_wxyz[0], config_.orientation_wxyz[1],
                                      config_.orientation_wxyz[2], config_.orientation_wxyz[3])
                      .normalized()
                      .toRotationMatrix();
@@ -219,8 +219,8 @@ void MockMaster::on_start() {
   buttons_ = 0;
 }
 
-void MockMaster::reference(double t_s, control::Vector3& position_m,
-                           control::Vector3& velocity_mps) const noexcept {
+void MockMaster::reference(double t_s, teleop::Vector3& position_m,
+                           teleop::Vector3& velocity_mps) const noexcept {
   scenario_reference(config_, t_s, position_m, velocity_mps);
 }
 
@@ -229,7 +229,7 @@ bool MockMaster::produce(TimeNs t_ns, TimeNs stamp_ns, MasterSample& out) noexce
   bool nan = false;
   const MockFault* device_error = nullptr;
   bool uncalibrated = false;
-  control::Vector3 jump = control::Vector3::Zero();
+  teleop::Vector3 jump = teleop::Vector3::Zero();
   for (const MockFault& f : config_.faults) {
     if (t < f.t_s) {
       continue;
@@ -262,8 +262,8 @@ bool MockMaster::produce(TimeNs t_ns, TimeNs stamp_ns, MasterSample& out) noexce
     buttons_ = config_.buttons[next_button_].buttons;
     ++next_button_;
   }
-  control::Vector3 p;
-  control::Vector3 v;
+  teleop::Vector3 p;
+  teleop::Vector3 v;
   reference(t, p, v);
   for (const TremorComponent& c : config_.tremor.components) {
     const double w = kTwoPi * c.frequency_hz;
@@ -276,15 +276,15 @@ bool MockMaster::produce(TimeNs t_ns, TimeNs stamp_ns, MasterSample& out) noexce
     const double nx = normal_(rng_);
     const double ny = normal_(rng_);
     const double nz = normal_(rng_);
-    p += sigma * control::Vector3(nx, ny, nz);
+    p += sigma * teleop::Vector3(nx, ny, nz);
   }
   p += jump;
-  const control::Vector3 q = model_.inverse_position(p).joints_rad;
-  const control::Vector3 g = model_.gimbal_for_orientation(q, orientation_);
+  const teleop::Vector3 q = model_.inverse_position(p).joints_rad;
+  const teleop::Vector3 g = model_.gimbal_for_orientation(q, orientation_);
   out.timestamp_ns = stamp_ns;
   out.set_position(p);
   out.set_velocity(v);
-  out.set_orientation(control::Quaternion(orientation_));
+  out.set_orientation(teleop::Quaternion(orientation_));
   out.joint_angles_rad = {q.x(), q.y(), q.z()};
   out.gimbal_angles_rad = {g.x(), g.y(), g.z()};
   out.buttons = buttons_;

@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include "teleop/control/number_text.hpp"
+#include "teleop/core/number_text.hpp"
 #include "teleop/hal/master/master_error.hpp"
 #include "teleop/hal/master/replay_master.hpp"
 
@@ -254,9 +254,9 @@ std::vector<ReplayRow> parse_replay_csv(std::string_view text, const std::string
                   "); allowed: at most " +
                   replay_figure(static_cast<double>(kReplayMaxSpanNs) * 1e-9) + " s (24 h)");
     }
-    row.position_m = control::Vector3(v[kX], v[kY], v[kZ]);
+    row.position_m = teleop::Vector3(v[kX], v[kY], v[kZ]);
     if (column[kQw] >= 0) {
-      const control::Quaternion q(v[kQw], v[kQx], v[kQy], v[kQz]);
+      const teleop::Quaternion q(v[kQw], v[kQx], v[kQy], v[kQz]);
       const double norm = q.norm();
       if (norm < kReplayMinQuaternionNorm || norm > kReplayMaxQuaternionNorm) {
         fail_at(source, line_no, static_cast<std::size_t>(column[kQw]), "qw..qz",

@@ -38,7 +38,7 @@ void ReplayMaster::open() {
   std::vector<Prepared> prepared(rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i) {
     Prepared& p = prepared[i];
-    p.velocity_mps = control::Vector3::Zero();
+    p.velocity_mps = teleop::Vector3::Zero();
     if (i > 0) {
       const double dt = static_cast<double>(rows[i].t_ns - rows[i - 1].t_ns) * 1e-9;
       p.velocity_mps = (rows[i].position_m - rows[i - 1].position_m) / dt;

@@ -163,7 +163,7 @@ class OpenHapticsMaster final : public MasterDevice {
     return channel_.read(now_ns);
   }
 
-  void set_force(const control::Vector3& force_n) noexcept override {
+  void set_force(const teleop::Vector3& force_n) noexcept override {
     if (config_.force_enabled) {
       (void)force_.command(force_n, clock_.now_ns());
     }
@@ -204,7 +204,7 @@ class OpenHapticsMaster final : public MasterDevice {
       if (continuous > 0.0) {
         continuous_force_n_ = continuous;
       }
-      const control::Vector3 size((ws[3] - ws[0]) * kMmToM, (ws[4] - ws[1]) * kMmToM,
+      const teleop::Vector3 size((ws[3] - ws[0]) * kMmToM, (ws[4] - ws[1]) * kMmToM,
                                   (ws[5] - ws[2]) * kMmToM);
       if (size.minCoeff() > 0.0) {
         info_.workspace_m = size;
@@ -303,13 +303,13 @@ class OpenHapticsMaster final : public MasterDevice {
     s.sequence = ++sequence_;
     s.position_m = {pos[0] * kMmToM, pos[1] * kMmToM, pos[2] * kMmToM};
     s.velocity_mps = {vel[0] * kMmToM, vel[1] * kMmToM, vel[2] * kMmToM};
-    control::Matrix3 rot;  // HD_CURRENT_TRANSFORM is column-major: element (r, c) at [4c + r]
+    teleop::Matrix3 rot;  // HD_CURRENT_TRANSFORM is column-major: element (r, c) at [4c + r]
     for (std::size_t c = 0; c < 3; ++c) {
       for (std::size_t r = 0; r < 3; ++r) {
         rot(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = xf[4 * c + r];
       }
     }
-    s.set_orientation(control::Quaternion(rot).normalized());
+    s.set_orientation(teleop::Quaternion(rot).normalized());
     s.joint_angles_rad = {joints[0], joints[1], joints[2] - joints[1]};  // j3 relative to j2
     s.gimbal_angles_rad = {gimbal[0], gimbal[1], gimbal[2]};
     s.buttons = static_cast<std::uint32_t>(buttons) &

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "teleop/daemon/control_protocol.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -2,7 +2,7 @@
 // length: each line is either accepted with the expected fields or refused with its own message,
 // and nothing but ControlProtocolError ever leaves the parser (an escaping nlohmann exception
 // aborted the daemon).
-#include "teleop/daemon/control_protocol.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
 
 #include <gtest/gtest.h>
 

@@ -11,7 +11,7 @@
 
 #include "control_client.hpp"
 #include "fake_loop.hpp"
-#include "teleop/daemon/control_server.hpp"
+#include "teleop/daemon/services/control_server.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -19,7 +19,7 @@
 
 #include "control_test_support.hpp"
 #include "fake_loop.hpp"
-#include "teleop/daemon/recorder.hpp"
+#include "teleop/daemon/services/recorder.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -1,6 +1,6 @@
 // ControlServer against a fake loop end: round trips, acknowledgements, bad requests, many
 // clients, socket permissions.
-#include "teleop/daemon/control_server.hpp"
+#include "teleop/daemon/services/control_server.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -17,7 +17,7 @@
 
 #include "control_client.hpp"
 #include "fake_loop.hpp"
-#include "teleop/daemon/recorder.hpp"
+#include "teleop/daemon/services/recorder.hpp"
 
 namespace teleop::daemon {
 namespace {

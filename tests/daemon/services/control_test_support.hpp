@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "control_client.hpp"
-#include "teleop/daemon/control_server.hpp"
+#include "teleop/daemon/services/control_server.hpp"
 
 namespace teleop::test {
 

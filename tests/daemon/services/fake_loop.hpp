@@ -8,9 +8,9 @@
 #include <mutex>
 #include <thread>
 
-#include "teleop/daemon/command_channel.hpp"
-#include "teleop/daemon/control_command.hpp"
-#include "teleop/daemon/status_snapshot.hpp"
+#include "teleop/daemon/exchange/command_channel.hpp"
+#include "teleop/daemon/exchange/control_command.hpp"
+#include "teleop/daemon/exchange/status_snapshot.hpp"
 #include "teleop/hal/core/seqlock.hpp"
 
 namespace teleop::daemon {

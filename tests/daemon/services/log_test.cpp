@@ -9,10 +9,10 @@
 
 #include "alloc_counter.hpp"
 #include "log_capture_sink.hpp"
-#include "teleop/daemon/config_error.hpp"
-#include "teleop/daemon/event_queue.hpp"
-#include "teleop/daemon/log_rate_limiter.hpp"
-#include "teleop/daemon/log_service.hpp"
+#include "teleop/daemon/config/config_error.hpp"
+#include "teleop/daemon/exchange/event_queue.hpp"
+#include "teleop/daemon/services/log_rate_limiter.hpp"
+#include "teleop/daemon/services/log_service.hpp"
 
 namespace teleop::daemon {
 namespace {

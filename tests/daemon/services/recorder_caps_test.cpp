@@ -9,7 +9,7 @@
 #include <thread>
 
 #include "recorder_helpers.hpp"
-#include "teleop/daemon/recorder.hpp"
+#include "teleop/daemon/services/recorder.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "teleop/daemon/recorder.hpp"
-#include "teleop/daemon/telemetry_record.hpp"
+#include "teleop/daemon/services/recorder.hpp"
+#include "teleop/daemon/exchange/telemetry_record.hpp"
 
 namespace teleop::daemon::recorder_test {
 

@@ -1,6 +1,6 @@
 // Recorder: CSV header and rows, no drops at 1 kHz, drops counted when overwhelmed, no allocation
 // on the loop side, start/stop errors.
-#include "teleop/daemon/recorder.hpp"
+#include "teleop/daemon/services/recorder.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -16,7 +16,7 @@
 
 #include "alloc_counter.hpp"
 #include "recorder_helpers.hpp"
-#include "teleop/daemon/telemetry_csv.hpp"
+#include "teleop/daemon/services/telemetry_csv.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -11,10 +11,10 @@
 
 #include "../app_rig.hpp"
 #include "notify_socket.hpp"
-#include "teleop/daemon/rt_setup.hpp"
-#include "teleop/daemon/service_phase.hpp"
-#include "teleop/daemon/service_supervision.hpp"
-#include "teleop/daemon/systemd_watchdog.hpp"
+#include "teleop/daemon/loop/rt_setup.hpp"
+#include "teleop/daemon/services/service_phase.hpp"
+#include "teleop/daemon/services/service_supervision.hpp"
+#include "teleop/daemon/services/systemd_watchdog.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -1,5 +1,5 @@
 // SystemdNotifier and WatchdogSupervisor against a real NOTIFY_SOCKET.
-#include "teleop/daemon/systemd_notifier.hpp"
+#include "teleop/daemon/services/systemd_notifier.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "notify_socket.hpp"
-#include "teleop/daemon/systemd_watchdog.hpp"
+#include "teleop/daemon/services/systemd_watchdog.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -15,8 +15,8 @@
 
 #include "fake_loop.hpp"
 #include "recorder_helpers.hpp"
-#include "teleop/daemon/control_server.hpp"
-#include "teleop/daemon/recorder.hpp"
+#include "teleop/daemon/services/control_server.hpp"
+#include "teleop/daemon/services/recorder.hpp"
 
 namespace teleop::daemon {
 namespace {

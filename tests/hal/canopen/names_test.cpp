@@ -1,4 +1,4 @@
-// The name tables of the drive layer (control::EnumNames): every enumerator has a name of its own,
+// The name tables of the drive layer (teleop::EnumNames): every enumerator has a name of its own,
 // the name function returns the table's name, and the name reads back as the same value.
 #include <gtest/gtest.h>
 
@@ -16,15 +16,15 @@ namespace {
 
 /// Checks `table` and `name_of` over the enumerators `values`, which must be all of them.
 template <typename E, std::size_t N, typename NameOf>
-void expect_round_trip(const teleop::control::EnumNames<E, N>& table, const std::vector<E>& values,
+void expect_round_trip(const teleop::EnumNames<E, N>& table, const std::vector<E>& values,
                        NameOf name_of) {
   EXPECT_EQ(values.size(), N) << "one entry per enumerator";
   std::set<std::string> seen;
   for (const E v : values) {
     const char* name = name_of(v);
     ASSERT_NE(name, nullptr);
-    EXPECT_EQ(std::string(name), teleop::control::to_name(table, v, "<missing>"));
-    EXPECT_EQ(teleop::control::from_name(table, name), v) << name;
+    EXPECT_EQ(std::string(name), teleop::to_name(table, v, "<missing>"));
+    EXPECT_EQ(teleop::from_name(table, name), v) << name;
     EXPECT_TRUE(seen.insert(name).second) << "two enumerators named " << name;
   }
 }

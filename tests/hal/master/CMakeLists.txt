@@ -1,6 +1,6 @@
-# Master HAL tests (issue 4) and the Omni kinematic model (issue 3, control/).
+# Master HAL tests and the Omni kinematic model (hal/master).
 teleop_add_test(NAME omni_kinematics_test SOURCES omni_kinematics_test.cpp
-                DEPS teleop_control LABELS unit ALLOC_COUNTER)
+                DEPS teleop_hal_master LABELS unit ALLOC_COUNTER)
 
 teleop_add_test(NAME master_seqlock_test SOURCES master_seqlock_test.cpp
                 DEPS teleop_hal_master LABELS unit TIMEOUT 120)

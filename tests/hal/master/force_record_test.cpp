@@ -20,7 +20,7 @@
 
 namespace {
 
-using teleop::control::Vector3;
+using teleop::Vector3;
 using teleop::hal::MasterConfig;
 using teleop::hal::MasterError;
 using teleop::hal::MasterForce;

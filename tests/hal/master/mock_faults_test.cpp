@@ -8,7 +8,7 @@
 
 namespace {
 
-using teleop::control::Vector3;
+using teleop::Vector3;
 using teleop::hal::MasterConfig;
 using teleop::hal::MasterStatus;
 using teleop::hal::MockFault;

@@ -7,12 +7,12 @@
 #include <numbers>
 
 #include "mock_helpers.hpp"
-#include "teleop/control/omni_kinematics.hpp"
+#include "teleop/hal/master/omni_kinematics.hpp"
 
 namespace {
 
-using teleop::control::OmniKinematics;
-using teleop::control::Vector3;
+using teleop::hal::OmniKinematics;
+using teleop::Vector3;
 using teleop::hal::MasterConfig;
 using teleop::hal::MasterSample;
 using teleop::hal::MockScenario;

@@ -11,7 +11,7 @@
 //     relative to the base) and position.
 //   * WPI-AIM/ros_geomagic issue #3 (2023-06-05): a Touch whose arm encoders read 0, with its
 //     gimbal angles (from the driver's joint_states) and the quaternion of HD_CURRENT_TRANSFORM.
-#include "teleop/control/omni_kinematics.hpp"
+#include "teleop/hal/master/omni_kinematics.hpp"
 
 #include <gtest/gtest.h>
 
@@ -27,11 +27,11 @@
 
 namespace {
 
-using teleop::control::Matrix3;
-using teleop::control::OmniGeometry;
-using teleop::control::OmniKinematics;
-using teleop::control::Quaternion;
-using teleop::control::Vector3;
+using teleop::Matrix3;
+using teleop::hal::OmniGeometry;
+using teleop::hal::OmniKinematics;
+using teleop::Quaternion;
+using teleop::Vector3;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kLinkM = 0.13335;  // 5.25 in

@@ -21,7 +21,7 @@
 namespace {
 
 namespace sb = teleop::test::hd_standin;
-using teleop::control::Vector3;
+using teleop::Vector3;
 using teleop::hal::MasterConfig;
 using teleop::hal::MasterError;
 using teleop::hal::MasterSample;

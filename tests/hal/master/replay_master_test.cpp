@@ -15,12 +15,12 @@
 #include <string>
 
 #include "mock_helpers.hpp"
-#include "teleop/control/omni_kinematics.hpp"
+#include "teleop/hal/master/omni_kinematics.hpp"
 #include "teleop/hal/master/master_error.hpp"
 
 namespace {
 
-using teleop::control::Vector3;
+using teleop::Vector3;
 using teleop::hal::MasterConfig;
 using teleop::hal::MasterError;
 using teleop::hal::MasterSample;
@@ -106,7 +106,7 @@ TEST(ReplayMaster, RoundTripOfAMockRecording) {
   replay.open();
   ASSERT_EQ(replay.rows().size(), recorded.size());
   replay.start();
-  const teleop::control::OmniKinematics model;
+  const teleop::hal::OmniKinematics model;
   for (std::size_t i = 0; i < recorded.size(); ++i) {
     clock.set_ns(7 * kMs + static_cast<TimeNs>(i) * kMs);
     replay.step_to(clock.now_ns());

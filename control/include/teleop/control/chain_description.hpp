@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "teleop/control/types.hpp"
+#include "teleop/core/types.hpp"
 
 namespace teleop::control {
 

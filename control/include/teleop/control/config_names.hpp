@@ -7,7 +7,7 @@
 #include <string_view>
 
 #include "teleop/control/chain_description.hpp"
-#include "teleop/control/enum_names.hpp"
+#include "teleop/core/enum_names.hpp"
 #include "teleop/control/teleop_controller.hpp"
 #include "teleop/control/vector_filter.hpp"
 

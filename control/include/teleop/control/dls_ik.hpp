@@ -5,8 +5,8 @@
 // (Nakamura & Hanafusa):  lambda^2 = lambda_max^2 (1 - w / w0)^2  for w < w0, else 0 (plain J^-1).
 #include <vector>
 
-#include "teleop/control/field_issue.hpp"
-#include "teleop/control/types.hpp"
+#include "teleop/core/field_issue.hpp"
+#include "teleop/core/types.hpp"
 
 namespace teleop::control {
 

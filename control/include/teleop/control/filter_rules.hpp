@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "teleop/control/field_issue.hpp"
+#include "teleop/core/field_issue.hpp"
 
 namespace teleop::control {
 

@@ -13,9 +13,9 @@
 #include <limits>
 #include <vector>
 
-#include "teleop/control/enum_names.hpp"
-#include "teleop/control/field_issue.hpp"
-#include "teleop/control/types.hpp"
+#include "teleop/core/enum_names.hpp"
+#include "teleop/core/field_issue.hpp"
+#include "teleop/core/types.hpp"
 
 namespace teleop::control {
 

@@ -8,8 +8,8 @@
 // allocation-free.
 #include <vector>
 
-#include "teleop/control/field_issue.hpp"
-#include "teleop/control/types.hpp"
+#include "teleop/core/field_issue.hpp"
+#include "teleop/core/types.hpp"
 
 namespace teleop::control {
 

@@ -2,7 +2,7 @@
 // Joint-space limits applied to every increment: velocity limits and the per-cycle maximum
 // increment scale the whole step (direction kept), then position limits clamp each joint so that no
 // joint is ever commanded past its limit.
-#include "teleop/control/types.hpp"
+#include "teleop/core/types.hpp"
 
 namespace teleop::control {
 

@@ -11,9 +11,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "teleop/control/field_issue.hpp"
+#include "teleop/core/field_issue.hpp"
 #include "teleop/control/master_speed_monitor.hpp"
-#include "teleop/control/types.hpp"
+#include "teleop/core/types.hpp"
 
 namespace teleop::control {
 

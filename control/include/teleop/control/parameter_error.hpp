@@ -1,7 +1,7 @@
 #pragma once
 // Typed exception of the control library: a constructor or validate() was given a parameter that
 // breaks its rules (the message names the field, the value and what is allowed).
-#include "teleop/control/error.hpp"
+#include "teleop/core/error.hpp"
 
 namespace teleop::control {
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "teleop/control/chain_description.hpp"
-#include "teleop/control/types.hpp"
+#include "teleop/core/types.hpp"
 
 namespace teleop::control {
 

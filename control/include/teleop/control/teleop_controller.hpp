@@ -10,7 +10,7 @@
 
 #include "teleop/control/chain_description.hpp"
 #include "teleop/control/dls_ik.hpp"
-#include "teleop/control/field_issue.hpp"
+#include "teleop/core/field_issue.hpp"
 #include "teleop/control/fixtures.hpp"
 #include "teleop/control/joint_limits.hpp"
 #include "teleop/control/latency_compensation.hpp"
@@ -18,7 +18,7 @@
 #include "teleop/control/priority_ik.hpp"
 #include "teleop/control/serial_chain.hpp"
 #include "teleop/control/tip_speed_limiter.hpp"
-#include "teleop/control/types.hpp"
+#include "teleop/core/types.hpp"
 #include "teleop/control/vector_filter.hpp"
 
 namespace teleop::control {

@@ -5,9 +5,9 @@
 // kMaxIterations + 1 times.
 #include <vector>
 
-#include "teleop/control/field_issue.hpp"
+#include "teleop/core/field_issue.hpp"
 #include "teleop/control/serial_chain.hpp"
-#include "teleop/control/types.hpp"
+#include "teleop/core/types.hpp"
 
 namespace teleop::control {
 

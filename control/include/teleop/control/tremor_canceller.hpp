@@ -42,7 +42,7 @@
 #include <utility>
 #include <vector>
 
-#include "teleop/control/field_issue.hpp"
+#include "teleop/core/field_issue.hpp"
 #include "teleop/control/motion_tracker.hpp"
 
 namespace teleop::control {

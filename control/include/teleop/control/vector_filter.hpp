@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "teleop/control/butterworth_filter.hpp"
-#include "teleop/control/field_issue.hpp"
+#include "teleop/core/field_issue.hpp"
 #include "teleop/control/moving_average_filter.hpp"
 #include "teleop/control/one_euro_filter.hpp"
 #include "teleop/control/tremor_canceller.hpp"

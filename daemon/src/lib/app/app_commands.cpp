@@ -2,8 +2,8 @@
 // cannot wait behind anything), then the command in flight; each command is answered with what it
 // really became: an engage after this cycle's clutch step, a fault reset once the reset has run
 // (teleop_app.cpp). RT-safe: no allocation, no lock, no log (events go to the EventQueue).
-#include "teleop/daemon/control_protocol.hpp"
-#include "teleop/daemon/teleop_app.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
+#include "teleop/daemon/app/teleop_app.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "drive_fault_policy.hpp"
-#include "teleop/daemon/control_protocol.hpp"
-#include "teleop/daemon/teleop_app.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
+#include "teleop/daemon/app/teleop_app.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -272,7 +272,7 @@ void TeleopApp::identify_latency(hal::TimeNs now_ns) noexcept {
   if (latency_.take_report_edge()) {
     const LatencyStatus& l = latency_.report();
     events_.emit(EventCode::kLatencyIdentified, Severity::kInfo, now_ns,
-                 control::to_name(kLatencyModeNames, l.mode, "?"), l.identified_s * 1e3,
+                 teleop::to_name(kLatencyModeNames, l.mode, "?"), l.identified_s * 1e3,
                  l.compensated_s * 1e3, l.excitation_s);
   }
   sent_prev_ = command_;

@@ -1,7 +1,7 @@
 // TeleopApp, real-time part: the fixtures' run-time changes (teleopctl fixture ...), their
 // contact events, and the force rendered to the master each cycle (docs/fixtures.md). Nothing
 // here allocates, locks, logs or blocks.
-#include "teleop/daemon/teleop_app.hpp"
+#include "teleop/daemon/app/teleop_app.hpp"
 
 namespace teleop::daemon {
 
@@ -64,7 +64,7 @@ const char* TeleopApp::change_fixtures(const FixtureChange& change, hal::TimeNs 
     result = CommandResult::kInvalidValue;
     return "fixture not usable (not finite, or degenerate)";
   }
-  const control::Vector3 tip = controller_->chain().forward(controller_->command()).translation();
+  const teleop::Vector3 tip = controller_->chain().forward(controller_->command()).translation();
   if (trial.violation(tip) > next.tolerance_m) {
     return "the tip is inside that fixture; move it out first";
   }
@@ -79,7 +79,7 @@ const char* TeleopApp::change_fixtures(const FixtureChange& change, hal::TimeNs 
 void TeleopApp::zero_force() noexcept {
   haptics_.zero();
   last_force_ = control::HapticOutput{};
-  master_->set_force(control::Vector3::Zero());
+  master_->set_force(teleop::Vector3::Zero());
 }
 
 // Step 5b: the force for the master from the slave's deviation from the hand's demand, mapped
@@ -154,7 +154,7 @@ void TeleopApp::publish_fixture_config() noexcept {
 // journal.
 void TeleopApp::update_fixtures(hal::TimeNs now_ns) noexcept {
   const control::FixtureSet& set = controller_->fixtures();
-  const control::Vector3 tip = last_output_.commanded_pose.position;
+  const teleop::Vector3 tip = last_output_.commanded_pose.position;
   const control::FixtureMetrics m = set.metrics(tip);
   FixtureStatus& f = snapshot_.fixtures;
   f.axis_distance_m = m.axis_distance_m;

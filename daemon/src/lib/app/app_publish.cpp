@@ -2,7 +2,7 @@
 #include <cmath>
 #include <limits>
 
-#include "teleop/daemon/teleop_app.hpp"
+#include "teleop/daemon/app/teleop_app.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -69,7 +69,7 @@ void TeleopApp::publish(const CycleInfo& info, const hal::MasterSample& sample,
               s.state == hal::canopen::Cia402State::kFaultReactionActive || !s.heartbeat_ok;
     copy_fixed_text(d.state, hal::canopen::cia402_state_name(s.state));
     d.position = fb.positions.at(ju);
-    d.command = j < control::kSlaveJoints ? command_(j) : 0.0;
+    d.command = j < teleop::kSlaveJoints ? command_(j) : 0.0;
   }
   if (info.cycle % kStatsEvery == 0) {
     for (std::size_t b = 0; b < snapshot_.bus_count; ++b) {
@@ -104,17 +104,17 @@ void TeleopApp::record(const CycleInfo& info, const hal::MasterSample& sample,
   // The master position the controller's filter gave this cycle (StepOutput), NaN in a cycle the
   // controller did not step (not operational, or holding through a stale gap).
   if (stepped_this_cycle_) {
-    const control::Vector3& f = last_output_.master_filtered;
+    const teleop::Vector3& f = last_output_.master_filtered;
     r.master_filt_m = {f.x(), f.y(), f.z()};
   } else {
     r.master_filt_m = {kNan, kNan, kNan};
   }
-  const control::Vector3& c = last_output_.commanded_pose.position;
+  const teleop::Vector3& c = last_output_.commanded_pose.position;
   r.slave_cmd_m = {c.x(), c.y(), c.z()};
   r.slave_meas_m = {measured_tip_.x(), measured_tip_.y(), measured_tip_.z()};
-  const control::Vector3& e = last_output_.error_master;
+  const teleop::Vector3& e = last_output_.error_master;
   r.error_m = {e.x(), e.y(), e.z()};
-  static_assert(kTelemetryJoints == control::kSlaveJoints, "one telemetry column per joint");
+  static_assert(kTelemetryJoints == teleop::kSlaveJoints, "one telemetry column per joint");
   for (int j = 0; j < kTelemetryJoints; ++j) {
     r.joint_cmd.at(static_cast<std::size_t>(j)) = command_(j);
     r.joint_meas.at(static_cast<std::size_t>(j)) = measured_(j);
@@ -130,9 +130,9 @@ void TeleopApp::record(const CycleInfo& info, const hal::MasterSample& sample,
   r.tip_limit_joint = limit_column(tip_limit_.status());
   r.orientation_limit_joint = limit_column(orientation_limit_.status());
   if (sm_.following() && stepped_this_cycle_) {
-    const control::Vector3& ref = last_output_.reference_position;
-    const control::Vector3& hand = last_output_.hand_reference_position;
-    const control::Vector3& demand = last_output_.predicted_reference_position;
+    const teleop::Vector3& ref = last_output_.reference_position;
+    const teleop::Vector3& hand = last_output_.hand_reference_position;
+    const teleop::Vector3& demand = last_output_.predicted_reference_position;
     r.slave_ref_m = {ref.x(), ref.y(), ref.z()};
     r.hand_ref_m = {hand.x(), hand.y(), hand.z()};
     r.demand_ref_m = {demand.x(), demand.y(), demand.z()};

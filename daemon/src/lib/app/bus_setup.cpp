@@ -1,4 +1,4 @@
-#include "teleop/daemon/bus_setup.hpp"
+#include "teleop/daemon/app/bus_setup.hpp"
 
 namespace teleop::daemon {
 

@@ -1,6 +1,6 @@
 // The clutch: button level or toggle, a one-shot remote engage, remote disengage, a disengage
 // latched over a held button.
-#include "teleop/daemon/clutch.hpp"
+#include "teleop/daemon/app/clutch.hpp"
 
 namespace teleop::daemon {
 

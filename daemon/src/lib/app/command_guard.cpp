@@ -1,5 +1,5 @@
 // The command guard: finiteness and limits (one tolerance), joint error, tracking error.
-#include "teleop/daemon/command_guard.hpp"
+#include "teleop/daemon/app/command_guard.hpp"
 
 namespace teleop::daemon {
 
@@ -8,8 +8,8 @@ CommandGuard::CommandGuard(const control::JointLimits& limits, const SafetyConfi
       max_joint_error_(safety.max_joint_error_rad),
       max_tracking_error_m_(safety.max_tracking_error_m) {}
 
-GuardVerdict CommandGuard::check(const control::JointVector& candidate,
-                                 const control::JointVector& measured, double tracking_error_m,
+GuardVerdict CommandGuard::check(const teleop::JointVector& candidate,
+                                 const teleop::JointVector& measured, double tracking_error_m,
                                  bool following) const noexcept {
   GuardVerdict v;
   if (!control::within_position_limits(limits_, candidate)) {

@@ -1,5 +1,5 @@
 // DaemonRunner: teleopd's process wiring (see daemon_runner.hpp).
-#include "teleop/daemon/daemon_runner.hpp"
+#include "teleop/daemon/app/daemon_runner.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -13,16 +13,16 @@
 #include <thread>
 #include <utility>
 
-#include "teleop/daemon/control_server.hpp"
-#include "teleop/daemon/log_service.hpp"
-#include "teleop/daemon/recorder.hpp"
-#include "teleop/daemon/rt_setup.hpp"
-#include "teleop/daemon/service_phase.hpp"
-#include "teleop/daemon/service_supervision.hpp"
-#include "teleop/daemon/stop_signals.hpp"
-#include "teleop/daemon/systemd_notifier.hpp"
-#include "teleop/daemon/systemd_watchdog.hpp"
-#include "teleop/daemon/teleop_app.hpp"
+#include "teleop/daemon/services/control_server.hpp"
+#include "teleop/daemon/services/log_service.hpp"
+#include "teleop/daemon/services/recorder.hpp"
+#include "teleop/daemon/loop/rt_setup.hpp"
+#include "teleop/daemon/services/service_phase.hpp"
+#include "teleop/daemon/services/service_supervision.hpp"
+#include "teleop/daemon/loop/stop_signals.hpp"
+#include "teleop/daemon/services/systemd_notifier.hpp"
+#include "teleop/daemon/services/systemd_watchdog.hpp"
+#include "teleop/daemon/app/teleop_app.hpp"
 #include "teleop/hal/core/clock.hpp"
 
 namespace teleop::daemon {
@@ -63,7 +63,7 @@ void print_run_summary(const TeleopApp& app, const DaemonConfig& cfg, std::ostre
                 "compensated %.2f ms (mode %s, configured %.2f ms)\n",
                 l.identified_s * 1e3, l.identified_valid ? "" : " (not valid)", l.residual_rms,
                 l.excitation_s, l.compensated_s * 1e3,
-                std::string(control::to_name(kLatencyModeNames, l.mode)).c_str(),
+                std::string(teleop::to_name(kLatencyModeNames, l.mode)).c_str(),
                 l.configured_s * 1e3);
   os << line;
   std::snprintf(line, sizeof(line),
@@ -108,7 +108,7 @@ void print_run_summary(const TeleopApp& app, const DaemonConfig& cfg, std::ostre
       "summary: fixtures: axis %s, %u regions; in contact %llu cycles, guard acted in "
       "%llu; force %s: max %.3f N (clamp %.2f N, %llu cycles at it), passivity "
       "controller acted in %llu cycles, energy min %.3g mJ\n",
-      std::string(control::to_name(control::kAxisModeNames, f.axis.mode)).c_str(),
+      std::string(teleop::to_name(control::kAxisModeNames, f.axis.mode)).c_str(),
       static_cast<unsigned>(f.region_count), static_cast<unsigned long long>(f.contact_cycles),
       static_cast<unsigned long long>(f.guarded_cycles), h.enabled ? "on" : "off", h.max_force_n,
       cfg.haptics.max_force_n, static_cast<unsigned long long>(h.clamped_cycles),

@@ -1,8 +1,8 @@
 #pragma once
 // How the daemon answers a drive-layer fault (cycle step 3): the fault reason it enters (or none,
 // for warnings the next cycle recovers from) and the event it logs. RT-safe, noexcept.
-#include "teleop/daemon/event_queue.hpp"
-#include "teleop/daemon/fault_reason.hpp"
+#include "teleop/daemon/exchange/event_queue.hpp"
+#include "teleop/daemon/exchange/fault_reason.hpp"
 #include "teleop/hal/canopen/drive_fault.hpp"
 
 namespace teleop::daemon {

@@ -1,22 +1,7 @@
 // TaskLimitReporter and the limit texts (ik_limit_report.hpp).
-#include "teleop/daemon/ik_limit_report.hpp"
+#include "teleop/daemon/app/ik_limit_report.hpp"
 
 namespace teleop::daemon {
-
-std::string_view limit_kind_text(bool upper, bool position) noexcept {
-  if (position) {
-    return upper ? "upper position limit" : "lower position limit";
-  }
-  return upper ? "velocity limit (moving up)" : "velocity limit (moving down)";
-}
-
-std::string limit_cause_text(const TaskLimitStatus& s) {
-  if (s.joint < 0) {
-    return {};
-  }
-  return "joint " + std::to_string(s.joint + 1) + " at its " +
-         std::string(limit_kind_text(s.upper, s.position));
-}
 
 bool TaskLimitReporter::update(const control::TaskOutcome& outcome, bool following,
                                hal::TimeNs now_ns) noexcept {

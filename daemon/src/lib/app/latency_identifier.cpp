@@ -1,5 +1,5 @@
 // LatencyIdentifier: the online servo-latency estimate and the latency the controller uses.
-#include "teleop/daemon/latency_identifier.hpp"
+#include "teleop/daemon/app/latency_identifier.hpp"
 
 #include <cmath>
 #include <limits>
@@ -28,12 +28,12 @@ LatencyIdentifier::LatencyIdentifier(const LatencyCompensationSection& section, 
   report_.compensated_s = section.mode == LatencyMode::kOff ? 0.0 : report_.configured_s;
 }
 
-double LatencyIdentifier::update(const control::JointVector& sent, bool have_sent,
-                                 const control::JointVector& measured) noexcept {
+double LatencyIdentifier::update(const teleop::JointVector& sent, bool have_sent,
+                                 const teleop::JointVector& measured) noexcept {
   if (have_sent) {
     estimator_.update(sent, measured);
   } else {
-    estimator_.update(control::JointVector::Constant(std::numeric_limits<double>::quiet_NaN()),
+    estimator_.update(teleop::JointVector::Constant(std::numeric_limits<double>::quiet_NaN()),
                       measured);
   }
   if (++cycles_since_estimate_ < kEstimateEveryCycles) {

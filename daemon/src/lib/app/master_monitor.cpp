@@ -1,6 +1,6 @@
 // The master monitor: status, staleness, finiteness, position jump, orientation step, and the
 // windowed speed and angular speed of each sample.
-#include "teleop/daemon/master_monitor.hpp"
+#include "teleop/daemon/app/master_monitor.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,7 +17,7 @@ MasterMonitor::MasterMonitor(const MasterSection& master, const SafetyConfig& sa
       angular_(static_cast<std::int64_t>(safety.master_speed_window_ms * 1e6),
                safety.max_master_angular_speed_rad_s) {}
 
-bool MasterMonitor::turned_too_far(const control::Quaternion& q, hal::TimeNs t_ns,
+bool MasterMonitor::turned_too_far(const teleop::Quaternion& q, hal::TimeNs t_ns,
                                    hal::TimeNs now_ns) noexcept {
   orientation_step_rad_ =
       control::MasterAngularSpeedMonitor::rotation_between(last_orientation_, q).norm();
@@ -46,8 +46,8 @@ MasterVerdict MasterMonitor::evaluate(const hal::MasterSample& sample,
     case hal::MasterStatus::kOk:
       break;
   }
-  const control::Vector3 p = sample.position();
-  const control::Quaternion q = sample.orientation();
+  const teleop::Vector3 p = sample.position();
+  const teleop::Quaternion q = sample.orientation();
   if (!p.allFinite() || !q.coeffs().allFinite() || !(std::abs(q.norm() - 1.0) <= kUnitTolerance)) {
     have_last_ = false;
     speed_.reset();

@@ -1,12 +1,12 @@
-#include "teleop/daemon/state_machine.hpp"
+#include "teleop/daemon/app/state_machine.hpp"
 
-#include "teleop/control/enum_names.hpp"
+#include "teleop/core/enum_names.hpp"
 
 namespace teleop::daemon {
 
 namespace {
 
-constexpr control::EnumNames<FaultReason, 21> kFaultReasonNames{{
+constexpr teleop::EnumNames<FaultReason, 21> kFaultReasonNames{{
     {FaultReason::kNone, "none"},
     {FaultReason::kMasterStale, "master stale"},
     {FaultReason::kMasterInvalid, "master sample not finite"},
@@ -33,7 +33,7 @@ constexpr control::EnumNames<FaultReason, 21> kFaultReasonNames{{
 }  // namespace
 
 std::string_view to_string(FaultReason reason) noexcept {
-  return control::to_name(kFaultReasonNames, reason);
+  return teleop::to_name(kFaultReasonNames, reason);
 }
 
 Transition StateMachine::go(DaemonState to, FaultReason reason) noexcept {

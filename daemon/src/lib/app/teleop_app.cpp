@@ -1,5 +1,5 @@
 // TeleopApp: construction, start-up, the run loop with fault reset, and shutdown (non-RT parts).
-#include "teleop/daemon/teleop_app.hpp"
+#include "teleop/daemon/app/teleop_app.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,8 +8,8 @@
 #include <string>
 #include <string_view>
 
-#include "teleop/daemon/control_protocol.hpp"
-#include "teleop/daemon/controller_setup.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
+#include "teleop/daemon/config/controller_setup.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
 #include "teleop/hal/master/master_factory.hpp"
 
@@ -183,7 +183,7 @@ void TeleopApp::begin_taking_commands() noexcept {
 
 void TeleopApp::hold_drive_targets() noexcept {
   const auto positions = rt_drives().commanded_positions();
-  for (int j = 0; j < control::kSlaveJoints; ++j) {
+  for (int j = 0; j < teleop::kSlaveJoints; ++j) {
     command_(j) = positions[static_cast<std::size_t>(j)];
   }
   controller_->reset(command_);  // the next engagement re-anchors

@@ -1,5 +1,5 @@
 // Tracking statistics: command and measured error against the reference, and the measured bound.
-#include "teleop/daemon/tracking_monitor.hpp"
+#include "teleop/daemon/app/tracking_monitor.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -29,13 +29,13 @@ double TrackingStats::hand_measured_rms() const noexcept {
 }
 
 TrackingCheck TrackingMonitor::follow(const control::StepOutput& out,
-                                      const control::Vector3& measured_tip) noexcept {
+                                      const teleop::Vector3& measured_tip) noexcept {
   if (out.flags.held || !out.reference_position.allFinite() ||
       !out.hand_reference_position.allFinite() || !out.shaped_reference_position.allFinite()) {
     gap();
     return {};
   }
-  const control::Vector3& commanded = out.commanded_pose.position;
+  const teleop::Vector3& commanded = out.commanded_pose.position;
   const double ec = (commanded - out.shaped_reference_position).norm();
   const double hc = (commanded - out.hand_reference_position).norm();
   ++stats_.samples;

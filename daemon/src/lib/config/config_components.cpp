@@ -13,7 +13,7 @@
 #include "teleop/control/master_angular_speed_monitor.hpp"
 #include "teleop/control/master_speed_monitor.hpp"
 #include "teleop/control/teleop_controller.hpp"
-#include "teleop/daemon/controller_setup.hpp"
+#include "teleop/daemon/config/controller_setup.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
 #include "teleop/hal/master/generated_master.hpp"
 #include "teleop/hal/master/master_error.hpp"
@@ -153,15 +153,15 @@ void validate_controller(ConfigContext& ctx, const YAML::Node& root, const Daemo
   };
   add_filter_renames(table, "master");
   add_filter_renames(table, "slave");
-  const std::vector<control::FieldIssue> issues =
+  const std::vector<teleop::FieldIssue> issues =
       control::validate(cfg.slave.robot, make_controller_config(cfg));
-  for (const control::FieldIssue& issue : issues) {
+  for (const teleop::FieldIssue& issue : issues) {
     report(ctx, root, rename(issue.field, table, "mapping"), issue.message);
   }
 }
 
 /// A generated master's `drive` against the clock it will run on: sim_clock needs --sim-time.
-void check_producer_drive(std::vector<control::FieldIssue>& issues, const std::string& field,
+void check_producer_drive(std::vector<teleop::FieldIssue>& issues, const std::string& field,
                           hal::ProducerDrive drive, const LoadOptions& options) {
   if (drive == hal::ProducerDrive::kSimClock && !options.sim_time) {
     issues.push_back(
@@ -178,7 +178,7 @@ void check_producer_drive(std::vector<control::FieldIssue>& issues, const std::s
 void validate_master(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg,
                      const LoadOptions& options) {
   const hal::MasterConfig& m = cfg.master.hal;
-  std::vector<control::FieldIssue> issues;
+  std::vector<teleop::FieldIssue> issues;
   switch (m.backend) {
     case hal::MasterBackend::kMock:
       issues = hal::MockMaster::validate(m);
@@ -199,7 +199,7 @@ void validate_master(ConfigContext& ctx, const YAML::Node& root, const DaemonCon
       }
       break;  // the device's own checks run when it is opened
   }
-  for (const control::FieldIssue& issue : issues) {
+  for (const teleop::FieldIssue& issue : issues) {
     report(ctx, root, "master." + issue.field, issue.message);
   }
 }
@@ -210,7 +210,7 @@ void validate_speed_monitor(ConfigContext& ctx, const YAML::Node& root, const Da
       {"window_ns", "safety.master_speed_window_ms", false},
       {"limit_m_s", "safety.max_master_speed_m_s", false},
   };
-  for (const control::FieldIssue& issue : control::MasterSpeedMonitor::validate(
+  for (const teleop::FieldIssue& issue : control::MasterSpeedMonitor::validate(
            static_cast<std::int64_t>(cfg.safety.master_speed_window_ms * 1e6),
            cfg.safety.max_master_speed_m_s)) {
     report(ctx, root, rename(issue.field, table, "safety"), issue.message);
@@ -219,7 +219,7 @@ void validate_speed_monitor(ConfigContext& ctx, const YAML::Node& root, const Da
       {"window_ns", "safety.master_speed_window_ms", false},
       {"limit_rad_s", "safety.max_master_angular_speed_rad_s", false},
   };
-  for (const control::FieldIssue& issue : control::MasterAngularSpeedMonitor::validate(
+  for (const teleop::FieldIssue& issue : control::MasterAngularSpeedMonitor::validate(
            static_cast<std::int64_t>(cfg.safety.master_speed_window_ms * 1e6),
            cfg.safety.max_master_angular_speed_rad_s)) {
     report(ctx, root, rename(issue.field, angular, "safety"), issue.message);
@@ -230,7 +230,7 @@ void validate_speed_monitor(ConfigContext& ctx, const YAML::Node& root, const Da
 /// period (from loop.rate_hz), the per-bus budget ceiling (a fraction of budget_ceiling_percent)
 /// and the position limits (from the robot's joint limits, reported at the drive).
 void validate_drive_system(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
-  for (const control::FieldIssue& issue : hal::canopen::validate(cfg.can.system)) {
+  for (const teleop::FieldIssue& issue : hal::canopen::validate(cfg.can.system)) {
     std::string key = issue.field == "cycle_period_s" ? "loop.rate_hz" : "can." + issue.field;
     auto ends_with = [&](const std::string& tail) {
       return key.size() >= tail.size() &&

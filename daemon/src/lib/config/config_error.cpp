@@ -1,4 +1,4 @@
-#include "teleop/daemon/config_error.hpp"
+#include "teleop/daemon/config/config_error.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -9,7 +9,7 @@
 #include "config_sections.hpp"
 #include "teleop/control/fixtures.hpp"
 #include "teleop/control/haptic_renderer.hpp"
-#include "teleop/daemon/controller_setup.hpp"
+#include "teleop/daemon/config/controller_setup.hpp"
 
 namespace teleop::daemon::detail {
 namespace {
@@ -18,12 +18,12 @@ std::string index_path(const std::string& base, std::size_t i) {
   return base + "[" + std::to_string(i) + "]";
 }
 
-bool read_vector3(MapReader& r, const char* key, control::Vector3& out, bool required) {
+bool read_vector3(MapReader& r, const char* key, teleop::Vector3& out, bool required) {
   std::array<double, 3> v{out.x(), out.y(), out.z()};
   if (!r.read(key, v, {}, required)) {
     return false;
   }
-  out = control::Vector3(v[0], v[1], v[2]);
+  out = teleop::Vector3(v[0], v[1], v[2]);
   return true;
 }
 
@@ -71,7 +71,7 @@ void parse_region(MapReader& r, control::FixtureRegion& out) {
       own = &keys;
     }
   }
-  const std::string name(control::to_name(control::kRegionShapeNames, shape));
+  const std::string name(teleop::to_name(control::kRegionShapeNames, shape));
   const std::string allowed =
       "allowed for a " + name + ": shape, " + own->first + ", " + own->second;
   const YAML::Node& node = r.node();
@@ -83,7 +83,7 @@ void parse_region(MapReader& r, control::FixtureRegion& out) {
       if (node.IsMap() && node[key].IsDefined()) {
         std::string message = "'" + std::string(key) + "' is not a key of a " + name;
         message += " region (it is one of a ";
-        message += control::to_name(control::kRegionShapeNames, keys.shape);
+        message += teleop::to_name(control::kRegionShapeNames, keys.shape);
         message += "); ";
         message += allowed;
         r.ctx().error(r.child(key), r.path_of(key), message);
@@ -101,7 +101,7 @@ void parse_axis(MapReader& r, control::InsertionAxis& out) {
     if (needs_points && !r.has(key)) {
       r.ctx().error(r.node(), r.path_of(key),
                     "required key is missing: mode '" +
-                        std::string(control::to_name(control::kAxisModeNames, out.mode)) +
+                        std::string(teleop::to_name(control::kAxisModeNames, out.mode)) +
                         "' needs entry_m and target_m (or mode: off)");
     }
   }
@@ -164,12 +164,12 @@ void validate_fixture_components(ConfigContext& ctx, const YAML::Node& root,
                                  const DaemonConfig& cfg) {
   const auto& lo = cfg.slave.workspace_min_m;
   const auto& hi = cfg.slave.workspace_max_m;
-  for (const control::FieldIssue& issue :
-       control::validate(cfg.fixtures, control::Vector3(lo[0], lo[1], lo[2]),
-                         control::Vector3(hi[0], hi[1], hi[2]))) {
+  for (const teleop::FieldIssue& issue :
+       control::validate(cfg.fixtures, teleop::Vector3(lo[0], lo[1], lo[2]),
+                         teleop::Vector3(hi[0], hi[1], hi[2]))) {
     report_at_key(ctx, root, "fixtures." + issue.field, issue.message, true);
   }
-  for (const control::FieldIssue& issue :
+  for (const teleop::FieldIssue& issue :
        control::validate(cfg.haptics, haptic_device_limits(cfg))) {
     // The device's own figures come from the backend, its period from the loop rate.
     std::string key = "haptics." + issue.field;

@@ -4,8 +4,8 @@
 #include <string>
 #include <string_view>
 
-#include "teleop/control/number_text.hpp"
-#include "teleop/daemon/config_keys.hpp"
+#include "teleop/core/number_text.hpp"
+#include "teleop/daemon/config/config_keys.hpp"
 
 namespace teleop::daemon {
 

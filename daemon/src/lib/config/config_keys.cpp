@@ -1,11 +1,11 @@
 // The table of every teleopd.yaml key (config_keys.hpp). docs/configuration.md's key tables carry
 // the same default, allowed and meaning texts (tests/daemon/config_keys_test.cpp compares them).
-#include "teleop/daemon/config_keys.hpp"
+#include "teleop/daemon/config/config_keys.hpp"
 
 #include <array>
 #include <limits>
 
-#include "teleop/daemon/control_protocol.hpp"
+#include "teleop/daemon/config/scale_range.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -1,6 +1,6 @@
 // Loading: bounded file -> one YAML document (config_yaml.cpp) -> sections -> cross-field
 // validation.
-#include "teleop/daemon/config_loader.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
 
 #include <filesystem>
 #include <vector>

@@ -12,9 +12,9 @@
 #include <utility>
 #include <vector>
 
-#include "teleop/control/enum_names.hpp"
-#include "teleop/daemon/config_error.hpp"
-#include "teleop/daemon/config_keys.hpp"
+#include "teleop/core/enum_names.hpp"
+#include "teleop/daemon/config/config_error.hpp"
+#include "teleop/daemon/config/config_keys.hpp"
 
 namespace teleop::daemon::detail {
 
@@ -72,7 +72,7 @@ class MapReader {
   ConfigContext& ctx() noexcept { return ctx_; }
 
   /// Reads a number when present; checks the range (when none is given: the key's range in the key
-  /// table, teleop/daemon/config_keys.hpp). Returns false on a problem (already recorded).
+  /// table, teleop/daemon/config/config_keys.hpp). Returns false on a problem (already recorded).
   bool read(const char* key, double& out, const Range& range = {}, bool required = false);
   /// Reads an integer when present; checks the range.
   bool read(const char* key, int& out, const Range& range = {}, bool required = false);
@@ -90,7 +90,7 @@ class MapReader {
 
   /// Reads one of the spellings of `names` when present.
   template <typename E, std::size_t N>
-  bool read_enum(const char* key, E& out, const control::EnumNames<E, N>& names,
+  bool read_enum(const char* key, E& out, const teleop::EnumNames<E, N>& names,
                  bool required = false) {
     std::string text;
     if (!read(key, text, required)) {
@@ -99,12 +99,12 @@ class MapReader {
     if (!has(key)) {
       return true;
     }
-    if (const std::optional<E> value = control::from_name(names, text)) {
+    if (const std::optional<E> value = teleop::from_name(names, text)) {
       out = *value;
       return true;
     }
     ctx_.error(child(key), path_of(key),
-               "'" + text + "' is not allowed; allowed: " + control::joined_names(names));
+               "'" + text + "' is not allowed; allowed: " + teleop::joined_names(names));
     return false;
   }
 

@@ -26,12 +26,12 @@ std::string index_path(const std::string& base, std::size_t i) {
   return base + "[" + std::to_string(i) + "]";
 }
 
-bool read_vector3(MapReader& r, const char* key, control::Vector3& out, const Range& range = {}) {
+bool read_vector3(MapReader& r, const char* key, teleop::Vector3& out, const Range& range = {}) {
   std::array<double, 3> v{out.x(), out.y(), out.z()};
   if (!r.read(key, v, range)) {
     return false;
   }
-  out = control::Vector3(v[0], v[1], v[2]);
+  out = teleop::Vector3(v[0], v[1], v[2]);
   return true;
 }
 
@@ -113,9 +113,9 @@ void parse_master(MapReader& r, MasterSection& out) {
   r.read("stale_fault_ms", out.stale_fault_ms);
   r.read("jump_threshold_m", out.jump_threshold_m);
   r.read("orientation_jump_rad", out.orientation_jump_rad);
-  control::Vector3 gimbal_offset_deg = control::Vector3::Zero();
+  teleop::Vector3 gimbal_offset_deg = teleop::Vector3::Zero();
   if (read_vector3(r, "gimbal_offset_deg", gimbal_offset_deg)) {
-    const control::Vector3 rad = gimbal_offset_deg * (std::numbers::pi / 180.0);
+    const teleop::Vector3 rad = gimbal_offset_deg * (std::numbers::pi / 180.0);
     m.mock.geometry.gimbal_offset_rad = rad;
     m.replay.geometry.gimbal_offset_rad = rad;
   }

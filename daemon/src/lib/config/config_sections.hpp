@@ -5,8 +5,8 @@
 #include <string>
 
 #include "config_reader.hpp"
-#include "teleop/daemon/config.hpp"
-#include "teleop/daemon/config_loader.hpp"
+#include "teleop/daemon/config/config.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
 
 namespace teleop::daemon::detail {
 

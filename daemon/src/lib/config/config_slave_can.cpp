@@ -6,7 +6,7 @@
 
 #include "config_sections.hpp"
 #include "teleop/control/config_names.hpp"
-#include "teleop/daemon/config_loader.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
 
 namespace teleop::daemon::detail {
 namespace {
@@ -48,7 +48,7 @@ std::string resolve_robot_file(const std::string& file, const std::string& base_
 namespace {
 
 /// Reads an optional rigid transform {xyz_m: [x,y,z], rpy_rad: [roll,pitch,yaw]} (URDF order).
-void parse_transform(MapReader& parent, const char* key, control::Isometry3& out) {
+void parse_transform(MapReader& parent, const char* key, teleop::Isometry3& out) {
   if (!parent.has(key)) {
     return;
   }
@@ -58,15 +58,15 @@ void parse_transform(MapReader& parent, const char* key, control::Isometry3& out
   t.read("xyz_m", p, between(-5.0, 5.0));
   t.read("rpy_rad", rpy, between(-7.0, 7.0));
   t.finish();
-  out = control::transform_from_xyz_rpy(control::Vector3(p[0], p[1], p[2]),
-                                        control::Vector3(rpy[0], rpy[1], rpy[2]));
+  out = control::transform_from_xyz_rpy(teleop::Vector3(p[0], p[1], p[2]),
+                                        teleop::Vector3(rpy[0], rpy[1], rpy[2]));
 }
 
 }  // namespace
 
 void parse_robot(MapReader& r, control::ChainDescription& out) {
   r.read("name", out.name, true);
-  static constexpr control::EnumNames<int, 1> kConventions{{{0, "standard_dh"}}};
+  static constexpr teleop::EnumNames<int, 1> kConventions{{{0, "standard_dh"}}};
   int convention = 0;
   r.read_enum("convention", convention, kConventions);
   parse_transform(r, "base", out.base);
@@ -92,7 +92,7 @@ void parse_robot(MapReader& r, control::ChainDescription& out) {
     }
     out.joints.push_back(jc);
   }
-  if (!joints.empty() && joints.size() != static_cast<std::size_t>(control::kSlaveJoints)) {
+  if (!joints.empty() && joints.size() != static_cast<std::size_t>(teleop::kSlaveJoints)) {
     r.ctx().error(r.child("joints"), r.path_of("joints"),
                   "a list of " + std::to_string(joints.size()) +
                       " joints; allowed: exactly 6 (the slave is a 6-DOF arm)");

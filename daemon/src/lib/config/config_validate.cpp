@@ -4,7 +4,7 @@
 #include <set>
 
 #include "config_sections.hpp"
-#include "teleop/control/number_text.hpp"
+#include "teleop/core/number_text.hpp"
 #include "teleop/control/parameter_error.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
 
@@ -40,7 +40,7 @@ void validate_drives(ConfigContext& ctx, const YAML::Node& root, const DaemonCon
   const auto& sys = cfg.can.system;
   const YAML::Node drives_node = at(root, {"can", "drives"});
   const YAML::Node buses_node = at(root, {"can", "buses"});
-  if (sys.drives.size() != static_cast<std::size_t>(control::kSlaveJoints)) {
+  if (sys.drives.size() != static_cast<std::size_t>(teleop::kSlaveJoints)) {
     ctx.error(drives_node, "can.drives",
               "a list of " + std::to_string(sys.drives.size()) +
                   " drives; allowed: exactly 6, one per joint of the slave");

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "config_reader.hpp"
-#include "teleop/daemon/config_loader.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
 
 namespace teleop::daemon::detail {
 namespace {

@@ -1,4 +1,4 @@
-#include "teleop/daemon/rt_loop.hpp"
+#include "teleop/daemon/loop/rt_loop.hpp"
 
 namespace teleop::daemon {
 namespace {

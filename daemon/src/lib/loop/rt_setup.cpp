@@ -1,4 +1,4 @@
-#include "teleop/daemon/rt_setup.hpp"
+#include "teleop/daemon/loop/rt_setup.hpp"
 
 #include <pthread.h>
 #include <sched.h>

@@ -1,5 +1,5 @@
 // Signal handling of teleopd (docs/operation.md, "Signals").
-#include "teleop/daemon/stop_signals.hpp"
+#include "teleop/daemon/loop/stop_signals.hpp"
 
 #include <signal.h>
 #include <spdlog/spdlog.h>

@@ -1,4 +1,4 @@
-#include "teleop/daemon/timing_histogram.hpp"
+#include "teleop/daemon/loop/timing_histogram.hpp"
 
 #include <cmath>
 

@@ -9,10 +9,10 @@
 #include <string_view>
 #include <vector>
 
-#include "teleop/control/enum_names.hpp"
+#include "teleop/core/enum_names.hpp"
 #include "teleop/control/fixtures.hpp"
-#include "teleop/control/number_text.hpp"
-#include "teleop/daemon/config_keys.hpp"
+#include "teleop/core/number_text.hpp"
+#include "teleop/daemon/config/config_keys.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -20,7 +20,7 @@ namespace {
 using nlohmann::json;
 
 /// Names of the fixture-clear "what" values.
-constexpr control::EnumNames<FixtureChangeKind, 3> kClearNames{{
+constexpr teleop::EnumNames<FixtureChangeKind, 3> kClearNames{{
     {FixtureChangeKind::kClearAxis, "axis"},
     {FixtureChangeKind::kClearRegions, "regions"},
     {FixtureChangeKind::kClearAll, "all"},
@@ -127,7 +127,7 @@ std::array<double, 3> read_point(const json& request, const char* key, const Key
 /// One spelling of `names` at `key`.
 template <typename E, std::size_t N>
 std::optional<E> read_name(const json& request, const char* key,
-                           const control::EnumNames<E, N>& names, const char* what) {
+                           const teleop::EnumNames<E, N>& names, const char* what) {
   const json* v = find(request, key);
   if (v == nullptr) {
     if (what != nullptr) {
@@ -137,13 +137,13 @@ std::optional<E> read_name(const json& request, const char* key,
   }
   if (!v->is_string()) {
     throw ControlProtocolError(std::string("\"") + key + "\" must be a string, one of " +
-                               control::joined_names(names));
+                               teleop::joined_names(names));
   }
   const auto& text = v->get_ref<const std::string&>();
-  const std::optional<E> value = control::from_name(names, text);
+  const std::optional<E> value = teleop::from_name(names, text);
   if (!value) {
     throw ControlProtocolError(std::string("unknown ") + key + " \"" + printable_text(text, 64) +
-                               "\"; allowed: " + control::joined_names(names));
+                               "\"; allowed: " + teleop::joined_names(names));
   }
   return value;
 }
@@ -209,7 +209,7 @@ void parse_region(const json& request, FixtureChange& out) {
       keys = k;
     }
   }
-  const std::string name(control::to_name(control::kRegionShapeNames, r.shape));
+  const std::string name(teleop::to_name(control::kRegionShapeNames, r.shape));
   check_keys(request, command_name::kFixtureRegion, {"shape", keys.first, keys.second},
              " with shape " + name);
   const std::string yaml = "fixtures.regions[i].";
@@ -241,7 +241,7 @@ json point_json(const std::array<double, 3>& p) {
 }
 
 json region_json(const RegionSpec& r) {
-  json out = {{"shape", std::string(control::to_name(control::kRegionShapeNames, r.shape))}};
+  json out = {{"shape", std::string(teleop::to_name(control::kRegionShapeNames, r.shape))}};
   switch (r.shape) {
     case control::RegionShape::kSphere:
       out["centre_m"] = point_json(r.a);
@@ -294,7 +294,7 @@ json fixtures_to_json(const FixtureStatus& f) {
     contact = f.region_contact;
   }
   return {{"axis",
-           {{"mode", std::string(control::to_name(control::kAxisModeNames, a.mode))},
+           {{"mode", std::string(teleop::to_name(control::kAxisModeNames, a.mode))},
             {"entry_m", point_json(a.entry_m)},
             {"target_m", point_json(a.target_m)},
             {"guide_factor", a.guide_factor},
@@ -338,8 +338,8 @@ std::string fixture_change_problem(const FixtureChange& change,
   }
   const auto& lo = workspace_min_m;
   const auto& hi = workspace_max_m;
-  const std::vector<control::FieldIssue> issues = control::validate(
-      config, control::Vector3(lo[0], lo[1], lo[2]), control::Vector3(hi[0], hi[1], hi[2]));
+  const std::vector<teleop::FieldIssue> issues = control::validate(
+      config, teleop::Vector3(lo[0], lo[1], lo[2]), teleop::Vector3(hi[0], hi[1], hi[2]));
   if (issues.empty()) {
     return {};
   }

@@ -3,7 +3,7 @@
 // fixture-region, fixture-clear. Private to the protocol's parser.
 #include <nlohmann/json.hpp>
 
-#include "teleop/daemon/control_protocol.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
 
 namespace teleop::daemon::detail {
 

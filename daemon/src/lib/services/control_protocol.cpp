@@ -1,5 +1,5 @@
 // Control protocol parsing and JSON rendering (see control_protocol.hpp).
-#include "teleop/daemon/control_protocol.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
 
 #include <algorithm>
 #include <array>
@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "control_fixture_requests.hpp"
-#include "teleop/control/enum_names.hpp"
-#include "teleop/daemon/ik_limit_report.hpp"
-#include "teleop/daemon/recorder.hpp"
+#include "teleop/core/enum_names.hpp"
+#include "teleop/daemon/exchange/task_limit_text.hpp"
+#include "teleop/daemon/services/recorder.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -163,7 +163,7 @@ std::string printable_text(std::string_view text, std::size_t max_bytes) {
 }
 
 namespace {
-constexpr control::EnumNames<RequestKind, 12> kRequestKindNames{{
+constexpr teleop::EnumNames<RequestKind, 12> kRequestKindNames{{
     {RequestKind::kStatus, command_name::kStatus},
     {RequestKind::kEngage, command_name::kEngage},
     {RequestKind::kDisengage, command_name::kDisengage},
@@ -180,7 +180,7 @@ constexpr control::EnumNames<RequestKind, 12> kRequestKindNames{{
 }  // namespace
 
 std::string_view to_string(RequestKind kind) noexcept {
-  return control::to_name(kRequestKindNames, kind);
+  return teleop::to_name(kRequestKindNames, kind);
 }
 
 ControlRequest parse_control_request(std::string_view line) {
@@ -204,10 +204,10 @@ ControlRequest parse_control_request(std::string_view line) {
     throw ControlProtocolError("\"cmd\" must be a string");
   }
   const auto& name = cmd.get_ref<const std::string&>();
-  const std::optional<RequestKind> kind = control::from_name(kRequestKindNames, name);
+  const std::optional<RequestKind> kind = teleop::from_name(kRequestKindNames, name);
   if (!kind) {
     throw ControlProtocolError("unknown command \"" + printable_text(name, 64) +
-                               "\"; allowed: " + control::joined_names(kRequestKindNames));
+                               "\"; allowed: " + teleop::joined_names(kRequestKindNames));
   }
   out.kind = *kind;
   check_keys(request, out.kind);
@@ -289,7 +289,7 @@ json status_to_json(const StatusSnapshot& s) {
               {"command_rms_m", s.hand_command_error_rms_m},
               {"command_max_m", s.hand_command_error_max_m}}}}},
           {"latency",
-           {{"mode", std::string(control::to_name(kLatencyModeNames, s.latency.mode))},
+           {{"mode", std::string(teleop::to_name(kLatencyModeNames, s.latency.mode))},
             {"configured_s", s.latency.configured_s},
             {"identified_valid", s.latency.identified_valid},
             {"identified_s", s.latency.identified_s},

@@ -1,5 +1,5 @@
 // Control socket server (see control_server.hpp).
-#include "teleop/daemon/control_server.hpp"
+#include "teleop/daemon/services/control_server.hpp"
 
 #include <fcntl.h>
 #include <poll.h>

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "control_peer.hpp"
-#include "teleop/daemon/control_server.hpp"
+#include "teleop/daemon/services/control_server.hpp"
 
 namespace teleop::daemon {
 

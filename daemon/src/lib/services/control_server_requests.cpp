@@ -5,7 +5,7 @@
 
 #include "control_peer.hpp"
 #include "control_server_connection.hpp"
-#include "teleop/daemon/recorder.hpp"
+#include "teleop/daemon/services/recorder.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -1,5 +1,5 @@
 // Windowed per-key rate limiting (see log_rate_limiter.hpp).
-#include "teleop/daemon/log_rate_limiter.hpp"
+#include "teleop/daemon/services/log_rate_limiter.hpp"
 
 #include <cmath>
 

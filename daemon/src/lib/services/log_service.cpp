@@ -1,5 +1,5 @@
 // spdlog async logger + event-drain thread (see log_service.hpp).
-#include "teleop/daemon/log_service.hpp"
+#include "teleop/daemon/services/log_service.hpp"
 
 #include <spdlog/async.h>
 #include <spdlog/async_logger.h>
@@ -16,7 +16,7 @@
 #include <cstdlib>
 #include <string_view>
 
-#include "teleop/daemon/config_error.hpp"
+#include "teleop/daemon/config/config_error.hpp"
 
 namespace teleop::daemon {
 namespace {

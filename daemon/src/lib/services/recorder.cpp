@@ -1,6 +1,6 @@
 // Telemetry ring + CSV writer thread: the loop side, start/stop and the status (see recorder.hpp;
 // the writer is recorder_writer.cpp, the monitor recorder_monitor.cpp).
-#include "teleop/daemon/recorder.hpp"
+#include "teleop/daemon/services/recorder.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -14,8 +14,8 @@
 #include <filesystem>
 
 #include "recorder_core.hpp"
-#include "teleop/control/number_text.hpp"
-#include "teleop/daemon/control_protocol.hpp"
+#include "teleop/core/number_text.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
 
 namespace teleop::daemon {
 

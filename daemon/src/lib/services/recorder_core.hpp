@@ -10,7 +10,7 @@
 #include <mutex>
 #include <string>
 
-#include "teleop/daemon/recorder.hpp"
+#include "teleop/daemon/services/recorder.hpp"
 #include "teleop/hal/core/spsc_ring.hpp"
 
 namespace teleop::daemon::recorder_detail {

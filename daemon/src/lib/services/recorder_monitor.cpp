@@ -5,7 +5,7 @@
 #include <string>
 
 #include "recorder_core.hpp"
-#include "teleop/control/number_text.hpp"
+#include "teleop/core/number_text.hpp"
 
 namespace teleop::daemon::recorder_detail {
 

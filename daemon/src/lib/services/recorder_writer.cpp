@@ -8,8 +8,8 @@
 #include <string>
 
 #include "recorder_core.hpp"
-#include "teleop/control/number_text.hpp"
-#include "teleop/daemon/telemetry_csv.hpp"
+#include "teleop/core/number_text.hpp"
+#include "teleop/daemon/services/telemetry_csv.hpp"
 
 namespace teleop::daemon::recorder_detail {
 namespace {

@@ -1,16 +1,16 @@
 // Service steps, their bounds and the shared progress record (see service_phase.hpp).
-#include "teleop/daemon/service_phase.hpp"
+#include "teleop/daemon/services/service_phase.hpp"
 
 #include <cstdio>
 #include <utility>
 
-#include "teleop/control/enum_names.hpp"
+#include "teleop/core/enum_names.hpp"
 
 namespace teleop::daemon {
 
 namespace {
 
-constexpr control::EnumNames<ServiceStep, 7> kServiceStepNames{{
+constexpr teleop::EnumNames<ServiceStep, 7> kServiceStepNames{{
     {ServiceStep::kNone, "none"},
     {ServiceStep::kStartUp, "start-up"},
     {ServiceStep::kFaultReset, "fault reset"},
@@ -23,7 +23,7 @@ constexpr control::EnumNames<ServiceStep, 7> kServiceStepNames{{
 }  // namespace
 
 const char* to_string(ServiceStep step) noexcept {
-  return control::to_name(kServiceStepNames, step, "?").data();  // a literal: NUL-terminated
+  return teleop::to_name(kServiceStepNames, step, "?").data();  // a literal: NUL-terminated
 }
 
 std::int64_t step_bound_ms(const DaemonConfig& cfg, ServiceStep step) noexcept {

@@ -1,12 +1,12 @@
 // Scheduling, progress and systemd notifications around the service steps (see
 // service_supervision.hpp).
-#include "teleop/daemon/service_supervision.hpp"
+#include "teleop/daemon/services/service_supervision.hpp"
 
 #include <cstring>
 #include <exception>
 #include <utility>
 
-#include "teleop/daemon/rt_setup.hpp"
+#include "teleop/daemon/loop/rt_setup.hpp"
 
 namespace teleop::daemon {
 

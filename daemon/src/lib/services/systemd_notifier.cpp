@@ -1,5 +1,5 @@
 // sd_notify wrapper (see systemd_notifier.hpp).
-#include "teleop/daemon/systemd_notifier.hpp"
+#include "teleop/daemon/services/systemd_notifier.hpp"
 
 #include <systemd/sd-daemon.h>
 

@@ -1,9 +1,9 @@
 // Watchdog supervisor (see systemd_watchdog.hpp).
-#include "teleop/daemon/systemd_watchdog.hpp"
+#include "teleop/daemon/services/systemd_watchdog.hpp"
 
 #include <utility>
 
-#include "teleop/daemon/rt_setup.hpp"
+#include "teleop/daemon/loop/rt_setup.hpp"
 
 namespace teleop::daemon {
 namespace {

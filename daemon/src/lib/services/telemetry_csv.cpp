@@ -1,5 +1,5 @@
 // CSV columns and row formatting of the recording (see telemetry_csv.hpp, docs/recording.md).
-#include "teleop/daemon/telemetry_csv.hpp"
+#include "teleop/daemon/services/telemetry_csv.hpp"
 
 #include <spdlog/fmt/fmt.h>
 

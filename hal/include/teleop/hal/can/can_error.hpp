@@ -5,7 +5,7 @@
 #include <string>
 #include <utility>
 
-#include "teleop/control/error.hpp"
+#include "teleop/core/error.hpp"
 
 namespace teleop::hal {
 

@@ -3,7 +3,7 @@
 // docs/reference.md#cia-402-state-machine and #cia-402-controlword-and-statusword).
 #include <cstdint>
 
-#include "teleop/control/enum_names.hpp"
+#include "teleop/core/enum_names.hpp"
 
 namespace teleop::hal::canopen {
 
@@ -25,7 +25,7 @@ enum class Cia402State : std::uint8_t {
 Cia402State decode_statusword(std::uint16_t statusword) noexcept;
 
 /// Names of the states (CiA 402 spelling, lower case; fault and status texts).
-inline constexpr control::EnumNames<Cia402State, 9> kCia402StateNames{{
+inline constexpr teleop::EnumNames<Cia402State, 9> kCia402StateNames{{
     {Cia402State::kNotReadyToSwitchOn, "not ready to switch on"},
     {Cia402State::kSwitchOnDisabled, "switch on disabled"},
     {Cia402State::kReadyToSwitchOn, "ready to switch on"},

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "teleop/control/field_issue.hpp"
+#include "teleop/core/field_issue.hpp"
 
 namespace teleop::hal::canopen {
 
@@ -79,7 +79,7 @@ struct DriveSystemConfig {
 /// "buses[0].bitrate_bps", "heartbeat_timeout_ms") and a message naming the drive/bus and what is
 /// allowed. Empty = the DriveSystem constructor accepts it (the bus budget aside, see
 /// compute_bus_budget).
-[[nodiscard]] std::vector<control::FieldIssue> validate(const DriveSystemConfig& config);
+[[nodiscard]] std::vector<teleop::FieldIssue> validate(const DriveSystemConfig& config);
 
 /// Throws DriveConfigError "drive config: ..." with every issue of validate() when there are any.
 void require_valid(const DriveSystemConfig& config);

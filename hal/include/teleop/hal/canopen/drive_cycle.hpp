@@ -5,7 +5,7 @@
 // are in DriveServices (drive_service.hpp) and never run on the SCHED_FIFO thread.
 #include <span>
 
-#include "teleop/control/types.hpp"
+#include "teleop/core/types.hpp"
 #include "teleop/hal/canopen/drive_feedback.hpp"
 
 namespace teleop::hal::canopen {
@@ -27,7 +27,7 @@ class DriveCycle {
   /// queued (reported by the next read_feedback()).
   virtual int write_commands(std::span<const double> joint_targets) noexcept = 0;
   /// Same for a 6-joint vector.
-  virtual int write_commands(const control::JointVector& joint_targets) noexcept = 0;
+  virtual int write_commands(const teleop::JointVector& joint_targets) noexcept = 0;
   /// Sends the quick-stop controlword to every drive now (no wait); the drives hold.
   virtual void request_quick_stop() noexcept = 0;
   /// Last commanded (absolute) joint targets [rad or m].

@@ -3,7 +3,7 @@
 #include <array>
 #include <cstdint>
 
-#include "teleop/control/enum_names.hpp"
+#include "teleop/core/enum_names.hpp"
 #include "teleop/hal/core/clock.hpp"
 
 namespace teleop::hal::canopen {
@@ -28,7 +28,7 @@ enum class FaultKind : std::uint8_t {
 };
 
 /// Names of the fault kinds (DriveFault::name, log lines).
-inline constexpr control::EnumNames<FaultKind, 15> kFaultKindNames{{
+inline constexpr teleop::EnumNames<FaultKind, 15> kFaultKindNames{{
     {FaultKind::kTxQueueFull, "CAN transmit queue full"},
     {FaultKind::kSendFailed, "CAN send failed"},
     {FaultKind::kMissedTpdo, "missed position feedback (TPDO)"},

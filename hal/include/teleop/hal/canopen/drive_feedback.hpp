@@ -4,7 +4,7 @@
 #include <array>
 #include <cstdint>
 
-#include "teleop/control/types.hpp"
+#include "teleop/core/types.hpp"
 #include "teleop/hal/canopen/cia402.hpp"
 #include "teleop/hal/canopen/drive_fault.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
@@ -41,7 +41,7 @@ struct CycleFeedback {
   std::uint64_t cycle{0};                        ///< number of SYNCs sent so far
 
   /// Measured positions as the slave joint vector (first 6 joints).
-  [[nodiscard]] control::JointVector joint_vector() const noexcept;
+  [[nodiscard]] teleop::JointVector joint_vector() const noexcept;
 };
 
 }  // namespace teleop::hal::canopen

@@ -6,7 +6,7 @@
 #include <functional>
 #include <string>
 
-#include "teleop/control/enum_names.hpp"
+#include "teleop/core/enum_names.hpp"
 #include "teleop/hal/canopen/drive_fault.hpp"
 
 namespace teleop::hal::canopen {
@@ -21,7 +21,7 @@ enum class ServicePhase : std::uint8_t {
 };
 
 /// Names of the service phases (log lines, the daemon's "drive fault during <phase>").
-inline constexpr control::EnumNames<ServicePhase, 5> kServicePhaseNames{{
+inline constexpr teleop::EnumNames<ServicePhase, 5> kServicePhaseNames{{
     {ServicePhase::kConfigure, "configure"},
     {ServicePhase::kEnable, "enable"},
     {ServicePhase::kQuickStop, "quick stop"},
@@ -51,7 +51,7 @@ enum class StopOutcome : std::uint8_t {
 };
 
 /// Names of the stop outcomes (the daemon's shutdown report).
-inline constexpr control::EnumNames<StopOutcome, 4> kStopOutcomeNames{{
+inline constexpr teleop::EnumNames<StopOutcome, 4> kStopOutcomeNames{{
     {StopOutcome::kDone, "done"},
     {StopOutcome::kInFault, "in fault"},
     {StopOutcome::kNoResponse, "not responding"},

@@ -26,7 +26,7 @@
 #include <span>
 #include <string>
 
-#include "teleop/control/types.hpp"
+#include "teleop/core/types.hpp"
 #include "teleop/hal/can/can_channel.hpp"
 #include "teleop/hal/canopen/cia402.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
@@ -89,7 +89,7 @@ class DriveSystem final : public DriveCycle, public DriveServices {
   /// queued (reported by the next read_feedback, also listed in last_write_faults()).
   int write_commands(std::span<const double> joint_targets) noexcept override;
   /// RT: same for a 6-joint vector.
-  int write_commands(const control::JointVector& joint_targets) noexcept override;
+  int write_commands(const teleop::JointVector& joint_targets) noexcept override;
   /// RT: sends the quick-stop controlword to every drive now (no wait); the drives hold.
   void request_quick_stop() noexcept override;
 

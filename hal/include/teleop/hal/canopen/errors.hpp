@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <string>
 
-#include "teleop/control/error.hpp"
+#include "teleop/core/error.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
 
 namespace teleop::hal::canopen {

@@ -3,7 +3,7 @@
 // (docs/reference.md: CiA 301 COB-IDs, NMT, heartbeat, SYNC, PDO; CiA 402 objects).
 #include <cstdint>
 
-#include "teleop/control/enum_names.hpp"
+#include "teleop/core/enum_names.hpp"
 
 namespace teleop::hal::canopen {
 
@@ -62,7 +62,7 @@ enum class NmtState : std::uint8_t {
 };
 
 /// Names of the NMT states (fault texts).
-inline constexpr control::EnumNames<NmtState, 5> kNmtStateNames{{
+inline constexpr teleop::EnumNames<NmtState, 5> kNmtStateNames{{
     {NmtState::kBootUp, "boot-up"},
     {NmtState::kStopped, "stopped"},
     {NmtState::kOperational, "operational"},

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <string>
 
-#include "teleop/control/error.hpp"
+#include "teleop/core/error.hpp"
 
 namespace teleop::hal {
 

@@ -88,16 +88,16 @@ inline Vec3Array ForceShaper::next(const Vec3Array& command_n, TimeNs command_ns
     return out_;
   }
   // Clamp the target in magnitude.
-  const Eigen::Map<const control::Vector3> command(command_n.data());
+  const Eigen::Map<const teleop::Vector3> command(command_n.data());
   const double norm = command.norm();
-  const control::Vector3 target = norm > limits_.max_force_n
-                                      ? control::Vector3(command * (limits_.max_force_n / norm))
-                                      : control::Vector3(command);
+  const teleop::Vector3 target = norm > limits_.max_force_n
+                                      ? teleop::Vector3(command * (limits_.max_force_n / norm))
+                                      : teleop::Vector3(command);
   // Rate-limit the step toward it, except a step that only shrinks the force along its own line
   // toward zero (target = l out, 0 <= l <= 1): removing force cannot inject energy. A reversal
   // through zero is a rise in the other direction and is limited.
-  Eigen::Map<control::Vector3> out(out_.data());
-  const control::Vector3 step = target - out;
+  Eigen::Map<teleop::Vector3> out(out_.data());
+  const teleop::Vector3 step = target - out;
   const double step_norm = step.norm();
   const double out_norm = out.norm();
   const bool shrinking_only =

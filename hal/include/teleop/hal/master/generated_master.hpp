@@ -7,7 +7,7 @@
 #include <thread>
 #include <vector>
 
-#include "teleop/control/field_issue.hpp"
+#include "teleop/core/field_issue.hpp"
 #include "teleop/hal/core/clock.hpp"
 #include "teleop/hal/master/master_channel.hpp"
 #include "teleop/hal/master/master_config.hpp"
@@ -26,7 +26,7 @@ class GeneratedMaster : public MasterDevice {
   /// The constructor's rules on the rate and the stale age (fields "rate_hz", "stale_age_ms" of
   /// MasterConfig); empty = ok. The sim_clock drive's need of a SimClock is checked at
   /// construction only (it depends on the clock, not on the configuration).
-  static std::vector<control::FieldIssue> validate(double rate_hz, double stale_age_ms);
+  static std::vector<teleop::FieldIssue> validate(double rate_hz, double stale_age_ms);
   ~GeneratedMaster() override;
   GeneratedMaster(const GeneratedMaster&) = delete;
   GeneratedMaster& operator=(const GeneratedMaster&) = delete;
@@ -43,7 +43,7 @@ class GeneratedMaster : public MasterDevice {
   /// nothing (the thread or SimClock hook produces).
   void poll(TimeNs now_ns) noexcept override;
   [[nodiscard]] MasterSample latest(TimeNs now_ns) const noexcept override;
-  void set_force(const control::Vector3& force_n) noexcept override;
+  void set_force(const teleop::Vector3& force_n) noexcept override;
 
   /// Produces every sample due up to `now_ns` (stepped and sim_clock drives; harmless in thread
   /// mode from the producer itself only); nothing while t = 0 waits for the first poll().
@@ -53,7 +53,7 @@ class GeneratedMaster : public MasterDevice {
   /// The drive actually used (kAuto resolved).
   [[nodiscard]] ProducerDrive drive() const noexcept { return drive_; }
   /// Last commanded (clamped) force [N].
-  [[nodiscard]] control::Vector3 commanded_force() const noexcept;
+  [[nodiscard]] teleop::Vector3 commanded_force() const noexcept;
 
   /// Keeps the next `capacity` forces set_force() stores (clamped, a non-finite command as the
   /// zero it became), each stamped with the clock's time of the call; 0 (the default) records

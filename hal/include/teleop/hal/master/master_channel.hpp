@@ -68,7 +68,7 @@ class MasterForceChannel {
 
   /// Control thread: stores the force [N] commanded at `stamp_ns`, clamped in magnitude
   /// (direction kept); a non-finite force becomes zero. Returns the stored force.
-  Vec3Array command(const control::Vector3& force_n, TimeNs stamp_ns = 0) noexcept {
+  Vec3Array command(const teleop::Vector3& force_n, TimeNs stamp_ns = 0) noexcept {
     Vec3Array f{0.0, 0.0, 0.0};
     if (force_n.allFinite()) {
       const double norm = force_n.norm();

@@ -8,9 +8,9 @@
 #include <string_view>
 #include <vector>
 
-#include "teleop/control/enum_names.hpp"
-#include "teleop/control/omni_kinematics.hpp"
-#include "teleop/control/types.hpp"
+#include "teleop/core/enum_names.hpp"
+#include "teleop/hal/master/omni_kinematics.hpp"
+#include "teleop/core/types.hpp"
 
 namespace teleop::hal {
 
@@ -39,7 +39,7 @@ struct TremorComponent {
   double frequency_hz{10.0};                  ///< [Hz], physiological tremor is 8-12 Hz
   double amplitude_um{100.0};                 ///< peak amplitude [um]
   double phase_rad{0.0};                      ///< phase at t = 0 [rad]
-  control::Vector3 direction{1.0, 0.0, 0.0};  ///< axis in the device frame (normalised on use)
+  teleop::Vector3 direction{1.0, 0.0, 0.0};  ///< axis in the device frame (normalised on use)
 };
 
 /// Tremor added on top of any scenario (YAML `tremor:`).
@@ -76,7 +76,7 @@ struct MockFault {
   double t_s{0.0};                                    ///< when, since start [s]
   /// kStopProducing, kNan, kNotCalibrated: how long [s], 0 = until the end; kRamp: ramp time [s]
   double duration_s{0.0};
-  control::Vector3 jump_m{0.0, 0.0, 0.0};  ///< kJump, kRamp: position offset [m], device frame
+  teleop::Vector3 jump_m{0.0, 0.0, 0.0};  ///< kJump, kRamp: position offset [m], device frame
   std::string message{"injected device error"};  ///< kDeviceError only: the error text
 };
 
@@ -84,7 +84,7 @@ struct MockFault {
 struct MockMasterConfig {
   MockScenario scenario{MockScenario::kHold};  ///< the motion
   ProducerDrive drive{ProducerDrive::kAuto};   ///< producer thread or stepped
-  control::Vector3 centre_m{0.0, 0.0, 0.0};    ///< motion centre [m], device frame
+  teleop::Vector3 centre_m{0.0, 0.0, 0.0};    ///< motion centre [m], device frame
   double amplitude_m{0.030};  ///< line_x peak amplitude, figure_eight x half-width [m]
   double radius_m{0.030};     ///< circle / conical_pendulum radius [m]
   double frequency_hz{0.1};   ///< motion frequency [Hz] (paper: line 0.1 / 1 Hz, pendulum 0.5 Hz)
@@ -96,7 +96,7 @@ struct MockMasterConfig {
   std::vector<MockFault> faults;     ///< injected faults
   /// Omni model for the joint / gimbal angles (default: the HD API's geometry,
   /// docs/reference.md#phantom-omni-geometry; not in the file)
-  control::OmniGeometry geometry;
+  teleop::hal::OmniGeometry geometry;
 };
 
 /// Where a replay's playback time 0 lies (YAML `master.replay.start: first_poll|start`).
@@ -113,7 +113,7 @@ struct ReplayMasterConfig {
   ReplayStart start{ReplayStart::kFirstPoll};  ///< where playback time 0 lies
   /// Omni model for the joint / gimbal angles (default: the HD API's geometry,
   /// docs/reference.md#phantom-omni-geometry; not in the file)
-  control::OmniGeometry geometry;
+  teleop::hal::OmniGeometry geometry;
 };
 
 /// Settings of the OpenHaptics backend (YAML `master.openhaptics`).
@@ -142,13 +142,13 @@ struct MasterConfig {
 };
 
 /// YAML spellings of the backends (`master.backend`).
-inline constexpr control::EnumNames<MasterBackend, 3> kMasterBackendNames{{
+inline constexpr teleop::EnumNames<MasterBackend, 3> kMasterBackendNames{{
     {MasterBackend::kMock, "mock"},
     {MasterBackend::kReplay, "replay"},
     {MasterBackend::kOpenHaptics, "openhaptics"},
 }};
 /// YAML spellings of the mock scenarios (`master.mock.scenario`).
-inline constexpr control::EnumNames<MockScenario, 5> kMockScenarioNames{{
+inline constexpr teleop::EnumNames<MockScenario, 5> kMockScenarioNames{{
     {MockScenario::kHold, "hold"},
     {MockScenario::kLineX, "line_x"},
     {MockScenario::kCircle, "circle"},
@@ -156,19 +156,19 @@ inline constexpr control::EnumNames<MockScenario, 5> kMockScenarioNames{{
     {MockScenario::kFigureEight, "figure_eight"},
 }};
 /// YAML spellings of the producer drives (`master.mock.drive`, `master.replay.drive`).
-inline constexpr control::EnumNames<ProducerDrive, 4> kProducerDriveNames{{
+inline constexpr teleop::EnumNames<ProducerDrive, 4> kProducerDriveNames{{
     {ProducerDrive::kAuto, "auto"},
     {ProducerDrive::kThread, "thread"},
     {ProducerDrive::kStepped, "stepped"},
     {ProducerDrive::kSimClock, "sim_clock"},
 }};
 /// YAML spellings of the replay time origins (`master.replay.start`).
-inline constexpr control::EnumNames<ReplayStart, 2> kReplayStartNames{{
+inline constexpr teleop::EnumNames<ReplayStart, 2> kReplayStartNames{{
     {ReplayStart::kFirstPoll, "first_poll"},
     {ReplayStart::kStart, "start"},
 }};
 /// YAML spellings of the injected fault kinds (`master.mock.faults[i].kind`).
-inline constexpr control::EnumNames<MockFaultKind, 6> kMockFaultKindNames{{
+inline constexpr teleop::EnumNames<MockFaultKind, 6> kMockFaultKindNames{{
     {MockFaultKind::kStopProducing, "stop"},
     {MockFaultKind::kNan, "nan"},
     {MockFaultKind::kJump, "jump"},

@@ -13,7 +13,7 @@ struct MasterDeviceInfo {
   std::string model;                                  ///< e.g. "PHANTOM Omni" or "mock"
   std::string serial;                                 ///< serial number, or "" when unknown
   double max_force_n{3.3};                            ///< nominal maximum force [N]
-  control::Vector3 workspace_m{0.160, 0.120, 0.070};  ///< usable workspace box (x, y, z) [m]
+  teleop::Vector3 workspace_m{0.160, 0.120, 0.070};  ///< usable workspace box (x, y, z) [m]
 };
 
 /// A haptic master device. open/start/stop/close are for the control thread (they may block and
@@ -39,7 +39,7 @@ class MasterDevice {
   [[nodiscard]] virtual MasterSample latest(TimeNs now_ns) const noexcept = 0;
   /// Commands a tip force [N] in the device frame, clamped to the maximum; no-op when force output
   /// is disabled. Real-time safe.
-  virtual void set_force(const control::Vector3& force_n) noexcept = 0;
+  virtual void set_force(const teleop::Vector3& force_n) noexcept = 0;
   /// Re-enables force output after a latched force fault (MasterSample::force_fault); the fault
   /// clears within one device tick. Real-time safe. Returns false when there is none to clear
   /// (backends without force faults always).

@@ -3,7 +3,7 @@
 // files.
 #include <string>
 
-#include "teleop/control/error.hpp"
+#include "teleop/core/error.hpp"
 
 namespace teleop::hal {
 

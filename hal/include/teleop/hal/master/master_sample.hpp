@@ -6,7 +6,7 @@
 #include <string_view>
 #include <type_traits>
 
-#include "teleop/control/types.hpp"
+#include "teleop/core/types.hpp"
 #include "teleop/hal/core/clock.hpp"
 
 namespace teleop::hal {
@@ -74,25 +74,25 @@ struct MasterSample {
   MasterErrorText error{};
 
   /// Tip position [m].
-  [[nodiscard]] control::Vector3 position() const noexcept {
+  [[nodiscard]] teleop::Vector3 position() const noexcept {
     return {position_m[0], position_m[1], position_m[2]};
   }
   /// Stylus orientation (unit quaternion).
-  [[nodiscard]] control::Quaternion orientation() const noexcept {
+  [[nodiscard]] teleop::Quaternion orientation() const noexcept {
     return {orientation_wxyz[0], orientation_wxyz[1], orientation_wxyz[2], orientation_wxyz[3]};
   }
   /// Tip velocity [m/s].
-  [[nodiscard]] control::Vector3 velocity() const noexcept {
+  [[nodiscard]] teleop::Vector3 velocity() const noexcept {
     return {velocity_mps[0], velocity_mps[1], velocity_mps[2]};
   }
   /// Sets the tip position [m].
-  void set_position(const control::Vector3& p) noexcept { position_m = {p.x(), p.y(), p.z()}; }
+  void set_position(const teleop::Vector3& p) noexcept { position_m = {p.x(), p.y(), p.z()}; }
   /// Sets the orientation (normalised by the caller).
-  void set_orientation(const control::Quaternion& q) noexcept {
+  void set_orientation(const teleop::Quaternion& q) noexcept {
     orientation_wxyz = {q.w(), q.x(), q.y(), q.z()};
   }
   /// Sets the tip velocity [m/s].
-  void set_velocity(const control::Vector3& v) noexcept { velocity_mps = {v.x(), v.y(), v.z()}; }
+  void set_velocity(const teleop::Vector3& v) noexcept { velocity_mps = {v.x(), v.y(), v.z()}; }
 };
 
 static_assert(std::is_trivially_copyable_v<MasterSample>, "MasterSample must be seqlock-safe");

@@ -5,7 +5,7 @@
 #include <random>
 #include <vector>
 
-#include "teleop/control/omni_kinematics.hpp"
+#include "teleop/hal/master/omni_kinematics.hpp"
 #include "teleop/hal/master/generated_master.hpp"
 
 namespace teleop::hal {
@@ -20,7 +20,7 @@ class MockMaster final : public GeneratedMaster {
   /// Every rule the constructor enforces on `config` (rate, stale age, the mock's parameters and
   /// the scenario staying inside the Omni's reach), in one pass; fields are paths in MasterConfig
   /// ("rate_hz", "mock.radius_m", "mock.tremor.components[0].frequency_hz"). Empty = ok.
-  static std::vector<control::FieldIssue> validate(const MasterConfig& config);
+  static std::vector<teleop::FieldIssue> validate(const MasterConfig& config);
   ~MockMaster() override;
   MockMaster(const MockMaster&) = delete;
   MockMaster& operator=(const MockMaster&) = delete;
@@ -33,8 +33,8 @@ class MockMaster final : public GeneratedMaster {
 
   /// Noise-free scenario position [m] and velocity [m/s] at `t_s` [s] since start (no tremor,
   /// no faults): the reference the tests and the closed-loop simulations compare against.
-  void reference(double t_s, control::Vector3& position_m,
-                 control::Vector3& velocity_mps) const noexcept;
+  void reference(double t_s, teleop::Vector3& position_m,
+                 teleop::Vector3& velocity_mps) const noexcept;
 
  protected:
   bool produce(TimeNs t_ns, TimeNs stamp_ns, MasterSample& out) noexcept override;
@@ -42,8 +42,8 @@ class MockMaster final : public GeneratedMaster {
 
  private:
   MockMasterConfig config_;
-  control::OmniKinematics model_;
-  control::Matrix3 orientation_;
+  teleop::hal::OmniKinematics model_;
+  teleop::Matrix3 orientation_;
   MasterDeviceInfo info_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};

@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "teleop/control/omni_kinematics.hpp"
+#include "teleop/hal/master/omni_kinematics.hpp"
 #include "teleop/hal/master/generated_master.hpp"
 
 namespace teleop::hal {
@@ -15,8 +15,8 @@ namespace teleop::hal {
 /// One row of a master recording.
 struct ReplayRow {
   TimeNs t_ns{0};                                                    ///< recording time [ns]
-  control::Vector3 position_m{control::Vector3::Zero()};             ///< tip position [m]
-  control::Quaternion orientation{control::Quaternion::Identity()};  ///< stylus rotation
+  teleop::Vector3 position_m{teleop::Vector3::Zero()};             ///< tip position [m]
+  teleop::Quaternion orientation{teleop::Quaternion::Identity()};  ///< stylus rotation
   std::uint32_t buttons{0};                                          ///< button bitmask
   std::size_t line{0};                                               ///< line in the file (1-based)
 };
@@ -101,12 +101,12 @@ class ReplayMaster final : public GeneratedMaster {
 
  private:
   struct Prepared {
-    control::Vector3 velocity_mps;
-    control::Vector3 joints_rad;
-    control::Vector3 gimbal_rad;
+    teleop::Vector3 velocity_mps;
+    teleop::Vector3 joints_rad;
+    teleop::Vector3 gimbal_rad;
   };
   ReplayMasterConfig config_;
-  control::OmniKinematics model_;
+  teleop::hal::OmniKinematics model_;
   MasterDeviceInfo info_;
   std::vector<ReplayRow> rows_;
   std::vector<Prepared> prepared_;
