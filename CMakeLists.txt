@@ -47,10 +47,17 @@ add_subdirectory(hal)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 
+# The tests' packages (scripts/setup-deps, the full set) are needed only with TELEOP_BUILD_TESTS:
+# the demo preset configures without them and builds teleopd and teleopctl only.
 if(TELEOP_BUILD_TESTS)
   enable_testing()
-  find_package(GTest REQUIRED)
-  find_package(rapidcheck REQUIRED)  # Debian librapidcheck-dev: the stateful property tests
+  find_package(GTest)
+  find_package(rapidcheck)  # Debian librapidcheck-dev: the stateful property tests
+  if(NOT GTest_FOUND OR NOT rapidcheck_FOUND)
+    message(FATAL_ERROR "TELEOP_BUILD_TESTS=ON needs GoogleTest and RapidCheck (libgtest-dev, "
+                        "libgmock-dev, librapidcheck-dev): run scripts/setup-deps, or configure "
+                        "without the tests (-DTELEOP_BUILD_TESTS=OFF, the demo preset)")
+  endif()
   include(TeleopHil OPTIONAL)
   add_subdirectory(tests)
 endif()

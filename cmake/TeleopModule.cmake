@@ -20,10 +20,6 @@ function(teleop_add_library)
   endif()
   target_include_directories(${ARG_NAME} PRIVATE ${ARG_DIR})
   target_link_libraries(${ARG_NAME} PUBLIC ${ARG_DEPS} PRIVATE teleop_warnings ${ARG_PRIVATE_DEPS})
-  if(NOT srcs)
-    # A module whose sources have not landed yet still links (header-only for now).
-    target_sources(${ARG_NAME} PRIVATE ${CMAKE_SOURCE_DIR}/cmake/empty.cpp)
-  endif()
 endfunction()
 
 # teleop_add_test(NAME <name> SOURCES ... [DEPS ...] [LABELS ...] [TIMEOUT s] [ALLOC_COUNTER])

@@ -1,12 +1,14 @@
 # daemon/: the 1 kHz loop, state machine, config, logging, systemd, control socket, recording.
-# One library; its sources (src/lib, globbed recursively) are grouped by concern:
-#   src/lib/app/      - TeleopApp: start-up, the cycle, published status, controller and bus set-up,
-#                       state machine, event and status names
-#   src/lib/config/   - the YAML configuration: key table, reader, sections, validation, errors
-#   src/lib/loop/     - the real-time loop: periodic loop, thread set-up, timing histogram, signals
-#   src/lib/services/ - non-real-time services: control socket and protocol, logging, recording,
-#                       systemd notifier and watchdog, service steps and their supervision
-# Public headers stay in include/teleop/daemon/.
+# One library in five layers, each a source folder src/lib/<layer>/ (globbed recursively) and a
+# header folder include/teleop/daemon/<layer>/; a layer includes only itself and the layers above
+# it in this list (tests/lint/check_layers.py, docs/architecture.md "Layers"):
+#   config   - the YAML configuration: keys, loader, reader, sections, validation, controller setup
+#   loop     - the real-time loop: RtLoop, thread set-up, stop signals, timing histogram, loop stats
+#   exchange - what the loop and the service threads hand each other: status snapshot, events,
+#              commands and the command channel, fault reasons, fixture changes, telemetry record
+#   services - non-real-time services: control socket and protocol, logging, recording, systemd
+#              notifier and watchdog, service steps and their supervision
+#   app      - TeleopApp and the parts of its cycle, bus setup, state machine, DaemonRunner
 teleop_add_library(NAME teleop_daemon DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/lib
                    PUBLIC_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/include
                    DEPS teleop_control teleop_hal yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json
@@ -28,7 +30,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   install(TARGETS teleopd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/teleopctl.cpp)
-  add_executable(teleopctl src/teleopctl.cpp src/teleopctl_fixture.cpp src/teleopctl_losses.cpp)
+  add_executable(teleopctl src/teleopctl.cpp src/teleopctl_fixture.cpp src/teleopctl_losses.cpp
+                           src/teleopctl_status.cpp)
   target_link_libraries(teleopctl PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json teleop_core
                                           teleop_warnings)
   # Only the header-only wire vocabulary (teleop/daemon/exchange/control_wire.hpp), not the daemon library.

@@ -2,11 +2,11 @@
 # include/teleop/hal/<folder>/ (core, io, can, master, canopen, sim):
 #   teleop_hal_core    - what the others share: clock, seqlock, SPSC ring               (src/core)
 #   teleop_hal_io      - bounded reading of input files (config, robot, replay)        (src/io)
-#   teleop_hal_can     - CAN channel interface, SocketCAN and in-memory buses          (src/can)
+#   teleop_hal_can     - CAN channel interface, SocketCAN and in-memory buses, the bus
+#                        backends and the SocketCAN factory                            (src/can)
 #   teleop_hal_master  - master (haptic) device interface and backends                  (src/master)
 #   teleop_hal_canopen - CiA 301 services, CiA 402 drive logic, joint mapping, budget   (src/canopen)
-#   teleop_hal_sim     - emulated CiA 402 drives, the emulated CAN backend, the channel  (src/sim)
-#                        factory (socketcan or emulated) the daemon opens its buses with
+#   teleop_hal_sim     - emulated CiA 402 drives and the emulated CAN backend (`memory`) (src/sim)
 set(hal_include ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 teleop_add_library(NAME teleop_hal_core DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/core

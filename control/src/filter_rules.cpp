@@ -3,17 +3,17 @@
 
 #include <cmath>
 
-#include "teleop/core/number_text.hpp"
 #include "teleop/control/parameter_error.hpp"
 #include "teleop/control/vector_filter.hpp"
+#include "teleop/core/number_text.hpp"
 
 namespace teleop::control {
 
 std::vector<FieldIssue> moving_average_issues(int order) {
   std::vector<FieldIssue> out;
   if (order < 1 || order > 100000) {
-    out.push_back({"moving_average_order", "moving_average order " + std::to_string(order) +
-                                               " is not allowed; allowed: 1..100000 samples"});
+    out.push_back({"order", "moving_average order " + std::to_string(order) +
+                                " is not allowed; allowed: 1..100000 samples"});
   }
   return out;
 }
@@ -26,11 +26,11 @@ std::vector<FieldIssue> butterworth_issues(double cutoff_hz, double sample_rate_
     return out;
   }
   if (!(cutoff_hz > 0.0) || !(cutoff_hz < 0.5 * sample_rate_hz)) {
-    out.push_back({"butterworth_cutoff_hz",
-                   "butterworth cutoff " + format_number(cutoff_hz) +
-                       " Hz is not allowed; allowed: > 0 and < half the sample rate (" +
-                       format_number(0.5 * sample_rate_hz) + " Hz at " +
-                       format_number(sample_rate_hz) + " Hz)"});
+    out.push_back(
+        {"cutoff_hz", "butterworth cutoff " + format_number(cutoff_hz) +
+                          " Hz is not allowed; allowed: > 0 and < half the sample rate (" +
+                          format_number(0.5 * sample_rate_hz) + " Hz at " +
+                          format_number(sample_rate_hz) + " Hz)"});
   }
   return out;
 }
@@ -38,15 +38,15 @@ std::vector<FieldIssue> butterworth_issues(double cutoff_hz, double sample_rate_
 std::vector<FieldIssue> one_euro_issues(double min_cutoff_hz, double beta, double d_cutoff_hz) {
   std::vector<FieldIssue> out;
   if (!(min_cutoff_hz > 0.0) || !std::isfinite(min_cutoff_hz)) {
-    out.push_back({"one_euro_min_cutoff_hz", "one_euro min cutoff " + format_number(min_cutoff_hz) +
-                                                 " Hz is not allowed; allowed: > 0 Hz"});
+    out.push_back({"min_cutoff_hz", "one_euro min cutoff " + format_number(min_cutoff_hz) +
+                                        " Hz is not allowed; allowed: > 0 Hz"});
   }
   if (!(beta >= 0.0) || !std::isfinite(beta)) {
-    out.push_back({"one_euro_beta",
-                   "one_euro beta " + format_number(beta) + " is not allowed; allowed: >= 0"});
+    out.push_back(
+        {"beta", "one_euro beta " + format_number(beta) + " is not allowed; allowed: >= 0"});
   }
   if (!(d_cutoff_hz > 0.0) || !std::isfinite(d_cutoff_hz)) {
-    out.push_back({"one_euro_d_cutoff_hz", "one_euro derivative cutoff " +
+    out.push_back({"derivative_cutoff_hz", "one_euro derivative cutoff " +
                                                format_number(d_cutoff_hz) +
                                                " Hz is not allowed; allowed: > 0 Hz"});
   }
@@ -60,26 +60,17 @@ void throw_if_invalid(const std::string& what, const std::vector<FieldIssue>& is
 }
 
 std::vector<FieldIssue> validate(const FilterConfig& config) {
-  switch (config.kind) {
+  switch (config.type) {
     case FilterKind::kNone:
       break;
     case FilterKind::kMovingAverage:
-      return moving_average_issues(config.moving_average_order);
+      return moving_average_issues(config.order);
     case FilterKind::kButterworth:
-      return butterworth_issues(config.butterworth_cutoff_hz, config.sample_rate_hz);
+      return butterworth_issues(config.cutoff_hz, config.sample_rate_hz);
     case FilterKind::kOneEuro:
-      return one_euro_issues(config.one_euro_min_cutoff_hz, config.one_euro_beta,
-                             config.one_euro_d_cutoff_hz);
-    case FilterKind::kTremorCanceller: {
-      std::vector<FieldIssue> out;
-      append_prefixed(out, "tremor.", tremor_model_issues(tremor_model_config(config)));
-      for (FieldIssue& i : out) {
-        if (i.field == "tremor.sample_rate_hz") {
-          i.field = "sample_rate_hz";
-        }
-      }
-      return out;
-    }
+      return one_euro_issues(config.min_cutoff_hz, config.beta, config.derivative_cutoff_hz);
+    case FilterKind::kTremorCanceller:
+      return tremor_model_issues(tremor_model_config(config));
   }
   return {};
 }

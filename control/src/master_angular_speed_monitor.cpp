@@ -3,8 +3,8 @@
 #include <cmath>
 #include <string>
 
-#include "teleop/core/number_text.hpp"
 #include "teleop/control/parameter_error.hpp"
+#include "teleop/core/number_text.hpp"
 
 namespace teleop::control {
 

@@ -21,9 +21,9 @@ void validate(const ServoPlantParams& p) {
     throw ParameterError("ServoPlantParams.lag_time_constant_s must be finite and >= 0 [s], got " +
                          std::to_string(p.lag_time_constant_s));
   }
-  if (!std::isfinite(p.max_velocity) || p.max_velocity <= 0.0) {
-    throw ParameterError("ServoPlantParams.max_velocity must be finite and > 0, got " +
-                         std::to_string(p.max_velocity));
+  if (!std::isfinite(p.max_velocity_rad_s) || p.max_velocity_rad_s <= 0.0) {
+    throw ParameterError("ServoPlantParams.max_velocity_rad_s must be finite and > 0, got " +
+                         std::to_string(p.max_velocity_rad_s));
   }
   if (!std::isfinite(p.counts_per_unit) || p.counts_per_unit < 0.0) {
     throw ParameterError(
@@ -72,7 +72,7 @@ double JointServoPlant::step(double target, double dt_s) noexcept {
   // First-order lag, discretised exactly for a target held over the period.
   const double alpha =
       params_.lag_time_constant_s > 0.0 ? -std::expm1(-dt_s / params_.lag_time_constant_s) : 1.0;
-  const double max_move = params_.max_velocity * dt_s;
+  const double max_move = params_.max_velocity_rad_s * dt_s;
   const double move = std::clamp(alpha * (delayed - position_), -max_move, max_move);
   position_ += move;
   velocity_ = move / dt_s;

@@ -1,10 +1,14 @@
-// TeleopController and the virtual fixtures (fixtures.hpp, docs/fixtures.md): replacing them, the
-// tool alignment of a constrain axis and the hard guard on the joint command.
+// TeleopController and the virtual fixtures (fixtures.hpp, docs/fixtures.md): stage 4 of step(),
+// the reference through the fixtures with the capture offset; within stage 5 the tool alignment of
+// a constrain axis; stage 8, the hard guard on the joint command; and replacing the fixtures.
+#include "teleop_controller_fixtures.hpp"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 
 #include "so3.hpp"
 #include "teleop/control/teleop_controller.hpp"
+#include "teleop_controller_translation.hpp"
 
 namespace teleop::control {
 
@@ -12,6 +16,24 @@ namespace {
 /// Bisection steps of the guard: the admissible fraction of a step to 2^-12.
 constexpr int kGuardBisections = 12;
 }  // namespace
+
+detail::ShapedReference TeleopController::shape_reference(const detail::MasterDisplacement& d,
+                                                          const Vector3& feedback_tip,
+                                                          bool anchored, double dt) noexcept {
+  const Vector3& xs0 = anchor_.slave_position;
+  const Vector3& k = config_.scale;
+  const bool commanded_feedback = config_.feedback == FeedbackSource::kCommanded;
+  detail::ReferencePoints r;
+  r.prev = detail::slave_point(xs0, d.predicted_prev, k);
+  r.pd_is_prev = commanded_feedback;  // the PD error compares with the predicted reference
+  if (!commanded_feedback) {
+    r.pd = detail::slave_point(xs0, d.filtered_prev, k);
+  }
+  r.now = detail::slave_point(r.prev, d.step, k);
+  return detail::shape_references(fixtures_, config_.workspace_min, config_.workspace_max, r,
+                                  anchored ? &feedback_tip : nullptr,
+                                  fixtures_.config().axis.capture_speed_m_s * dt, capture_offset_);
+}
 
 bool TeleopController::set_fixtures(const FixtureConfig& fixtures) noexcept {
   if (!fixtures_.adopt(fixtures)) {
@@ -44,23 +66,26 @@ Matrix3 TeleopController::align_tool(const Matrix3& r_des, bool anchored, double
 }
 
 bool TeleopController::guard_fixtures(JointVector& q_new) noexcept {
-  if (fixtures_.admissible(tip_out_, kinematics_at(q_new).pose.translation())) {
+  const Vector3& lo = config_.workspace_min;
+  const Vector3& hi = config_.workspace_max;
+  if (detail::admissible_fast(fixtures_, lo, hi, tip_out_,
+                              kinematics_at(q_new).pose.translation())) {
     return false;
   }
   // The largest fraction of the step whose tip is admissible (the previous output is: it passed
   // this check, or a constraint at it can only improve).
   const JointVector dq = q_new - q_out_;
-  double lo = 0.0;
-  double hi = 1.0;
+  double lo_fraction = 0.0;
+  double hi_fraction = 1.0;
   for (int i = 0; i < kGuardBisections; ++i) {
-    const double mid = 0.5 * (lo + hi);
+    const double mid = 0.5 * (lo_fraction + hi_fraction);
     if (fixtures_.admissible(tip_out_, chain_.forward(q_out_ + mid * dq).translation())) {
-      lo = mid;
+      lo_fraction = mid;
     } else {
-      hi = mid;
+      hi_fraction = mid;
     }
   }
-  q_new = q_out_ + lo * dq;
+  q_new = q_out_ + lo_fraction * dq;
   q_int_ = q_new;  // the integrator and the slave filter restart from the guarded command
   slave_filter_.reset(q_new);
   return true;

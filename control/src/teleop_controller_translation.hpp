@@ -4,10 +4,17 @@
 // discretised PD law of eq. (8) on the references once they are through the fixtures (stage 4).
 // Pure functions; noexcept, allocation-free. docs/control.md has the equations.
 #include <algorithm>
+#include <cstring>
 
 #include "teleop/core/types.hpp"
 
 namespace teleop::control::detail {
+
+/// `a` and `b` hold the same bits (so whatever is computed from either is the same, signed zeros
+/// included).
+[[nodiscard]] inline bool same_bits(const Vector3& a, const Vector3& b) noexcept {
+  return std::memcmp(a.data(), b.data(), sizeof(double) * 3) == 0;
+}
 
 /// The master samples one step's translation reference is made of [m, master frame].
 struct MasterSamples {
@@ -19,8 +26,8 @@ struct MasterSamples {
   /// The master velocity [m/s] when the feed-forward comes from the master Jacobian (eq. 2),
   /// null when it is the difference of the predicted master.
   const Vector3* velocity{nullptr};
-  double dt_s{0.0};               ///< the period [s]
-  bool anchored{false};           ///< the anchors were taken this step: nothing moves
+  double dt_s{0.0};              ///< the period [s]
+  bool anchored{false};          ///< the anchors were taken this step: nothing moves
   bool lock_translation{false};  ///< the slave holds its anchor position: every term is zero
 };
 
@@ -36,8 +43,47 @@ struct MasterDisplacement {
 };
 
 /// The displacements of `s` through the registration rotation `registration` (R_ms).
-[[nodiscard]] MasterDisplacement master_displacement(const Matrix3& registration,
-                                                     const MasterSamples& s) noexcept;
+[[nodiscard]] inline MasterDisplacement master_displacement(const Matrix3& registration,
+                                                            const MasterSamples& s) noexcept {
+  // Forward-Euler discretisation of eq. (8) over the period [t_k-1, t_k]: the PD term uses the
+  // error at the start of the period, e_k-1 = R (Xm,k-1 - Xm0) - k (Xs - Xs0), and the
+  // feed-forward carries the master's motion over the period. With latency compensation Xm is
+  // the predicted master: the feed-forward and, with commanded feedback, the PD error use it;
+  // with measured feedback the PD error compares the measured pose with the reference of its own
+  // instant (unpredicted).
+  // Without a prediction the predicted master is the filtered one, bit for bit: its
+  // displacements are those.
+  const Matrix3& reg = registration;
+  MasterDisplacement d;
+  d.filtered = reg * (s.filtered - s.anchor);
+  d.filtered_prev = reg * (s.filtered_prev - s.anchor);
+  if (same_bits(s.predicted, s.filtered)) {
+    d.predicted = d.filtered;
+  } else {
+    d.predicted = reg * (s.predicted - s.anchor);
+  }
+  if (same_bits(s.predicted_prev, s.filtered_prev)) {
+    d.predicted_prev = d.filtered_prev;
+  } else {
+    d.predicted_prev = reg * (s.predicted_prev - s.anchor);
+  }
+  d.step = d.predicted - d.predicted_prev;
+  if (s.velocity != nullptr) {
+    d.step = reg * (*s.velocity * s.dt_s + (s.predicted - s.filtered) -
+                    (s.predicted_prev - s.filtered_prev));
+  }
+  if (s.anchored) {
+    d.step.setZero();  // nothing moves at the anchoring instant, whatever the velocity source
+  }
+  if (s.lock_translation) {
+    d.filtered.setZero();
+    d.filtered_prev.setZero();
+    d.predicted.setZero();
+    d.predicted_prev.setZero();
+    d.step.setZero();
+  }
+  return d;
+}
 
 /// A displacement `d` [m of master motion] as a slave point: Xs0 + d / k per axis [m, base frame]
 /// (eq. 9); `xs0` the slave anchor, `k` the scale per axis (> 0).
@@ -47,9 +93,9 @@ struct MasterDisplacement {
 }
 
 /// The per-step gain of the PD law, Kp/Kd T, clamped to 1 (dead-beat) so that a long cycle
-/// cannot destabilise it; `kp`, `kd` [s] of eq. (8), `dt_s` [s].
-[[nodiscard]] inline double pd_pole_step(double kp, double kd, double dt_s) noexcept {
-  return std::min(kp / kd * dt_s, 1.0);
+/// cannot destabilise it; `pole_per_s` = Kp/Kd [1/s] of eq. (8), `dt_s` [s].
+[[nodiscard]] inline double pd_pole_step(double pole_per_s, double dt_s) noexcept {
+  return std::min(pole_per_s * dt_s, 1.0);
 }
 
 /// Eq. (8), forward Euler over [t_k-1, t_k] in slave units: the tip increment [m]

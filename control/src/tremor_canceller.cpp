@@ -37,25 +37,25 @@ std::vector<FieldIssue> tremor_model_issues(const TremorModelConfig& c) {
     }
   };
   const bool rate_ok = positive(c.sample_rate_hz, "sample_rate_hz", "sample rate [Hz]");
-  const bool min_ok = positive(c.band_min_hz, "tremor_band_min_hz", "band minimum [Hz]");
-  const bool max_ok = positive(c.band_max_hz, "tremor_band_max_hz", "band maximum [Hz]");
+  const bool min_ok = positive(c.band_min_hz, "band_min_hz", "band minimum [Hz]");
+  const bool max_ok = positive(c.band_max_hz, "band_max_hz", "band maximum [Hz]");
   if (min_ok && max_ok && !(c.band_min_hz < c.band_max_hz)) {
-    out.push_back({"tremor_band_max_hz", "tremor canceller band [" + format_number(c.band_min_hz) +
-                                             ", " + format_number(c.band_max_hz) +
-                                             "] Hz is empty; allowed: min < max"});
+    out.push_back({"band_max_hz", "tremor canceller band [" + format_number(c.band_min_hz) + ", " +
+                                      format_number(c.band_max_hz) +
+                                      "] Hz is empty; allowed: min < max"});
   }
   if (rate_ok && max_ok && !(c.band_max_hz < 0.25 * c.sample_rate_hz)) {
     out.push_back(
-        {"tremor_band_max_hz", "tremor canceller band maximum " + format_number(c.band_max_hz) +
-                                   " Hz is not allowed; allowed: < a quarter of the sample rate (" +
-                                   format_number(0.25 * c.sample_rate_hz) + " Hz)"});
+        {"band_max_hz", "tremor canceller band maximum " + format_number(c.band_max_hz) +
+                            " Hz is not allowed; allowed: < a quarter of the sample rate (" +
+                            format_number(0.25 * c.sample_rate_hz) + " Hz)"});
   }
-  positive(c.amplitude_m, "tremor_amplitude_m", "tremor amplitude [m]");
-  time_constant(c.adapt_s, "tremor_adapt_s", "adaptation time", rate_ok);
+  positive(c.tremor_amplitude_m, "tremor_amplitude_m", "tremor amplitude [m]");
+  time_constant(c.adapt_s, "adapt_s", "adaptation time", rate_ok);
   if (!(c.frequency_drift_hz_s >= 0.0) || !std::isfinite(c.frequency_drift_hz_s)) {
-    out.push_back({"tremor_drift_hz_s", "tremor canceller frequency drift " +
-                                            format_number(c.frequency_drift_hz_s) +
-                                            " Hz/sqrt(s) is not allowed; allowed: >= 0"});
+    out.push_back({"frequency_drift_hz_s", "tremor canceller frequency drift " +
+                                               format_number(c.frequency_drift_hz_s) +
+                                               " Hz/sqrt(s) is not allowed; allowed: >= 0"});
   }
   if (positive(c.voluntary_bandwidth_hz, "voluntary_bandwidth_hz", "voluntary bandwidth [Hz]") &&
       rate_ok && !(c.voluntary_bandwidth_hz < 0.25 * c.sample_rate_hz)) {
@@ -69,12 +69,12 @@ std::vector<FieldIssue> tremor_model_issues(const TremorModelConfig& c) {
   positive(c.envelope_jerk_m_s3, "envelope_jerk_m_s3", "envelope jerk [m/s^3]");
   positive(c.noise_m, "noise_m", "sensor noise [m]");
   if (!(c.envelope_attack_s >= 0.0) || !(c.envelope_attack_s <= 100.0)) {
-    out.push_back({"tremor_envelope_attack_s", "tremor canceller envelope attack " +
-                                                   format_number(c.envelope_attack_s) +
-                                                   " s is not allowed; allowed: 0..100"});
+    out.push_back({"envelope_attack_s", "tremor canceller envelope attack " +
+                                            format_number(c.envelope_attack_s) +
+                                            " s is not allowed; allowed: 0..100"});
   } else if (rate_ok && c.envelope_attack_s > 0.0 &&
              !(c.envelope_attack_s >= 2.0 / c.sample_rate_hz)) {
-    out.push_back({"tremor_envelope_attack_s",
+    out.push_back({"envelope_attack_s",
                    "tremor canceller envelope attack " + format_number(c.envelope_attack_s) +
                        " s is not allowed; allowed: 0 (fixed cap) or >= two samples (" +
                        format_number(2.0 / c.sample_rate_hz) + " s)"});
@@ -100,7 +100,7 @@ TremorEstimator::TremorEstimator(const TremorModelConfig& c)
   w_min_ = kTwoPi * c.band_min_hz;
   w_max_ = kTwoPi * c.band_max_hz;
   r_ = c.noise_m * c.noise_m;
-  amplitude_m_ = c.amplitude_m;
+  amplitude_m_ = c.tremor_amplitude_m;
   attack_gain_ = c.envelope_attack_s > 0.0 ? t_ / c.envelope_attack_s : 0.0;
   release_gain_ = t_ / kEnvelopeReleaseS;
   jerk_decay_ = std::exp(-t_ / c.jerk_time_s);
@@ -123,7 +123,7 @@ TremorEstimator::TremorEstimator(const TremorModelConfig& c)
     }
   }
   // Tremor: stationary quadrature variance amplitude^2 / 2 under decay rho.
-  const double var = 0.5 * c.amplitude_m * c.amplitude_m;
+  const double var = 0.5 * c.tremor_amplitude_m * c.tremor_amplitude_m;
   q_(kTremor, kTremor) = var * (1.0 - rho_ * rho_);
   q_(kTremor + 1, kTremor + 1) = q_(kTremor, kTremor);
   const double drift = kTwoPi * c.frequency_drift_hz_s;

@@ -1,21 +1,26 @@
 // teleopd: the teleoperation daemon. See docs/operation.md and docs/configuration.md.
 //
 //   teleopd [--config FILE] [--check-config] [--duration S] [--sim-time] [--log-level L]
+//   teleopd --print-config-reference[=docs/configuration.md]
 //
 // This file parses the command line, loads and checks the configuration, installs the signal
 // handlers and hands the run to DaemonRunner (daemon_runner.hpp: the threads and their wiring).
 #include <CLI/CLI.hpp>
+#include <cstddef>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <ostream>
 #include <string>
 
-#include "teleop/daemon/config/config_loader.hpp"
 #include "teleop/daemon/app/daemon_runner.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
+#include "teleop/daemon/config/config_reference.hpp"
 #include "teleop/daemon/config/log_sink.hpp"
-#include "teleop/daemon/services/service_phase.hpp"
 #include "teleop/daemon/loop/stop_signals.hpp"
+#include "teleop/daemon/services/service_phase.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
+#include "teleop/hal/io/bounded_file.hpp"
 
 #ifndef TELEOP_VERSION
 #define TELEOP_VERSION "0.0.0"
@@ -48,14 +53,16 @@ void print_summary(const DaemonConfig& cfg, std::ostream& os) {
      << cfg.master.stale_fault_ms << " ms\n";
   os << "  mapping: k = [" << cfg.mapping.k[0] << ", " << cfg.mapping.k[1] << ", "
      << cfg.mapping.k[2] << "], Kp = " << cfg.mapping.kp << ", Kd = " << cfg.mapping.kd
-     << ", clutch button " << cfg.mapping.clutch_button << "\n";
-  os << "  slave: " << cfg.slave.robot.name << " (" << cfg.slave.robot_source << ")\n";
+     << ", clutch button " << cfg.mapping.clutch.button << "\n";
+  os << "  slave: " << cfg.slave.robot.name << " ("
+     << (cfg.slave.robot_file.empty() ? std::string("inline") : cfg.slave.robot_file) << ")\n";
   os << "  can: " << cfg.can.system.buses.size() << " bus(es), " << cfg.can.system.drives.size()
      << " drives" << (cfg.can.emulation.enabled ? ", emulated in-process" : "") << "\n";
   for (std::size_t i = 0; i < cfg.can.system.buses.size(); ++i) {
     const auto& b = cfg.can.system.buses[i];
-    os << "    " << b.name << ": " << teleop::to_name(kBusBackendNames, cfg.can.bus_backends[i])
-       << " " << b.interface << " at " << b.bitrate_bps << " bit/s\n";
+    os << "    " << b.name << ": "
+       << teleop::to_name(teleop::hal::kCanBackendNames, cfg.can.bus_backends[i]) << " "
+       << b.interface << " at " << b.bitrate_bps << " bit/s\n";
   }
   char line[200];
   std::snprintf(
@@ -72,8 +79,34 @@ void print_summary(const DaemonConfig& cfg, std::ostream& os) {
      << budget.message << (budget.message.empty() || budget.message.back() == '\n' ? "" : "\n");
 }
 
+/// --print-config-reference: the generated key tables (config_reference.hpp); with a file, that
+/// file (docs/configuration.md) with its generated regions replaced. Exit 0, or 1 when the file
+/// cannot be read or lacks a region.
+int print_config_reference(const std::string& doc_path, std::ostream& out, std::ostream& err) {
+  if (doc_path.empty()) {
+    out << config_reference();
+    return 0;
+  }
+  std::string doc;
+  try {
+    doc = hal::read_bounded_file(doc_path, std::size_t{1} << 20U);
+  } catch (const hal::FileReadError& e) {
+    err << "teleopd: " << doc_path << ": " << e.reason() << "\n";
+    return 1;
+  }
+  std::string problem;
+  const std::optional<std::string> updated = with_config_reference(doc, &problem);
+  if (!updated) {
+    err << "teleopd: " << doc_path << ": " << problem << "\n";
+    return 1;
+  }
+  out << *updated;
+  return 0;
+}
+
 struct Options {
   std::string config;
+  std::string reference_doc;
   std::string record;
   bool check_config{false};
   double duration_s{0.0};
@@ -99,8 +132,15 @@ int main(int argc, char** argv) {
                "run the same loop on a simulated clock, as fast as possible, deterministic");
   cli.add_option("--log-level", opt.log_level, "override logging.level")
       ->check(CLI::Validator(check_log_level, "LEVEL"));
+  cli.add_option("--print-config-reference", opt.reference_doc,
+                 "print the key tables of docs/configuration.md, generated from the key table; "
+                 "=FILE: print FILE with its generated tables replaced, exit")
+      ->expected(0, 1);
   cli.set_version_flag("-V,--version", std::string("teleopd ") + TELEOP_VERSION);
   CLI11_PARSE(cli, argc, argv);
+  if (cli.count("--print-config-reference") > 0) {
+    return print_config_reference(opt.reference_doc, std::cout, std::cerr);
+  }
 
   if (opt.config.empty()) {
     opt.config = default_config_path();

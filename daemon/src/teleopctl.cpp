@@ -10,11 +10,9 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <array>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <iomanip>
@@ -25,10 +23,9 @@
 #include <string>
 
 #include "teleop/core/error.hpp"
-#include "teleop/core/number_text.hpp"
 #include "teleop/daemon/exchange/control_wire.hpp"
 #include "teleopctl_fixture.hpp"
-#include "teleopctl_losses.hpp"
+#include "teleopctl_status.hpp"
 
 namespace teleop::tools {
 namespace {
@@ -115,121 +112,6 @@ std::string exchange(const std::string& path, const std::string& request, int ti
   return reply;
 }
 
-/// `v` with `digits` decimals (digits < 0: the shortest general form of every message).
-std::string num(double v, int digits) {
-  return digits >= 0 ? teleop::format_fixed(v, digits) : teleop::format_number(v);
-}
-
-std::string timing(const json& t) {
-  return num(t.value("p50_us", 0.0), 1) + " / " + num(t.value("p99_us", 0.0), 1) + " / " +
-         num(t.value("max_us", 0.0), 1) + " us";
-}
-
-void print_status(const json& reply, std::ostream& out) {
-  const json& s = reply.at("status");
-  out << "state:        " << s.value("state", "?");
-  if (const std::string reason = s.value("reason", ""); !reason.empty()) {
-    out << " (" << reason << ")";
-  }
-  out << "\n";
-  out << "scale k:      " << num(s.value("scale_k", 0.0), -1)
-      << "    clutch: " << (s.value("clutch_engaged", false) ? "engaged" : "out")
-      << "    master: " << (s.value("master_valid", false) ? "valid" : "not valid");
-  if (s.contains("master")) {
-    const json& m = s.at("master");
-    const std::string st = m.value("status", "");
-    if (!st.empty() && st != "ok") {
-      out << " (" << st << ")";
-    }
-    if (const std::string msg = m.value("message", ""); !msg.empty()) {
-      out << "\n  master:     " << msg;
-    }
-  }
-  out << "\n";
-  const json& loop = s.at("loop");
-  out << "loop:         " << loop.value("cycles", 0ULL) << " cycles, "
-      << loop.value("overruns", 0ULL) << " overruns, period "
-      << num(loop.value("period_us", 0.0), 0) << " us, " << loop.value("stalls", 0ULL)
-      << " stalls (longest " << num(loop.value("longest_stall_ms", 0.0), 1) << " ms)\n";
-  out << "  wake-up     p50 / p99 / max " << timing(loop.at("wake_latency")) << "\n";
-  out << "  compute     p50 / p99 / max " << timing(loop.at("compute")) << "\n";
-  if (loop.contains("sample_age")) {
-    out << "  sample age  p50 / p99 / max " << timing(loop.at("sample_age"))
-        << " (master sample to the targets on the bus)\n";
-  }
-  const json& e = s.at("tracking_error");
-  if (e.contains("hand")) {
-    const json& h = e.at("hand");
-    out << "vs the hand:  measured rms " << num(h.value("measured_rms_m", 0.0) * 1e3, 3)
-        << " mm, max " << num(h.value("measured_max_m", 0.0) * 1e3, 3) << " mm (settled "
-        << num(h.value("measured_settled_max_m", 0.0) * 1e3, 3) << " mm); commanded rms "
-        << num(h.value("command_rms_m", 0.0) * 1e3, 3) << " mm, max "
-        << num(h.value("command_max_m", 0.0) * 1e3, 3) << " mm\n";
-  }
-  out << "tracking:     now " << num(e.value("current_m", 0.0) * 1e3, 3) << " mm, rms "
-      << num(e.value("rms_m", 0.0) * 1e3, 3) << " mm, max " << num(e.value("max_m", 0.0) * 1e3, 3)
-      << " mm (measured vs the filtered master)\n";
-  if (e.contains("command_rms_m")) {
-    out << "              commanded rms " << num(e.value("command_rms_m", 0.0) * 1e3, 4)
-        << " mm, max " << num(e.value("command_max_m", 0.0) * 1e3, 4)
-        << " mm (commanded vs the filtered master, predicted)\n";
-  }
-  if (s.contains("latency")) {
-    const json& l = s.at("latency");
-    out << "latency:      identified " << num(l.value("identified_s", 0.0) * 1e3, 2) << " ms"
-        << (l.value("identified_valid", false) ? "" : " (not yet valid)") << ", compensated "
-        << num(l.value("compensated_s", 0.0) * 1e3, 2) << " ms (mode " << l.value("mode", "?")
-        << ", configured " << num(l.value("configured_s", 0.0) * 1e3, 2) << " ms)\n";
-  }
-  if (s.contains("ik")) {
-    // What kept the tool tip / the orientation from its demand (tip-first IK).
-    const json& ik = s.at("ik");
-    auto task = [&](const char* name) {
-      const json& t = ik.value(name, json::object());
-      std::string text = t.value("limited", false) ? "LIMITED: " + t.value("cause", std::string{})
-                                                   : std::string("free");
-      const std::string last = t.value("cause", std::string{});
-      if (!t.value("limited", false) && !last.empty()) {
-        text += " (last: " + last + ")";
-      }
-      return text + ", " + std::to_string(t.value("cycles", 0ULL)) + " cycles limited";
-    };
-    out << "ik:           tip " << task("tip") << "; orientation " << task("orientation") << "\n";
-  }
-  if (s.contains("guard")) {
-    const json& g = s.at("guard");
-    out << "guard:        master " << num(g.value("master_speed_m_s", 0.0), 3)
-        << " m/s, tip speed limited in " << g.value("tip_speed_limited_cycles", 0ULL)
-        << " cycles\n";
-  }
-  print_fixture_status(s, out);
-  out << "buses:       ";
-  for (const auto& b : s.at("buses")) {
-    out << " " << b.value("name", "?") << " " << num(b.value("load_percent", 0.0), 1) << " %"
-        << (b.value("bus_off", false) ? " BUS-OFF" : "");
-  }
-  out << "\n";
-  out << "drives:\n";
-  std::array<char, 256> row{};
-  (void)std::snprintf(row.data(), row.size(), "  %-4s %-3s %-24s %-6s %12s %12s\n", "node", "bus",
-                      "state", "fault", "position", "command");
-  out << row.data();
-  for (const auto& d : s.at("drives")) {
-    // snprintf truncates a long state name to the row buffer; the row stays terminated.
-    (void)std::snprintf(row.data(), row.size(), "  %-4d %-3d %-24s %-6s %12.6f %12.6f\n",
-                        d.value("node_id", 0), d.value("bus", 0), d.value("state", "?").c_str(),
-                        d.value("fault", false) ? "FAULT" : "-", d.value("position", 0.0),
-                        d.value("command", 0.0));
-    out << row.data();
-  }
-  if (reply.contains("recording")) {
-    print_recording_status(reply.at("recording"), out);
-  }
-  if (reply.contains("log")) {
-    print_log_status(reply.at("log"), out);
-  }
-}
-
 /// Writes all of `text` to standard output; false (errno set) when it cannot (a closed pipe:
 /// SIGPIPE is ignored, so that is EPIPE here, not death by signal).
 bool write_stdout(const std::string& text) {
@@ -247,6 +129,119 @@ bool write_stdout(const std::string& text) {
   return true;
 }
 
+/// teleopctl's subcommands and their arguments, as CLI11 parses them.
+struct CtlCommands {
+  CLI::App* status{nullptr};
+  CLI::App* engage{nullptr};
+  CLI::App* disengage{nullptr};
+  CLI::App* reset{nullptr};
+  CLI::App* force_reset{nullptr};
+  CLI::App* scale{nullptr};
+  CLI::App* rec_start{nullptr};
+  CLI::App* rec_stop{nullptr};
+  double k{0.0};     ///< set-scale K
+  std::string file;  ///< record start FILE
+  FixtureCommand fixture;
+};
+
+/// Adds the subcommands to `cli`; `c` receives which one was given and its arguments.
+void add_commands(CLI::App& cli, CtlCommands& c) {
+  cli.require_subcommand(1);
+  c.status = cli.add_subcommand(std::string(wire::kStatus),
+                                "state, loop statistics, drives, tracking, buses");
+  c.engage = cli.add_subcommand(std::string(wire::kEngage),
+                                "ready -> following (needs a valid master sample)");
+  c.disengage =
+      cli.add_subcommand(std::string(wire::kDisengage), "following -> ready (slave holds)");
+  c.reset = cli.add_subcommand(std::string(wire::kFaultReset), "fault -> ready (re-anchors)");
+  c.force_reset =
+      cli.add_subcommand(std::string(wire::kForceReset),
+                         "re-enable the master's force output after a force fault (clutch out)");
+  c.scale = cli.add_subcommand(std::string(wire::kSetScale),
+                               "set the motion scale k of every axis (slave moves 1/k)");
+  c.scale->add_option("K", c.k, "scale, " + teleop::daemon::scale_range_text(" .. "))->required();
+  auto* record = cli.add_subcommand("record", "start or stop recording telemetry to CSV");
+  record->require_subcommand(1);
+  c.rec_start = record->add_subcommand("start", "start recording to FILE");
+  c.rec_start
+      ->add_option("FILE", c.file,
+                   "file name in the daemon's recording directory (A-Z a-z 0-9 . _ -)")
+      ->required();
+  c.rec_stop = record->add_subcommand("stop", "stop recording");
+  add_fixture_command(cli, c.fixture);
+}
+
+/// The request line's JSON for the parsed subcommand. Throws CLI::ParseError for fixture
+/// arguments that are not numbers or too few or many (fixture_request()).
+json make_request(const CtlCommands& c) {
+  if (*c.status) {
+    return {{"cmd", wire::kStatus}};
+  }
+  if (*c.engage) {
+    return {{"cmd", wire::kEngage}};
+  }
+  if (*c.disengage) {
+    return {{"cmd", wire::kDisengage}};
+  }
+  if (*c.reset) {
+    return {{"cmd", wire::kFaultReset}};
+  }
+  if (*c.force_reset) {
+    return {{"cmd", wire::kForceReset}};
+  }
+  if (*c.scale) {
+    return {{"cmd", wire::kSetScale}, {"k", c.k}};
+  }
+  if (*c.rec_start) {
+    return {{"cmd", wire::kRecordStart}, {"file", c.file}};
+  }
+  if (*c.rec_stop) {
+    return {{"cmd", wire::kRecordStop}};
+  }
+  if (*c.fixture.command) {
+    return fixture_request(c.fixture);
+  }
+  return json();
+}
+
+/// Writes the reply to request `cmd` for people (or as is with `as_json`) to `out`, a refusal to
+/// `err`. Returns the exit status: 0 done, 1 the daemon refused. Throws json::exception for a
+/// reply without the expected members.
+int print_reply(const json& reply, const std::string& cmd, bool as_json, const CtlCommands& c,
+                std::ostream& out, std::ostream& err) {
+  const bool ok = reply.at("ok").get<bool>();
+  if (as_json) {
+    out << reply.dump(-1, ' ', false, json::error_handler_t::replace) << "\n";
+    return ok ? 0 : 1;
+  }
+  if (!ok) {
+    err << "teleopctl: " << cmd << " failed: " << reply.value("error", "unknown error");
+    if (reply.contains("state")) {
+      err << " (state " << reply.value("state", "?") << ")";
+    }
+    err << "\n";
+    return 1;
+  }
+  if (*c.status) {
+    print_status(reply, out);
+  } else if (*c.rec_start) {
+    out << "recording to " << reply.value("path", "") << "\n";
+  } else if (*c.fixture.list) {
+    print_fixtures(reply.at("fixtures"), out);
+  } else if (*c.rec_stop) {
+    out << "recording stopped: " << reply.value("path", "") << ", "
+        << reply.value("rows_written", 0ULL) << " rows, " << reply.value("dropped", 0ULL)
+        << " dropped\n";
+  } else if (reply.contains("message")) {
+    out << cmd << ": " << reply.value("result", "ok") << ", "
+        << reply.value("message", std::string()) << "\n";  // "not following (state enabling)"
+  } else {
+    out << cmd << ": " << reply.value("result", "ok") << ", state " << reply.value("state", "?")
+        << "\n";
+  }
+  return 0;
+}
+
 int run(int argc, char** argv) {
   CLI::App cli{"teleopctl - control a running teleopd"};
   const char* env_socket = std::getenv("TELEOPD_SOCKET");  // NOLINT(concurrency-mt-unsafe)
@@ -262,60 +257,18 @@ int run(int argc, char** argv) {
                      "reply timeout [ms] (default 3000; fault-reset: 20000, as the daemon waits "
                      "up to control_socket.reset_timeout_ms for the reset's outcome)")
           ->check(CLI::PositiveNumber);
-  cli.require_subcommand(1);
-  auto* status = cli.add_subcommand(std::string(wire::kStatus),
-                                    "state, loop statistics, drives, tracking, buses");
-  auto* engage = cli.add_subcommand(std::string(wire::kEngage),
-                                    "ready -> following (needs a valid master sample)");
-  auto* disengage =
-      cli.add_subcommand(std::string(wire::kDisengage), "following -> ready (slave holds)");
-  auto* reset = cli.add_subcommand(std::string(wire::kFaultReset), "fault -> ready (re-anchors)");
-  auto* force_reset =
-      cli.add_subcommand(std::string(wire::kForceReset),
-                         "re-enable the master's force output after a force fault (clutch out)");
-  double k = 0.0;
-  auto* scale =
-      cli.add_subcommand(std::string(wire::kSetScale), "set the motion scale k (slave moves 1/k)");
-  scale->add_option("K", k, "scale, " + teleop::daemon::scale_range_text(" .. "))->required();
-  auto* record = cli.add_subcommand("record", "start or stop recording telemetry to CSV");
-  record->require_subcommand(1);
-  std::string file;
-  auto* rec_start = record->add_subcommand("start", "start recording to FILE");
-  rec_start
-      ->add_option("FILE", file,
-                   "file name in the daemon's recording directory (A-Z a-z 0-9 . _ -)")
-      ->required();
-  auto* rec_stop = record->add_subcommand("stop", "stop recording");
-  FixtureCommand fixture;
-  add_fixture_command(cli, fixture);
+  CtlCommands commands;
+  add_commands(cli, commands);
   CLI11_PARSE(cli, argc, argv);
 
-  if (*reset && timeout_option->count() == 0) {
+  if (*commands.reset && timeout_option->count() == 0) {
     timeout_ms = kResetTimeoutMs;  // the drive services run before the reset's outcome is known
   }
   json request;
-  if (*status) {
-    request = {{"cmd", wire::kStatus}};
-  } else if (*engage) {
-    request = {{"cmd", wire::kEngage}};
-  } else if (*disengage) {
-    request = {{"cmd", wire::kDisengage}};
-  } else if (*reset) {
-    request = {{"cmd", wire::kFaultReset}};
-  } else if (*force_reset) {
-    request = {{"cmd", wire::kForceReset}};
-  } else if (*scale) {
-    request = {{"cmd", wire::kSetScale}, {"k", k}};
-  } else if (*rec_start) {
-    request = {{"cmd", wire::kRecordStart}, {"file", file}};
-  } else if (*rec_stop) {
-    request = {{"cmd", wire::kRecordStop}};
-  } else if (*fixture.command) {
-    try {
-      request = fixture_request(fixture);
-    } catch (const CLI::ParseError& e) {
-      return cli.exit(e);  // a usage error naming the argument, as CLI11's own
-    }
+  try {
+    request = make_request(commands);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e);  // a usage error naming the argument, as CLI11's own
   }
 
   std::string reply_text;
@@ -331,36 +284,8 @@ int run(int argc, char** argv) {
   std::ostringstream err;
   int code = 0;
   try {
-    const json reply = json::parse(reply_text);
-    const bool ok = reply.at("ok").get<bool>();
-    const std::string cmd = request["cmd"].get<std::string>();
-    if (as_json) {
-      out << reply.dump(-1, ' ', false, json::error_handler_t::replace) << "\n";
-      code = ok ? 0 : 1;
-    } else if (!ok) {
-      err << "teleopctl: " << cmd << " failed: " << reply.value("error", "unknown error");
-      if (reply.contains("state")) {
-        err << " (state " << reply.value("state", "?") << ")";
-      }
-      err << "\n";
-      code = 1;
-    } else if (*status) {
-      print_status(reply, out);
-    } else if (*rec_start) {
-      out << "recording to " << reply.value("path", "") << "\n";
-    } else if (*fixture.list) {
-      print_fixtures(reply.at("fixtures"), out);
-    } else if (*rec_stop) {
-      out << "recording stopped: " << reply.value("path", "") << ", "
-          << reply.value("rows_written", 0ULL) << " rows, " << reply.value("dropped", 0ULL)
-          << " dropped\n";
-    } else if (reply.contains("message")) {
-      out << cmd << ": " << reply.value("result", "ok") << ", "
-          << reply.value("message", std::string()) << "\n";  // "not following (state enabling)"
-    } else {
-      out << cmd << ": " << reply.value("result", "ok") << ", state " << reply.value("state", "?")
-          << "\n";
-    }
+    code = print_reply(json::parse(reply_text), request["cmd"].get<std::string>(), as_json,
+                       commands, out, err);
   } catch (const json::exception& e) {
     std::cerr << "teleopctl: unreadable reply from teleopd (" << e.what() << "): " << reply_text
               << "\n";

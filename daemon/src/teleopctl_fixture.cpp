@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "teleop/core/number_text.hpp"
+#include "teleop/daemon/config/fixture_shape_keys.hpp"
 #include "teleop/daemon/exchange/control_wire.hpp"
 
 namespace teleop::tools {
@@ -15,22 +16,6 @@ namespace {
 
 using nlohmann::json;
 namespace wire = teleop::daemon::command_name;
-
-/// The arguments of a shape, in order, and the request keys they fill.
-struct ShapeArgs {
-  const char* shape;               ///< the wire spelling
-  std::vector<const char*> names;  ///< argument names for messages
-  std::vector<const char*> keys;   ///< request keys, one per 3 numbers (or 1 for R)
-};
-
-const std::array<ShapeArgs, 3>& shapes() {
-  static const std::array<ShapeArgs, 3> table{{
-      {"sphere", {"CX", "CY", "CZ", "R"}, {"centre_m", "radius_m"}},
-      {"box", {"X0", "Y0", "Z0", "X1", "Y1", "Z1"}, {"min_m", "max_m"}},
-      {"half_space", {"PX", "PY", "PZ", "NX", "NY", "NZ"}, {"point_m", "normal"}},
-  }};
-  return table;
-}
 
 /// `text` as a finite number; a usage error naming `name` otherwise.
 double number(const std::string& text, const char* name) {
@@ -144,21 +129,20 @@ json fixture_request(const FixtureCommand& args) {
   }
   if (*args.region) {
     const std::string shape = args.shape == "half-space" ? "half_space" : args.shape;
-    for (const ShapeArgs& s : shapes()) {
-      if (shape != s.shape) {
-        continue;
-      }
-      const std::vector<double> v =
-          numbers_for(args.numbers, s.names, "fixture region " + args.shape);
-      json request = {{"cmd", wire::kFixtureRegion}, {"shape", shape}, {s.keys[0], triple(v, 0)}};
-      if (v.size() == 4) {
-        request[s.keys[1]] = v[3];
-      } else {
-        request[s.keys[1]] = triple(v, 3);
-      }
-      return request;
+    const teleop::daemon::FixtureShapeKeys* keys = teleop::daemon::find_fixture_shape(shape);
+    if (keys == nullptr) {
+      throw CLI::ValidationError("SHAPE", "'" + args.shape + "'; allowed: sphere, box, half-space");
     }
-    throw CLI::ValidationError("SHAPE", "'" + args.shape + "'; allowed: sphere, box, half-space");
+    const std::vector<const char*> names(keys->arguments.begin(),
+                                         keys->arguments.begin() + keys->argument_count());
+    const std::vector<double> v = numbers_for(args.numbers, names, "fixture region " + args.shape);
+    json request = {{"cmd", wire::kFixtureRegion}, {"shape", shape}, {keys->first, triple(v, 0)}};
+    if (keys->second_is_radius) {
+      request[keys->second] = v[3];
+    } else {
+      request[keys->second] = triple(v, 3);
+    }
+    return request;
   }
   if (*args.clear) {
     return {{"cmd", wire::kFixtureClear}, {"what", args.what}};

@@ -1,12 +1,14 @@
 // TeleopController::step() and the FK + Jacobian + DLS core against OROCOS KDL's
 // ChainFkSolverPos_recursive + ChainJntToJacSolver + ChainIkSolverVel_wdls on the same 6R chain,
 // in one binary and one run; prints the ratios at the end. Also one LatencyEstimator::update()
-// (6 joints, default 31 candidate delays; --benchmark_filter=Latency).
+// (6 joints, default 31 candidate delays; --benchmark_filter=Latency). Every loop's inputs are
+// precomputed: the loops time the computations, not the inputs' sin/cos.
 //   build-*/tests/bench/control_bench [--benchmark_repetitions=5]
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainiksolvervel_wdls.hpp>
@@ -36,9 +38,34 @@ JointVector nominal() {
   return q;
 }
 
-/// A slightly varying configuration so nothing is constant-folded.
-JointVector wobble(const JointVector& q, long i) {
-  return q + JointVector::Constant(1e-4 * std::sin(0.001 * static_cast<double>(i)));
+/// Inputs of the timed loops, precomputed so that a loop times the computation alone (a sin and
+/// a cos per iteration are ~20 ns, 3-4 % of a control step): kInputs samples, cycled.
+constexpr std::size_t kInputs = 10000;
+
+/// A slightly varying configuration so nothing is constant-folded: nominal() + 1e-4 sin(0.001 i).
+const std::vector<JointVector>& wobbled_joints() {
+  static const std::vector<JointVector> q = [] {
+    std::vector<JointVector> out(kInputs);
+    for (std::size_t i = 0; i < kInputs; ++i) {
+      out[i] = nominal() + JointVector::Constant(1e-4 * std::sin(0.001 * static_cast<double>(i)));
+    }
+    return out;
+  }();
+  return q;
+}
+
+/// The master tip path of the step benchmarks [m]: 10 s at 1 kHz, 30 mm at 1 Hz along x, 10 mm
+/// in z (the jump back at the end of the 10 s is part of the workload).
+const std::vector<Vector3>& master_path() {
+  static const std::vector<Vector3> path = [] {
+    std::vector<Vector3> out(kInputs);
+    for (std::size_t i = 0; i < kInputs; ++i) {
+      const double t = 0.001 * static_cast<double>(i);
+      out[i] = Vector3(0.03 * std::sin(6.28 * t), 0.0, 0.01 * std::cos(3.0 * t));
+    }
+    return out;
+  }();
+  return path;
 }
 
 void bm_teleop_step(benchmark::State& state) {
@@ -48,10 +75,11 @@ void bm_teleop_step(benchmark::State& state) {
   in.engaged = true;
   in.dt_s = 0.001;
   in.measured_joints = nominal();
-  long i = 0;
+  const std::vector<Vector3>& path = master_path();
+  std::size_t i = 0;
   for (auto _ : state) {
-    const double t = 0.001 * static_cast<double>(i++ % 10000);
-    in.master_position = Vector3(0.03 * std::sin(6.28 * t), 0.0, 0.01 * std::cos(3.0 * t));
+    in.master_position = path[i];
+    i = (i + 1) % kInputs;
     StepOutput out = controller.step(in);
     benchmark::DoNotOptimize(out);
   }
@@ -60,7 +88,7 @@ BENCHMARK(bm_teleop_step);
 
 void bm_teleop_step_ma15(benchmark::State& state) {
   TeleopControllerConfig c;
-  c.master_filter.kind = FilterKind::kMovingAverage;
+  c.master_filter.type = FilterKind::kMovingAverage;
   c.feedback = FeedbackSource::kMeasured;
   TeleopController controller(robots::puma560_like(), c);
   controller.reset(nominal());
@@ -68,10 +96,11 @@ void bm_teleop_step_ma15(benchmark::State& state) {
   in.engaged = true;
   in.dt_s = 0.001;
   in.measured_joints = nominal();
-  long i = 0;
+  const std::vector<Vector3>& path = master_path();
+  std::size_t i = 0;
   for (auto _ : state) {
-    const double t = 0.001 * static_cast<double>(i++ % 10000);
-    in.master_position = Vector3(0.03 * std::sin(6.28 * t), 0.0, 0.01 * std::cos(3.0 * t));
+    in.master_position = path[i];
+    i = (i + 1) % kInputs;
     in.measured_joints = controller.command();
     StepOutput out = controller.step(in);
     benchmark::DoNotOptimize(out);
@@ -100,10 +129,11 @@ void bm_teleop_step_fixtures(benchmark::State& state) {
   in.engaged = true;
   in.dt_s = 0.001;
   in.measured_joints = nominal();
-  long i = 0;
+  const std::vector<Vector3>& path = master_path();
+  std::size_t i = 0;
   for (auto _ : state) {
-    const double t = 0.001 * static_cast<double>(i++ % 10000);
-    in.master_position = Vector3(0.03 * std::sin(6.28 * t), 0.0, 0.01 * std::cos(3.0 * t));
+    in.master_position = path[i];
+    i = (i + 1) % kInputs;
     StepOutput out = controller.step(in);
     benchmark::DoNotOptimize(out);
   }
@@ -133,9 +163,11 @@ void bm_core_fk_jac_dls(benchmark::State& state) {
   const DampedLeastSquares dls(0.05, 5e-3);
   Vector6 dx;
   dx << 1e-4, -2e-4, 5e-5, 1e-3, 0.0, -2e-3;
-  long i = 0;
+  const std::vector<JointVector>& joints = wobbled_joints();
+  std::size_t i = 0;
   for (auto _ : state) {
-    const JointVector q = wobble(nominal(), i++);
+    const JointVector& q = joints[i];
+    i = (i + 1) % kInputs;
     Isometry3 tip;
     Matrix6 jac;
     chain.forward_and_jacobian(q, tip, jac);
@@ -160,9 +192,11 @@ void bm_core_fk_jac_priority(benchmark::State& state) {
   Vector6 dx;
   dx << 1e-4, -2e-4, 5e-5, 1e-3, 0.0, -2e-3;
   dx *= scale;
-  long i = 0;
+  const std::vector<JointVector>& joints = wobbled_joints();
+  std::size_t i = 0;
   for (auto _ : state) {
-    const JointVector q = wobble(nominal(), i++);
+    const JointVector& q = joints[i];
+    i = (i + 1) % kInputs;
     Isometry3 tip;
     Matrix6 jac;
     chain.forward_and_jacobian(q, tip, jac);
@@ -184,9 +218,11 @@ void bm_kdl_fk_jac_wdls(benchmark::State& state) {
   KDL::Jacobian jac(6);
   KDL::Frame tip;
   const KDL::Twist dx(KDL::Vector(1e-4, -2e-4, 5e-5), KDL::Vector(1e-3, 0.0, -2e-3));
-  long i = 0;
+  const std::vector<JointVector>& joints = wobbled_joints();
+  std::size_t i = 0;
   for (auto _ : state) {
-    const JointVector qv = wobble(nominal(), i++);
+    const JointVector& qv = joints[i];
+    i = (i + 1) % kInputs;
     for (unsigned j = 0; j < 6; ++j) {
       q(j) = qv[static_cast<int>(j)];
     }

@@ -56,7 +56,7 @@ teleop_add_test(NAME control_latency_compensation_test SOURCES latency_compensat
                 DEPS teleop_control LABELS integration)
 
 # Every shipped master filter x latency compensation on/off against the generated hand: the table
-# of docs/performance.md and the issue's targets for the shipped default.
+# of docs/performance.md and the targets the shipped default is held to.
 teleop_add_test(NAME control_hand_figures_test SOURCES hand_figures_test.cpp
                 DEPS teleop_control LABELS integration TIMEOUT 600)
 
@@ -75,7 +75,7 @@ teleop_add_test(NAME control_fixtures_test SOURCES fixtures_test.cpp
 teleop_add_test(NAME control_fixture_loop_test SOURCES fixture_loop_test.cpp
                 DEPS teleop_control LABELS integration)
 
-# Haptic force rendering (issue 16): the settings' rules, spring / deadband / clamp / ramp / rise
+# Haptic force rendering: the settings' rules, spring / deadband / clamp / ramp / rise
 # limit, zero on inactive or invalid input, the passivity observer / controller on a delayed spring.
 teleop_add_test(NAME control_haptic_renderer_test SOURCES haptic_renderer_test.cpp
                 DEPS teleop_control LABELS unit ALLOC_COUNTER)
@@ -84,3 +84,13 @@ teleop_add_test(NAME control_haptic_renderer_test SOURCES haptic_renderer_test.c
 # 10 kHz, force held at 1 kHz, encoder-quantised reads: no sustained oscillation, passive, at rest.
 teleop_add_test(NAME control_haptic_stability_test SOURCES haptic_stability_test.cpp
                 DEPS teleop_control LABELS integration)
+
+# The stages of TeleopController::step() (control/src/teleop_controller_*.hpp): translation
+# reference and PD law, fixtures shortcuts and capture offset, orientation, IK with limits, slave
+# filter, master filter / anchor / outputs through the public interface; closed forms and finite
+# differences, allocation-free.
+teleop_add_test(NAME control_step_stages_test
+                SOURCES step_translation_test.cpp step_fixtures_test.cpp step_orientation_test.cpp
+                        step_ik_test.cpp step_slave_filter_test.cpp step_master_anchor_test.cpp
+                DEPS teleop_control LABELS unit ALLOC_COUNTER)
+target_include_directories(control_step_stages_test PRIVATE ${CMAKE_SOURCE_DIR}/control/src)

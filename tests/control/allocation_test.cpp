@@ -17,8 +17,8 @@ TEST(Allocation, StepNeverAllocates) {
   for (const FilterKind kind : kinds) {
     for (const FeedbackSource feedback : {FeedbackSource::kCommanded, FeedbackSource::kMeasured}) {
       TeleopControllerConfig c;
-      c.master_filter.kind = kind;
-      c.slave_filter.kind = kind;
+      c.master_filter.type = kind;
+      c.slave_filter.type = kind;
       c.feedback = feedback;
       c.master_velocity_source = MasterVelocitySource::kMasterJacobian;
       TeleopController controller(robots::puma560_like(), c);  // may allocate

@@ -15,9 +15,9 @@
 
 namespace {
 
-using teleop::control::MasterAngularSpeedMonitor;
 using teleop::Quaternion;
 using teleop::Vector3;
+using teleop::control::MasterAngularSpeedMonitor;
 
 constexpr std::int64_t kMs = 1'000'000;
 constexpr double kPi = std::numbers::pi;

@@ -58,7 +58,7 @@ inline ServoPlantParams paper_plant(double max_velocity) {
   ServoPlantParams p;
   p.delay_cycles = 1;
   p.lag_time_constant_s = 0.001;
-  p.max_velocity = max_velocity;
+  p.max_velocity_rad_s = max_velocity;
   p.counts_per_unit = std::pow(2.0, 17) / (2.0 * std::numbers::pi);
   return p;
 }

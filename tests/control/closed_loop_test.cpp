@@ -81,8 +81,8 @@ TEST(ClosedLoop, WithThePapersMovingAverageOnTheMaster) {
   for (const auto& traj : paper_trajectories()) {
     for (const double k : {0.5, 1.0, 5.0}) {
       TeleopControllerConfig c = paper_config(k, true);
-      c.master_filter.kind = FilterKind::kMovingAverage;
-      c.master_filter.moving_average_order = 15;
+      c.master_filter.type = FilterKind::kMovingAverage;
+      c.master_filter.order = 15;
       const test::RunResult filtered =
           test::run_closed_loop(c, traj, test::puma_nominal(), 0.001, 15);
       const test::RunResult raw = test::run_closed_loop(c, traj);

@@ -68,12 +68,12 @@ TEST(ControllerConfig, RejectsBadFieldsNamingThem) {
   c.workspace_min.z() = 3.0;
   expect_rejects(c, "workspace_min[2]");
   c = {};
-  c.master_filter.kind = FilterKind::kMovingAverage;
-  c.master_filter.moving_average_order = 0;
+  c.master_filter.type = FilterKind::kMovingAverage;
+  c.master_filter.order = 0;
   expect_rejects(c, "master_filter.moving_average");
   c = {};
-  c.slave_filter.kind = FilterKind::kButterworth;
-  c.slave_filter.butterworth_cutoff_hz = 900.0;
+  c.slave_filter.type = FilterKind::kButterworth;
+  c.slave_filter.cutoff_hz = 900.0;
   expect_rejects(c, "slave_filter.butterworth");
   c = {};
   c.ik_damping_max = -1.0;
@@ -188,8 +188,8 @@ TEST(Controller, RegistrationRotatesMasterMotionIntoTheSlaveBase) {
 // (k = 2, master y -> slave z), the hand's all of it at once.
 TEST(Controller, ReferencesFromTheFilteredAndTheRawMaster) {
   TeleopControllerConfig c = omni_registration_k2();
-  c.master_filter.kind = FilterKind::kMovingAverage;
-  c.master_filter.moving_average_order = 4;
+  c.master_filter.type = FilterKind::kMovingAverage;
+  c.master_filter.order = 4;
   TeleopController controller(robots::puma560_like(), c);
   const SerialChain chain(robots::puma560_like());
   const JointVector q = test::puma_nominal();
@@ -345,8 +345,8 @@ TEST(Controller, MasterJacobianVelocitySourceTracks) {
 
 TEST(Controller, SlaveFilterSmoothsAndStaysWithinLimits) {
   TeleopControllerConfig c;
-  c.slave_filter.kind = FilterKind::kMovingAverage;
-  c.slave_filter.moving_average_order = 15;
+  c.slave_filter.type = FilterKind::kMovingAverage;
+  c.slave_filter.order = 15;
   TeleopController controller(robots::puma560_like(), c);
   const JointVector q = test::puma_nominal();
   controller.reset(q);

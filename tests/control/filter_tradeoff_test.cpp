@@ -83,8 +83,8 @@ TEST(FilterTradeoff, NoneMovingAverageAndButterworthMatchTheirClosedForms) {
   const Figures none = measure_and_print(c);
   EXPECT_NEAR(none.attenuation_db, 0.0, 1e-9);
   EXPECT_NEAR(none.lag_ms, 0.0, 0.3);
-  c.kind = FilterKind::kMovingAverage;
-  c.moving_average_order = 15;
+  c.type = FilterKind::kMovingAverage;
+  c.order = 15;
   const Figures ma = measure_and_print(c);
   // Linear phase: (n - 1) / 2 samples; |H(10 Hz)| = sin(pi f n T) / (n sin(pi f T)) = -0.33 dB.
   EXPECT_NEAR(ma.lag_ms, 7.0, 0.3);
@@ -92,8 +92,8 @@ TEST(FilterTradeoff, NoneMovingAverageAndButterworthMatchTheirClosedForms) {
   const double h10 =
       std::sin(std::numbers::pi * f * 15e-3) / (15.0 * std::sin(std::numbers::pi * f * 1e-3));
   EXPECT_NEAR(ma.attenuation_db, 20.0 * std::log10(h10), 0.5);
-  c.kind = FilterKind::kButterworth;
-  c.butterworth_cutoff_hz = 4.0;
+  c.type = FilterKind::kButterworth;
+  c.cutoff_hz = 4.0;
   const Figures bw = measure_and_print(c);
   // Group delay at low frequency sqrt(2) / (2 pi fc); |H(f)|^2 = 1 / (1 + (f/fc)^4) (-16 dB at
   // 10 Hz, -12.3 at 8, -19.1 at 12).
@@ -102,7 +102,7 @@ TEST(FilterTradeoff, NoneMovingAverageAndButterworthMatchTheirClosedForms) {
   EXPECT_GT(bw.attenuation_db, -19.5);
   // The adaptive canceller through the same VectorFilter (tremor_canceller_test has its targets).
   c = FilterConfig{};
-  c.kind = FilterKind::kTremorCanceller;
+  c.type = FilterKind::kTremorCanceller;
   const Figures tc = measure_and_print(c);
   EXPECT_LE(tc.attenuation_db, -20.0);
   EXPECT_LE(std::abs(tc.lag_ms), 2.0);
@@ -113,13 +113,13 @@ TEST(FilterTradeoff, NoneMovingAverageAndButterworthMatchTheirClosedForms) {
 // Hz per (m/s): at 0.1 m/s a beta of 100 raises the cutoff by 10 Hz.
 TEST(FilterTradeoff, OneEuroBetaTradesAttenuationForLag) {
   FilterConfig c;
-  c.kind = FilterKind::kOneEuro;
-  c.one_euro_min_cutoff_hz = 1.0;
-  c.one_euro_d_cutoff_hz = 1.0;
+  c.type = FilterKind::kOneEuro;
+  c.min_cutoff_hz = 1.0;
+  c.derivative_cutoff_hz = 1.0;
   Figures previous{};
   bool first = true;
   for (const double beta : {0.007, 10.0, 20.0, 50.0, 200.0}) {
-    c.one_euro_beta = beta;
+    c.beta = beta;
     const Figures f = measure_and_print(c);
     if (!first) {
       EXPECT_LT(f.lag_ms, previous.lag_ms) << "beta " << beta;

@@ -220,19 +220,19 @@ TEST(OneEuro, SmoothsAtRestAndFollowsAFastStep) {
 
 TEST(VectorFilter, SelectsTheConfiguredKindAndValidates) {
   FilterConfig c;
-  c.kind = FilterKind::kMovingAverage;
-  c.moving_average_order = 3;
+  c.type = FilterKind::kMovingAverage;
+  c.order = 3;
   VectorFilter<2> f(c);
   f.reset(Eigen::Vector2d::Zero());
   EXPECT_NEAR(f.filter(Eigen::Vector2d(3.0, 0.0), kDt)[0], 1.0, 1e-15);
-  c.kind = FilterKind::kNone;
+  c.type = FilterKind::kNone;
   VectorFilter<2> none(c);
   EXPECT_EQ(none.filter(Eigen::Vector2d(3.0, 1.0), kDt), Eigen::Vector2d(3.0, 1.0));
-  c.kind = FilterKind::kButterworth;
-  c.butterworth_cutoff_hz = -1.0;
+  c.type = FilterKind::kButterworth;
+  c.cutoff_hz = -1.0;
   EXPECT_THROW(VectorFilter<2>{c}, ParameterError);
-  c.kind = FilterKind::kOneEuro;
-  c.one_euro_beta = -1.0;
+  c.type = FilterKind::kOneEuro;
+  c.beta = -1.0;
   EXPECT_THROW(VectorFilter<2>{c}, ParameterError);
 }
 

@@ -183,12 +183,12 @@ TEST(HandFigures, EveryShippedFilterWithAndWithoutCompensation) {
       "| **target** | | <= -20 | <= 2 (canceller) | <= 0.06 | <= 0.1 | | <= 1 | | <= 0.01 | "
       "<= 0.1 (on) | |\n");
   std::vector<FilterConfig> filters(5);
-  filters[1].kind = FilterKind::kMovingAverage;
-  filters[1].moving_average_order = 15;
-  filters[2].kind = FilterKind::kButterworth;
-  filters[2].butterworth_cutoff_hz = 4.0;
-  filters[3].kind = FilterKind::kOneEuro;
-  filters[4].kind = FilterKind::kTremorCanceller;
+  filters[1].type = FilterKind::kMovingAverage;
+  filters[1].order = 15;
+  filters[2].type = FilterKind::kButterworth;
+  filters[2].cutoff_hz = 4.0;
+  filters[3].type = FilterKind::kOneEuro;
+  filters[4].type = FilterKind::kTremorCanceller;
   Row canceller_off;
   Row canceller_on;
   for (const FilterConfig& f : filters) {
@@ -202,7 +202,7 @@ TEST(HandFigures, EveryShippedFilterWithAndWithoutCompensation) {
           r.measured_overshoot_mm, r.fast_overshoot_mm,
           r.converge_s < 0.0 ? "never" : (std::to_string(r.converge_s).substr(0, 3)).c_str(),
           r.worst_window_db, r.rest_added_mm, r.paper_max_mm, r.paper_cold_max_mm);
-      if (f.kind == FilterKind::kTremorCanceller) {
+      if (f.type == FilterKind::kTremorCanceller) {
         (on ? canceller_on : canceller_off) = r;
       }
     }
@@ -239,7 +239,7 @@ TEST(HandFigures, TheCancellerOnOtherGeneratedHands) {
       "| hands (seeds) | tremor 8-12 Hz off / on [dB] | rms cmd vs voluntary, off [mm] | rms meas "
       "vs voluntary, on [mm] |\n|---|---|---|---|\n");
   FilterConfig f;
-  f.kind = FilterKind::kTremorCanceller;
+  f.type = FilterKind::kTremorCanceller;
   const double latency_s = servo_latency_s();
   double worst_db = -100.0;
   double worst_rms = 0.0;

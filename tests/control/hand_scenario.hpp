@@ -161,16 +161,16 @@ inline double least_squares_delay(const std::vector<double>& x, const std::vecto
 /// A filter's name and parameters for the printed tables.
 inline std::string filter_label(const FilterConfig& c) {
   char text[96];
-  switch (c.kind) {
+  switch (c.type) {
     case FilterKind::kMovingAverage:
-      std::snprintf(text, sizeof(text), "moving_average order %d", c.moving_average_order);
+      std::snprintf(text, sizeof(text), "moving_average order %d", c.order);
       break;
     case FilterKind::kButterworth:
-      std::snprintf(text, sizeof(text), "butterworth %g Hz", c.butterworth_cutoff_hz);
+      std::snprintf(text, sizeof(text), "butterworth %g Hz", c.cutoff_hz);
       break;
     case FilterKind::kOneEuro:
-      std::snprintf(text, sizeof(text), "one_euro %g Hz, beta %g", c.one_euro_min_cutoff_hz,
-                    c.one_euro_beta);
+      std::snprintf(text, sizeof(text), "one_euro %g Hz, beta %g", c.min_cutoff_hz,
+                    c.beta);
       break;
     case FilterKind::kTremorCanceller:
       std::snprintf(text, sizeof(text), "tremor_canceller (defaults)");

@@ -243,7 +243,7 @@ TEST(LatencyCompensation, PassesNoMoreTremorWithTheCanceller) {
     spec.seed = seed;
     const test::HandRecording rec = test::make_hand_recording(8.0, spec);
     TeleopControllerConfig c = test::paper_config(1.0, 0.0, FeedbackSource::kCommanded);
-    c.master_filter.kind = FilterKind::kTremorCanceller;
+    c.master_filter.type = FilterKind::kTremorCanceller;
     const test::HandLoopTrace off = test::run_hand_loop(c, rec, 1000);
     c.latency_compensation.latency_s = test::identified_plant_latency(off, rec.rate_hz);
     const test::HandLoopTrace on = test::run_hand_loop(c, rec, 1000);

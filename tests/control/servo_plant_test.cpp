@@ -20,7 +20,7 @@ ServoPlantParams ideal(int delay) {
   ServoPlantParams p;
   p.delay_cycles = delay;
   p.lag_time_constant_s = 0.0;
-  p.max_velocity = 1e9;
+  p.max_velocity_rad_s = 1e9;
   p.counts_per_unit = 0.0;
   return p;
 }
@@ -55,7 +55,7 @@ TEST(ServoPlant, FirstOrderLagMatchesExponentialStepResponse) {
 
 TEST(ServoPlant, VelocityLimitCapsEveryStep) {
   ServoPlantParams p = ideal(0);
-  p.max_velocity = 2.0;  // [unit/s] -> 0.002 per 1 ms cycle
+  p.max_velocity_rad_s = 2.0;  // [unit/s] -> 0.002 per 1 ms cycle
   JointServoPlant plant(p, 0.0);
   for (int k = 1; k <= 50; ++k) {
     plant.step(1.0, kDt);
@@ -122,7 +122,7 @@ TEST(ServoPlant, RejectsBadParametersNamingTheField) {
     EXPECT_NE(std::string(e.what()).find("delay_cycles"), std::string::npos);
   }
   p = ServoPlantParams{};
-  p.max_velocity = 0.0;
+  p.max_velocity_rad_s = 0.0;
   EXPECT_THROW(JointServoPlant{p}, ParameterError);
   p = ServoPlantParams{};
   p.lag_time_constant_s = -1.0;

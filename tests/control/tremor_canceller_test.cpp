@@ -152,7 +152,7 @@ TEST(TremorCanceller, OtherTremorBandsAndAmplitudes) {
     TremorSpec spec;
     double max_db;   ///< worst attenuation allowed [dB]
     double max_rms;  ///< worst rms vs the voluntary truth allowed [m]
-    double amplitude_m{TremorModelConfig{}.amplitude_m};  ///< tremor_amplitude_m [m]
+    double amplitude_m{TremorModelConfig{}.tremor_amplitude_m};  ///< tremor_amplitude_m [m]
   };
   auto spec = [](double f_lo, double f_hi, double a_lo, double a_hi) {
     TremorSpec t;
@@ -180,7 +180,7 @@ TEST(TremorCanceller, OtherTremorBandsAndAmplitudes) {
       s.seed = seed;
       const HandRecording rec = make_hand_recording(10.0, s);
       TremorModelConfig config;
-      config.amplitude_m = c.amplitude_m;
+      config.tremor_amplitude_m = c.amplitude_m;
       const Figures f = figures(rec, run(rec, config), s.f_min_hz - 0.5, s.f_max_hz + 0.5);
       worst_db = std::max(worst_db, f.attenuation_db);
       worst_rms = std::max(worst_rms, f.rms_mm * 1e-3);
@@ -378,15 +378,15 @@ TEST(TremorCanceller, RefusesParametersItCannotWorkWith) {
   c = TremorModelConfig{};
   c.band_max_hz = 300.0;
   EXPECT_EQ(tremor_model_issues(c).size(), 1U);
-  EXPECT_EQ(tremor_model_issues(c)[0].field, "tremor_band_max_hz");
+  EXPECT_EQ(tremor_model_issues(c)[0].field, "band_max_hz");
   c = TremorModelConfig{};
   c.noise_m = std::nan("");
   EXPECT_EQ(tremor_model_issues(c)[0].field, "noise_m");
   c = TremorModelConfig{};
   c.envelope_attack_s = -1.0;
-  EXPECT_EQ(tremor_model_issues(c).at(0).field, "tremor_envelope_attack_s");
+  EXPECT_EQ(tremor_model_issues(c).at(0).field, "envelope_attack_s");
   c.envelope_attack_s = 1e-4;  // shorter than two samples
-  EXPECT_EQ(tremor_model_issues(c).at(0).field, "tremor_envelope_attack_s");
+  EXPECT_EQ(tremor_model_issues(c).at(0).field, "envelope_attack_s");
   c = TremorModelConfig{};
   c.jerk_time_s = 0.0;
   EXPECT_EQ(tremor_model_issues(c).at(0).field, "jerk_time_s");

@@ -3,12 +3,13 @@ set(daemon_test_defs TELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 teleop_add_test(NAME daemon_config_test
                 SOURCES config_test.cpp bad_config_test.cpp config_file_test.cpp component_rules_test.cpp
-                        config_keys_test.cpp
+                        config_keys_test.cpp config_defaults_test.cpp
                 DEPS teleop_daemon LABELS unit)
 target_compile_definitions(daemon_config_test PRIVATE ${daemon_test_defs})
 
 teleop_add_test(NAME daemon_state_machine_test
                 SOURCES state_machine_test.cpp timing_test.cpp names_test.cpp cycle_parts_test.cpp
+                        press_latch_test.cpp
                 DEPS teleop_daemon LABELS unit)
 
 # The master monitor's orientation checks in closed form (step limit, gap allowance, angular speed).
@@ -32,6 +33,7 @@ target_compile_definitions(daemon_latency_test PRIVATE ${daemon_test_defs})
 
 teleop_add_test(NAME daemon_fault_test SOURCES daemon_fault_test.cpp daemon_clutch_test.cpp
                 daemon_service_fault_test.cpp daemon_stall_test.cpp daemon_operator_test.cpp
+                daemon_scale_test.cpp
                 DEPS teleop_daemon LABELS integration TIMEOUT 600)
 target_compile_definitions(daemon_fault_test PRIVATE ${daemon_test_defs})
 

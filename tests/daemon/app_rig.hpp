@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "teleop/daemon/config/config_loader.hpp"
 #include "teleop/daemon/app/teleop_app.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
 
 namespace teleop::daemon::test {
 

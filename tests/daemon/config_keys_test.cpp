@@ -1,8 +1,10 @@
-// The key table (teleop/daemon/config/config_keys.hpp) against docs/configuration.md and the loader:
-// the docs list exactly the table's keys with the same default, allowed values and meaning; each
-// range the loader checks is the one the docs write; the docs give each key the table's type (by
-// its allowed and default texts) and unit (in [...] in its meaning); and the loader reads exactly
-// the table's keys (found from its unknown-key errors, which list every key read in a map).
+// The key table (teleop/daemon/config/config_keys.hpp), the reference generated from it
+// (config_reference.hpp) and the loader: docs/configuration.md is the generated output (its key
+// tables between the markers, prose around them); every key is in one of its tables; each key's
+// allowed and default texts are of the key's type and its meaning gives the key's unit in [...];
+// each range the loader checks opens the allowed text; an enum key lists its name table; and the
+// loader reads exactly the table's keys (found from its unknown-key errors, which list every key
+// read in a map). The defaults against DaemonConfig{}: config_defaults_test.cpp.
 #include "teleop/daemon/config/config_keys.hpp"
 
 #include <gtest/gtest.h>
@@ -10,6 +12,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -17,6 +20,7 @@
 
 #include "teleop/daemon/config/config_error.hpp"
 #include "teleop/daemon/config/config_loader.hpp"
+#include "teleop/daemon/config/config_reference.hpp"
 #include "teleop/daemon/services/control_protocol.hpp"
 
 namespace {
@@ -24,17 +28,85 @@ namespace {
 using teleop::daemon::config_keys;
 using teleop::daemon::ConfigKey;
 
-struct DocRow {
-  std::string default_text;
-  std::string allowed;
-  std::string meaning;
-};
-
 std::string trim(const std::string& s) {
   const std::size_t a = s.find_first_not_of(' ');
   const std::size_t b = s.find_last_not_of(' ');
   return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
 }
+
+std::string read_doc() {
+  std::ifstream in(std::string(TELEOP_SOURCE_DIR) + "/docs/configuration.md");
+  EXPECT_TRUE(in.good());
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+/// The text between the markers of region `name` in `doc` (empty when absent).
+std::string region_of(const std::string& doc, std::string_view name) {
+  const std::string begin = teleop::daemon::reference_begin_marker(name) + "\n";
+  const std::size_t b = doc.find(begin);
+  const std::size_t e = doc.find(teleop::daemon::reference_end_marker(name));
+  return b == std::string::npos || e == std::string::npos || e < b
+             ? std::string()
+             : doc.substr(b + begin.size(), e - b - begin.size());
+}
+
+/// The first line where `have` and `want` differ, as "line N: have '...', want '...'".
+std::string first_difference(const std::string& have, const std::string& want) {
+  std::stringstream a(have);
+  std::stringstream b(want);
+  std::string la;
+  std::string lb;
+  for (int n = 1;; ++n) {
+    const bool more_a = static_cast<bool>(std::getline(a, la));
+    const bool more_b = static_cast<bool>(std::getline(b, lb));
+    if (!more_a && !more_b) {
+      return {};
+    }
+    if (!more_a || !more_b || la != lb) {
+      return "table line " + std::to_string(n) + ": the docs have '" + (more_a ? la : "") +
+             "', the key table gives '" + (more_b ? lb : "") + "'";
+    }
+  }
+}
+
+TEST(ConfigReference, TheDocsAreTheGeneratedReference) {
+  const std::string doc = read_doc();
+  std::string problem;
+  const std::optional<std::string> generated = teleop::daemon::with_config_reference(doc, &problem);
+  ASSERT_TRUE(generated.has_value()) << "docs/configuration.md: " << problem;
+  if (*generated == doc) {
+    return;
+  }
+  for (const teleop::daemon::ReferenceSection& s : teleop::daemon::reference_sections()) {
+    const std::string difference =
+        first_difference(region_of(doc, s.name), teleop::daemon::reference_table(s));
+    EXPECT_EQ(difference, "") << "docs/configuration.md, table '" << s.name << "'";
+  }
+  ADD_FAILURE() << "docs/configuration.md is not the output of teleopd "
+                   "--print-config-reference=docs/configuration.md; regenerate it (see its "
+                   "introduction) after changing daemon/src/lib/config/config_keys.cpp";
+}
+
+TEST(ConfigReference, ReplacesOnlyTheRegions) {
+  const std::string doc = "intro\n" + teleop::daemon::config_reference() + "outro\n";
+  EXPECT_EQ(teleop::daemon::with_config_reference(doc), doc);
+  std::string stale = doc;
+  const std::string row = "| `rate_hz` |";
+  stale.insert(stale.find(row), "| `zz` | 1 | 1 | stale |\n");
+  EXPECT_EQ(teleop::daemon::with_config_reference(stale), doc);
+  std::string problem;
+  EXPECT_FALSE(teleop::daemon::with_config_reference("intro only\n", &problem).has_value());
+  EXPECT_NE(problem.find("begin loop"), std::string::npos) << problem;
+}
+
+/// Rows of the generated tables, by path in the form of ConfigKey::path.
+struct Row {
+  std::string default_text;
+  std::string allowed;
+  std::string meaning;
+};
 
 /// Cells of a markdown table row, split at '|' not escaped as "\|".
 std::vector<std::string> cells_of(const std::string& line) {
@@ -51,62 +123,49 @@ std::vector<std::string> cells_of(const std::string& line) {
   return cells;
 }
 
-/// Rows of the key tables of docs/configuration.md, by path in the form of ConfigKey::path.
-std::map<std::string, DocRow> doc_rows() {
-  std::ifstream in(std::string(TELEOP_SOURCE_DIR) + "/docs/configuration.md");
-  EXPECT_TRUE(in.good());
-  std::map<std::string, DocRow> rows;
-  std::string section;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("## ", 0) == 0) {
-      const std::size_t a = line.find('`');
-      const std::size_t b = line.find(":`");
-      section = (a == 3 && b != std::string::npos) ? line.substr(4, b - 4) : "";
-      continue;
+std::map<std::string, Row> generated_rows() {
+  std::map<std::string, Row> rows;
+  for (const teleop::daemon::ReferenceSection& s : teleop::daemon::reference_sections()) {
+    std::stringstream table(teleop::daemon::reference_table(s));
+    std::string line;
+    while (std::getline(table, line)) {
+      if (line.rfind("| `", 0) != 0) {
+        continue;
+      }
+      const std::vector<std::string> c = cells_of(line);
+      EXPECT_EQ(c.size(), 4U) << line;
+      if (c.size() != 4) {
+        continue;
+      }
+      const std::string shown = c[0].substr(1, c[0].size() - 2);
+      const std::string path = s.strip_prefix ? std::string(s.prefixes.front()) + shown : shown;
+      EXPECT_TRUE(rows.emplace(path, Row{c[1], c[2], c[3]}).second) << "in two tables: " << path;
     }
-    if (section.empty() || line.rfind("| `", 0) != 0) {
-      continue;
-    }
-    const std::vector<std::string> c = cells_of(line);
-    if (c.size() != 4) {
-      ADD_FAILURE() << "docs row without 4 cells: " << line;
-      continue;
-    }
-    std::string key = c[0].substr(1, c[0].size() - 2);
-    if (section == "filters") {
-      key = "filters.*." + key;
-    } else if (section != "logging") {  // the logging/recording/control_socket table: full paths
-      key = section + "." + key;
-    }
-    EXPECT_TRUE(rows.emplace(key, DocRow{c[1], c[2], c[3]}).second) << "twice in docs: " << key;
   }
   return rows;
 }
 
-TEST(ConfigKeys, DocsListExactlyTheTableKeysWithTheirDefaultsAllowedValuesAndMeanings) {
-  const std::map<std::string, DocRow> rows = doc_rows();
-  ASSERT_GT(rows.size(), 100U);
+TEST(ConfigReference, EveryKeyIsInOneTableWithItsTexts) {
+  const std::map<std::string, Row> rows = generated_rows();
   std::set<std::string> in_table;
   for (const ConfigKey& key : config_keys()) {
     const std::string path(key.path);
-    EXPECT_TRUE(in_table.insert(path).second) << "twice in the table: " << path;
+    EXPECT_TRUE(in_table.insert(path).second) << "twice in the key table: " << path;
     const auto it = rows.find(path);
     if (it == rows.end()) {
-      ADD_FAILURE() << path << " is in the key table but not in docs/configuration.md";
+      ADD_FAILURE() << path << " is in the key table but in no generated table "
+                    << "(reference_sections() has no prefix of it)";
       continue;
     }
-    EXPECT_EQ(it->second.default_text, key.default_text) << path << ": default";
-    EXPECT_EQ(it->second.allowed, key.allowed) << path << ": allowed";
-    EXPECT_EQ(it->second.meaning, key.meaning) << path << ": meaning";
+    EXPECT_EQ(it->second.default_text, key.default_text) << path;
+    EXPECT_EQ(it->second.allowed, key.allowed_text()) << path;
+    EXPECT_EQ(it->second.meaning, key.meaning) << path;
   }
-  for (const auto& [path, row] : rows) {
-    EXPECT_TRUE(in_table.count(path) == 1) << path << " is in docs but not in the key table";
-  }
+  EXPECT_EQ(rows.size(), in_table.size());
 }
 
-/// The unit the docs give a key: the first "[...]" of its meaning, up to a ", " ("[m, slave
-/// space]" is in m); empty when the meaning has none.
+/// The unit a meaning gives: the first "[...]" of it, up to a ", " ("[m, slave space]" is in m);
+/// empty when it has none.
 std::string unit_in(const std::string& meaning) {
   const std::size_t a = meaning.find('[');
   const std::size_t b = meaning.find(']', a);
@@ -121,17 +180,19 @@ bool is_integral(double v) {
   return !std::isfinite(v) || v == std::floor(v);
 }
 
-/// Whether the docs' allowed/default texts are of the kind `type` says (bool, list, enum, ...).
-std::string type_problem(const ConfigKey& key, const DocRow& row) {
+/// Whether the allowed/default texts of `key` are of the kind its type says (bool, list, enum,
+/// ...).
+std::string type_problem(const ConfigKey& key) {
   using teleop::daemon::KeyType;
-  const bool bool_text = row.allowed == "bool";
-  if ((key.type == KeyType::kBool) != bool_text) {
+  const std::string allowed = key.allowed_text();
+  const std::string default_text(key.default_text);
+  if ((key.type == KeyType::kBool) != (allowed == "bool")) {
     return "allowed 'bool' if and only if the key is a bool";
   }
-  if ((key.type == KeyType::kList) != (row.allowed.rfind("list of ", 0) == 0)) {
+  if ((key.type == KeyType::kList) != (allowed.rfind("list of ", 0) == 0)) {
     return "allowed 'list of ...' if and only if the key is a list";
   }
-  if ((key.type == KeyType::kMap) != (row.allowed.rfind("inline map", 0) == 0)) {
+  if ((key.type == KeyType::kMap) != (allowed.rfind("inline map", 0) == 0)) {
     return "allowed 'inline map ...' if and only if the key is a map";
   }
   const bool numeric = key.type == KeyType::kNumber || key.type == KeyType::kInteger;
@@ -145,13 +206,17 @@ std::string type_problem(const ConfigKey& key, const DocRow& row) {
       (!is_integral(key.range->min) || !is_integral(key.range->max))) {
     return "an integer with a fractional bound";
   }
-  if (key.type == KeyType::kVector && row.default_text.rfind('[', 0) != 0 &&
-      row.allowed.find('[') == std::string::npos) {
+  if (key.type == KeyType::kVector && default_text.rfind('[', 0) != 0 &&
+      allowed.find('[') == std::string::npos) {
     return "a vector whose default and allowed texts show no [...]";
   }
-  if (key.type == KeyType::kEnum && row.allowed.rfind("as ", 0) != 0) {
+  if ((key.type == KeyType::kEnum) != (key.names != nullptr) &&
+      key.path != "can.buses[i].backend") {
+    return "an enum key without its name table (ConfigKey::names), or names on a non-enum";
+  }
+  if (key.type == KeyType::kEnum) {
     // "a, b, c": the spellings, lower case.
-    std::stringstream list(row.allowed);
+    std::stringstream list(allowed);
     std::string word;
     while (std::getline(list, word, ',')) {
       word = trim(word);
@@ -164,24 +229,18 @@ std::string type_problem(const ConfigKey& key, const DocRow& row) {
   return {};
 }
 
-TEST(ConfigKeys, DocsGiveEachKeyTheTypeAndUnitOfTheTable) {
-  const std::map<std::string, DocRow> rows = doc_rows();
+TEST(ConfigKeys, EachKeysTextsAreOfItsTypeAndItsMeaningGivesItsUnit) {
   int with_unit = 0;
   for (const ConfigKey& key : config_keys()) {
-    const auto it = rows.find(std::string(key.path));
-    if (it == rows.end()) {
-      continue;  // reported by DocsListExactlyTheTableKeys...
-    }
-    EXPECT_EQ(unit_in(it->second.meaning), key.unit)
-        << key.path << ": the docs' meaning gives the unit in [...]: '" << it->second.meaning
-        << "'";
+    EXPECT_EQ(unit_in(std::string(key.meaning)), key.unit)
+        << key.path << ": the meaning gives the unit in [...]: '" << key.meaning << "'";
     with_unit += key.unit.empty() ? 0 : 1;
-    EXPECT_EQ(type_problem(key, it->second), "") << key.path;
+    EXPECT_EQ(type_problem(key), "") << key.path;
   }
   EXPECT_GT(with_unit, 50);
 }
 
-TEST(ConfigKeys, EachRangeTheLoaderChecksOpensTheAllowedTextOfTheDocs) {
+TEST(ConfigKeys, EachRangeTheLoaderChecksOpensTheAllowedText) {
   int ranges = 0;
   for (const ConfigKey& key : config_keys()) {
     if (!key.range) {
@@ -189,7 +248,7 @@ TEST(ConfigKeys, EachRangeTheLoaderChecksOpensTheAllowedTextOfTheDocs) {
     }
     ++ranges;
     const std::string r = teleop::daemon::describe_for_docs(*key.range);
-    const std::string allowed(key.allowed);
+    const std::string allowed = key.allowed_text();
     EXPECT_TRUE(allowed.rfind(r, 0) == 0 || allowed.rfind("each " + r, 0) == 0)
         << key.path << ": the loader checks " << r << ", the docs say '" << allowed << "'";
   }
@@ -200,6 +259,16 @@ TEST(ConfigKeys, EachRangeTheLoaderChecksOpensTheAllowedTextOfTheDocs) {
   EXPECT_EQ(k->range->min, teleop::daemon::kMinScale);
   EXPECT_EQ(k->range->max, teleop::daemon::kMaxScale);
   EXPECT_EQ(teleop::daemon::describe_for_docs(*k->range), "0.01..100");
+}
+
+TEST(ConfigKeys, EnumKeysListTheirNameTable) {
+  const ConfigKey* type = teleop::daemon::find_config_key("filters.master.type");
+  ASSERT_NE(type, nullptr);
+  EXPECT_EQ(type->allowed_text(), "none, moving_average, butterworth, one_euro, tremor_canceller");
+  const ConfigKey* drive = teleop::daemon::find_config_key("master.replay.drive");
+  ASSERT_NE(drive, nullptr);
+  EXPECT_EQ(drive->allowed_text(),
+            teleop::daemon::find_config_key("master.mock.drive")->allowed_text());
 }
 
 TEST(ConfigKeys, PatternsNameListEntriesAndBothFilters) {

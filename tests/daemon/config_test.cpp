@@ -29,21 +29,21 @@ TEST(Config, BaseTextParsesToTheWrittenValues) {
   ASSERT_EQ(cfg.master.hal.mock.buttons.size(), 1U);
   EXPECT_DOUBLE_EQ(cfg.master.hal.mock.buttons[0].t_s, 0.5);
   EXPECT_EQ(cfg.master.hal.mock.buttons[0].buttons, 1U);
-  EXPECT_EQ(cfg.master_filter.kind, control::FilterKind::kMovingAverage);
-  EXPECT_EQ(cfg.master_filter.moving_average_order, 15);
-  EXPECT_EQ(cfg.slave_filter.kind, control::FilterKind::kNone);
+  EXPECT_EQ(cfg.filters.master.type, control::FilterKind::kMovingAverage);
+  EXPECT_EQ(cfg.filters.master.order, 15);
+  EXPECT_EQ(cfg.filters.slave.type, control::FilterKind::kNone);
   EXPECT_DOUBLE_EQ(cfg.mapping.k[0], 1.0);
   EXPECT_DOUBLE_EQ(cfg.mapping.k[2], 1.0);
   EXPECT_DOUBLE_EQ(cfg.mapping.kp, 0.3);
   EXPECT_DOUBLE_EQ(cfg.mapping.kd, 0.001);
-  EXPECT_EQ(cfg.mapping.clutch_mode, ClutchMode::kHold);
+  EXPECT_EQ(cfg.mapping.clutch.mode, ClutchMode::kHold);
   ASSERT_EQ(cfg.slave.robot.joints.size(), 6U);
   EXPECT_DOUBLE_EQ(cfg.slave.robot.joints[1].a_m, 0.4318);
-  EXPECT_DOUBLE_EQ(cfg.slave.home_rad[4], 0.8);
-  EXPECT_EQ(cfg.slave.robot_source, "inline");
+  EXPECT_DOUBLE_EQ(cfg.slave.home[4], 0.8);
+  EXPECT_EQ(cfg.slave.robot_file, "");  // inline
   ASSERT_EQ(cfg.can.system.buses.size(), 2U);
   EXPECT_EQ(cfg.can.system.buses[1].interface, "mem1");
-  EXPECT_DOUBLE_EQ(cfg.can.system.buses[0].budget_ceiling, 0.8);
+  EXPECT_DOUBLE_EQ(cfg.can.system.buses[0].budget_ceiling_percent, 80.0);
   ASSERT_EQ(cfg.can.system.drives.size(), 6U);
   EXPECT_EQ(cfg.can.system.drives[3].node_id, 4);
   EXPECT_EQ(cfg.can.system.drives[3].joint, 3);

@@ -9,9 +9,9 @@
 #include "teleop/control/joint_limits.hpp"
 #include "teleop/daemon/app/clutch.hpp"
 #include "teleop/daemon/app/command_guard.hpp"
-#include "teleop/daemon/config/config.hpp"
 #include "teleop/daemon/app/master_monitor.hpp"
 #include "teleop/daemon/app/tracking_monitor.hpp"
+#include "teleop/daemon/config/config.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -116,8 +116,8 @@ TEST(MasterMonitor, TheSameSampleReadAgainIsNotJudgedAgain) {
 
 MappingConfig mapping(ClutchMode mode, int button) {
   MappingConfig c;
-  c.clutch_mode = mode;
-  c.clutch_button = button;
+  c.clutch.mode = mode;
+  c.clutch.button = button;
   return c;
 }
 

@@ -35,7 +35,7 @@ TEST(LoopAllocations, NoneWithFixturesTheForceAndFixtureCommands) {
   const control::SerialChain chain(cfg.slave.robot);
   teleop::JointVector q;
   for (int i = 0; i < teleop::kSlaveJoints; ++i) {
-    q[i] = cfg.slave.home_rad[static_cast<std::size_t>(i)];
+    q[i] = cfg.slave.home[static_cast<std::size_t>(i)];
   }
   const teleop::Vector3 e = chain.forward(q).translation();
   cfg.fixtures.axis.mode = control::AxisMode::kConstrain;

@@ -4,6 +4,8 @@
 // with a message naming the range. Simulated time, the whole daemon.
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include "app_rig.hpp"
 
 namespace teleop::daemon {
@@ -12,7 +14,7 @@ namespace {
 /// Button 1 pressed at 0.5 s (mock time), released at 3 s, pressed again at 3.5 s.
 DaemonConfig press_release_press(ClutchMode mode) {
   DaemonConfig cfg = test::default_config();
-  cfg.mapping.clutch_mode = mode;
+  cfg.mapping.clutch.mode = mode;
   cfg.master.hal.mock.buttons = {{0.5, 1}, {3.0, 0}, {3.5, 1}};
   return cfg;
 }
@@ -84,7 +86,7 @@ TEST(ClutchAndSocket, DisengageWhenNotFollowingLeavesTheButtonAlone) {
 TEST(ClutchAndSocket, SetScaleOutsideTheRangeIsRefusedNamingTheRange) {
   test::AppRig rig(test::default_config());
   rig.start();
-  const double k_before = rig.app().status().load().scale_k;
+  const std::array<double, 3> k_before = rig.app().status().load().scale_k;
   ASSERT_TRUE(rig.app().commands().submit(ControlCommand{4, CommandType::kSetScale, 101.0}));
   rig.run(0.002);
   StatusSnapshot ack = rig.app().status().load();
@@ -97,7 +99,7 @@ TEST(ClutchAndSocket, SetScaleOutsideTheRangeIsRefusedNamingTheRange) {
   ack = rig.app().status().load();
   EXPECT_EQ(ack.command_ack_result, CommandResult::kOk);
   EXPECT_STREQ(ack.command_ack_message.data(), "");
-  EXPECT_EQ(ack.scale_k, 2.0);
+  EXPECT_EQ(ack.scale_k, (std::array<double, 3>{2.0, 2.0, 2.0}));  // set-scale: uniform
 }
 
 }  // namespace

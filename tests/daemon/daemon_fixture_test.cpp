@@ -31,7 +31,7 @@ AxisFrame axis_frame(const DaemonConfig& cfg) {
   const control::SerialChain chain(cfg.slave.robot);
   teleop::JointVector q;
   for (int i = 0; i < teleop::kSlaveJoints; ++i) {
-    q[i] = cfg.slave.home_rad[static_cast<std::size_t>(i)];
+    q[i] = cfg.slave.home[static_cast<std::size_t>(i)];
   }
   return {chain.forward(q).translation(),
           registration_from_rpy_deg(cfg.mapping.registration_rpy_deg) * Vector3::UnitX()};

@@ -99,7 +99,7 @@ struct CommandEvent {
 /// One sequence against the daemon; RC_ASSERTs the invariants.
 void play(ClutchMode mode, const std::vector<Op>& ops) {
   DaemonConfig cfg = test::default_config();
-  cfg.mapping.clutch_mode = mode;
+  cfg.mapping.clutch.mode = mode;
   cfg.master.hal.mock.scenario = hal::MockScenario::kCircle;
   cfg.master.hal.mock.radius_m = 0.02;
   cfg.master.hal.mock.frequency_hz = 0.3;
@@ -253,7 +253,7 @@ void play(ClutchMode mode, const std::vector<Op>& ops) {
   for (const auto& [id, n] : answers) {
     RC_ASSERT(n == 1);
   }
-  RC_ASSERT(rig.app().status().load().scale_k != 3.0);
+  RC_ASSERT(rig.app().status().load().scale_k[0] != 3.0);
 }
 
 rc::Gen<Op> gen_op() {

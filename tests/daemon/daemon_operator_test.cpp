@@ -5,6 +5,7 @@
 // outcome, and a failed one leaves every drive quick-stopped. Simulated time, the whole daemon.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -18,7 +19,7 @@ namespace {
 DaemonConfig one_press(ClutchMode mode) {
   DaemonConfig cfg = test::default_config();
   cfg.master.hal.mock.faults.clear();
-  cfg.mapping.clutch_mode = mode;
+  cfg.mapping.clutch.mode = mode;
   cfg.master.hal.mock.buttons = {{0.5, 1}, {3.0, 0}};
   return cfg;
 }
@@ -160,7 +161,7 @@ TEST(OperatorClutch, ASecondDisengageDoesNotReEngageAHeldButton) {
 // by itself once the master is valid (toggle mode: the toggle goes off).
 TEST(OperatorClutch, RefusedEngageRepliesWhyAndIsNotKept) {
   DaemonConfig cfg = test::default_config();
-  cfg.mapping.clutch_mode = ClutchMode::kToggle;
+  cfg.mapping.clutch.mode = ClutchMode::kToggle;
   cfg.master.hal.mock.faults = {{hal::MockFaultKind::kNotCalibrated, 0.0, 1.5, {}, ""}};
   test::AppRig rig(cfg);
   rig.start();
@@ -185,19 +186,19 @@ TEST(OperatorCommands, SetScaleNeedsTheClutchOut) {
   StatusSnapshot s = rig.app().status().load();
   EXPECT_EQ(s.command_ack_result, CommandResult::kRejected);
   EXPECT_EQ(fixed_text(s.command_ack_message), "set-scale needs the clutch out (state following)");
-  EXPECT_DOUBLE_EQ(s.scale_k, 1.0);
+  EXPECT_EQ(s.scale_k, (std::array<double, 3>{1.0, 1.0, 1.0}));
   command_at(rig, 3.5, 2, CommandType::kSetScale, 2.0);
   rig.run(2.5);
   s = rig.app().status().load();
   EXPECT_EQ(s.command_ack_id, 2U);
   EXPECT_EQ(s.command_ack_result, CommandResult::kOk);
-  EXPECT_DOUBLE_EQ(s.scale_k, 2.0);
+  EXPECT_EQ(s.scale_k, (std::array<double, 3>{2.0, 2.0, 2.0}));
 }
 
 // A command the server withdrew (it told the client it timed out) is never applied.
 TEST(OperatorCommands, AWithdrawnCommandIsNeverApplied) {
   DaemonConfig cfg = test::default_config();
-  cfg.mapping.clutch_mode = ClutchMode::kToggle;
+  cfg.mapping.clutch.mode = ClutchMode::kToggle;
   cfg.master.hal.mock.buttons.clear();  // no press: only the socket could engage
   test::AppRig rig(cfg);
   rig.start();
@@ -221,7 +222,7 @@ TEST(OperatorCommands, AWithdrawnCommandIsNeverApplied) {
 // right after ready with no clutch press; a stop request from then is not acted on later.
 TEST(OperatorCommands, NothingQueuedCrossesStartUp) {
   DaemonConfig cfg = test::default_config();
-  cfg.mapping.clutch_mode = ClutchMode::kToggle;
+  cfg.mapping.clutch.mode = ClutchMode::kToggle;
   cfg.master.hal.mock.buttons = {{1.0, 1}, {1.2, 0}};  // one press: toggles on at 1.0 s
   test::AppRig rig(cfg);
   CommandChannel& ch = rig.app().commands();
@@ -283,7 +284,7 @@ TEST(OperatorCommands, FaultResetIsAnsweredAfterItRanAndNothingCrossesIt) {
   EXPECT_EQ(s.command_ack_id, 1U);
   EXPECT_EQ(s.command_ack_result, CommandResult::kOk);
   EXPECT_EQ(ch.state_of(2), ClaimState::kDropped);
-  EXPECT_DOUBLE_EQ(s.scale_k, 1.0);
+  EXPECT_EQ(s.scale_k, (std::array<double, 3>{1.0, 1.0, 1.0}));
   EXPECT_EQ(rig.app().state(), DaemonState::kReady);
 }
 

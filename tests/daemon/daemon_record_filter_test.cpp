@@ -13,9 +13,9 @@ namespace {
 
 TEST(RecordedMasterFilter, IsTheControllersMovingAverageOfTheRawColumnAndNanWhenItDidNotStep) {
   DaemonConfig cfg = default_config();
-  cfg.master_filter.kind = control::FilterKind::kMovingAverage;
-  cfg.master_filter.moving_average_order = 15;
-  const int n = cfg.master_filter.moving_average_order;
+  cfg.filters.master.type = control::FilterKind::kMovingAverage;
+  cfg.filters.master.order = 15;
+  const int n = cfg.filters.master.order;
   AppRig rig(cfg);
   rig.start();
   rig.run(2.0);

@@ -163,8 +163,8 @@ TEST(DefaultConfig, ErrorAgainstTheHandShowsTheFiltersLag) {
     cfg.master.hal.mock.radius_m = 0.03;
     cfg.master.hal.mock.frequency_hz = 0.5;
     cfg.master.hal.mock.buttons = {{0.5, 1}};
-    cfg.master_filter.kind = kind;
-    cfg.master_filter.butterworth_cutoff_hz = 4.0;
+    cfg.filters.master.type = kind;
+    cfg.filters.master.cutoff_hz = 4.0;
     // The filter's lag alone (closed form below); the compensation has its own test.
     cfg.mapping.latency_compensation.mode = LatencyMode::kOff;
     auto rig = std::make_unique<test::AppRig>(cfg);

@@ -8,10 +8,10 @@
 #include <type_traits>
 
 #include "teleop/control/chain_description.hpp"
-#include "teleop/core/error.hpp"
 #include "teleop/control/parameter_error.hpp"
 #include "teleop/control/robots.hpp"
 #include "teleop/control/serial_chain.hpp"
+#include "teleop/core/error.hpp"
 #include "teleop/daemon/config/config_error.hpp"
 #include "teleop/daemon/config/config_loader.hpp"
 #include "teleop/daemon/services/control_protocol.hpp"

@@ -11,8 +11,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "teleop/daemon/config/config.hpp"
 #include "teleop/daemon/app/master_monitor.hpp"
+#include "teleop/daemon/config/config.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -52,7 +52,7 @@ MasterVerdict feed(MasterMonitor& m, std::uint64_t seq, double t_ms, const teleo
 TEST(MasterMonitorOrientation, AStepOfTheLimitPassesAndEpsilonMoreFaultsAboutEachAxis) {
   const teleop::Quaternion base = about({0.4, 0.5, -0.3}, 1.1);  // any starting orientation
   const std::array<teleop::Vector3, 3> axes{teleop::Vector3::UnitX(), teleop::Vector3::UnitY(),
-                                             teleop::Vector3::UnitZ()};
+                                            teleop::Vector3::UnitZ()};
   for (const teleop::Vector3& axis : axes) {
     MasterMonitor m = default_monitor();
     ASSERT_TRUE(feed(m, 1, 1.0, base).usable);

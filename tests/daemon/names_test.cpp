@@ -8,10 +8,10 @@
 #include <string_view>
 
 #include "teleop/daemon/exchange/control_command.hpp"
-#include "teleop/daemon/services/control_protocol.hpp"
 #include "teleop/daemon/exchange/fault_reason.hpp"
-#include "teleop/daemon/services/service_phase.hpp"
 #include "teleop/daemon/exchange/status_snapshot.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
+#include "teleop/daemon/services/service_phase.hpp"
 
 namespace teleop::daemon {
 namespace {

@@ -18,9 +18,9 @@
 #include <vector>
 
 #include "teleop/control/config_names.hpp"
+#include "teleop/daemon/app/teleop_app.hpp"
 #include "teleop/daemon/config/config_keys.hpp"
 #include "teleop/daemon/config/config_loader.hpp"
-#include "teleop/daemon/app/teleop_app.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -182,7 +182,7 @@ const std::vector<Key>& keys() {
        1,
        {0, 1, 2, 3},
        [](DaemonConfig& c, double v) {
-         c.master_filter.kind = choice(control::kFilterKindNames, v);
+         c.filters.master.type = choice(control::kFilterKindNames, v);
        },
        spellings(control::kFilterKindNames)},
       {"morder",
@@ -190,36 +190,36 @@ const std::vector<Key>& keys() {
        15,
        {1, 15, 1000, 0, 1001},
        [](DaemonConfig& c, double v) {
-         c.master_filter.moving_average_order = static_cast<int>(v);
+         c.filters.master.order = static_cast<int>(v);
        }},
       {"mcut",
        "filters.master.cutoff_hz",
        4,
        {4, 49, 50, 51, 74, 75, 76, 149, 150, 151, 400, 0, 401},
-       [](DaemonConfig& c, double v) { c.master_filter.butterworth_cutoff_hz = v; }},
+       [](DaemonConfig& c, double v) { c.filters.master.cutoff_hz = v; }},
       {"stype",
        "filters.slave.type",
        0,
        {0, 1, 2, 3},
        [](DaemonConfig& c, double v) {
-         c.slave_filter.kind = choice(control::kFilterKindNames, v);
+         c.filters.slave.type = choice(control::kFilterKindNames, v);
        },
        spellings(control::kFilterKindNames)},
       {"scut",
        "filters.slave.cutoff_hz",
        4,
        {4, 49, 50, 51, 150, 151, 249, 250, 251, 400, 0, 401},
-       [](DaemonConfig& c, double v) { c.slave_filter.butterworth_cutoff_hz = v; }},
+       [](DaemonConfig& c, double v) { c.filters.slave.cutoff_hz = v; }},
       {"smin",
        "filters.slave.min_cutoff_hz",
        1,
        {0.01, 1, 400, 0, 401},
-       [](DaemonConfig& c, double v) { c.slave_filter.one_euro_min_cutoff_hz = v; }},
+       [](DaemonConfig& c, double v) { c.filters.slave.min_cutoff_hz = v; }},
       {"sbeta",
        "filters.slave.beta",
        0,
        {0, 0.5, 100, -0.1},
-       [](DaemonConfig& c, double v) { c.slave_filter.one_euro_beta = v; }},
+       [](DaemonConfig& c, double v) { c.filters.slave.beta = v; }},
       {"k",
        "mapping.k",
        1,
@@ -246,17 +246,17 @@ const std::vector<Key>& keys() {
        "slave.ik.damping_max_m",
        0.02,
        {0, 0.02, 10, -0.01, 11},
-       [](DaemonConfig& c, double v) { c.slave.ik_damping_max_m = v; }},
+       [](DaemonConfig& c, double v) { c.slave.ik.damping_max_m = v; }},
       {"manip",
        "slave.ik.manipulability_threshold",
        0.001,
        {0, 0.001, 10, -0.01, 11},
-       [](DaemonConfig& c, double v) { c.slave.ik_manipulability_threshold = v; }},
+       [](DaemonConfig& c, double v) { c.slave.ik.manipulability_threshold = v; }},
       {"max_inc",
        "slave.ik.max_increment",
        0.005,
        {0.001, 0.005, 1, 0, 1.1},
-       [](DaemonConfig& c, double v) { c.slave.max_increment = v; }},
+       [](DaemonConfig& c, double v) { c.slave.ik.max_increment = v; }},
       {"bitrate",
        "can.buses[0].bitrate_bps",
        1000000,

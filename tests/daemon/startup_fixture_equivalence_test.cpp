@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "teleop/daemon/config/config_loader.hpp"
 #include "teleop/daemon/app/teleop_app.hpp"
+#include "teleop/daemon/config/config_loader.hpp"
 #include "test_configs.hpp"
 
 namespace teleop::daemon {

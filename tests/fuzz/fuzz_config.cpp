@@ -49,10 +49,10 @@ void check_loaded(const td::DaemonConfig& c) {
              "master.stale_fault_ms >= master.stale_age_ms");
   FUZZ_KEY(c.master.jump_threshold_m, "master.jump_threshold_m");
   FUZZ_KEY(c.master.orientation_jump_rad, "master.orientation_jump_rad");
-  for (const teleop::control::FilterConfig* f : {&c.master_filter, &c.slave_filter}) {
-    FUZZ_KEY(f->moving_average_order, "filters.*.order");
-    FUZZ_KEY(f->butterworth_cutoff_hz, "filters.*.cutoff_hz");
-    FUZZ_KEY(f->one_euro_beta, "filters.*.beta");
+  for (const teleop::control::FilterConfig* f : {&c.filters.master, &c.filters.slave}) {
+    FUZZ_KEY(f->order, "filters.*.order");
+    FUZZ_KEY(f->cutoff_hz, "filters.*.cutoff_hz");
+    FUZZ_KEY(f->beta, "filters.*.beta");
   }
   for (const double k : c.mapping.k) {
     FUZZ_KEY(k, "mapping.k");
@@ -63,19 +63,19 @@ void check_loaded(const td::DaemonConfig& c) {
   FUZZ_KEY(c.mapping.kp, "mapping.kp");
   FUZZ_KEY(c.mapping.kd, "mapping.kd");
   FUZZ_KEY(c.mapping.orientation_gain_per_s, "mapping.orientation_gain_per_s");
-  FUZZ_KEY(c.mapping.clutch_button, "mapping.clutch.button");
+  FUZZ_KEY(c.mapping.clutch.button, "mapping.clutch.button");
   FUZZ_CHECK(c.slave.robot.joints.size() == 6, "a 6-joint robot");
   for (std::size_t i = 0; i < 6; ++i) {
     const auto& j = c.slave.robot.joints[i];
     FUZZ_CHECK(std::isfinite(j.min) && std::isfinite(j.max) && j.min < j.max,
                "joint " + std::to_string(i) + " has finite limits min < max");
-    FUZZ_CHECK(c.slave.home_rad[i] >= j.min && c.slave.home_rad[i] <= j.max,
+    FUZZ_CHECK(c.slave.home[i] >= j.min && c.slave.home[i] <= j.max,
                "home of joint " + std::to_string(i) + " within its limits");
   }
   for (std::size_t a = 0; a < 3; ++a) {
-    FUZZ_CHECK(c.slave.workspace_min_m[a] < c.slave.workspace_max_m[a], "workspace min < max");
+    FUZZ_CHECK(c.slave.workspace.min_m[a] < c.slave.workspace.max_m[a], "workspace min < max");
   }
-  FUZZ_KEY(c.slave.max_increment, "slave.ik.max_increment");
+  FUZZ_KEY(c.slave.ik.max_increment, "slave.ik.max_increment");
   FUZZ_KEY(c.safety.max_joint_error_rad, "safety.max_joint_error_rad");
   FUZZ_KEY(c.safety.max_master_speed_m_s, "safety.max_master_speed_m_s");
   FUZZ_KEY(c.safety.master_speed_window_ms, "safety.master_speed_window_ms");
@@ -95,7 +95,7 @@ void check_loaded(const td::DaemonConfig& c) {
     FUZZ_CHECK(buses.insert(b.name).second, "unique bus names");
     FUZZ_KEY(b.bitrate_bps, "can.buses[i].bitrate_bps");
     FUZZ_KEY(b.feedback_every_n_sync, "can.buses[i].feedback_every_n_sync");
-    FUZZ_KEY(b.budget_ceiling * 100.0, "can.buses[i].budget_ceiling_percent");
+    FUZZ_KEY(b.budget_ceiling_percent, "can.buses[i].budget_ceiling_percent");
   }
   std::set<std::pair<std::string, int>> nodes;
   std::set<int> joints;
@@ -120,7 +120,7 @@ void check_loaded(const td::DaemonConfig& c) {
 
 bool same(const td::DaemonConfig& a, const td::DaemonConfig& b) {
   return a.loop.rate_hz == b.loop.rate_hz && a.mapping.k == b.mapping.k &&
-         a.slave.home_rad == b.slave.home_rad &&
+         a.slave.home == b.slave.home &&
          a.can.system.drives.size() == b.can.system.drives.size() &&
          a.safety.max_joint_error_rad == b.safety.max_joint_error_rad &&
          a.control_socket.path == b.control_socket.path &&

@@ -145,10 +145,10 @@ def replay_csv():
     write("replay_csv", "nanoseconds.csv",
           "t_ns,x_m,y_m,z_m\n1000000,0,0,0\n2000000,0.001,0,0\n3000000,0.002,0,0\n")
     write("replay_csv", "recorder.csv",
-          "t_s,cycle,state,clutch,master_buttons,scale_k,master_raw_x_m,master_raw_y_m,"
+          "t_s,cycle,state,clutch,master_buttons,k_x,k_y,k_z,master_raw_x_m,master_raw_y_m,"
           "master_raw_z_m,master_x_m,master_y_m,master_z_m\n"
-          "0.000000,0,following,1,1,1,0.001,0.002,0.003,0.001,0.002,0.003\n"
-          "0.001000,1,following,1,1,1,0.0011,0.002,0.003,0.0011,0.002,0.003\n")
+          "0.000000,0,following,1,1,1,2,3,0.001,0.002,0.003,0.001,0.002,0.003\n"
+          "0.001000,1,following,1,1,1,2,3,0.0011,0.002,0.003,0.0011,0.002,0.003\n")
     write("replay_csv", "rotated.csv",
           native + "0,0,0,0,0.7071068,0.7071068,0,0,0\n0.5,0,0,0,0.7071068,0,0.7071068,0,2\n")
 

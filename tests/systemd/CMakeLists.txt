@@ -15,7 +15,7 @@ if(TARGET teleopd AND TARGET teleopctl)
   set_tests_properties(systemd_package_check PROPERTIES LABELS integration TIMEOUT 300)
 endif()
 
-# (2) of issue 6: teleopd.service under a real systemd booted inside user-mode Linux. Fails (never
+# teleopd.service under a real systemd booted inside user-mode Linux. Fails (never
 # skips) when UML cannot run. The unit is the configured one with ExecStart pointing into the
 # build tree and --config at /etc/teleopd/teleopd.yaml in the guest, where uml-systemd-run installs
 # teleopd-uml.yaml: the default 1 kHz config overruns every cycle in UML (~42 us per syscall,

@@ -57,7 +57,7 @@ TEST(TeleopPlot, WritesTrajectoryAndErrorPngs) {
       r.t_ns = static_cast<std::int64_t>(i) * 1'000'000;
       r.cycle = static_cast<std::uint64_t>(i);
       r.state = DaemonState::kFollowing;
-      r.scale_k = 1.0;
+      r.scale_k = {1.0, 1.0, 1.0};
       const double w = 2.0 * M_PI * 0.5;
       r.master_filt_m = {0.02 * std::cos(w * t), 0.02 * std::sin(w * t), 0.01 * std::sin(w * t)};
       r.master_raw_m = r.master_filt_m;
@@ -128,7 +128,7 @@ TEST(TeleopPlot, TrajectoryStaysTogetherAfterAClutchStroke) {
       r.cycle = static_cast<std::uint64_t>(i);
       r.state = engaged ? DaemonState::kFollowing : DaemonState::kReady;
       r.clutch = engaged;
-      r.scale_k = kK;
+      r.scale_k = {kK, kK, kK};
       r.master_raw_m = master;
       r.master_filt_m = master;
       r.slave_meas_m = slave;

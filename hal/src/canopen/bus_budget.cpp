@@ -40,7 +40,7 @@ BudgetReport compute_bus_budget(const DriveSystemConfig& config) {
     BusBudget b{};
     b.bus = bus.name;
     b.cycle_period_s = config.cycle_period_s;
-    b.ceiling = bus.budget_ceiling;
+    b.ceiling = bus.budget_ceiling_percent / 100.0;
     b.bit_time_budget = static_cast<double>(bus.bitrate_bps) * config.cycle_period_s;
     for (const DriveConfig& d : config.drives) {
       if (d.bus == bus.name) {

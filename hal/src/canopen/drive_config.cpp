@@ -66,9 +66,9 @@ void bus_issues(const DriveSystemConfig& config, std::set<std::string>& bus_name
                      "bus '" + bus.name + "': feedback_every_n_sync " +
                          std::to_string(bus.feedback_every_n_sync) + " is outside 1..240"});
     }
-    if (!(bus.budget_ceiling > 0.0 && bus.budget_ceiling <= 1.0)) {
-      out.push_back({bus_field(i, "budget_ceiling"),
-                     "bus '" + bus.name + "': budget_ceiling must be in (0, 1]"});
+    if (!(bus.budget_ceiling_percent > 0.0 && bus.budget_ceiling_percent <= 100.0)) {
+      out.push_back({bus_field(i, "budget_ceiling_percent"),
+                     "bus '" + bus.name + "': budget_ceiling_percent must be in (0, 100]"});
     }
     if (bus.fd && config.control_status_cyclic) {
       out.push_back({bus_field(i, "fd"),

@@ -1,8 +1,9 @@
-// DriveSystem: the blocking CiA 402 services (enable, quick stop, disable, fault reset) and the
-// delivery of the faults they see, and the text of a boot-up time-out in configure().
-#include <algorithm>
+// DriveSystem: the blocking CiA 402 services (enable, fault reset; quick stop and disable are in
+// drive_stop.cpp) and the delivery of the faults they see, and the text of a boot-up time-out in
+// configure().
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "drive_system_impl.hpp"
@@ -165,117 +166,6 @@ void DriveSystem::enable() {
     d.left_reported = false;
   }
   m.deliver_faults();
-}
-
-StopReport DriveSystem::Impl::stop_all(bool quick) {
-  begin_service(quick ? ServicePhase::kQuickStop : ServicePhase::kDisable);
-  StopReport report{};
-  report.joints = static_cast<int>(drives_.size());
-  std::vector<bool> waiting(drives_.size(), false);
-  const auto in_fault = [](const DriveRuntime& d) {
-    return d.state == Cia402State::kFault || d.state == Cia402State::kFaultReactionActive;
-  };
-  const auto reached = [quick](const DriveRuntime& d) {
-    return quick ? d.state == Cia402State::kQuickStopActive ||
-                       d.state == Cia402State::kSwitchOnDisabled
-                 : d.state == Cia402State::kReadyToSwitchOn ||
-                       d.state == Cia402State::kSwitchOnDisabled;
-  };
-  // A status read that fails (SDO mode) means the drive does not answer: stop asking it.
-  const auto refresh = [this](DriveRuntime& d) {
-    try {
-      refresh_status(d);
-      return true;
-    } catch (const CanopenError&) {
-      return false;
-    }
-  };
-  sleep_step(kServiceStepNs);  // take in the latest statuswords first
-  for (std::size_t i = 0; i < drives_.size(); ++i) {
-    DriveRuntime& d = drives_[i];
-    d.expect_enabled = false;
-    StopOutcome& out = report.outcome[i];
-    if (!configured_ || (!d.energised && !in_fault(d))) {
-      out = StopOutcome::kNotStarted;  // never energised: nothing to stop, nothing to wait for
-      continue;
-    }
-    if (!refresh(d) || d.heartbeat_timed_out) {
-      out = StopOutcome::kNoResponse;
-      continue;
-    }
-    if (in_fault(d)) {
-      out = StopOutcome::kInFault;
-      continue;
-    }
-    if (reached(d)) {
-      out = StopOutcome::kDone;
-      continue;
-    }
-    // CiA 402: "shutdown" (0x06) is no transition out of quick stop active; there the way to a
-    // de-energised drive is "disable voltage" (transition 12 -> switch on disabled).
-    const std::uint16_t cw = quick ? controlword::kQuickStop
-                             : d.state == Cia402State::kQuickStopActive
-                                 ? controlword::kDisableVoltage
-                                 : controlword::kShutdown;
-    try {
-      send_controlword(d, cw);
-      waiting[i] = true;
-    } catch (const CanopenError&) {
-      out = StopOutcome::kNoResponse;
-    }
-  }
-  deliver_faults();
-  // One deadline for all drives: the whole stop takes at most enable_timeout_ms (+ one SDO
-  // timeout per drive and poll in SDO mode, where a drive that does not answer is dropped).
-  const TimeNs deadline = clock_.now_ns() + config_.enable_timeout_ms * kMsNs;
-  while (std::find(waiting.begin(), waiting.end(), true) != waiting.end()) {
-    sleep_step(kServiceStepNs);
-    const bool late = clock_.now_ns() >= deadline;
-    for (std::size_t i = 0; i < drives_.size(); ++i) {
-      if (!waiting[i]) {
-        continue;
-      }
-      DriveRuntime& d = drives_[i];
-      StopOutcome& out = report.outcome[i];
-      const bool answers = refresh(d) && !d.heartbeat_timed_out;
-      if (answers && in_fault(d)) {
-        out = StopOutcome::kInFault;
-      } else if (answers && reached(d)) {
-        out = StopOutcome::kDone;
-      } else if (!answers || late) {
-        out = StopOutcome::kNoResponse;
-      } else {
-        continue;
-      }
-      waiting[i] = false;
-    }
-    deliver_faults();
-  }
-  for (int i = 0; i < report.joints; ++i) {
-    switch (report.outcome[static_cast<std::size_t>(i)]) {
-      case StopOutcome::kDone:
-        ++report.done;
-        break;
-      case StopOutcome::kInFault:
-        ++report.in_fault;
-        break;
-      case StopOutcome::kNoResponse:
-        ++report.no_response;
-        break;
-      case StopOutcome::kNotStarted:
-        ++report.not_started;
-        break;
-    }
-  }
-  return report;
-}
-
-StopReport DriveSystem::disable() {
-  return impl_->stop_all(false);
-}
-
-StopReport DriveSystem::quick_stop() {
-  return impl_->stop_all(true);
 }
 
 void DriveSystem::fault_reset() {

@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -107,8 +108,16 @@ class DriveSystem::Impl final : public FramePump {
   void confirm_nmt_start();
   /// configure()'s message when drive `d` sent no boot-up that answers the reset in time.
   [[nodiscard]] std::string boot_timeout_text(const DriveRuntime& d) const;
-  /// quick_stop() (quick = true) or disable().
+  /// quick_stop() (quick = true) or disable() (drive_stop.cpp).
   StopReport stop_all(bool quick);
+  /// stop_all()'s first step for drive `d`: its outcome when it is known at once (not started, not
+  /// answering, in fault, already stopped), or none when the stop was sent and is waited for.
+  std::optional<StopOutcome> send_stop(DriveRuntime& d, bool quick);
+  /// stop_all()'s wait: polls the drives `waiting` marks until each has stopped, faulted, stopped
+  /// answering or enable_timeout_ms has passed, and sets its report.outcome.
+  void wait_stopped(bool quick, std::vector<bool>& waiting, StopReport& report);
+  /// refresh_status(); false when the read fails (SDO mode: the drive does not answer).
+  bool refresh_answers(DriveRuntime& d);
 
   // Frame handling (RT-safe).
   void drain(TimeNs now_ns) noexcept;

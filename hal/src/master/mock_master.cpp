@@ -130,7 +130,7 @@ std::vector<teleop::FieldIssue> MockMaster::validate(const MasterConfig& config)
   r.require(finite_nonneg(m.height_frequency_hz), "height_frequency_hz", m.height_frequency_hz,
             ">= 0 [Hz]");
   const teleop::Quaternion q(m.orientation_wxyz[0], m.orientation_wxyz[1], m.orientation_wxyz[2],
-                              m.orientation_wxyz[3]);
+                             m.orientation_wxyz[3]);
   r.require(q.coeffs().allFinite() && q.norm() > 1e-6, "orientation_wxyz", q.norm(),
             "a non-zero finite quaternion (w, x, y, z)");
   const double nyquist = config.rate_hz / 2.0;
@@ -186,7 +186,7 @@ MockMaster::MockMaster(const MasterConfig& config, Clock& clock)
       orientation_(teleop::Matrix3::Identity()),
       rng_(config.mock.tremor.seed) {
   orientation_ = teleop::Quaternion(config_.orientation_wxyz[0], config_.orientation_wxyz[1],
-                                     config_.orientation_wxyz[2], config_.orientation_wxyz[3])
+                                    config_.orientation_wxyz[2], config_.orientation_wxyz[3])
                      .normalized()
                      .toRotationMatrix();
   std::stable_sort(config_.buttons.begin(), config_.buttons.end(),

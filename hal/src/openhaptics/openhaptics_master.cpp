@@ -205,7 +205,7 @@ class OpenHapticsMaster final : public MasterDevice {
         continuous_force_n_ = continuous;
       }
       const teleop::Vector3 size((ws[3] - ws[0]) * kMmToM, (ws[4] - ws[1]) * kMmToM,
-                                  (ws[5] - ws[2]) * kMmToM);
+                                 (ws[5] - ws[2]) * kMmToM);
       if (size.minCoeff() > 0.0) {
         info_.workspace_m = size;
       }

@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <string>
 
+#include "teleop/core/error.hpp"
 #include "teleop/hal/canopen/emcy.hpp"
 #include "teleop/hal/canopen/pdo.hpp"
 #include "teleop/hal/canopen/sdo.hpp"
@@ -17,27 +19,24 @@ using co::Cia402State;
 namespace {
 constexpr std::uint32_t kInvalid = co::pdo_comm::kCobIdInvalid;
 
+/// The servo model of `m` in encoder counts: the plant's unit is one count.
 control::ServoPlantParams plant_params(const MotorParams& m) {
-  control::ServoPlantParams p{};
-  p.delay_cycles = m.delay_cycles;
-  p.lag_time_constant_s = m.lag_time_constant_s;
-  p.max_velocity = m.max_velocity_counts_s;
-  p.counts_per_unit = 1.0;  // the plant works in counts: quantized to whole counts
+  const control::ServoPlantParams& servo = m.servo;
+  if (!std::isfinite(servo.counts_per_unit) || servo.counts_per_unit <= 0.0) {
+    throw teleop::Error(
+        "MotorParams.servo.counts_per_unit (the drive's encoder [counts/unit]) must be finite and "
+        "> 0, got " +
+        std::to_string(servo.counts_per_unit));
+  }
+  control::ServoPlantParams p = servo;
+  p.max_velocity_rad_s = servo.max_velocity_rad_s * servo.counts_per_unit;  // [counts/s]
+  p.counts_per_unit = 1.0;  // quantized to whole counts
   return p;
 }
-}  // namespace
 
-EmulatedDrive::EmulatedDrive(const DriveParams& params, FrameSender sender)
-    : params_(params),
-      sender_(std::move(sender)),
-      plant_(plant_params(params.motor), static_cast<double>(params.motor.initial_position)),
-      target_(params.motor.initial_position) {
-  build_dictionary();
-}
-
-void EmulatedDrive::build_dictionary() {
-  const co::NodeId id = params_.node;
-  ObjectDictionary& d = od_;
+/// The communication objects (CiA 301) of node `id`: device type, error register, SYNC, cycle
+/// period, heartbeats, identity, SYNC counter, and a vendor write-only entry (SDO abort tests).
+void add_communication_objects(ObjectDictionary& d, co::NodeId id) {
   d.add(od::kDeviceType, 0, 4, Access::kConst, 0x00020192U);  // CiA 402 servo drive
   d.add(od::kErrorRegister, 0, 1, Access::kReadOnly, 0, true);
   d.add(0x1005, 0, 4, Access::kReadWrite, co::cob::kSync);
@@ -52,29 +51,73 @@ void EmulatedDrive::build_dictionary() {
   d.add(od::kIdentity, 4, 4, Access::kReadOnly, id);           // serial
   d.add(od::kSyncCounterOverflow, 0, 1, Access::kReadWrite, 0);
   d.add(0x2000, 0, 4, Access::kWriteOnly, 0);  // vendor: write-only password (SDO abort tests)
+}
+
+/// RPDO and TPDO `n` (1..4) of node `id`: communication parameters (PDOs 3 and 4 invalid) and
+/// default mappings, which differ from the master's layout on purpose (the master must remap).
+void add_pdo_objects(ObjectDictionary& d, co::NodeId id, int n) {
+  const auto k = static_cast<std::uint16_t>(n - 1);
+  const std::uint32_t rcob = co::cob::rpdo(n, id) | (n <= 2 ? 0U : kInvalid);
+  const std::uint32_t tcob = co::cob::tpdo(n, id) | (n <= 2 ? 0U : kInvalid);
+  d.add(od::kRpdoComm + k, 0, 1, Access::kReadOnly, 2);
+  d.add(od::kRpdoComm + k, 1, 4, Access::kReadWrite, rcob);
+  d.add(od::kRpdoComm + k, 2, 1, Access::kReadWrite, 255);
+  d.add(od::kTpdoComm + k, 0, 1, Access::kReadOnly, 5);
+  d.add(od::kTpdoComm + k, 1, 4, Access::kReadWrite, tcob);
+  d.add(od::kTpdoComm + k, 2, 1, Access::kReadWrite, 255);
+  d.add(od::kTpdoComm + k, 3, 2, Access::kReadWrite, 0);
+  d.add(od::kTpdoComm + k, 5, 2, Access::kReadWrite, 0);
+  const std::uint32_t r1 = n == 1 ? 0x60400010U : (n == 2 ? 0x60400010U : 0U);
+  const std::uint32_t r2 = n == 2 ? 0x607A0020U : 0U;
+  const std::uint32_t t1 = n == 1 ? 0x60410010U : (n == 2 ? 0x60410010U : 0U);
+  const std::uint32_t t2 = n == 2 ? 0x60640020U : 0U;
+  d.add(od::kRpdoMap + k, 0, 1, Access::kReadWrite, n == 1 ? 1U : (n == 2 ? 2U : 0U));
+  d.add(od::kTpdoMap + k, 0, 1, Access::kReadWrite, n == 1 ? 1U : (n == 2 ? 2U : 0U));
+  for (std::uint8_t s = 1; s <= co::kMaxPdoEntries; ++s) {
+    d.add(od::kRpdoMap + k, s, 4, Access::kReadWrite, s == 1 ? r1 : (s == 2 ? r2 : 0U));
+    d.add(od::kTpdoMap + k, s, 4, Access::kReadWrite, s == 1 ? t1 : (s == 2 ? t2 : 0U));
+  }
+}
+
+/// The CiA 402 objects of a cyclic synchronous position drive at `initial_position` [counts].
+void add_drive_objects(ObjectDictionary& d, std::int32_t initial_position) {
+  d.add(od::kAbortConnection, 0, 2, Access::kReadWrite, 1, false, true);
+  d.add(od::kControlword, 0, 2, Access::kReadWrite, 0, true);
+  d.add(od::kStatusword, 0, 2, Access::kReadOnly, 0, true);
+  d.add(od::kQuickStopOption, 0, 2, Access::kReadWrite, 6, false, true);
+  d.add(od::kModesOfOperation, 0, 1, Access::kReadWrite, 0, true, true);
+  d.add(od::kModesDisplay, 0, 1, Access::kReadOnly, 0, true, true);
+  d.add(od::kPositionDemand, 0, 4, Access::kReadOnly, 0, true, true);
+  d.add(od::kPositionActual, 0, 4, Access::kReadOnly, 0, true, true);
+  d.add(od::kFollowingErrorWindow, 0, 4, Access::kReadWrite, 0xFFFFFFFFU);
+  d.add(od::kFollowingErrorTimeout, 0, 2, Access::kReadWrite, 10);
+  d.add(od::kVelocityActual, 0, 4, Access::kReadOnly, 0, true, true);
+  d.add(od::kTargetPosition, 0, 4, Access::kReadWrite, static_cast<std::uint32_t>(initial_position),
+        true, true);
+  d.add(od::kInterpolationPeriod, 0, 1, Access::kReadOnly, 2);
+  d.add(od::kInterpolationPeriod, 1, 1, Access::kReadWrite, 1);
+  d.add(od::kInterpolationPeriod, 2, 1, Access::kReadWrite, 0xFD, false, true);  // -3
+  d.add(od::kFollowingErrorActual, 0, 4, Access::kReadOnly, 0, true, true);
+  d.add(od::kSupportedModes, 0, 4, Access::kReadOnly, 1U << (co::kModeCsp - 1));
+}
+
+}  // namespace
+
+EmulatedDrive::EmulatedDrive(const DriveParams& params, FrameSender sender)
+    : params_(params),
+      sender_(std::move(sender)),
+      plant_(plant_params(params.motor), static_cast<double>(params.motor.initial_position)),
+      target_(params.motor.initial_position) {
+  build_dictionary();
+}
+
+void EmulatedDrive::build_dictionary() {
+  const co::NodeId id = params_.node;
+  ObjectDictionary& d = od_;
+  add_communication_objects(d, id);
   for (int n = 1; n <= 4; ++n) {
+    add_pdo_objects(d, id, n);
     const auto k = static_cast<std::uint16_t>(n - 1);
-    const std::uint32_t rcob = co::cob::rpdo(n, id) | (n <= 2 ? 0U : kInvalid);
-    const std::uint32_t tcob = co::cob::tpdo(n, id) | (n <= 2 ? 0U : kInvalid);
-    d.add(od::kRpdoComm + k, 0, 1, Access::kReadOnly, 2);
-    d.add(od::kRpdoComm + k, 1, 4, Access::kReadWrite, rcob);
-    d.add(od::kRpdoComm + k, 2, 1, Access::kReadWrite, 255);
-    d.add(od::kTpdoComm + k, 0, 1, Access::kReadOnly, 5);
-    d.add(od::kTpdoComm + k, 1, 4, Access::kReadWrite, tcob);
-    d.add(od::kTpdoComm + k, 2, 1, Access::kReadWrite, 255);
-    d.add(od::kTpdoComm + k, 3, 2, Access::kReadWrite, 0);
-    d.add(od::kTpdoComm + k, 5, 2, Access::kReadWrite, 0);
-    // Default mappings differ from the master's layout on purpose: the master must remap.
-    const std::uint32_t r1 = n == 1 ? 0x60400010U : (n == 2 ? 0x60400010U : 0U);
-    const std::uint32_t r2 = n == 2 ? 0x607A0020U : 0U;
-    const std::uint32_t t1 = n == 1 ? 0x60410010U : (n == 2 ? 0x60410010U : 0U);
-    const std::uint32_t t2 = n == 2 ? 0x60640020U : 0U;
-    d.add(od::kRpdoMap + k, 0, 1, Access::kReadWrite, n == 1 ? 1U : (n == 2 ? 2U : 0U));
-    d.add(od::kTpdoMap + k, 0, 1, Access::kReadWrite, n == 1 ? 1U : (n == 2 ? 2U : 0U));
-    for (std::uint8_t s = 1; s <= co::kMaxPdoEntries; ++s) {
-      d.add(od::kRpdoMap + k, s, 4, Access::kReadWrite, s == 1 ? r1 : (s == 2 ? r2 : 0U));
-      d.add(od::kTpdoMap + k, s, 4, Access::kReadWrite, s == 1 ? t1 : (s == 2 ? t2 : 0U));
-    }
     const auto comm_check = [this](std::uint16_t comm) {
       return [this, comm](const OdEntry& e, std::uint32_t v) -> std::uint32_t {
         if (e.sub == 1) {
@@ -104,25 +147,7 @@ void EmulatedDrive::build_dictionary() {
     d.set_check(od::kRpdoMap + k, map_check(static_cast<std::uint16_t>(od::kRpdoMap + k)));
     d.set_check(od::kTpdoMap + k, map_check(static_cast<std::uint16_t>(od::kTpdoMap + k)));
   }
-  d.add(od::kAbortConnection, 0, 2, Access::kReadWrite, 1, false, true);
-  d.add(od::kControlword, 0, 2, Access::kReadWrite, 0, true);
-  d.add(od::kStatusword, 0, 2, Access::kReadOnly, 0, true);
-  d.add(od::kQuickStopOption, 0, 2, Access::kReadWrite, 6, false, true);
-  d.add(od::kModesOfOperation, 0, 1, Access::kReadWrite, 0, true, true);
-  d.add(od::kModesDisplay, 0, 1, Access::kReadOnly, 0, true, true);
-  d.add(od::kPositionDemand, 0, 4, Access::kReadOnly, 0, true, true);
-  d.add(od::kPositionActual, 0, 4, Access::kReadOnly, 0, true, true);
-  d.add(od::kFollowingErrorWindow, 0, 4, Access::kReadWrite, 0xFFFFFFFFU);
-  d.add(od::kFollowingErrorTimeout, 0, 2, Access::kReadWrite, 10);
-  d.add(od::kVelocityActual, 0, 4, Access::kReadOnly, 0, true, true);
-  d.add(od::kTargetPosition, 0, 4, Access::kReadWrite,
-        static_cast<std::uint32_t>(params_.motor.initial_position), true, true);
-  d.add(od::kInterpolationPeriod, 0, 1, Access::kReadOnly, 2);
-  d.add(od::kInterpolationPeriod, 1, 1, Access::kReadWrite, 1);
-  d.add(od::kInterpolationPeriod, 2, 1, Access::kReadWrite, 0xFD, false, true);  // -3
-  d.add(od::kFollowingErrorActual, 0, 4, Access::kReadOnly, 0, true, true);
-  d.add(od::kSupportedModes, 0, 4, Access::kReadOnly, 1U << (co::kModeCsp - 1));
-
+  add_drive_objects(d, params_.motor.initial_position);
   d.set_hook(od::kControlword,
              [this](const OdEntry& e) { on_controlword(static_cast<std::uint16_t>(e.value)); });
   d.set_hook(od::kTargetPosition,
@@ -478,7 +503,6 @@ bool EmulatedDrive::send_tpdo(int n, bool cyclic) {
     }
   }
   send(f);
-  ++tpdos_sent_;
   return true;
 }
 
@@ -553,7 +577,6 @@ void EmulatedDrive::check_event_tpdos(hal::TimeNs now_ns) {
       last_event_tpdo_[k] = f;
       event_timer_due_ns_[k] = now_ns + timer;
       send(f);
-      ++tpdos_sent_;
     }
   }
 }

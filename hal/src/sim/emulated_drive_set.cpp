@@ -22,6 +22,7 @@ DriveSimulator& EmulatedDriveSet::add_bus_from_config(hal::CanChannel& endpoint,
       DriveParams p{};
       p.node = d.node_id;
       p.motor = motor;
+      p.motor.servo.counts_per_unit = d.counts_per_unit;  // the drive's encoder
       drives.push_back(p);
     }
   }

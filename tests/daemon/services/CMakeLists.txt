@@ -8,7 +8,8 @@ teleop_add_test(NAME services_recorder_test SOURCES recorder_test.cpp recorder_l
                 recorder_stall_test.cpp recorder_caps_test.cpp DEPS teleop_daemon
                 LABELS unit ALLOC_COUNTER)
 teleop_add_test(NAME services_control_protocol_test SOURCES control_protocol_test.cpp
-                control_fixture_protocol_test.cpp DEPS teleop_daemon LABELS unit)
+                control_fixture_protocol_test.cpp fixture_spec_test.cpp DEPS teleop_daemon
+                LABELS unit)
 teleop_add_test(NAME services_control_server_test SOURCES control_server_test.cpp
                 control_server_fixture_test.cpp DEPS teleop_daemon LABELS unit)
 if(TARGET teleopctl)

@@ -104,7 +104,7 @@ TEST(ControlServer, CommandsReachTheLoopAndCarryItsAnswer) {
   EXPECT_EQ(a["state"], "ready");
   EXPECT_EQ(b["id"], 2);
   EXPECT_EQ(b["status"]["state"], "ready");
-  EXPECT_DOUBLE_EQ(b["status"]["scale_k"].get<double>(), 2.5);
+  EXPECT_EQ(b["status"]["scale_k"], json::array({2.5, 2.5, 2.5}));  // set-scale: uniform
   // The disengage took the stop lane, not the command queue.
   EXPECT_EQ(loop.received(), 3);
   EXPECT_EQ(server.stats().commands_sent, 3U);

@@ -3,6 +3,7 @@
 // status out), with a tiny state machine: engage only from ready, disengage (the stop lane) to
 // ready, set-scale stores k, a fixture change is applied to the snapshot's fixtures (refused while
 // following or with 8 regions in use), a fault-reset is acknowledged after reset_delay().
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <mutex>
@@ -27,10 +28,12 @@ class FakeLoop {
   using Clock = std::chrono::steady_clock;
 
   explicit FakeLoop(bool ack = true) : FakeLoop(ack ? Mode::kAck : Mode::kTakeSilently) {}
-  explicit FakeLoop(Mode mode) : mode_(mode) {
+  /// `scale_k`: the motion scale the fake reports until a set-scale (per axis x, y, z).
+  explicit FakeLoop(Mode mode, const std::array<double, 3>& scale_k = {1.0, 1.0, 1.0})
+      : mode_(mode) {
     commands_.set_accepting(true);
     snapshot_.state = DaemonState::kReady;
-    snapshot_.scale_k = 1.0;
+    snapshot_.scale_k = scale_k;
     snapshot_.loop.cycles = 1234;
     snapshot_.loop.overruns = 2;
     snapshot_.loop.compute = {35.0, 80.5, 120.25};
@@ -137,7 +140,7 @@ class FakeLoop {
         } else if (c.type == CommandType::kDisengage) {
           snapshot_.state = DaemonState::kReady;
         } else if (c.type == CommandType::kSetScale) {
-          snapshot_.scale_k = c.value;
+          snapshot_.scale_k = {c.value, c.value, c.value};
         } else if (c.type == CommandType::kFixture) {
           why = apply(c.fixture, result);
         }

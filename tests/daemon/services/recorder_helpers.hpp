@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "teleop/daemon/services/recorder.hpp"
 #include "teleop/daemon/exchange/telemetry_record.hpp"
+#include "teleop/daemon/services/recorder.hpp"
 
 namespace teleop::daemon::recorder_test {
 
@@ -40,7 +40,7 @@ inline TelemetryRecord sample(std::uint64_t i) {
   r.state = DaemonState::kFollowing;
   r.clutch = true;
   r.master_buttons = 1;
-  r.scale_k = 2.0;
+  r.scale_k = {2.0, 3.0, 4.0};
   const double t = static_cast<double>(i) * 1e-3;
   for (int a = 0; a < 3; ++a) {
     const auto ua = static_cast<std::size_t>(a);

@@ -25,24 +25,26 @@ using namespace recorder_test;  // NOLINT(google-build-using-namespace)
 
 TEST(TelemetryCsv, HeaderNamesTheDocumentedColumns) {
   const auto& cols = telemetry_columns();
-  ASSERT_EQ(cols.size(), 6U + 15U + 12U + 3U + 6U + 2U + 3U + 4U + 3U + 1U);
+  ASSERT_EQ(cols.size(), 8U + 15U + 12U + 3U + 6U + 2U + 3U + 4U + 3U + 1U);
   EXPECT_EQ(cols[0], "t_s");
-  EXPECT_EQ(cols[6], "master_raw_x_m");
-  EXPECT_EQ(cols[9], "master_filt_x_m");
-  EXPECT_EQ(cols[20], "error_z_m");
-  EXPECT_EQ(cols[21], "q_cmd_0");
-  EXPECT_EQ(cols[35], "overruns");
-  EXPECT_EQ(cols[36], "slave_ref_x_m");
-  EXPECT_EQ(cols[41], "hand_ref_z_m");
-  EXPECT_EQ(cols[42], "tip_limit_joint");
-  EXPECT_EQ(cols[43], "orientation_limit_joint");
-  EXPECT_EQ(cols[44], "demand_ref_x_m");
-  EXPECT_EQ(cols[51], "force_x_n");
+  EXPECT_EQ(cols[5], "k_x");
+  EXPECT_EQ(cols[7], "k_z");
+  EXPECT_EQ(cols[8], "master_raw_x_m");
+  EXPECT_EQ(cols[11], "master_filt_x_m");
+  EXPECT_EQ(cols[22], "error_z_m");
+  EXPECT_EQ(cols[23], "q_cmd_0");
+  EXPECT_EQ(cols[37], "overruns");
+  EXPECT_EQ(cols[38], "slave_ref_x_m");
+  EXPECT_EQ(cols[43], "hand_ref_z_m");
+  EXPECT_EQ(cols[44], "tip_limit_joint");
+  EXPECT_EQ(cols[45], "orientation_limit_joint");
+  EXPECT_EQ(cols[46], "demand_ref_x_m");
+  EXPECT_EQ(cols[53], "force_x_n");
   EXPECT_EQ(cols.back(), "passivity_energy_j");
   std::string row;
   append_telemetry_csv_row(sample(3), 5'000'000'000, row);
   EXPECT_EQ(std::count(row.begin(), row.end(), ','), static_cast<long>(cols.size() - 1));
-  EXPECT_EQ(row.rfind("0.003000,3,following,1,1,2,", 0), 0U) << row;
+  EXPECT_EQ(row.rfind("0.003000,3,following,1,1,2,3,4,", 0), 0U) << row;  // k x, y, z
   TelemetryRecord nan_record;
   nan_record.slave_meas_m[1] = std::nan("");
   row.clear();

@@ -117,6 +117,28 @@ TEST_F(TeleopctlTest, StatusHumanAndJson) {
   EXPECT_EQ(j["status"]["drives"].size(), 6U);
 }
 
+TEST_F(TeleopctlTest, StatusShowsTheScaleOfEachAxis) {
+  EXPECT_NE(teleopctl(sock() + " status").out.find("scale k:      [1, 1, 1]"), std::string::npos);
+  EXPECT_EQ(teleopctl(sock() + " set-scale 2.5").status, 0);  // set-scale: uniform
+  const CtlRun r = teleopctl(sock() + " status");
+  EXPECT_NE(r.out.find("scale k:      [2.5, 2.5, 2.5]    clutch: out"), std::string::npos) << r.out;
+}
+
+TEST(TeleopctlScale, StatusShowsAVectorKAsConfigured) {
+  FakeLoop loop(FakeLoop::Mode::kAck, {1.0, 2.0, 3.0});  // mapping.k: [1, 2, 3]
+  ControlServerConfig cfg;
+  cfg.socket_path = (std::filesystem::temp_directory_path() /
+                     ("teleopctl-k-" + std::to_string(::getpid()) + ".sock"))
+                        .string();
+  ControlServer server(cfg, loop.commands(), loop.status(), nullptr);
+  server.start();
+  const CtlRun human = teleopctl("--socket " + cfg.socket_path + " status");
+  EXPECT_EQ(human.status, 0) << human.out;
+  EXPECT_NE(human.out.find("scale k:      [1, 2, 3]"), std::string::npos) << human.out;
+  const CtlRun js = teleopctl("--socket " + cfg.socket_path + " --json status");
+  EXPECT_EQ(nlohmann::json::parse(js.out)["status"]["scale_k"], nlohmann::json::array({1, 2, 3}));
+}
+
 TEST_F(TeleopctlTest, CommandsAndTheirExitStatus) {
   CtlRun r = teleopctl(sock() + " set-scale 3");
   EXPECT_EQ(r.status, 0) << r.out;

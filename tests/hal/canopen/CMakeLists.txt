@@ -35,13 +35,12 @@ set_source_files_properties(hil_master.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-
 # Periods of the HIL runs. Inside UML every system call costs ~42-60 us (no vDSO: clock_gettime
 # included) and a wake-up ~200 us of the guest's one CPU, and both grow several-fold when the host
 # is busy. At 1 kHz master and drivesim together need 0.3-1 ms of the guest's CPU per 1 ms cycle
-# (canopen_hil_master prints it): the emulator, below the master's priority, falls behind, and in
-# 20-run soaks 1 kHz passed 12-17 of 20 on an idle host and 0 of 8 beside a build. At 2 ms the CSP
-# scenarios passed 6 of 6 beside a build (with uml-run's host SCHED_FIFO). canbusload reads frame
-# by frame, two system calls a frame, at normal priority in the guest: at 2 ms it reported 1-2 of
-# its 3 full seconds beside a build, so the bus-load comparison runs at 4 ms (budget computed for
-# 4 ms). No UML test runs at 1 kHz; the 1 kHz cycle against these drives runs on the host
-# (emulated bus, real and simulated time: tests/daemon, tests/hal/canopen).
+# (canopen_hil_master prints it), so the emulator, below the master's priority, falls behind: the
+# CSP scenarios run at 2 ms. canbusload reads frame by frame, two system calls a frame, at normal
+# priority in the guest, and misses whole seconds at 2 ms on a busy host, so the bus-load
+# comparison runs at 4 ms (budget computed for 4 ms). No UML test runs at 1 kHz; the 1 kHz cycle
+# against these drives runs on the host (emulated bus, real and simulated time: tests/daemon,
+# tests/hal/canopen).
 # UML timing is functional evidence only (docs/testing.md, "HIL timing and host load").
 set(TELEOP_HIL_CANOPEN_PERIOD_US 2000 CACHE STRING "control period of the CANopen HIL tests [us]")
 set(TELEOP_HIL_BUSLOAD_PERIOD_US 4000 CACHE STRING "control period of the canbusload HIL test [us]")

@@ -48,7 +48,7 @@ TEST(BusBudget, FrameBitsMatchTheReferenceTable) {
 
 TEST(BusBudget, SixDrivesFourByteOnOneBusIs99Point5PercentNominal) {
   auto cfg = one_bus(6, false);
-  cfg.buses[0].budget_ceiling = 1.0;
+  cfg.buses[0].budget_ceiling_percent = 100.0;
   const auto r = co::compute_bus_budget(cfg);
   ASSERT_EQ(r.buses.size(), 1U);
   const auto& b = r.buses[0];

@@ -1,4 +1,4 @@
-// The emulated CAN backend: make_can_channel() opens an EmulatedBus whose drives answer the master
+// The emulated CAN backend: make_emulated_bus() opens an EmulatedBus whose drives answer the master
 // with nobody stepping them, on a SimClock (its advance hook) and on the real clock (the channel
 // itself, no thread).
 #include "teleop/hal/sim/emulated_bus.hpp"
@@ -29,7 +29,7 @@ constexpr std::array<double, 6> kHome{0.1, -0.2, 0.3, -0.4, 0.5, -0.6};  // [rad
 /// The two buses of the default drive system, emulated, with the drives standing at kHome.
 struct EmulatedRig {
   co::DriveSystemConfig config = co::default_drive_system_config();
-  std::vector<hal::sim::OpenedCanChannel> opened;
+  std::vector<std::unique_ptr<hal::sim::EmulatedBus>> opened;
   std::unique_ptr<co::DriveSystem> system;
 
   /// `lenient`: supervision timeouts of seconds, for the real-clock tests: a loaded machine may
@@ -46,12 +46,9 @@ struct EmulatedRig {
     co::ChannelMap map;
     for (auto& b : config.buses) {
       b.interface = "mem-" + b.name;
-      hal::sim::CanBusSpec spec;
-      spec.bus = b;
-      spec.backend = hal::sim::CanBackend::kEmulated;
-      spec.drives = hal::sim::emulated_drives(config, b.name, {}, kHome);
-      opened.push_back(hal::sim::make_can_channel(spec, clock));
-      map[b.name] = opened.back().channel.get();
+      opened.push_back(hal::sim::make_emulated_bus(
+          b, hal::sim::emulated_drives(config, b.name, {}, kHome), clock));
+      map[b.name] = opened.back().get();
     }
     system = std::make_unique<co::DriveSystem>(config, map, clock);
   }
@@ -59,20 +56,22 @@ struct EmulatedRig {
 
 TEST(EmulatedDrives, StandAtTheirHomePositionInCounts) {
   const co::DriveSystemConfig config = co::default_drive_system_config();
-  hal::sim::EmulatedMotor motor;
-  motor.delay_cycles = 2;
-  motor.lag_time_constant_s = 0.004;
-  motor.max_velocity_per_s = 3.0;
-  const auto drives = hal::sim::emulated_drives(config, "bus1", motor, kHome);
+  control::ServoPlantParams servo;
+  servo.delay_cycles = 2;
+  servo.lag_time_constant_s = 0.004;
+  servo.max_velocity_rad_s = 3.0;
+  servo.counts_per_unit = 1.0;  // replaced by each drive's
+  const auto drives = hal::sim::emulated_drives(config, "bus1", servo, kHome);
   ASSERT_EQ(drives.size(), 3U);                         // nodes 4-6, joints 3-5
   const double cpr = config.drives[3].counts_per_unit;  // 2^17 * 100 / 2 pi = 2086075.67 per rad
   EXPECT_NEAR(cpr, 2086075.67, 0.01);
   EXPECT_EQ(drives[0].node, 4);
   EXPECT_EQ(drives[0].motor.initial_position, static_cast<std::int32_t>(std::round(-0.4 * cpr)));
   EXPECT_EQ(drives[2].motor.initial_position, static_cast<std::int32_t>(std::round(-0.6 * cpr)));
-  EXPECT_DOUBLE_EQ(drives[1].motor.max_velocity_counts_s, 3.0 * cpr);
-  EXPECT_EQ(drives[1].motor.delay_cycles, 2);
-  EXPECT_DOUBLE_EQ(drives[1].motor.lag_time_constant_s, 0.004);
+  EXPECT_DOUBLE_EQ(drives[1].motor.servo.max_velocity_rad_s, 3.0);
+  EXPECT_DOUBLE_EQ(drives[1].motor.servo.counts_per_unit, cpr);
+  EXPECT_EQ(drives[1].motor.servo.delay_cycles, 2);
+  EXPECT_DOUBLE_EQ(drives[1].motor.servo.lag_time_constant_s, 0.004);
 }
 
 TEST(EmulatedBus, DrivesArePoweredOnAlreadyBootedWithoutABootUp) {
@@ -150,10 +149,9 @@ double ramp(EmulatedRig& rig, hal::Clock& clock, int cycles, double step) {
 TEST(EmulatedBus, FollowsOnASimClockFromItsHook) {
   hal::SimClock clock(1'000'000'000);
   EmulatedRig rig(clock);
-  EXPECT_TRUE(rig.opened[0].emulated->clock_hosted());
-  EXPECT_EQ(rig.opened[1].channel.get(), rig.opened[1].emulated);
+  EXPECT_TRUE(rig.opened[0]->clock_hosted());
   EXPECT_LT(ramp(rig, clock, 200, 1e-4), 1e-5);  // 20 mrad ramped, within one count-ish
-  EXPECT_EQ(rig.opened[1].emulated->drive(5)->state(), co::Cia402State::kOperationEnabled);
+  EXPECT_EQ(rig.opened[1]->drive(5)->state(), co::Cia402State::kOperationEnabled);
 }
 
 TEST(EmulatedBus, TheChannelHostsTheDrivesWhenTheClockTakesNoHook) {
@@ -164,14 +162,14 @@ TEST(EmulatedBus, TheChannelHostsTheDrivesWhenTheClockTakesNoHook) {
     ASSERT_TRUE(clock.add_advance_hook([](void*, hal::TimeNs) {}, &dummy));
   }
   EmulatedRig rig(clock);
-  EXPECT_FALSE(rig.opened[0].emulated->clock_hosted());
+  EXPECT_FALSE(rig.opened[0]->clock_hosted());
   EXPECT_LT(ramp(rig, clock, 200, 1e-4), 1e-5);
 }
 
 TEST(EmulatedBus, FollowsOnTheRealClockWithoutAThread) {
   hal::MonotonicClock clock;
   EmulatedRig rig(clock, true);
-  EXPECT_FALSE(rig.opened[0].emulated->clock_hosted());
+  EXPECT_FALSE(rig.opened[0]->clock_hosted());
   EXPECT_LT(ramp(rig, clock, 100, 1e-4), 1e-5);
 }
 
@@ -191,7 +189,7 @@ TEST(EmulatedBus, ReceivingPollsTheDrivesWithoutAllocating) {
     (void)rig.system->write_commands(target);
   }
   EXPECT_EQ(test::allocation_count() - before, 0U);
-  EXPECT_GT(rig.opened[0].emulated->drive(1)->syncs(), 150U);  // the drives took the SYNCs
+  EXPECT_GT(rig.opened[0]->drive(1)->syncs(), 150U);  // the drives took the SYNCs
 }
 
 }  // namespace

@@ -223,6 +223,8 @@ int main(int argc, char** argv) {
     c1.interface = if1;
     teleop::hal::SocketCanChannel ch0(c0);
     teleop::hal::SocketCanChannel ch1(c1);
+    // --counts-per-unit: the drives' encoder, so drivesim's velocity limit (--max-velocity, in
+    // rad/s) is in these joints' units.
     std::vector<std::string> sim_args{drivesim,
                                       "--bus",
                                       if0 + ":1,2,3",
@@ -233,7 +235,9 @@ int main(int argc, char** argv) {
                                       "--period-us",
                                       std::to_string(period_us),
                                       "--lag-ms",
-                                      std::to_string(kPlantLagS * 1e3)};
+                                      std::to_string(kPlantLagS * 1e3),
+                                      "--counts-per-unit",
+                                      std::to_string(cfg.drives.at(0).counts_per_unit)};
     if (scenario == "emcy") {
       sim_args.insert(sim_args.end(), {"--fault", "5:fault=0x2310@usr1"});
     } else if (scenario == "following") {

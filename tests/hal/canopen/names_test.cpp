@@ -7,7 +7,7 @@
 
 #include "teleop/hal/canopen/cia402.hpp"
 #include "teleop/hal/canopen/drive_fault.hpp"
-#include "teleop/hal/canopen/drive_service.hpp"
+#include "teleop/hal/canopen/drive_services.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
 
 namespace co = teleop::hal::canopen;

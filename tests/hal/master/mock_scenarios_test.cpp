@@ -11,11 +11,11 @@
 
 namespace {
 
-using teleop::hal::OmniKinematics;
 using teleop::Vector3;
 using teleop::hal::MasterConfig;
 using teleop::hal::MasterSample;
 using teleop::hal::MockScenario;
+using teleop::hal::OmniKinematics;
 using teleop::test::dft_amplitude;
 using teleop::test::run_stepped;
 using teleop::test::t_of;

@@ -28,10 +28,10 @@
 namespace {
 
 using teleop::Matrix3;
-using teleop::hal::OmniGeometry;
-using teleop::hal::OmniKinematics;
 using teleop::Quaternion;
 using teleop::Vector3;
+using teleop::hal::OmniGeometry;
+using teleop::hal::OmniKinematics;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kLinkM = 0.13335;  // 5.25 in

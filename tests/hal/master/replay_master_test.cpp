@@ -15,8 +15,8 @@
 #include <string>
 
 #include "mock_helpers.hpp"
-#include "teleop/hal/master/omni_kinematics.hpp"
 #include "teleop/hal/master/master_error.hpp"
+#include "teleop/hal/master/omni_kinematics.hpp"
 
 namespace {
 

@@ -48,13 +48,6 @@ class ButterworthFilter {
     return y;
   }
 
-  /// Coefficients {b0, b1, b2, a1, a2} (a0 = 1).
-  [[nodiscard]] Eigen::Matrix<double, 5, 1> coefficients() const noexcept {
-    Eigen::Matrix<double, 5, 1> c;
-    c << b0_, b1_, b2_, a1_, a2_;
-    return c;
-  }
-
  private:
   double b0_{1.0};
   double b1_{0.0};

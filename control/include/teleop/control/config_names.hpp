@@ -7,9 +7,9 @@
 #include <string_view>
 
 #include "teleop/control/chain_description.hpp"
-#include "teleop/core/enum_names.hpp"
 #include "teleop/control/teleop_controller.hpp"
 #include "teleop/control/vector_filter.hpp"
+#include "teleop/core/enum_names.hpp"
 
 namespace teleop::control {
 

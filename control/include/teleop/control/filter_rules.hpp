@@ -1,7 +1,7 @@
 #pragma once
 // The parameter rules of the filters, as pure functions: the filter constructors throw with these
 // issues, and the configuration loader reports the same issues against the YAML keys. Field names
-// are those of FilterConfig (vector_filter.hpp).
+// are those of FilterConfig (vector_filter.hpp), which are the keys.
 #include <string>
 #include <vector>
 
@@ -9,13 +9,12 @@
 
 namespace teleop::control {
 
-/// Moving average: order 1..100000 samples (field "moving_average_order").
+/// Moving average: order 1..100000 samples (field "order").
 std::vector<FieldIssue> moving_average_issues(int order);
-/// Butterworth: sample rate > 0 ("sample_rate_hz"), 0 < cutoff < rate / 2
-/// ("butterworth_cutoff_hz").
+/// Butterworth: sample rate > 0 ("sample_rate_hz"), 0 < cutoff < rate / 2 ("cutoff_hz").
 std::vector<FieldIssue> butterworth_issues(double cutoff_hz, double sample_rate_hz);
-/// One Euro: min cutoff > 0 ("one_euro_min_cutoff_hz"), beta >= 0 ("one_euro_beta"), derivative
-/// cutoff > 0 ("one_euro_d_cutoff_hz"), all finite.
+/// One Euro: min cutoff > 0 ("min_cutoff_hz"), beta >= 0 ("beta"), derivative cutoff > 0
+/// ("derivative_cutoff_hz"), all finite.
 std::vector<FieldIssue> one_euro_issues(double min_cutoff_hz, double beta, double d_cutoff_hz);
 
 /// Throws ParameterError "`what`: field: message; ..." when `issues` is not empty.

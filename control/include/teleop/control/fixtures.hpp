@@ -161,8 +161,6 @@ class FixtureSet {
   }
   /// Where `p` [m] is with respect to the fixtures.
   [[nodiscard]] FixtureMetrics metrics(const Vector3& p) const noexcept;
-  /// The unit axis direction E -> T (zero without an axis).
-  [[nodiscard]] const Vector3& axis_direction() const noexcept { return u_; }
 
  private:
   /// Depth-stop violation at `p` [m] (> 0: past the stop); -inf without a stop.

@@ -11,8 +11,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "teleop/core/field_issue.hpp"
 #include "teleop/control/master_speed_monitor.hpp"
+#include "teleop/core/field_issue.hpp"
 #include "teleop/core/types.hpp"
 
 namespace teleop::control {

@@ -25,8 +25,8 @@
 #include <array>
 #include <vector>
 
-#include "teleop/core/field_issue.hpp"
 #include "teleop/control/joint_limits.hpp"
+#include "teleop/core/field_issue.hpp"
 #include "teleop/core/types.hpp"
 
 namespace teleop::control {

@@ -2,16 +2,20 @@
 // Model of one position-controlled joint servo (a CSP drive and its motor), used by the closed-loop
 // tests and by the drive emulator: transport delay in cycles, first-order lag, velocity limit and
 // encoder quantization. Allocation-free after construction; one step() per control period.
+//
+// ServoPlantParams is the one description of the emulated servo: the in-process emulation
+// (teleopd's `can.emulation:`, its keys are the field names) and drivesim (its motor options) fill
+// it, so both run the same plant with the same defaults.
 #include <array>
 #include <cstddef>
 
 namespace teleop::control {
 
-/// Parameters of a JointServoPlant.
+/// Parameters of a JointServoPlant, in joint units (rad, or m for a prismatic joint).
 struct ServoPlantParams {
   int delay_cycles{1};  ///< transport delay of the target [cycles] (0..kMaxDelayCycles)
   double lag_time_constant_s{0.001};  ///< first-order lag time constant [s] (0 = no lag)
-  double max_velocity{10.0};          ///< velocity limit [unit/s] (rad/s or m/s)
+  double max_velocity_rad_s{10.0};    ///< velocity limit [rad/s] (m/s for a prismatic joint)
   double counts_per_unit{
       20860.76};  ///< encoder resolution [counts/unit] (2^17/(2 pi) per rad); 0 = none
 };

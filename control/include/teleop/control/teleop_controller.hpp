@@ -10,7 +10,6 @@
 
 #include "teleop/control/chain_description.hpp"
 #include "teleop/control/dls_ik.hpp"
-#include "teleop/core/field_issue.hpp"
 #include "teleop/control/fixtures.hpp"
 #include "teleop/control/joint_limits.hpp"
 #include "teleop/control/latency_compensation.hpp"
@@ -18,8 +17,9 @@
 #include "teleop/control/priority_ik.hpp"
 #include "teleop/control/serial_chain.hpp"
 #include "teleop/control/tip_speed_limiter.hpp"
-#include "teleop/core/types.hpp"
 #include "teleop/control/vector_filter.hpp"
+#include "teleop/core/field_issue.hpp"
+#include "teleop/core/types.hpp"
 
 namespace teleop::control {
 
@@ -166,6 +166,22 @@ struct StepOutput {
 std::vector<FieldIssue> validate(const ChainDescription& chain,
                                  const TeleopControllerConfig& config);
 
+namespace detail {
+struct MasterDisplacement;  // the stages' data (control/src/teleop_controller_*.hpp)
+struct ShapedReference;
+/// Results stage 5 keeps for a stylus that does not turn (its rotation the same bit for bit, as a
+/// still hand's encoders give) and a locked orientation (teleop_controller_orientation.hpp).
+struct RotationMemo {
+  /// Rm and the anchor's tail T that `desired` was taken for (NaN: none).
+  Matrix3 master{Matrix3::Constant(std::numeric_limits<double>::quiet_NaN())};
+  Matrix3 tail{Matrix3::Constant(std::numeric_limits<double>::quiet_NaN())};  ///< see master
+  Matrix3 desired{Matrix3::Identity()};  ///< R_des = (R_ms Rm) T
+  /// A desired rotation R that did not change between two steps (NaN: none) ...
+  Matrix3 still{Matrix3::Constant(std::numeric_limits<double>::quiet_NaN())};
+  Vector3 feed_forward{Vector3::Zero()};  ///< ... and its feed-forward log(R R^T) [rad]
+};
+}  // namespace detail
+
 /// Jacobian + PD master-slave controller with clutch (increment control).
 class TeleopController {
  public:
@@ -231,30 +247,61 @@ class TeleopController {
     JointVector q{JointVector::Constant(std::numeric_limits<double>::quiet_NaN())};
     Isometry3 pose{Isometry3::Identity()};
     Matrix6 jacobian{Matrix6::Zero()};
+    std::uint64_t evaluation{0};       ///< counts the evaluations (0: none yet)
+    double held_manipulability{-1.0};  ///< |det J| as hold() took it (< 0: not yet, at this q)
   };
   const Kinematics& kinematics_at(const JointVector& q) noexcept;
-
-  void take_anchor(const Vector3& master_position, const Matrix3& master_rotation,
-                   const Isometry3& slave_pose) noexcept;
+  /// The forward kinematics of the measured joints `q` in `storage` (the kept ones if at `q`).
+  const Isometry3& measured_pose(const JointVector& q, Isometry3& storage) const noexcept;
+  /// Whether `in` is finite and valid; `orientation_norm` gets |master_orientation|.
+  [[nodiscard]] bool input_valid(const StepInput& in, double& orientation_norm) const noexcept;
   StepOutput hold(bool invalid) noexcept;
-  [[nodiscard]] bool input_valid(const StepInput& in) const noexcept;
-  /// Runs the master filter (and the motion tracker) on `pm` [m]; returns the filtered position.
+
+  // The stages of step(), in order (docs/architecture.md, "Control and guard"); each lives in
+  // control/src/teleop_controller_<stage>.cpp with its pure parts in the private header of the
+  // same name.
+  /// 1 Master filter: runs the master filter (and the motion tracker) on `pm` [m]; returns the
+  /// filtered position.
   Vector3 filter_master(const Vector3& pm, double dt) noexcept;
   /// The voluntary velocity [m/s] and acceleration [m/s^2] of the filtered master.
   void master_motion(Vector3& v, Vector3& a) const noexcept;
+  /// 2 Anchor: the clutch out (holds, the next engaged step re-anchors)...
+  StepOutput disengage(const Vector3& pm) noexcept;
+  /// ... and in: takes the anchors when needed (returns true then) and refines the master's.
+  bool anchor(const Vector3& pm, const Matrix3& rm, const Isometry3& feedback, double dt) noexcept;
+  void take_anchor(const Vector3& master_position, const Matrix3& master_rotation,
+                   const Isometry3& slave_pose) noexcept;
   /// Starts or continues the anchor refinement (kAnchorRefineS) at an engaged step.
   void refine_anchor(const Vector3& pm, bool anchored, double dt) noexcept;
   /// Ends it (clutch out, hold).
   void stop_anchor_refinement() noexcept;
-  /// `x` [m] through the fixtures, plus the capture offset.
-  [[nodiscard]] Vector3 shaped(const Vector3& x) const noexcept {
-    return fixtures_.shape(x) + capture_offset_;
-  }
+  /// 3 Translation reference: the latency prediction and the displacements of eq. (4).
+  detail::MasterDisplacement translation_reference(const StepInput& in, const Vector3& pm,
+                                                   bool anchored) noexcept;
+  /// 4 Fixtures: the references of `d` through the fixtures; `feedback_tip` [m].
+  detail::ShapedReference shape_reference(const detail::MasterDisplacement& d,
+                                          const Vector3& feedback_tip, bool anchored,
+                                          double dt) noexcept;
+  /// `x` [m] through the fixtures, plus the capture offset (teleop_controller_fixtures.hpp).
+  [[nodiscard]] inline Vector3 shaped(const Vector3& x) const noexcept;
+  /// 5 Orientation: R_des into `r_des`; returns the rotation increment [rad].
+  Vector3 orientation_increment(const Matrix3& rm, const Isometry3& feedback, bool anchored,
+                                double dt, Matrix3& r_des) noexcept;
   /// The tool alignment of a constrain axis applied to `r_des`, slewed (align_rate_rad_s).
   Matrix3 align_tool(const Matrix3& r_des, bool anchored, double dt) noexcept;
-  /// The hard fixture check on the new output `q_new`: shortened toward q_out_ until the tip's
+  /// 6 IK with limits from `start` for the tip increment `dp` [m] and rotation `dphi` [rad]:
+  /// integrates q_int_; false (nothing changed) when the result would not be finite.
+  bool integrate(const Kinematics& start, const Vector3& dp, const Vector3& dphi,
+                 const detail::ShapedReference& s, double dt, StepOutput& out,
+                 LimitFlags& limits) noexcept;
+  // 7 Slave filter: detail::filter_slave() (teleop_controller_slave.hpp).
+  /// 8 The hard fixture check on the new output `q_new`: shortened toward q_out_ until the tip's
   /// move is admissible (FixtureSet::admissible). Returns true if it acted.
   bool guard_fixtures(JointVector& q_new) noexcept;
+  /// 9 Outputs: commanded pose, errors (against `measured`, null with commanded feedback) and
+  /// references into `out`.
+  void report(const StepInput& in, const detail::MasterDisplacement& d, const Isometry3* measured,
+              const Matrix3& r_des, StepOutput& out) noexcept;
 
   SerialChain chain_;
   TeleopControllerConfig config_;
@@ -283,6 +330,13 @@ class TeleopController {
   bool engaged_{false};
   bool need_anchor_{true};
   bool filters_primed_{false};
+  /// log(R_des Rs^T) of the last output with commanded feedback [rad], taken at
+  /// kinematics_.evaluation orientation_error_evaluation_ (0: none): the next step's error at its
+  /// start when it starts from that evaluation.
+  Vector3 orientation_error_{Vector3::Zero()};
+  std::uint64_t orientation_error_evaluation_{0};
+  double pd_pole_per_s_{config_.kp / config_.kd};  ///< Kp/Kd of eq. (8) [1/s]
+  detail::RotationMemo rotation_memo_{};           ///< stage 5's results for a still stylus
 };
 
 }  // namespace teleop::control

@@ -5,8 +5,8 @@
 // kMaxIterations + 1 times.
 #include <vector>
 
-#include "teleop/core/field_issue.hpp"
 #include "teleop/control/serial_chain.hpp"
+#include "teleop/core/field_issue.hpp"
 #include "teleop/core/types.hpp"
 
 namespace teleop::control {

@@ -10,7 +10,7 @@
 // to extrapolate; the snap density is set so that this tracker alone would have its poles at
 // voluntary_bandwidth_hz. Tremor is one oscillator (c, s) whose angular frequency w is itself a
 // state: each sample it rotates by w T and decays by rho = exp(-T / adapt_s), driven by noise
-// that keeps its stationary amplitude at amplitude_m, and w drifts as a random walk of
+// that keeps its stationary amplitude at tremor_amplitude_m, and w drifts as a random walk of
 // frequency_drift_hz_s [Hz per sqrt(s)], bounded to [band_min_hz, band_max_hz]. The filter
 // therefore estimates the tremor's frequency, amplitude and phase online (the weighted-frequency
 // Fourier linear combiner of Riviere et al. 1998, for one harmonic, written as a state-space model
@@ -24,15 +24,16 @@
 // (measured: 0.8 dB of tremor passed by the compensation instead of 0.3 dB, docs/control.md).
 //
 // The tremor estimate is capped at kMaxAmplitudeRatio times an envelope of the tremor the filter
-// has been estimating, and the cap stays within [kCapFloor, kMaxAmplitudeRatio] x amplitude_m. The
-// envelope follows the (capped) estimate's amplitude, rising with time constant envelope_attack_s
-// and falling with kEnvelopeReleaseS. A persistent tremor saturates the cap and so opens it
-// exponentially (by e every attack / 2 once the envelope passes a third of the floor); a
-// transient of a few hundred milliseconds on a hand without tremor, such as the 6-8 Hz content of
-// a fast reach, cannot put more than a few hundredths of a millimetre into the oscillator, which
-// would otherwise ring after the hand stops. While the voluntary jerk estimate j is large (a fast
-// reach starting or stopping, where the model's mismatch lands in the tremor band) the envelope
-// rises more slowly still: its attack gain is divided by 1 + (j / envelope_jerk_m_s3)^2.
+// has been estimating, and the cap stays within [kCapFloor, kMaxAmplitudeRatio] x
+// tremor_amplitude_m. The envelope follows the (capped) estimate's amplitude, rising with time
+// constant envelope_attack_s and falling with kEnvelopeReleaseS. A persistent tremor saturates the
+// cap and so opens it exponentially (by e every attack / 2 once the envelope passes a third of the
+// floor); a transient of a few hundred milliseconds on a hand without tremor, such as the 6-8 Hz
+// content of a fast reach, cannot put more than a few hundredths of a millimetre into the
+// oscillator, which would otherwise ring after the hand stops. While the voluntary jerk estimate j
+// is large (a fast reach starting or stopping, where the model's mismatch lands in the tremor band)
+// the envelope rises more slowly still: its attack gain is divided by 1 + (j /
+// envelope_jerk_m_s3)^2.
 //
 // Real-time: fixed-size state (7) and covariance (7x7) per axis, no allocation at all; every
 // per-sample call is noexcept; a non-finite input or state re-initialises the axis. Equations,
@@ -42,16 +43,17 @@
 #include <utility>
 #include <vector>
 
-#include "teleop/core/field_issue.hpp"
 #include "teleop/control/motion_tracker.hpp"
+#include "teleop/core/field_issue.hpp"
 
 namespace teleop::control {
 
-/// Parameters of the hand model (all per axis).
-struct TremorModelConfig {
+/// The hand model's settings (all per axis): the keys of a filter of `type: tremor_canceller`
+/// (filters.* in teleopd.yaml, each field named as its key).
+struct TremorCancellerConfig {
   double band_min_hz{6.0};             ///< lowest tremor frequency the estimate may take [Hz]
   double band_max_hz{14.0};            ///< highest tremor frequency [Hz]
-  double amplitude_m{3e-4};            ///< expected tremor amplitude [m]
+  double tremor_amplitude_m{3e-4};     ///< expected tremor amplitude [m]
   double adapt_s{3.0};                 ///< correlation time of the tremor's amplitude [s]
   double frequency_drift_hz_s{1.0};    ///< rms drift of the tremor frequency [Hz/sqrt(s)]
   double voluntary_bandwidth_hz{8.0};  ///< bandwidth of the voluntary tracker alone [Hz]
@@ -61,6 +63,10 @@ struct TremorModelConfig {
   double envelope_attack_s{0.5};
   /// Voluntary jerk at which the envelope rises half as fast [m/s^3].
   double envelope_jerk_m_s3{5.0};
+};
+
+/// The hand model at a sample rate: what the canceller is built from.
+struct TremorModelConfig : TremorCancellerConfig {
   double sample_rate_hz{1000.0};  ///< sample rate [Hz]
 };
 
@@ -78,11 +84,11 @@ class TremorEstimator {
   static constexpr int kTremor = 4;
   /// Index of the tremor's frequency state w [rad/s].
   static constexpr int kFrequency = 6;
-  /// The estimate's cap in multiples of the envelope (and of amplitude_m at most).
+  /// The estimate's cap in multiples of the envelope (and of tremor_amplitude_m at most).
   static constexpr double kMaxAmplitudeRatio = 3.0;
   /// Fall time constant of the envelope [s].
   static constexpr double kEnvelopeReleaseS = 2.0;
-  /// Lowest cap, in multiples of amplitude_m.
+  /// Lowest cap, in multiples of tremor_amplitude_m.
   static constexpr double kCapFloor = 0.1;
   using State = Eigen::Matrix<double, kStates, 1>;
   using Covariance = Eigen::Matrix<double, kStates, kStates>;

@@ -7,46 +7,59 @@
 #include <vector>
 
 #include "teleop/control/butterworth_filter.hpp"
-#include "teleop/core/field_issue.hpp"
 #include "teleop/control/moving_average_filter.hpp"
 #include "teleop/control/one_euro_filter.hpp"
 #include "teleop/control/tremor_canceller.hpp"
+#include "teleop/core/field_issue.hpp"
 
 namespace teleop::control {
 
-/// Kind of filter.
+/// Kind of filter (YAML `type`, kFilterKindNames of config_names.hpp).
 enum class FilterKind {
   kNone,             ///< pass-through
-  kMovingAverage,    ///< eq. (10), order moving_average_order
-  kButterworth,      ///< 2nd-order low-pass at butterworth_cutoff_hz
-  kOneEuro,          ///< One Euro (min cutoff, beta, derivative cutoff)
-  kTremorCanceller,  ///< adaptive tremor canceller (EKF, tremor_canceller.hpp)
+  kMovingAverage,    ///< eq. (10), MovingAverageConfig
+  kButterworth,      ///< 2nd-order low-pass, ButterworthConfig
+  kOneEuro,          ///< One Euro, OneEuroConfig
+  kTremorCanceller,  ///< adaptive tremor canceller (EKF, tremor_canceller.hpp),
+                     ///< TremorCancellerConfig
 };
 
-/// Every parameter of every filter kind; only those of `kind` are used (and validated).
-struct FilterConfig {
-  FilterKind kind{FilterKind::kNone};  ///< which filter
-  int moving_average_order{15};        ///< n [samples] (paper: 15)
-  double butterworth_cutoff_hz{4.0};   ///< -3 dB cutoff [Hz]
-  double sample_rate_hz{1000.0};       ///< design sample rate of the Butterworth [Hz]
-  double one_euro_min_cutoff_hz{1.0};  ///< One Euro cutoff at rest [Hz]
-  /// One Euro speed coefficient [Hz per unit/s]: positions in m, so 20 raises the cutoff by 2 Hz
-  /// at 0.1 m/s (-3 dB of tremor 8-12 Hz at 15 ms lag, docs/control.md).
-  double one_euro_beta{20.0};
-  double one_euro_d_cutoff_hz{1.0};  ///< One Euro derivative cutoff [Hz]
-  /// The tremor canceller's hand model (its sample_rate_hz is replaced by `sample_rate_hz`).
-  TremorModelConfig tremor{};
+/// `type: moving_average`.
+struct MovingAverageConfig {
+  int order{15};  ///< n [samples] (paper: 15)
 };
 
-/// The tremor canceller's model of `config` with the filter's sample rate.
+/// `type: butterworth` (designed at the filter's sample rate).
+struct ButterworthConfig {
+  double cutoff_hz{4.0};  ///< -3 dB cutoff [Hz]
+};
+
+/// `type: one_euro`.
+struct OneEuroConfig {
+  double min_cutoff_hz{1.0};  ///< cutoff at rest [Hz]
+  /// Speed coefficient [Hz per unit/s]: positions in m, so 20 raises the cutoff by 2 Hz at 0.1 m/s
+  /// (-3 dB of tremor 8-12 Hz at 15 ms lag, docs/control.md).
+  double beta{20.0};
+  double derivative_cutoff_hz{1.0};  ///< cutoff of the speed estimate [Hz]
+};
+
+/// One filter (YAML `filters.master:` / `filters.slave:`): its `type` and each kind's own settings.
+/// The kinds' structs are bases, so every field is named as its key (`order`, `cutoff_hz`, `beta`,
+/// `band_min_hz`, ...); only those of `type` are used (and validated), the others are kept so
+/// switching type is one line. The sample rate is the filter's, not a setting (VectorFilter).
+struct FilterConfig : MovingAverageConfig, ButterworthConfig, OneEuroConfig, TremorCancellerConfig {
+  FilterKind type{FilterKind::kNone};  ///< which filter
+  double sample_rate_hz{1000.0};       ///< sample rate of the Butterworth and the canceller [Hz]
+};
+
+/// The tremor canceller's model of `config` at the filter's sample rate.
 [[nodiscard]] inline TremorModelConfig tremor_model_config(const FilterConfig& config) noexcept {
-  TremorModelConfig t = config.tremor;
-  t.sample_rate_hz = config.sample_rate_hz;
-  return t;
+  return TremorModelConfig{static_cast<const TremorCancellerConfig&>(config),
+                           config.sample_rate_hz};
 }
 
-/// The rules of the parameters of `config.kind` (fields named as in FilterConfig); empty when the
-/// filter can be built. The VectorFilter constructor throws with these issues.
+/// The rules of the settings of `config.type` (fields named as in FilterConfig, i.e. as the keys);
+/// empty when the filter can be built. The VectorFilter constructor throws with these issues.
 std::vector<FieldIssue> validate(const FilterConfig& config);
 
 /// Runtime-selected vector filter.
@@ -57,20 +70,19 @@ class VectorFilter {
   using Vec = Eigen::Matrix<double, N, 1>;
 
   /// Builds the configured filter; throws ParameterError naming the bad parameter.
-  explicit VectorFilter(const FilterConfig& config) : kind_(config.kind) {
+  explicit VectorFilter(const FilterConfig& config) : kind_(config.type) {
     throw_if_invalid("filter", validate(config));
-    switch (config.kind) {
+    switch (config.type) {
       case FilterKind::kNone:
         break;
       case FilterKind::kMovingAverage:
-        moving_average_.emplace(config.moving_average_order);
+        moving_average_.emplace(config.order);
         break;
       case FilterKind::kButterworth:
-        butterworth_.emplace(config.butterworth_cutoff_hz, config.sample_rate_hz);
+        butterworth_.emplace(config.cutoff_hz, config.sample_rate_hz);
         break;
       case FilterKind::kOneEuro:
-        one_euro_.emplace(config.one_euro_min_cutoff_hz, config.one_euro_beta,
-                          config.one_euro_d_cutoff_hz);
+        one_euro_.emplace(config.min_cutoff_hz, config.beta, config.derivative_cutoff_hz);
         break;
       case FilterKind::kTremorCanceller:
         tremor_.emplace(tremor_model_config(config));

@@ -2,8 +2,8 @@
 // cannot wait behind anything), then the command in flight; each command is answered with what it
 // really became: an engage after this cycle's clutch step, a fault reset once the reset has run
 // (teleop_app.cpp). RT-safe: no allocation, no lock, no log (events go to the EventQueue).
-#include "teleop/daemon/services/control_protocol.hpp"
 #include "teleop/daemon/app/teleop_app.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -105,8 +105,8 @@ void TeleopApp::handle_commands(hal::TimeNs now_ns) noexcept {
           result = CommandResult::kInvalidValue;
           message = scale_refusal_.c_str();
         } else {
-          scale_k_ = cmd.value;
-          snapshot_.scale_k = cmd.value;
+          scale_k_ = {cmd.value, cmd.value, cmd.value};  // set-scale sets a uniform k
+          snapshot_.scale_k = scale_k_;
         }
         break;
     }

@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "drive_fault_policy.hpp"
-#include "teleop/daemon/services/control_protocol.hpp"
 #include "teleop/daemon/app/teleop_app.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -181,7 +181,8 @@ bool TeleopApp::judge_operator(const hal::MasterSample& sample, hal::TimeNs now_
   if (t.changed) {
     if (t.to == DaemonState::kFollowing) {
       ++counters_.engagements;
-      events_.emit(EventCode::kEngaged, Severity::kInfo, now_ns, {}, scale_k_);
+      events_.emit(EventCode::kEngaged, Severity::kInfo, now_ns, {}, scale_k_[0], scale_k_[1],
+                   scale_k_[2]);
     } else {
       events_.emit(EventCode::kDisengaged, Severity::kInfo, now_ns, "clutch released");
     }

@@ -5,11 +5,11 @@
 namespace teleop::daemon {
 
 Clutch::Clutch(const MappingConfig& mapping) noexcept
-    : bit_(mapping.clutch_button == 2 ? hal::kMasterButton2 : hal::kMasterButton1),
-      mode_(mapping.clutch_mode) {}
+    : bit_(mapping.clutch.button == 2 ? hal::kMasterButton2 : hal::kMasterButton1),
+      mode_(mapping.clutch.mode) {}
 
 bool Clutch::request(const hal::MasterSample& sample) noexcept {
-  bool pressed = button_prev_;
+  bool pressed = button_.held();
   if (sample.status == hal::MasterStatus::kOk ||
       sample.status == hal::MasterStatus::kNotCalibrated) {
     // An uncalibrated device's buttons are real: a press then is refused (the master is not
@@ -18,29 +18,25 @@ bool Clutch::request(const hal::MasterSample& sample) noexcept {
   } else if (sample.status != hal::MasterStatus::kStale) {
     pressed = false;
   }
-  const bool rising = pressed && !button_prev_;
-  button_prev_ = pressed;
-  if (!pressed) {
-    latched_out_ = false;
-  }
+  const bool press = button_.update(pressed);  // a rising edge not latched out
   const bool remote = remote_engage_;
   remote_engage_ = false;  // one-shot: used by this step, whatever it becomes
   if (mode_ == ClutchMode::kToggle) {
-    if (rising && !latched_out_) {
+    if (press) {
       toggle_state_ = !toggle_state_;
     } else if (remote) {
       toggle_state_ = true;  // as a press that turns it on; the next press turns it off
     }
     return toggle_state_;
   }
-  if (remote && pressed) {
-    latched_out_ = false;  // the held button counts again
+  if (remote && button_.held()) {
+    button_.unlatch();  // the held button counts again
   }
-  return pressed && !latched_out_;
+  return button_.active();
 }
 
 const char* Clutch::engage_remote() noexcept {
-  if (mode_ == ClutchMode::kHold && !button_prev_) {
+  if (mode_ == ClutchMode::kHold && !button_.held()) {
     return "clutch_mode hold: the slave follows only while the clutch button is held; hold it";
   }
   remote_engage_ = true;
@@ -52,7 +48,9 @@ void Clutch::disengage(bool following) noexcept {
   toggle_state_ = false;
   // A second disengage (not following any more) must not lift the latch of the first: the held
   // button would count again and engage.
-  latched_out_ = latched_out_ || following;
+  if (following) {
+    button_.latch();
+  }
 }
 
 void Clutch::release() noexcept {

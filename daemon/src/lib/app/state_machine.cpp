@@ -64,24 +64,20 @@ Transition StateMachine::drives_enabled() noexcept {
   if (state_ != DaemonState::kEnabling) {
     return go(state_, FaultReason::kNone);
   }
-  need_release_ = clutch_prev_;
+  clutch_.latch_if_held();  // a clutch held across entering ready must be released
   return go(DaemonState::kReady, FaultReason::kNone);
 }
 
 Transition StateMachine::update_clutch(bool clutch, bool master_valid) noexcept {
-  const bool rising = clutch && !clutch_prev_;
-  clutch_prev_ = clutch;
-  if (!clutch) {
-    need_release_ = false;
-  }
+  const bool press = clutch_.update(clutch);  // a rising edge not latched out
   if (state_ == DaemonState::kFollowing && !clutch) {
     return go(DaemonState::kReady, FaultReason::kNone);
   }
-  if (state_ == DaemonState::kReady && rising && !need_release_) {
+  if (state_ == DaemonState::kReady && press) {
     if (!master_valid) {
       Transition t = go(state_, FaultReason::kMasterInvalid);
       t.refused_engage = true;
-      need_release_ = true;  // a refused press must be released and pressed again
+      clutch_.latch();  // a refused press must be released and pressed again
       return t;
     }
     return go(DaemonState::kFollowing, FaultReason::kNone);
@@ -111,7 +107,7 @@ Transition StateMachine::reset_fault() noexcept {
     return go(state_, FaultReason::kNone);
   }
   fault_reason_ = FaultReason::kNone;
-  need_release_ = clutch_prev_;
+  clutch_.latch_if_held();  // a clutch held across entering ready must be released
   return go(DaemonState::kReady, FaultReason::kOperatorRequest);
 }
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <string_view>
 
-#include "teleop/daemon/services/control_protocol.hpp"
 #include "teleop/daemon/config/controller_setup.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
 #include "teleop/hal/master/master_factory.hpp"
 
@@ -64,7 +64,7 @@ TeleopApp::TeleopApp(const DaemonConfig& cfg, hal::Clock& clock, EventQueue& eve
   };
   stall_hold_ns_ = at_least(cfg.master.hal.stale_age_ms);
   stall_fault_ns_ = at_least(cfg.master.stale_fault_ms);
-  scale_k_ = cfg.mapping.k[0];
+  scale_k_ = cfg.mapping.k;  // per axis; status and telemetry report all three
   scale_refusal_ = "k must be " + scale_range_text("..");
   const hal::canopen::BudgetReport budget = hal::canopen::compute_bus_budget(cfg.can.system);
   for (const auto& b : budget.buses) {

@@ -101,30 +101,8 @@ void report(ConfigContext& ctx, const YAML::Node& root, const std::string& key,
   report_at_key(ctx, root, key, message);
 }
 
-/// Where the FilterConfig fields of `side` ("master", "slave") come from.
-void add_filter_renames(std::vector<Rename>& table, const std::string& side) {
-  const std::string f = side + "_filter.";
-  const std::string k = "filters." + side + ".";
-  table.push_back({f + "moving_average_order", k + "order", false});
-  table.push_back({f + "butterworth_cutoff_hz", k + "cutoff_hz", false});
-  table.push_back({f + "sample_rate_hz", "loop.rate_hz", false});
-  table.push_back({f + "one_euro_min_cutoff_hz", k + "min_cutoff_hz", false});
-  table.push_back({f + "one_euro_beta", k + "beta", false});
-  table.push_back({f + "one_euro_d_cutoff_hz", k + "derivative_cutoff_hz", false});
-  table.push_back({f + "tremor.tremor_band_min_hz", k + "band_min_hz", false});
-  table.push_back({f + "tremor.tremor_band_max_hz", k + "band_max_hz", false});
-  table.push_back({f + "tremor.tremor_amplitude_m", k + "tremor_amplitude_m", false});
-  table.push_back({f + "tremor.tremor_adapt_s", k + "adapt_s", false});
-  table.push_back({f + "tremor.tremor_drift_hz_s", k + "frequency_drift_hz_s", false});
-  table.push_back({f + "tremor.voluntary_bandwidth_hz", k + "voluntary_bandwidth_hz", false});
-  table.push_back({f + "tremor.jerk_time_s", k + "jerk_time_s", false});
-  table.push_back({f + "tremor.noise_m", k + "noise_m", false});
-  table.push_back({f + "tremor.tremor_envelope_attack_s", k + "envelope_attack_s", false});
-  table.push_back({f + "tremor.envelope_jerk_m_s3", k + "envelope_jerk_m_s3", false});
-}
-
 void validate_controller(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
-  const std::string robot = cfg.slave.robot_source == "inline" ? "slave.robot" : "slave.robot_file";
+  const std::string robot = cfg.slave.robot_key();
   std::vector<Rename> table{
       {"nominal_period_s", "loop.rate_hz", false},
       {"max_dt_s", "loop.rate_hz", false},
@@ -150,9 +128,11 @@ void validate_controller(ConfigContext& ctx, const YAML::Node& root, const Daemo
       {"velocity_limits", robot, false},
       {"position_min", robot, false},
       {"position_max", robot, false},
+      {"master_filter.sample_rate_hz", "loop.rate_hz", false},
+      {"slave_filter.sample_rate_hz", "loop.rate_hz", false},
+      {"master_filter", "filters.master", true},
+      {"slave_filter", "filters.slave", true},
   };
-  add_filter_renames(table, "master");
-  add_filter_renames(table, "slave");
   const std::vector<teleop::FieldIssue> issues =
       control::validate(cfg.slave.robot, make_controller_config(cfg));
   for (const teleop::FieldIssue& issue : issues) {
@@ -199,50 +179,32 @@ void validate_master(ConfigContext& ctx, const YAML::Node& root, const DaemonCon
       }
       break;  // the device's own checks run when it is opened
   }
-  for (const teleop::FieldIssue& issue : issues) {
-    report(ctx, root, "master." + issue.field, issue.message);
-  }
+  report_component(ctx, root, "master", issues);
 }
 
-/// The master monitor's speed and angular speed monitors (built by TeleopApp from safety.*).
+/// The master monitor's speed and angular speed monitors (built by TeleopApp from safety.*). Their
+/// validate() takes arguments, not a config: each issue names the argument, reported at the key
+/// the daemon passes for it (the window converted ms -> ns, as TeleopApp does).
 void validate_speed_monitor(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
-  const std::vector<Rename> table{
-      {"window_ns", "safety.master_speed_window_ms", false},
-      {"limit_m_s", "safety.max_master_speed_m_s", false},
-  };
-  for (const teleop::FieldIssue& issue : control::MasterSpeedMonitor::validate(
-           static_cast<std::int64_t>(cfg.safety.master_speed_window_ms * 1e6),
-           cfg.safety.max_master_speed_m_s)) {
-    report(ctx, root, rename(issue.field, table, "safety"), issue.message);
-  }
-  const std::vector<Rename> angular{
-      {"window_ns", "safety.master_speed_window_ms", false},
-      {"limit_rad_s", "safety.max_master_angular_speed_rad_s", false},
-  };
-  for (const teleop::FieldIssue& issue : control::MasterAngularSpeedMonitor::validate(
-           static_cast<std::int64_t>(cfg.safety.master_speed_window_ms * 1e6),
-           cfg.safety.max_master_angular_speed_rad_s)) {
-    report(ctx, root, rename(issue.field, angular, "safety"), issue.message);
-  }
+  const SafetyConfig& s = cfg.safety;
+  const auto window_ns = static_cast<std::int64_t>(s.master_speed_window_ms * 1e6);
+  report_arguments(ctx, root,
+                   control::MasterSpeedMonitor::validate(window_ns, s.max_master_speed_m_s),
+                   {{"window_ns", "safety.master_speed_window_ms"},
+                    {"limit_m_s", "safety.max_master_speed_m_s"}});
+  report_arguments(
+      ctx, root,
+      control::MasterAngularSpeedMonitor::validate(window_ns, s.max_master_angular_speed_rad_s),
+      {{"window_ns", "safety.master_speed_window_ms"},
+       {"limit_rad_s", "safety.max_master_angular_speed_rad_s"}});
 }
 
-/// The drive system's rules; fields of DriveSystemConfig are keys under `can` except the cycle
-/// period (from loop.rate_hz), the per-bus budget ceiling (a fraction of budget_ceiling_percent)
-/// and the position limits (from the robot's joint limits, reported at the drive).
+/// The drive system's rules: its fields are the keys under `can` (can.system is the
+/// hal::canopen::DriveSystemConfig the keys are read into), but for the cycle period the loader
+/// converts from loop.rate_hz. The joint limits it checks the counts against are the robot's.
 void validate_drive_system(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
-  for (const teleop::FieldIssue& issue : hal::canopen::validate(cfg.can.system)) {
-    std::string key = issue.field == "cycle_period_s" ? "loop.rate_hz" : "can." + issue.field;
-    auto ends_with = [&](const std::string& tail) {
-      return key.size() >= tail.size() &&
-             key.compare(key.size() - tail.size(), tail.size(), tail) == 0;
-    };
-    if (ends_with(".budget_ceiling")) {
-      key += "_percent";
-    } else if (ends_with(".min_position") || ends_with(".max_position")) {
-      key.resize(key.rfind('.'));
-    }
-    report(ctx, root, key, issue.message);
-  }
+  report_component(ctx, root, "can", hal::canopen::validate(cfg.can.system),
+                   kDrivePeriodConversion);
 }
 
 }  // namespace
@@ -258,6 +220,50 @@ void report_at_key(ConfigContext& ctx, const YAML::Node& root, const std::string
     }
   }
   ctx.error(at.node, at.path, message);
+}
+
+namespace {
+
+/// True when `field` is `name` or lies inside it ("name[2]", "name.x").
+bool within(std::string_view field, std::string_view name) {
+  return field.substr(0, name.size()) == name &&
+         (field.size() == name.size() || field[name.size()] == '[' || field[name.size()] == '.');
+}
+
+}  // namespace
+
+void report_component(ConfigContext& ctx, const YAML::Node& root, std::string_view section,
+                      const std::vector<teleop::FieldIssue>& issues,
+                      std::span<const UnitConversion> converted, bool skip_duplicate) {
+  for (const teleop::FieldIssue& issue : issues) {
+    std::string key = section.empty() ? issue.field : std::string(section) + "." + issue.field;
+    for (const UnitConversion& c : converted) {
+      if (within(issue.field, c.field)) {
+        key = c.key;
+        break;
+      }
+    }
+    report_at_key(ctx, root, key, issue.message, skip_duplicate);
+  }
+}
+
+void report_arguments(ConfigContext& ctx, const YAML::Node& root,
+                      const std::vector<teleop::FieldIssue>& issues,
+                      std::initializer_list<ArgumentKey> arguments) {
+  for (const teleop::FieldIssue& issue : issues) {
+    std::string key;
+    for (const ArgumentKey& a : arguments) {
+      if (within(issue.field, a.argument)) {
+        key = a.key;
+        break;
+      }
+    }
+    if (key.empty() && arguments.size() > 0) {
+      const std::string_view first = arguments.begin()->key;
+      key = first.substr(0, first.find('.'));
+    }
+    report_at_key(ctx, root, key, issue.message);
+  }
 }
 
 void validate_components(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg,

@@ -10,6 +10,7 @@
 #include "teleop/control/fixtures.hpp"
 #include "teleop/control/haptic_renderer.hpp"
 #include "teleop/daemon/config/controller_setup.hpp"
+#include "teleop/daemon/config/fixture_shape_keys.hpp"
 
 namespace teleop::daemon::detail {
 namespace {
@@ -27,23 +28,11 @@ bool read_vector3(MapReader& r, const char* key, teleop::Vector3& out, bool requ
   return true;
 }
 
-/// The keys of one region shape besides `shape`: the two points (or the centre and the radius).
-struct ShapeKeys {
-  control::RegionShape shape;
-  const char* first;   ///< sphere centre_m, box min_m, half-space point_m -> FixtureRegion::a
-  const char* second;  ///< sphere radius_m, box max_m, half-space normal -> radius_m / b
-};
-constexpr std::array<ShapeKeys, 3> kShapeKeys{{
-    {control::RegionShape::kSphere, "centre_m", "radius_m"},
-    {control::RegionShape::kBox, "min_m", "max_m"},
-    {control::RegionShape::kHalfSpace, "point_m", "normal"},
-}};
-
-/// Reads the keys of `keys` into `out` (required when `required`).
-void read_shape_keys(MapReader& r, const ShapeKeys& keys, control::FixtureRegion& out,
+/// Reads the keys of `keys` (fixture_shape_keys.hpp) into `out` (required when `required`).
+void read_shape_keys(MapReader& r, const FixtureShapeKeys& keys, control::FixtureRegion& out,
                      bool required) {
   read_vector3(r, keys.first, out.a, required);
-  if (keys.shape == control::RegionShape::kSphere) {
+  if (keys.second_is_radius) {
     r.read(keys.second, out.radius_m, {}, required);
   } else {
     read_vector3(r, keys.second, out.b, required);
@@ -57,7 +46,7 @@ void parse_region(MapReader& r, control::FixtureRegion& out) {
   const bool has_shape = r.has("shape");
   control::RegionShape shape = control::RegionShape::kSphere;
   if (!r.read_enum("shape", shape, control::kRegionShapeNames, true) || !has_shape) {
-    for (const ShapeKeys& keys : kShapeKeys) {
+    for (const FixtureShapeKeys& keys : kFixtureShapeKeys) {
       read_shape_keys(r, keys, out, false);
     }
     r.finish();
@@ -65,25 +54,20 @@ void parse_region(MapReader& r, control::FixtureRegion& out) {
   }
   out.shape = shape;
   out.keep_in = false;
-  const ShapeKeys* own = nullptr;
-  for (const ShapeKeys& keys : kShapeKeys) {
-    if (keys.shape == shape) {
-      own = &keys;
-    }
-  }
   const std::string name(teleop::to_name(control::kRegionShapeNames, shape));
+  const FixtureShapeKeys* own = find_fixture_shape(name);
   const std::string allowed =
       "allowed for a " + name + ": shape, " + own->first + ", " + own->second;
   const YAML::Node& node = r.node();
-  for (const ShapeKeys& keys : kShapeKeys) {
-    if (keys.shape == shape) {
+  for (const FixtureShapeKeys& keys : kFixtureShapeKeys) {
+    if (&keys == own) {
       continue;
     }
     for (const char* key : {keys.first, keys.second}) {
       if (node.IsMap() && node[key].IsDefined()) {
         std::string message = "'" + std::string(key) + "' is not a key of a " + name;
         message += " region (it is one of a ";
-        message += teleop::to_name(control::kRegionShapeNames, keys.shape);
+        message += keys.shape;
         message += "); ";
         message += allowed;
         r.ctx().error(r.child(key), r.path_of(key), message);
@@ -162,22 +146,14 @@ void parse_haptics(MapReader& r, control::HapticConfig& out) {
 
 void validate_fixture_components(ConfigContext& ctx, const YAML::Node& root,
                                  const DaemonConfig& cfg) {
-  const auto& lo = cfg.slave.workspace_min_m;
-  const auto& hi = cfg.slave.workspace_max_m;
-  for (const teleop::FieldIssue& issue :
-       control::validate(cfg.fixtures, teleop::Vector3(lo[0], lo[1], lo[2]),
-                         teleop::Vector3(hi[0], hi[1], hi[2]))) {
-    report_at_key(ctx, root, "fixtures." + issue.field, issue.message, true);
-  }
-  for (const teleop::FieldIssue& issue :
-       control::validate(cfg.haptics, haptic_device_limits(cfg))) {
-    // The device's own figures come from the backend, its period from the loop rate.
-    std::string key = "haptics." + issue.field;
-    if (issue.field.rfind("device.", 0) == 0) {
-      key = issue.field == "device.period_s" ? "loop.rate_hz" : "master.backend";
-    }
-    report_at_key(ctx, root, key, issue.message, true);
-  }
+  const auto& lo = cfg.slave.workspace.min_m;
+  const auto& hi = cfg.slave.workspace.max_m;
+  report_component(ctx, root, "fixtures",
+                   control::validate(cfg.fixtures, teleop::Vector3(lo[0], lo[1], lo[2]),
+                                     teleop::Vector3(hi[0], hi[1], hi[2])),
+                   {}, true);
+  report_component(ctx, root, "haptics", control::validate(cfg.haptics, haptic_device_limits(cfg)),
+                   haptic_device_sources(), true);
 }
 
 }  // namespace teleop::daemon::detail

@@ -1,11 +1,18 @@
-// The table of every teleopd.yaml key (config_keys.hpp). docs/configuration.md's key tables carry
-// the same default, allowed and meaning texts (tests/daemon/config_keys_test.cpp compares them).
+// The table of every teleopd.yaml key (config_keys.hpp): docs/configuration.md's key tables are
+// generated from it (config_reference.cpp), an enum key's spellings come from its name table.
 #include "teleop/daemon/config/config_keys.hpp"
 
 #include <array>
 #include <limits>
+#include <string>
 
+#include "teleop/control/config_names.hpp"
+#include "teleop/control/fixtures.hpp"
+#include "teleop/daemon/config/config.hpp"
+#include "teleop/daemon/config/latency_mode.hpp"
+#include "teleop/daemon/config/log_sink.hpp"
 #include "teleop/daemon/config/scale_range.hpp"
+#include "teleop/hal/master/master_config.hpp"
 
 namespace teleop::daemon {
 namespace {
@@ -30,8 +37,9 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
      "stack the loop thread touches before the first cycle [KiB]"},
     {"loop.overrun_fault_after", KeyType::kInteger, KeyRange{0.0, 100000.0, false}, "", "10", "0..100000",
      "this many consecutive overruns -> fault (0 = count only)"},
-    {"master.backend", KeyType::kEnum, std::nullopt, "", "— (required)", "mock, replay, openhaptics",
-     "which device"},
+    {"master.backend", KeyType::kEnum, std::nullopt, "", "— (required)", "",
+     "which device",
+     &enum_names_of<hal::kMasterBackendNames>},
     {"master.rate_hz", KeyType::kNumber, KeyRange{10.0, 10000.0, false}, "Hz", "1000", "10..10000",
      "mock/replay production rate [Hz]"},
     {"master.stale_age_ms", KeyType::kNumber, KeyRange{0.5, 1000.0, false}, "ms", "5", "0.5..1000",
@@ -44,10 +52,12 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
      "stylus turn between two consecutive samples beyond this while following -> fault (engagement refused while ready) [rad]; after a gap the limit is the larger of this and `safety.max_master_angular_speed_rad_s` × the gap. 0.2 rad: twice a 20 rad/s hand over a `stale_age_ms` of 5 ms and twice the 0.09 rad step of a Touch's inkwell re-calibration; a 90° step is 1.57 rad"},
     {"master.gimbal_offset_deg", KeyType::kVector, KeyRange{-360.0, 360.0, false}, "deg", "[0,0,0]", "each -360..360",
      "the Omni model's gimbal zero offsets [deg] (device-dependent; the mock's and the replay's gimbal angles use them)"},
-    {"master.mock.scenario", KeyType::kEnum, std::nullopt, "", "hold", "hold, line_x, circle, conical_pendulum, figure_eight",
-     "mock motion"},
-    {"master.mock.drive", KeyType::kEnum, std::nullopt, "", "auto", "auto, thread, stepped, sim_clock",
-     "how the mock is stepped (auto: SimClock hook under `--sim-time`, else a thread; stepped: the loop produces the samples due at the start of each cycle, no thread — for single-CPU HIL guests)"},
+    {"master.mock.scenario", KeyType::kEnum, std::nullopt, "", "hold", "",
+     "mock motion",
+     &enum_names_of<hal::kMockScenarioNames>},
+    {"master.mock.drive", KeyType::kEnum, std::nullopt, "", "auto", "",
+     "how the mock is stepped (auto: SimClock hook under `--sim-time`, else a thread; stepped: the loop produces the samples due at the start of each cycle, no thread — for single-CPU HIL guests)",
+     &enum_names_of<hal::kProducerDriveNames>},
     {"master.mock.centre_m", KeyType::kVector, KeyRange{-0.5, 0.5, false}, "m", "[0,0,0]", "each -0.5..0.5",
      "motion centre, device frame [m]"},
     {"master.mock.amplitude_m", KeyType::kNumber, KeyRange{0.0, 0.2, false}, "m", "0.03", "0..0.2",
@@ -82,8 +92,9 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
      "button bitmask from `t_s` on"},
     {"master.mock.faults", KeyType::kList, std::nullopt, "", "[]", "list of `{kind, t_s, duration_s, jump_m, message}`",
      "fault injection"},
-    {"master.mock.faults[i].kind", KeyType::kEnum, std::nullopt, "", "— (required)", "stop, nan, jump, device_error, ramp, not_calibrated",
-     "what happens (`ramp`: the position moves by jump_m at constant speed over duration_s; `not_calibrated`: status not-calibrated, \"put the stylus in the inkwell\", for duration_s)"},
+    {"master.mock.faults[i].kind", KeyType::kEnum, std::nullopt, "", "— (required)", "",
+     "what happens (`ramp`: the position moves by jump_m at constant speed over duration_s; `not_calibrated`: status not-calibrated, \"put the stylus in the inkwell\", for duration_s)",
+     &enum_names_of<hal::kMockFaultKindNames>},
     {"master.mock.faults[i].t_s", KeyType::kNumber, KeyRange{0.0, kInf, false}, "s", "— (required)", ">= 0",
      "when [s]"},
     {"master.mock.faults[i].duration_s", KeyType::kNumber, KeyRange{0.0, kInf, false}, "s", "0", ">= 0",
@@ -96,10 +107,12 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
      "CSV recording (required for backend replay)"},
     {"master.replay.loop", KeyType::kBool, std::nullopt, "", "false", "bool",
      "start again at the end"},
-    {"master.replay.drive", KeyType::kEnum, std::nullopt, "", "auto", "as mock.drive",
-     ""},
-    {"master.replay.start", KeyType::kEnum, std::nullopt, "", "first_poll", "first_poll, start",
-     "playback time 0: the loop's first sample request (first_poll) or the master's start (start)"},
+    {"master.replay.drive", KeyType::kEnum, std::nullopt, "", "auto", "",
+     "",
+     &enum_names_of<hal::kProducerDriveNames>},
+    {"master.replay.start", KeyType::kEnum, std::nullopt, "", "first_poll", "",
+     "playback time 0: the loop's first sample request (first_poll) or the master's start (start)",
+     &enum_names_of<hal::kReplayStartNames>},
     {"master.openhaptics.device_name", KeyType::kText, std::nullopt, "", R"("")", "text",
      "name in Geomagic Touch Setup; \"\" = the default device (a Touch is usually \"Default Device\", a FireWire Omni \"Default PHANToM\")"},
     {"master.openhaptics.force_enabled", KeyType::kBool, std::nullopt, "", "false", "bool",
@@ -112,8 +125,9 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
      "a force command older than this gives zero force [ms]"},
     {"master.openhaptics.disable_on_close", KeyType::kBool, std::nullopt, "", "true", "bool",
      "call hdDisableDevice at shutdown (false for FireWire models on which it is reported to crash)"},
-    {"filters.*.type", KeyType::kEnum, std::nullopt, "", "— (required)", "none, moving_average, butterworth, one_euro, tremor_canceller",
-     "filter"},
+    {"filters.*.type", KeyType::kEnum, std::nullopt, "", "— (required)", "",
+     "filter",
+     &enum_names_of<control::kFilterKindNames>},
     {"filters.*.order", KeyType::kInteger, KeyRange{1.0, 1000.0, false}, "", "15", "1..1000",
      "moving-average order n (eq. 10; the paper: 15)"},
     {"filters.*.cutoff_hz", KeyType::kNumber, KeyRange{0.0, 400.0, true}, "Hz", "4", "> 0, <= 400; with butterworth < `loop.rate_hz` / 2",
@@ -160,10 +174,12 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
      "slave orientation held"},
     {"mapping.clutch.button", KeyType::kInteger, KeyRange{1.0, 2.0, false}, "", "1", "1..2",
      "stylus button used as the clutch"},
-    {"mapping.clutch.mode", KeyType::kEnum, std::nullopt, "", "hold", "hold, toggle",
-     "engaged while held / each press toggles"},
-    {"mapping.latency_compensation.mode", KeyType::kEnum, std::nullopt, "", "off", "off, configured, identified",
-     "servo latency compensation: none / `latency_ms` / identified online from commanded vs measured joints (`latency_ms` until identified)"},
+    {"mapping.clutch.mode", KeyType::kEnum, std::nullopt, "", "hold", "",
+     "engaged while held / each press toggles",
+     &enum_names_of<kClutchModeNames>},
+    {"mapping.latency_compensation.mode", KeyType::kEnum, std::nullopt, "", "off", "",
+     "servo latency compensation: none / `latency_ms` / identified online from commanded vs measured joints (`latency_ms` until identified)",
+     &enum_names_of<kLatencyModeNames>},
     {"mapping.latency_compensation.latency_ms", KeyType::kNumber, KeyRange{0.0, 100.0, false}, "ms", "0", "0..100, <= `max_horizon_ms`",
      "latency of the servo path to compensate [ms]: the command leads the hand by it"},
     {"mapping.latency_compensation.max_horizon_ms", KeyType::kNumber, KeyRange{0.0, 100.0, false}, "ms", "20", "0..100",
@@ -180,8 +196,9 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
      "inline model"},
     {"slave.home", KeyType::kVector, std::nullopt, "rad or m", "[0,...]", "6 numbers within the joint limits",
      "start posture of the emulated drives [rad or m]"},
-    {"slave.feedback", KeyType::kEnum, std::nullopt, "", "commanded", "commanded, measured",
-     "which Xs the PD law uses (commanded = the paper)"},
+    {"slave.feedback", KeyType::kEnum, std::nullopt, "", "commanded", "",
+     "which Xs the PD law uses (commanded = the paper)",
+     &enum_names_of<control::kFeedbackSourceNames>},
     {"slave.workspace.min_m", KeyType::kVector, KeyRange{-5.0, 5.0, false}, "m", "[-1,-1,-1]", "each -5..5, < `workspace.max_m`",
      "lower corner of the tip box in the base frame [m]"},
     {"slave.workspace.max_m", KeyType::kVector, KeyRange{-5.0, 5.0, false}, "m", "[1,1,1]", "each -5..5",
@@ -192,8 +209,9 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
      R"(damping rises below this \|det J\| [m^3])"},
     {"slave.ik.max_increment", KeyType::kNumber, KeyRange{0.0, 1.0, true}, "rad or m", "0.005", "> 0, <= 1",
      "largest joint step per cycle [rad or m]"},
-    {"slave.ik.priority", KeyType::kEnum, std::nullopt, "", "tip_first", "tip_first, weighted",
-     "tip_first: the tool tip's translation first, orientation in its null space, the joint limits inside the solver (a limit never moves the tip to serve orientation); weighted: one damped least-squares solve of both, limits applied after it"},
+    {"slave.ik.priority", KeyType::kEnum, std::nullopt, "", "tip_first", "",
+     "tip_first: the tool tip's translation first, orientation in its null space, the joint limits inside the solver (a limit never moves the tip to serve orientation); weighted: one damped least-squares solve of both, limits applied after it",
+     &enum_names_of<control::kIkPriorityNames>},
     {"slave.ik.singular_value_threshold", KeyType::kNumber, KeyRange{0.0, 10.0, false}, "m/rad or rad/rad", "0.02", "0..10",
      "tip_first: a task's singular value below this is damped (towards `damping_max_m`) [m/rad or rad/rad]; 0: no damping"},
     {"slave.ik.orientation_weight", KeyType::kNumber, KeyRange{0.0, 100.0, true}, "m/rad", "1", "> 0, <= 100",
@@ -280,8 +298,9 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
      "commanded slave tip speed limit: a cycle's command that would move the tip more than this × dt is scaled down uniformly in joint space (clamped and counted, not a fault) [m/s]"},
     {"safety.max_tracking_error_m", KeyType::kNumber, KeyRange{0.0, 1.0, true}, "m", "0.02", "> 0, <= 1",
      R"(\|reference - commanded tip\| or \|reference - measured tip\| beyond this -> fault in that cycle [m, slave space])"},
-    {"fixtures.axis.mode", KeyType::kEnum, std::nullopt, "", "off", "off, guide, constrain",
-     "insertion axis from `entry_m` to `target_m` (docs/fixtures.md): none / the slave's off-axis motion scaled by `guide_factor` / motion on the line only"},
+    {"fixtures.axis.mode", KeyType::kEnum, std::nullopt, "", "off", "",
+     "insertion axis from `entry_m` to `target_m` (docs/fixtures.md): none / the slave's off-axis motion scaled by `guide_factor` / motion on the line only",
+     &enum_names_of<control::kAxisModeNames>},
     {"fixtures.axis.entry_m", KeyType::kVector, KeyRange{-5.0, 5.0, false}, "m", "— (required unless mode off)", "each -5..5, [x, y, z] inside `slave.workspace`",
      "entry point E of the axis, slave base frame [m]"},
     {"fixtures.axis.target_m", KeyType::kVector, KeyRange{-5.0, 5.0, false}, "m", "— (required unless mode off)", R"(each -5..5, [x, y, z] inside `slave.workspace`, \|T - E\| >= 0.001)",
@@ -300,8 +319,9 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
      "align_tool: largest turn rate of the tool alignment [rad/s]"},
     {"fixtures.regions", KeyType::kList, std::nullopt, "", "[]", "list of `{shape, ...}`, at most 8",
      "forbidden regions: the tip may not enter them (the workspace box `slave.workspace` is kept in any case)"},
-    {"fixtures.regions[i].shape", KeyType::kEnum, std::nullopt, "", "— (required)", "sphere, box, half_space",
-     "the region's shape; each takes its own keys (sphere: `centre_m`, `radius_m`; box: `min_m`, `max_m`; half_space: `point_m`, `normal`), another shape's key is refused"},
+    {"fixtures.regions[i].shape", KeyType::kEnum, std::nullopt, "", "— (required)", "",
+     "the region's shape; each takes its own keys (sphere: `centre_m`, `radius_m`; box: `min_m`, `max_m`; half_space: `point_m`, `normal`), another shape's key is refused",
+     &enum_names_of<control::kRegionShapeNames>},
     {"fixtures.regions[i].centre_m", KeyType::kVector, KeyRange{-5.0, 5.0, false}, "m", "— (required)", "each -5..5, [x, y, z] inside `slave.workspace`",
      "sphere: centre, slave base frame [m]"},
     {"fixtures.regions[i].radius_m", KeyType::kNumber, KeyRange{0.0, 2.0, true}, "m", "— (required)", "> 0, <= 2",
@@ -336,10 +356,12 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
      "the passivity controller's largest added damping [N s/m]"},
     {"haptics.passivity_tolerance_j", KeyType::kNumber, KeyRange{0.0, 1.0, false}, "J", "0.0001", "0..1",
      "energy deficit the passivity controller lets pass [J]"},
-    {"logging.level", KeyType::kEnum, std::nullopt, "", "info", "trace, debug, info, warn, error, off",
-     "minimum severity (`--log-level` overrides)"},
-    {"logging.target", KeyType::kEnum, std::nullopt, "", "auto", "auto, journal, console",
-     "auto = journald when stderr is the journal"},
+    {"logging.level", KeyType::kEnum, std::nullopt, "", "info", "",
+     "minimum severity (`--log-level` overrides)",
+     &enum_names_of<kLogLevelNames>},
+    {"logging.target", KeyType::kEnum, std::nullopt, "", "auto", "",
+     "auto = journald when stderr is the journal",
+     &enum_names_of<kLogSinkNames>},
     {"logging.rate_limit_per_s", KeyType::kInteger, KeyRange{0.0, 10000.0, false}, "", "5", "0..10000",
      "identical events per second before suppression (0 = no limiting)"},
     {"recording.enabled", KeyType::kBool, std::nullopt, "", "false", "bool",
@@ -379,6 +401,13 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
 
 std::span<const ConfigKey> config_keys() noexcept {
   return kKeys;
+}
+
+std::string ConfigKey::allowed_text() const {
+  if (names == nullptr) {
+    return std::string(allowed);
+  }
+  return allowed.empty() ? names() : names() + "; " + std::string(allowed);
 }
 
 }  // namespace teleop::daemon

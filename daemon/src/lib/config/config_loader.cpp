@@ -54,11 +54,11 @@ DaemonConfig parse_config(const std::string& text, const std::string& name,
   section("filters", false, [&](detail::MapReader& r) {
     if (r.has("master")) {
       detail::MapReader m(ctx, r.child("master"), r.path_of("master"));
-      detail::parse_filter(m, cfg.master_filter);
+      detail::parse_filter(m, cfg.filters.master);
     }
     if (r.has("slave")) {
       detail::MapReader s(ctx, r.child("slave"), r.path_of("slave"));
-      detail::parse_filter(s, cfg.slave_filter);
+      detail::parse_filter(s, cfg.filters.slave);
     }
     r.finish();
   });
@@ -77,7 +77,7 @@ DaemonConfig parse_config(const std::string& text, const std::string& name,
           [&](detail::MapReader& r) { detail::parse_control_socket(r, cfg.control_socket); });
   top.finish();
   // Derived values: the drive layer runs at the loop period; joint limits come from the robot.
-  cfg.can.system.cycle_period_s = 1.0 / cfg.loop.rate_hz;
+  cfg.can.system.cycle_period_s = cfg.loop.period_s();  // detail::kDrivePeriodConversion
   for (auto& d : cfg.can.system.drives) {
     if (d.joint >= 0 && static_cast<std::size_t>(d.joint) < cfg.slave.robot.joints.size()) {
       const control::DhJoint& j = cfg.slave.robot.joints[static_cast<std::size_t>(d.joint)];

@@ -150,23 +150,23 @@ void parse_master(MapReader& r, MasterSection& out) {
 }
 
 void parse_filter(MapReader& r, control::FilterConfig& out) {
-  r.read_enum("type", out.kind, control::kFilterKindNames, true);
+  r.read_enum("type", out.type, control::kFilterKindNames, true);
   // Parameters of other filter types are accepted (and ignored) so switching type is one line.
-  r.read("order", out.moving_average_order);
-  r.read("cutoff_hz", out.butterworth_cutoff_hz);
-  r.read("min_cutoff_hz", out.one_euro_min_cutoff_hz);
-  r.read("beta", out.one_euro_beta);
-  r.read("derivative_cutoff_hz", out.one_euro_d_cutoff_hz);
-  r.read("band_min_hz", out.tremor.band_min_hz);
-  r.read("band_max_hz", out.tremor.band_max_hz);
-  r.read("tremor_amplitude_m", out.tremor.amplitude_m);
-  r.read("adapt_s", out.tremor.adapt_s);
-  r.read("frequency_drift_hz_s", out.tremor.frequency_drift_hz_s);
-  r.read("voluntary_bandwidth_hz", out.tremor.voluntary_bandwidth_hz);
-  r.read("jerk_time_s", out.tremor.jerk_time_s);
-  r.read("noise_m", out.tremor.noise_m);
-  r.read("envelope_attack_s", out.tremor.envelope_attack_s);
-  r.read("envelope_jerk_m_s3", out.tremor.envelope_jerk_m_s3);
+  r.read("order", out.order);
+  r.read("cutoff_hz", out.cutoff_hz);
+  r.read("min_cutoff_hz", out.min_cutoff_hz);
+  r.read("beta", out.beta);
+  r.read("derivative_cutoff_hz", out.derivative_cutoff_hz);
+  r.read("band_min_hz", out.band_min_hz);
+  r.read("band_max_hz", out.band_max_hz);
+  r.read("tremor_amplitude_m", out.tremor_amplitude_m);
+  r.read("adapt_s", out.adapt_s);
+  r.read("frequency_drift_hz_s", out.frequency_drift_hz_s);
+  r.read("voluntary_bandwidth_hz", out.voluntary_bandwidth_hz);
+  r.read("jerk_time_s", out.jerk_time_s);
+  r.read("noise_m", out.noise_m);
+  r.read("envelope_attack_s", out.envelope_attack_s);
+  r.read("envelope_jerk_m_s3", out.envelope_jerk_m_s3);
   r.finish();
 }
 
@@ -188,8 +188,8 @@ void parse_mapping(MapReader& r, MappingConfig& out) {
   r.read("lock_orientation", out.lock_orientation);
   if (r.has("clutch")) {
     MapReader c(r.ctx(), r.child("clutch"), r.path_of("clutch"));
-    c.read("button", out.clutch_button);
-    c.read_enum("mode", out.clutch_mode, kClutchModeNames);
+    c.read("button", out.clutch.button);
+    c.read_enum("mode", out.clutch.mode, kClutchModeNames);
     c.finish();
   }
   if (r.has("latency_compensation")) {

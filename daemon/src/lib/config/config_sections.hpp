@@ -2,11 +2,17 @@
 // Section parsers of the configuration loader (private).
 #include <yaml-cpp/yaml.h>
 
+#include <initializer_list>
+#include <span>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "config_reader.hpp"
+#include "teleop/core/field_issue.hpp"
 #include "teleop/daemon/config/config.hpp"
 #include "teleop/daemon/config/config_loader.hpp"
+#include "teleop/daemon/config/controller_setup.hpp"
 
 namespace teleop::daemon::detail {
 
@@ -53,5 +59,27 @@ void validate_fixture_components(ConfigContext& ctx, const YAML::Node& root,
 /// nothing is recorded when the same issue is already there (a rule two components share).
 void report_at_key(ConfigContext& ctx, const YAML::Node& root, const std::string& key,
                    const std::string& message, bool skip_duplicate = false);
+
+/// The drive system's one field the loader fills by a unit conversion: its cycle period from the
+/// loop rate (parse_config).
+inline constexpr UnitConversion kDrivePeriodConversion[] = {{"cycle_period_s", "loop.rate_hz"}};
+
+/// Records the issues of a component whose configuration is read from the keys under `section`
+/// ("can"; "" for one laid out as the whole file): each at `section.field` (the fields are named
+/// as the keys), or, for a field in `converted`, at the key it is converted from.
+void report_component(ConfigContext& ctx, const YAML::Node& root, std::string_view section,
+                      const std::vector<teleop::FieldIssue>& issues,
+                      std::span<const UnitConversion> converted = {}, bool skip_duplicate = false);
+
+/// A parameter of a component's validate() and the key the daemon passes for it.
+struct ArgumentKey {
+  std::string_view argument;  ///< the parameter, as validate() names it in its issues
+  std::string_view key;       ///< the key its value comes from
+};
+/// Records the issues of a validate() that takes arguments, not a configuration: each at the key
+/// of the argument it names (the section of the first key when it names none of them).
+void report_arguments(ConfigContext& ctx, const YAML::Node& root,
+                      const std::vector<teleop::FieldIssue>& issues,
+                      std::initializer_list<ArgumentKey> arguments);
 
 }  // namespace teleop::daemon::detail

@@ -116,7 +116,7 @@ void parse_slave(MapReader& r, SlaveConfig& out, const std::string& base_dir) {
       const std::string resolved = resolve_robot_file(file, base_dir);
       try {
         out.robot = load_robot_model(resolved);
-        out.robot_source = resolved;
+        out.robot_file = resolved;
       } catch (const ConfigError& e) {
         // Point at the key, and carry the robot file's own messages.
         r.ctx().error(r.child("robot_file"), r.path_of("robot_file"),
@@ -129,7 +129,7 @@ void parse_slave(MapReader& r, SlaveConfig& out, const std::string& base_dir) {
   } else {
     MapReader m(r.ctx(), r.child("robot"), r.path_of("robot"));
     parse_robot(m, out.robot);
-    out.robot_source = "inline";
+    out.robot_file.clear();
   }
   const YAML::Node home = r.child("home");
   if (home.IsDefined()) {
@@ -152,25 +152,25 @@ void parse_slave(MapReader& r, SlaveConfig& out, const std::string& base_dir) {
                         describe_value(home[i]) + " is not a number");
           continue;
         }
-        out.home_rad.at(i) = v;
+        out.home.at(i) = v;
       }
     }
   }
   r.read_enum("feedback", out.feedback, control::kFeedbackSourceNames);
   if (r.has("workspace")) {
     MapReader w(r.ctx(), r.child("workspace"), r.path_of("workspace"));
-    w.read("min_m", out.workspace_min_m, {}, true);
-    w.read("max_m", out.workspace_max_m, {}, true);
+    w.read("min_m", out.workspace.min_m, {}, true);
+    w.read("max_m", out.workspace.max_m, {}, true);
     w.finish();
   }
   if (r.has("ik")) {
     MapReader ik(r.ctx(), r.child("ik"), r.path_of("ik"));
-    ik.read("damping_max_m", out.ik_damping_max_m);
-    ik.read("manipulability_threshold", out.ik_manipulability_threshold);
-    ik.read("max_increment", out.max_increment);
-    ik.read_enum("priority", out.ik_priority, control::kIkPriorityNames);
-    ik.read("singular_value_threshold", out.ik_singular_value_threshold);
-    ik.read("orientation_weight", out.ik_orientation_weight);
+    ik.read("damping_max_m", out.ik.damping_max_m);
+    ik.read("manipulability_threshold", out.ik.manipulability_threshold);
+    ik.read("max_increment", out.ik.max_increment);
+    ik.read_enum("priority", out.ik.priority, control::kIkPriorityNames);
+    ik.read("singular_value_threshold", out.ik.singular_value_threshold);
+    ik.read("orientation_weight", out.ik.orientation_weight);
     ik.finish();
   }
   r.finish();
@@ -180,24 +180,22 @@ void parse_can(MapReader& r, CanConfig& out) {
   hal::canopen::DriveSystemConfig& sys = out.system;
   sys.buses.clear();
   out.bus_backends.clear();
-  double ceiling_percent = 80.0;
-  r.read("budget_ceiling_percent", ceiling_percent);
+  r.read("budget_ceiling_percent", out.budget_ceiling_percent);
   const std::vector<YAML::Node> buses = read_sequence(r, "buses", true);
   for (std::size_t i = 0; i < buses.size(); ++i) {
     MapReader b(r.ctx(), buses[i], index_path(r.path_of("buses"), i));
     hal::canopen::BusConfig bc;
-    BusBackend backend = BusBackend::kMemory;
+    hal::CanBackend backend = hal::CanBackend::kMemory;
     b.read("name", bc.name, true);
     b.read("interface", bc.interface, true);
-    b.read_enum("backend", backend, kBusBackendNames, true);
+    b.read_enum("backend", backend, hal::kCanBackendNames, true);
     b.read("bitrate_bps", bc.bitrate_bps);
     b.read("sync", bc.sync);
     b.read("feedback_every_n_sync", bc.feedback_every_n_sync);
     b.read("fd", bc.fd);
     b.read("fd_data_bitrate_bps", bc.fd_data_bitrate_bps);
-    double bus_ceiling = ceiling_percent;
-    b.read("budget_ceiling_percent", bus_ceiling);
-    bc.budget_ceiling = bus_ceiling / 100.0;
+    bc.budget_ceiling_percent = out.budget_ceiling_percent;
+    b.read("budget_ceiling_percent", bc.budget_ceiling_percent);
     b.finish();
     sys.buses.push_back(bc);
     out.bus_backends.push_back(backend);
@@ -252,9 +250,10 @@ void parse_can(MapReader& r, CanConfig& out) {
   if (r.has("emulation")) {
     MapReader e(r.ctx(), r.child("emulation"), r.path_of("emulation"));
     e.read("enabled", out.emulation.enabled);
-    e.read("delay_cycles", out.emulation.delay_cycles);
-    e.read("lag_time_constant_s", out.emulation.lag_time_constant_s);
-    e.read("max_velocity_rad_s", out.emulation.max_velocity_rad_s);
+    control::ServoPlantParams& servo = out.emulation.servo;  // keys: its field names
+    e.read("delay_cycles", servo.delay_cycles);
+    e.read("lag_time_constant_s", servo.lag_time_constant_s);
+    e.read("max_velocity_rad_s", servo.max_velocity_rad_s);
     e.finish();
   }
   r.finish();

@@ -4,8 +4,8 @@
 #include <set>
 
 #include "config_sections.hpp"
-#include "teleop/core/number_text.hpp"
 #include "teleop/control/parameter_error.hpp"
+#include "teleop/core/number_text.hpp"
 #include "teleop/hal/canopen/bus_budget.hpp"
 
 namespace teleop::daemon::detail {
@@ -58,7 +58,7 @@ void validate_drives(ConfigContext& ctx, const YAML::Node& root, const DaemonCon
                 "interface '" + sys.buses[i].interface +
                     "' is used by two buses; allowed: one bus per interface");
     }
-    const bool memory = cfg.can.bus_backends.at(i) == BusBackend::kMemory;
+    const bool memory = cfg.can.bus_backends.at(i) == hal::CanBackend::kMemory;
     if (memory && !cfg.can.emulation.enabled) {
       ctx.error(at(element(buses_node, i), {"backend"}), p + ".backend",
                 "'memory' bus without emulated drives: nothing would answer; set "
@@ -110,17 +110,17 @@ void validate_drives(ConfigContext& ctx, const YAML::Node& root, const DaemonCon
 
 void validate_slave(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
   const auto& robot = cfg.slave.robot;
-  const char* robot_key = cfg.slave.robot_source == "inline" ? "robot" : "robot_file";
+  const char* robot_key = cfg.slave.robot_file.empty() ? "robot" : "robot_file";
   try {
     control::validate(robot);
   } catch (const control::ParameterError& e) {
-    ctx.error(at(root, {"slave", robot_key}), std::string("slave.") + robot_key,
+    ctx.error(at(root, {"slave", robot_key}), cfg.slave.robot_key(),
               std::string("robot model is not usable: ") + e.what());
     return;
   }
   const YAML::Node home = at(root, {"slave", "home"});
-  for (std::size_t i = 0; i < robot.joints.size() && i < cfg.slave.home_rad.size(); ++i) {
-    const double h = cfg.slave.home_rad.at(i);
+  for (std::size_t i = 0; i < robot.joints.size() && i < cfg.slave.home.size(); ++i) {
+    const double h = cfg.slave.home.at(i);
     if (h < robot.joints[i].min || h > robot.joints[i].max) {
       ctx.error(element(home, i), "slave.home[" + std::to_string(i) + "]",
                 "'" + format_number(h) + "' is outside joint " + std::to_string(i + 1) +
@@ -130,11 +130,11 @@ void validate_slave(ConfigContext& ctx, const YAML::Node& root, const DaemonConf
   }
   for (int a = 0; a < 3; ++a) {
     const auto ai = static_cast<std::size_t>(a);
-    if (cfg.slave.workspace_min_m.at(ai) >= cfg.slave.workspace_max_m.at(ai)) {
+    if (cfg.slave.workspace.min_m.at(ai) >= cfg.slave.workspace.max_m.at(ai)) {
       ctx.error(at(root, {"slave", "workspace", "min_m"}), "slave.workspace",
                 "min_m must be below max_m on every axis (axis " + std::to_string(a) + ": " +
-                    format_number(cfg.slave.workspace_min_m.at(ai)) +
-                    " >= " + format_number(cfg.slave.workspace_max_m.at(ai)) + ")");
+                    format_number(cfg.slave.workspace.min_m.at(ai)) +
+                    " >= " + format_number(cfg.slave.workspace.max_m.at(ai)) + ")");
     }
   }
 }

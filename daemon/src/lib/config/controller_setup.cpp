@@ -20,8 +20,8 @@ teleop::Matrix3 registration_from_rpy_deg(const std::array<double, 3>& rpy_deg) 
 
 control::TeleopControllerConfig make_controller_config(const DaemonConfig& cfg) {
   control::TeleopControllerConfig c;
-  c.master_filter = to_control_filter(cfg.master_filter, cfg.loop.rate_hz);
-  c.slave_filter = to_control_filter(cfg.slave_filter, cfg.loop.rate_hz);
+  c.master_filter = to_control_filter(cfg.filters.master, cfg.loop.rate_hz);
+  c.slave_filter = to_control_filter(cfg.filters.slave, cfg.loop.rate_hz);
   c.scale = teleop::Vector3(cfg.mapping.k[0], cfg.mapping.k[1], cfg.mapping.k[2]);
   c.registration = registration_from_rpy_deg(cfg.mapping.registration_rpy_deg);
   c.kp = cfg.mapping.kp;
@@ -30,16 +30,15 @@ control::TeleopControllerConfig make_controller_config(const DaemonConfig& cfg) 
   c.lock_translation = cfg.mapping.lock_translation;
   c.lock_orientation = cfg.mapping.lock_orientation;
   c.feedback = cfg.slave.feedback;
-  c.ik_damping_max = cfg.slave.ik_damping_max_m;
-  c.manipulability_threshold = cfg.slave.ik_manipulability_threshold;
-  c.ik_priority = cfg.slave.ik_priority;
-  c.singular_value_threshold = cfg.slave.ik_singular_value_threshold;
-  c.orientation_weight = cfg.slave.ik_orientation_weight;
-  c.max_increment = teleop::JointVector::Constant(cfg.slave.max_increment);
-  c.workspace_min = teleop::Vector3(cfg.slave.workspace_min_m[0], cfg.slave.workspace_min_m[1],
-                                     cfg.slave.workspace_min_m[2]);
-  c.workspace_max = teleop::Vector3(cfg.slave.workspace_max_m[0], cfg.slave.workspace_max_m[1],
-                                     cfg.slave.workspace_max_m[2]);
+  c.ik_damping_max = cfg.slave.ik.damping_max_m;
+  c.manipulability_threshold = cfg.slave.ik.manipulability_threshold;
+  c.ik_priority = cfg.slave.ik.priority;
+  c.singular_value_threshold = cfg.slave.ik.singular_value_threshold;
+  c.orientation_weight = cfg.slave.ik.orientation_weight;
+  c.max_increment = teleop::JointVector::Constant(cfg.slave.ik.max_increment);
+  const auto& w = cfg.slave.workspace;
+  c.workspace_min = teleop::Vector3(w.min_m[0], w.min_m[1], w.min_m[2]);
+  c.workspace_max = teleop::Vector3(w.max_m[0], w.max_m[1], w.max_m[2]);
   c.nominal_period_s = 1.0 / cfg.loop.rate_hz;
   c.max_tip_speed_m_s = cfg.safety.max_tip_speed_m_s;
   const LatencyCompensationSection& l = cfg.mapping.latency_compensation;
@@ -54,8 +53,16 @@ control::TeleopControllerConfig make_controller_config(const DaemonConfig& cfg) 
 
 control::HapticDeviceLimits haptic_device_limits(const DaemonConfig& cfg) {
   control::HapticDeviceLimits d;  // the Phantom Omni's ratings (docs/reference.md)
-  d.period_s = 1.0 / cfg.loop.rate_hz;
+  d.period_s = cfg.loop.period_s();
   return d;
+}
+
+std::span<const UnitConversion> haptic_device_sources() noexcept {
+  static constexpr UnitConversion kSources[] = {
+      {"device.period_s", "loop.rate_hz"},
+      {"device", "master.backend"},
+  };
+  return kSources;
 }
 
 }  // namespace teleop::daemon

@@ -26,7 +26,7 @@ constexpr std::array<CodeInfo, static_cast<std::size_t>(EventCode::kCount)> kCod
     {"limit-clamped", "joint {0}: command {1} clamped to {2} ({4})"},
     {"command", "command {4} (id {0}): result {1}"},
     {"fault-reset", "fault reset ({4})"},
-    {"engaged", "engaged: k = {0}, anchors re-captured"},
+    {"engaged", "engaged: k = [{0}, {1}, {2}], anchors re-captured"},
     {"disengaged", "disengaged ({4})"},
     {"drives-enabled", "{0} drives enabled"},
     {"drives-disabled", "{0} drives disabled, {1} in fault, {2} not responding, {3} not started"},

@@ -9,8 +9,8 @@
 #include <string_view>
 #include <vector>
 
-#include "teleop/core/enum_names.hpp"
 #include "teleop/control/fixtures.hpp"
+#include "teleop/core/enum_names.hpp"
 #include "teleop/core/number_text.hpp"
 #include "teleop/daemon/config/config_keys.hpp"
 
@@ -183,48 +183,29 @@ void parse_axis(const json& request, FixtureChange& out) {
   check_rules(out);
 }
 
-/// The keys of a region shape: its first point (RegionSpec::a) and the radius or second vector.
-struct ShapeKeys {
-  control::RegionShape shape;
-  const char* first;
-  const char* second;
-};
-constexpr std::array<ShapeKeys, 3> kShapeKeys{{
-    {control::RegionShape::kSphere, "centre_m", "radius_m"},
-    {control::RegionShape::kBox, "min_m", "max_m"},
-    {control::RegionShape::kHalfSpace, "point_m", "normal"},
-}};
-
 void parse_region(const json& request, FixtureChange& out) {
   RegionSpec& r = out.region;
   const json* shape_value = find(request, "shape");
   if (shape_value == nullptr) {
-    check_keys(request, command_name::kFixtureRegion,
-               {"shape", "centre_m", "radius_m", "min_m", "max_m", "point_m", "normal"});
+    const auto& k = kFixtureShapeKeys;
+    check_keys(
+        request, command_name::kFixtureRegion,
+        {"shape", k[0].first, k[0].second, k[1].first, k[1].second, k[2].first, k[2].second});
   }
   r.shape = *read_name(request, "shape", control::kRegionShapeNames, "sphere, box or half_space");
-  ShapeKeys keys = kShapeKeys[0];
-  for (const ShapeKeys& k : kShapeKeys) {
-    if (k.shape == r.shape) {
-      keys = k;
-    }
-  }
+  const FixtureShapeKeys& keys = fixture_shape_keys(r.shape);
   const std::string name(teleop::to_name(control::kRegionShapeNames, r.shape));
   check_keys(request, command_name::kFixtureRegion, {"shape", keys.first, keys.second},
              " with shape " + name);
   const std::string yaml = "fixtures.regions[i].";
   r.a = read_point(request, keys.first, range_of((yaml + keys.first).c_str()), r.a,
-                   r.shape == control::RegionShape::kSphere ? "the centre [x, y, z] in m"
-                   : r.shape == control::RegionShape::kBox  ? "the lower corner [x, y, z] in m"
-                                                           : "a point of the plane [x, y, z] in m");
-  if (r.shape == control::RegionShape::kSphere) {
+                   keys.first_meaning);
+  if (keys.second_is_radius) {
     r.radius_m = read_number(request, keys.second, range_of((yaml + keys.second).c_str()), 0.0,
-                             "the radius in m");
+                             keys.second_meaning);
   } else {
     r.b = read_point(request, keys.second, range_of((yaml + keys.second).c_str()), r.b,
-                     r.shape == control::RegionShape::kBox
-                         ? "the upper corner [x, y, z] in m"
-                         : "the normal [x, y, z], pointing into the forbidden side");
+                     keys.second_meaning);
   }
   out.kind = FixtureChangeKind::kAddRegion;
   check_rules(out);
@@ -241,20 +222,12 @@ json point_json(const std::array<double, 3>& p) {
 }
 
 json region_json(const RegionSpec& r) {
-  json out = {{"shape", std::string(teleop::to_name(control::kRegionShapeNames, r.shape))}};
-  switch (r.shape) {
-    case control::RegionShape::kSphere:
-      out["centre_m"] = point_json(r.a);
-      out["radius_m"] = r.radius_m;
-      break;
-    case control::RegionShape::kBox:
-      out["min_m"] = point_json(r.a);
-      out["max_m"] = point_json(r.b);
-      break;
-    case control::RegionShape::kHalfSpace:
-      out["point_m"] = point_json(r.a);
-      out["normal"] = point_json(r.b);
-      break;
+  const FixtureShapeKeys& keys = fixture_shape_keys(r.shape);
+  json out = {{"shape", keys.shape}, {keys.first, point_json(r.a)}};
+  if (keys.second_is_radius) {
+    out[keys.second] = r.radius_m;
+  } else {
+    out[keys.second] = point_json(r.b);
   }
   return out;
 }

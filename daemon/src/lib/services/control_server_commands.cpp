@@ -5,6 +5,7 @@
 // (it restarted) is reported as such. A disengage takes the stop lane and is answered when the
 // loop has acted on it.
 #include <chrono>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -15,7 +16,9 @@ namespace {
 
 using nlohmann::json;
 
-CommandType command_type(RequestKind kind) {
+/// The loop command a request becomes, or none for the requests the server answers itself
+/// (status, fixture-list, recording). No default: a new RequestKind must be placed here (-Wswitch).
+std::optional<CommandType> loop_command_type(RequestKind kind) noexcept {
   switch (kind) {
     case RequestKind::kEngage:
       return CommandType::kEngage;
@@ -23,15 +26,21 @@ CommandType command_type(RequestKind kind) {
       return CommandType::kDisengage;
     case RequestKind::kFaultReset:
       return CommandType::kFaultReset;
+    case RequestKind::kSetScale:
+      return CommandType::kSetScale;
     case RequestKind::kForceReset:
       return CommandType::kForceReset;
     case RequestKind::kFixtureAxis:
     case RequestKind::kFixtureRegion:
     case RequestKind::kFixtureClear:
       return CommandType::kFixture;
-    default:
-      return CommandType::kSetScale;
+    case RequestKind::kStatus:
+    case RequestKind::kRecordStart:
+    case RequestKind::kRecordStop:
+    case RequestKind::kFixtureList:
+      return std::nullopt;
   }
+  return std::nullopt;  // not a RequestKind
 }
 
 std::string dump_line(const json& j) {
@@ -45,6 +54,15 @@ std::string ms_text(std::chrono::milliseconds ms) {
 }  // namespace
 
 void ControlServer::queue_command(Connection& c, const ControlRequest& req) {
+  const std::optional<CommandType> type = loop_command_type(req.kind);
+  if (!type) {
+    // serve_request() answers these itself; one reaching here is a bug, never sent to the loop.
+    errors_.fetch_add(1);
+    reply(c, error_reply(std::string("internal error: ") + std::string(to_string(req.kind)) +
+                             " is not a loop command; nothing was queued",
+                         req.id));
+    return;
+  }
   if (!commands_.accepting()) {
     refuse(c, req,
            "the loop does not take commands during " +
@@ -54,7 +72,7 @@ void ControlServer::queue_command(Connection& c, const ControlRequest& req) {
   PendingCommand p;
   p.connection = c.id;
   p.command.id = next_command_id_++;
-  p.command.type = command_type(req.kind);
+  p.command.type = *type;
   p.command.value = req.k;
   p.command.fixture = req.fixture;
   p.id = req.id;

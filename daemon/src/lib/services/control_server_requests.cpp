@@ -154,8 +154,12 @@ void ControlServer::serve_request(Connection& c, const std::string& line, std::u
     case RequestKind::kRecordStop:
       serve_recording(c, req, std::move(out));
       return;
-    default:
-      break;
+    case RequestKind::kEngage:
+    case RequestKind::kFaultReset:
+    case RequestKind::kSetScale:
+    case RequestKind::kForceReset:
+    case RequestKind::kFixtureClear:
+      break;  // loop commands (no default: a new RequestKind must be placed, -Wswitch)
   }
   queue_command(c, req);
 }

@@ -108,9 +108,9 @@ LogService::LogService(LogConfig config, std::shared_ptr<spdlog::sinks::sink> si
     : config_(std::move(config)), limiter_(config_.rate_limit) {
   std::shared_ptr<spdlog::sinks::sink> sink = std::move(sink_override);
   if (!sink) {
-    journal_ = config_.sink == LogSink::kJournal ||
-               (config_.sink == LogSink::kAuto && stderr_is_journal());
-    if (journal_) {
+    const bool journal = config_.sink == LogSink::kJournal ||
+                         (config_.sink == LogSink::kAuto && stderr_is_journal());
+    if (journal) {
       sink = std::make_shared<spdlog::sinks::systemd_sink_mt>(config_.ident);
     } else {
       sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();

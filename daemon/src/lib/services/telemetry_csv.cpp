@@ -25,7 +25,10 @@ void add_joints(std::vector<std::string>& cols, std::string_view prefix) {
 }
 
 std::vector<std::string> make_columns() {
-  std::vector<std::string> cols{"t_s", "cycle", "state", "clutch", "master_buttons", "scale_k"};
+  std::vector<std::string> cols{"t_s", "cycle", "state", "clutch", "master_buttons"};
+  for (const auto axis : kAxes) {
+    cols.push_back(fmt::format("k_{}", axis));  // the motion scale k per axis
+  }
   add_xyz(cols, "master_raw");
   add_xyz(cols, "master_filt");
   add_xyz(cols, "slave_cmd");
@@ -89,8 +92,9 @@ std::string telemetry_csv_header() {
 
 void append_telemetry_csv_row(const TelemetryRecord& r, std::int64_t t0_ns, std::string& out) {
   auto it = std::back_inserter(out);
-  fmt::format_to(it, "{:.6f},{},{},{},{},{:.9g}", static_cast<double>(r.t_ns - t0_ns) * 1e-9,
-                 r.cycle, to_string(r.state), r.clutch ? 1 : 0, r.master_buttons, r.scale_k);
+  fmt::format_to(it, "{:.6f},{},{},{},{}", static_cast<double>(r.t_ns - t0_ns) * 1e-9, r.cycle,
+                 to_string(r.state), r.clutch ? 1 : 0, r.master_buttons);
+  put_all(it, r.scale_k);
   put_all(it, r.master_raw_m);
   put_all(it, r.master_filt_m);
   put_all(it, r.slave_cmd_m);

@@ -1,8 +1,8 @@
 #pragma once
 // Numbers in messages, one spelling everywhere (configuration errors and key table, replay file
 // errors, teleopctl): a whole number as an integer ("1000000", not "1e+06"), any other as the
-// shortest general form with `significant` digits. Header-only: the modules that link only
-// teleop_error (teleopctl) use it too. Not for the real-time path (allocates).
+// shortest general form with `significant` digits. Header-only: teleopctl, which links only
+// teleop_core, uses it too. Not for the real-time path (allocates).
 #include <cmath>
 #include <iomanip>
 #include <sstream>

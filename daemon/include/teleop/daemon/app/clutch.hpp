@@ -9,6 +9,7 @@
 // (docs/safety.md). RT-safe.
 #include <cstdint>
 
+#include "teleop/daemon/app/press_latch.hpp"
 #include "teleop/daemon/config/config.hpp"
 #include "teleop/hal/master/master_sample.hpp"
 
@@ -17,7 +18,7 @@ namespace teleop::daemon {
 /// Engage request from the button and the control socket.
 class Clutch {
  public:
-  /// `mapping.clutch_button` (1 or 2) and `mapping.clutch_mode`.
+  /// `mapping.clutch.button` (1 or 2) and `mapping.clutch.mode`.
   explicit Clutch(const MappingConfig& mapping) noexcept;
 
   /// The engage request of this cycle from `sample`'s button and a remote engage asked for since
@@ -41,14 +42,14 @@ class Clutch {
   /// The configured mode.
   [[nodiscard]] ClutchMode mode() const noexcept { return mode_; }
   /// The button's level as the last request() saw it.
-  [[nodiscard]] bool button_held() const noexcept { return button_prev_; }
+  [[nodiscard]] bool button_held() const noexcept { return button_.held(); }
 
  private:
   std::uint32_t bit_;
   ClutchMode mode_;
   bool remote_engage_{false};  ///< a remote engage for the next request() (one-shot)
-  bool button_prev_{false};
-  bool latched_out_{false};  ///< a disengage while pressed: the button counts once released
+  /// The button's level; latched by a disengage while pressed: the button counts once released.
+  PressLatch button_;
   bool toggle_state_{false};
 };
 

@@ -13,6 +13,7 @@
 // starts following on its own. Pure logic, real-time safe (no allocation, no lock).
 #include <cstdint>
 
+#include "teleop/daemon/app/press_latch.hpp"
 #include "teleop/daemon/exchange/fault_reason.hpp"
 #include "teleop/daemon/exchange/status_snapshot.hpp"
 
@@ -71,8 +72,9 @@ class StateMachine {
   Transition go(DaemonState to, FaultReason reason) noexcept;
   DaemonState state_{DaemonState::kInit};
   FaultReason fault_reason_{FaultReason::kNone};
-  bool clutch_prev_{false};   // clutch level of the previous update
-  bool need_release_{false};  // a clutch held across (re-)entering ready must be released
+  /// The clutch level of the previous update; latched: a clutch held across (re-)entering ready,
+  /// or a refused press, must be released and pressed again.
+  PressLatch clutch_;
 };
 
 }  // namespace teleop::daemon

@@ -9,6 +9,7 @@
 // Threads: start(), run() and shutdown() are called from one thread (the loop thread). The status
 // seqlock, the command ring, the event queue and the telemetry sink are the only things other
 // threads touch.
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -19,20 +20,20 @@
 #include "teleop/control/teleop_controller.hpp"
 #include "teleop/daemon/app/bus_setup.hpp"
 #include "teleop/daemon/app/clutch.hpp"
-#include "teleop/daemon/exchange/command_channel.hpp"
 #include "teleop/daemon/app/command_guard.hpp"
-#include "teleop/daemon/config/config.hpp"
-#include "teleop/daemon/exchange/control_command.hpp"
-#include "teleop/daemon/exchange/event_queue.hpp"
 #include "teleop/daemon/app/ik_limit_report.hpp"
 #include "teleop/daemon/app/latency_identifier.hpp"
 #include "teleop/daemon/app/master_monitor.hpp"
-#include "teleop/daemon/loop/rt_loop.hpp"
-#include "teleop/daemon/services/service_phase.hpp"
 #include "teleop/daemon/app/state_machine.hpp"
+#include "teleop/daemon/app/tracking_monitor.hpp"
+#include "teleop/daemon/config/config.hpp"
+#include "teleop/daemon/exchange/command_channel.hpp"
+#include "teleop/daemon/exchange/control_command.hpp"
+#include "teleop/daemon/exchange/event_queue.hpp"
 #include "teleop/daemon/exchange/status_snapshot.hpp"
 #include "teleop/daemon/exchange/telemetry_record.hpp"
-#include "teleop/daemon/app/tracking_monitor.hpp"
+#include "teleop/daemon/loop/rt_loop.hpp"
+#include "teleop/daemon/services/service_phase.hpp"
 #include "teleop/hal/canopen/drive_system.hpp"
 #include "teleop/hal/core/seqlock.hpp"
 #include "teleop/hal/master/master_device.hpp"
@@ -232,7 +233,7 @@ class TeleopApp final : public CycleHandler {
   hal::TimeNs prev_wake_ns_{0};     ///< the previous cycle's wake-up (0: none since run began)
   hal::TimeNs stall_hold_ns_{0};    ///< a longer wake-to-wake gap is a stall (re-anchor) [ns]
   hal::TimeNs stall_fault_ns_{0};   ///< a longer one while following faults [ns]
-  double scale_k_{1.0};
+  std::array<double, 3> scale_k_{1.0, 1.0, 1.0};  // motion scale k per axis (mapping.k, set-scale)
   std::string scale_refusal_;  // set-scale answer for k out of range (built in the constructor)
   hal::TimeNs start_ns_{0};
   hal::TimeNs end_ns_{0};  // 0 = no duration limit

@@ -89,7 +89,7 @@ class TrackingMonitor {
   std::uint64_t settle_cycles_;
   std::uint64_t following_cycles_{0};  ///< cycles since the engagement
   TrackingStats stats_;
-  teleop::Vector3 reference_{teleop::Vector3::Zero()};  ///< the previous cycle's reference [m]
+  teleop::Vector3 reference_{teleop::Vector3::Zero()};       ///< the previous cycle's reference [m]
   teleop::Vector3 hand_reference_{teleop::Vector3::Zero()};  ///< and the hand's [m]
   bool have_reference_{false};
 };

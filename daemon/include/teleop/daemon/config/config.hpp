@@ -9,13 +9,15 @@
 #include <vector>
 
 #include "teleop/control/chain_description.hpp"
-#include "teleop/core/enum_names.hpp"
 #include "teleop/control/fixtures.hpp"
 #include "teleop/control/haptic_renderer.hpp"
+#include "teleop/control/servo_plant.hpp"
 #include "teleop/control/teleop_controller.hpp"
 #include "teleop/control/vector_filter.hpp"
+#include "teleop/core/enum_names.hpp"
 #include "teleop/daemon/config/latency_mode.hpp"
 #include "teleop/daemon/config/log_sink.hpp"
+#include "teleop/hal/can/can_backend.hpp"
 #include "teleop/hal/canopen/drive_config.hpp"
 #include "teleop/hal/master/master_config.hpp"
 
@@ -30,6 +32,8 @@ struct LoopConfig {
   bool lock_memory{true};        ///< mlockall(MCL_CURRENT | MCL_FUTURE)
   int stack_prefault_kib{256};   ///< stack pre-faulted by the loop thread [KiB]
   int overrun_fault_after{10};   ///< this many consecutive overruns -> fault (0 = count only)
+  /// Cycle period [s]: the one conversion of the rate into the components' periods.
+  [[nodiscard]] double period_s() const noexcept { return 1.0 / rate_hz; }
   /// Cycle period [ns].
   [[nodiscard]] std::int64_t period_ns() const noexcept {
     return static_cast<std::int64_t>(std::llround(1e9 / rate_hz));
@@ -48,11 +52,12 @@ struct MasterSection {
   double orientation_jump_rad{0.2};
 };
 
-/// Defaults of `filters.master:` / `filters.slave:`: control::FilterConfig's own (one set of
-/// defaults). `sample_rate_hz` is the loop rate (make_controller_config sets it).
-[[nodiscard]] inline control::FilterConfig default_filter_config() noexcept {
-  return control::FilterConfig{};
-}
+/// `filters:` the filters of the controller (docs/control.md); each is control::FilterConfig,
+/// whose fields are the keys. The sample rate is the loop rate.
+struct FiltersConfig {
+  control::FilterConfig master;  ///< `filters.master:` on the master tip position
+  control::FilterConfig slave;   ///< `filters.slave:` on the joint command
+};
 
 /// Clutch behaviour of the button.
 enum class ClutchMode : std::uint8_t {
@@ -75,6 +80,12 @@ struct LatencyCompensationSection {
   double max_offset_m{0.001};   ///< largest prediction offset, master frame [m]
 };
 
+/// `mapping.clutch:` the stylus button that engages the mapping.
+struct ClutchConfig {
+  int button{1};                       ///< stylus button 1 or 2
+  ClutchMode mode{ClutchMode::kHold};  ///< hold or toggle
+};
+
 /// `mapping:` master -> slave.
 struct MappingConfig {
   std::array<double, 3> k{1.0, 1.0, 1.0};  ///< motion scale per axis (master/slave, eq. 9)
@@ -84,52 +95,60 @@ struct MappingConfig {
   double orientation_gain_per_s{300.0};             ///< PD pole of the orientation error [1/s]
   bool lock_translation{false};                     ///< slave position held
   bool lock_orientation{true};                      ///< slave orientation held
-  int clutch_button{1};                             ///< stylus button 1 or 2
-  ClutchMode clutch_mode{ClutchMode::kHold};        ///< hold or toggle
+  ClutchConfig clutch;                              ///< the clutch button
   LatencyCompensationSection latency_compensation;  ///< servo latency compensation
+};
+
+/// `slave.workspace:` the box the slave tip is kept in, base frame.
+struct WorkspaceConfig {
+  std::array<double, 3> min_m{-1.0, -1.0, -1.0};  ///< lower corner [m]
+  std::array<double, 3> max_m{1.0, 1.0, 1.0};     ///< upper corner [m]
+};
+
+/// `slave.ik:` the inverse kinematics.
+struct IkConfig {
+  double damping_max_m{0.02};             ///< maximum DLS damping lambda [m]
+  double manipulability_threshold{1e-3};  ///< damping rises below this |det J| [m^3]
+  double max_increment{0.005};            ///< largest joint step per cycle [rad] or [m]
+  control::IkPriority priority{control::IkPriority::kTipFirst};  ///< tip first or weighted
+  double singular_value_threshold{0.02};  ///< tip first: damping below this singular value
+  double orientation_weight{1.0};         ///< weighted: orientation rows' weight [m/rad]
 };
 
 /// `slave:`.
 struct SlaveConfig {
-  control::ChainDescription robot;   ///< kinematics and limits
-  std::string robot_source;          ///< robot file path, or "inline"
-  std::array<double, 6> home_rad{};  ///< start posture (emulated drives) [rad]/[m]
+  /// The robot file as resolved (docs/configuration.md); empty when the model is inline
+  /// (`robot`).
+  std::string robot_file;
+  control::ChainDescription robot;  ///< kinematics and limits (from `robot_file` or inline)
+  std::array<double, 6> home{};     ///< start posture (emulated drives) [rad]/[m]
   control::FeedbackSource feedback{control::FeedbackSource::kCommanded};  ///< PD law Xs
-  std::array<double, 3> workspace_min_m{-1.0, -1.0, -1.0};  ///< tip box, base frame [m]
-  std::array<double, 3> workspace_max_m{1.0, 1.0, 1.0};     ///< tip box, base frame [m]
-  double ik_damping_max_m{0.02};                            ///< maximum DLS damping lambda [m]
-  double ik_manipulability_threshold{1e-3};  ///< damping rises below this |det J| [m^3]
-  double max_increment{0.005};               ///< largest joint step per cycle [rad] or [m]
-  control::IkPriority ik_priority{control::IkPriority::kTipFirst};  ///< tip first or weighted
-  double ik_singular_value_threshold{0.02};  ///< tip first: damping below this singular value
-  double ik_orientation_weight{1.0};         ///< weighted: orientation rows' weight [m/rad]
+  WorkspaceConfig workspace;                                              ///< tip box
+  IkConfig ik;                                                            ///< inverse kinematics
+  /// The key the robot model came from: "slave.robot_file" or "slave.robot" (inline).
+  [[nodiscard]] const char* robot_key() const noexcept {
+    return robot_file.empty() ? "slave.robot" : "slave.robot_file";
+  }
 };
 
-/// Bus backends.
-enum class BusBackend : std::uint8_t {
-  kMemory,     ///< in-process in-memory bus (embedded default, tests)
-  kSocketCan,  ///< kernel SocketCAN interface (can0, vcan0)
-};
-/// YAML spellings of the bus backends (`can.buses[i].backend`).
-inline constexpr teleop::EnumNames<BusBackend, 2> kBusBackendNames{{
-    {BusBackend::kMemory, "memory"},
-    {BusBackend::kSocketCan, "socketcan"},
-}};
-
-/// `can.emulation:` drives emulated in-process (embedded default).
+/// `can.emulation:` drives emulated in-process (embedded default): whether, and the servo model
+/// of every emulated drive, control::ServoPlantParams (YAML key = field name: delay_cycles,
+/// lag_time_constant_s, max_velocity_rad_s; not counts_per_unit, each drive's encoder is its
+/// `can.drives[i].counts_per_unit`). drivesim's motor options fill the same struct, with the same
+/// defaults.
 struct EmulationConfig {
-  bool enabled{false};                ///< run the drive emulator in the daemon
-  int delay_cycles{1};                ///< plant transport delay [cycles]
-  double lag_time_constant_s{0.001};  ///< plant first-order lag [s]
-  double max_velocity_rad_s{10.0};    ///< plant velocity limit [rad/s]
+  bool enabled{false};              ///< run the drive emulator in the daemon
+  control::ServoPlantParams servo;  ///< the emulated servo (delay, lag, velocity limit)
 };
 
 /// `can:` the drive system (fields and keys of hal::canopen::DriveSystemConfig, see docs/can.md)
 /// plus how each bus is reached and the optional in-process emulation.
 struct CanConfig {
   hal::canopen::DriveSystemConfig system;  ///< buses, drives, heartbeat and timeouts
-  std::vector<BusBackend> bus_backends;    ///< per entry of system.buses
-  EmulationConfig emulation;               ///< in-process emulated drives
+  /// Default of `buses[i].budget_ceiling_percent` [%] (hal::canopen::BusConfig's).
+  double budget_ceiling_percent{hal::canopen::BusConfig{}.budget_ceiling_percent};
+  std::vector<hal::CanBackend> bus_backends;  ///< per entry of system.buses
+  EmulationConfig emulation;                  ///< in-process emulated drives
 };
 
 /// `safety:`.
@@ -177,18 +196,17 @@ struct ControlSocketConfig {
 
 /// The whole file.
 struct DaemonConfig {
-  std::string source_file;                                       ///< path it was loaded from
-  LoopConfig loop;                                               ///< `loop:`
-  MasterSection master;                                          ///< `master:`
-  control::FilterConfig master_filter{default_filter_config()};  ///< `filters.master:`
-  control::FilterConfig slave_filter{default_filter_config()};   ///< `filters.slave:`
-  MappingConfig mapping;                                         ///< `mapping:`
-  SlaveConfig slave;                                             ///< `slave:`
-  CanConfig can;                                                 ///< `can:`
-  SafetyConfig safety;                                           ///< `safety:`
-  LoggingConfig logging;                                         ///< `logging:`
-  RecordingConfig recording;                                     ///< `recording:`
-  ControlSocketConfig control_socket;                            ///< `control_socket:`
+  std::string source_file;             ///< path it was loaded from
+  LoopConfig loop;                     ///< `loop:`
+  MasterSection master;                ///< `master:`
+  FiltersConfig filters;               ///< `filters:`
+  MappingConfig mapping;               ///< `mapping:`
+  SlaveConfig slave;                   ///< `slave:`
+  CanConfig can;                       ///< `can:`
+  SafetyConfig safety;                 ///< `safety:`
+  LoggingConfig logging;               ///< `logging:`
+  RecordingConfig recording;           ///< `recording:`
+  ControlSocketConfig control_socket;  ///< `control_socket:`
   /// `fixtures:` the virtual fixtures in use at start (docs/fixtures.md); the workspace box is
   /// `slave.workspace`.
   control::FixtureConfig fixtures;

@@ -1,16 +1,20 @@
 #pragma once
 // Every key of teleopd.yaml, once: its path, type, allowed values, numeric range, default and
 // meaning. The loader takes the range of a key from here (it passes none of its own); `mapping.k`
-// has the range of the control socket's set-scale (kMinScale..kMaxScale, control_protocol.hpp); and
-// tests/daemon/config_keys_test.cpp checks that docs/configuration.md lists exactly these keys with
-// these defaults, allowed values, meanings, types and units, and that the loader reads exactly
-// these keys.
+// has the range of the control socket's set-scale (kMinScale..kMaxScale, control_protocol.hpp); an
+// enum key's spellings are its enum's name table (the one the loader parses with). The key tables
+// of docs/configuration.md are generated from this table (config_reference.hpp, `teleopd
+// --print-config-reference`); tests/daemon/config_keys_test.cpp checks that the committed docs are
+// that output, that each default text is the default of DaemonConfig{}, and that the loader reads
+// exactly these keys.
 #include <cstdint>
 #include <limits>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
+
+#include "teleop/core/enum_names.hpp"
 
 namespace teleop::daemon {
 
@@ -49,9 +53,25 @@ struct ConfigKey {
   std::string_view unit;  ///< unit ("Hz", "ms", "rad or m", ...) as the meaning writes it in [...];
                           ///< empty if none
   std::string_view default_text;  ///< the default as docs/configuration.md writes it
-  std::string_view allowed;       ///< allowed values as docs/configuration.md writes them
-  std::string_view meaning;       ///< what it does, as docs/configuration.md writes it
+  /// Allowed values as docs/configuration.md writes them; for an enum key with `names`, what
+  /// follows its spellings (usually nothing).
+  std::string_view allowed;
+  std::string_view meaning;  ///< what it does, as docs/configuration.md writes it
+  /// An enum key's spellings joined by ", " from its name table (enum_names_of<...>); nullptr for
+  /// a key that is no enum.
+  std::string (*names)(){nullptr};
+
+  /// The allowed values as docs/configuration.md writes them: the enum's spellings (then
+  /// `allowed`, if any), else `allowed`.
+  [[nodiscard]] std::string allowed_text() const;
 };
+
+/// The spellings of the enum name table `Names` (an EnumNames constant) joined by ", ": the
+/// ConfigKey::names of an enum key.
+template <const auto& Names>
+[[nodiscard]] std::string enum_names_of() {
+  return teleop::joined_names(Names);
+}
 
 /// Every key, in the order of docs/configuration.md.
 [[nodiscard]] std::span<const ConfigKey> config_keys() noexcept;

@@ -1,7 +1,7 @@
 #pragma once
 // The control socket's wire vocabulary, written once: the request names and the set-scale range.
 // The daemon's protocol (control_protocol.hpp), its commands (control_command.hpp) and the client
-// (teleopctl) take them from here. Header-only, on teleop_error's headers only: teleopctl does not
+// (teleopctl) take them from here. Header-only, on teleop_core's headers only: teleopctl does not
 // link the daemon library.
 #include <string>
 #include <string_view>

@@ -10,7 +10,6 @@
 
 namespace teleop::daemon {
 
-
 /// What happened. Each code has a message template (event_code.cpp) that uses the numeric
 /// arguments {0}..{3} and the text {4} of the record.
 enum class EventCode : std::uint16_t {
@@ -28,7 +27,7 @@ enum class EventCode : std::uint16_t {
   kLimitClamped = 11,    ///< "joint {0}: command {1} clamped to {2} ({4})"
   kCommand = 12,         ///< "command {4} (id {0}): result {1}"
   kFaultReset = 13,      ///< "fault reset ({4})"
-  kEngaged = 14,         ///< "engaged: k = {0}, anchors re-captured"
+  kEngaged = 14,         ///< "engaged: k = [{0}, {1}, {2}], anchors re-captured" (x, y, z)
   kDisengaged = 15,      ///< "disengaged ({4})"
   kDrivesEnabled = 16,   ///< "{0} drives enabled"
   kDrivesDisabled = 17,  ///< "{0} drives disabled, {1} in fault, {2} not responding, {3} not ..."

@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <string_view>
 
+#include "teleop/daemon/config/latency_mode.hpp"
 #include "teleop/daemon/exchange/control_command.hpp"
 #include "teleop/daemon/exchange/fixture_change.hpp"
-#include "teleop/daemon/config/latency_mode.hpp"
 #include "teleop/daemon/loop/loop_stats.hpp"
 
 namespace teleop::daemon {
@@ -58,7 +58,6 @@ template <std::size_t N>
   return {text.data(), n};
 }
 
-    
 /// One drive as the loop reports it in the status snapshot (from hal::canopen::DriveStatus).
 struct DriveReport {
   std::uint8_t node_id{0};       ///< CANopen node id
@@ -138,7 +137,8 @@ struct StatusSnapshot {
   std::array<char, 96> master_message{};  // as long as the device's (MasterErrorText)
   bool master_force_fault{false};         ///< the device latched a force fault (force output off)
   bool clutch_engaged{false};             ///< clutch pressed (following when in kFollowing)
-  double scale_k{1.0};                    ///< motion scale k (slave moves 1/k of master)
+  /// Motion scale k per axis x, y, z (the slave moves 1/k of the master; set-scale: uniform).
+  std::array<double, 3> scale_k{1.0, 1.0, 1.0};
   LoopStats loop{};                       ///< timing statistics
   double tracking_error_m{0.0};           ///< |e| this cycle [m] (master units)
   /// Measured slave tip vs the controller's reference (filtered master), while following [m].

@@ -28,9 +28,9 @@
 #include "teleop/core/error.hpp"
 #include "teleop/daemon/exchange/command_channel.hpp"
 #include "teleop/daemon/exchange/control_command.hpp"
-#include "teleop/daemon/services/control_protocol.hpp"
 #include "teleop/daemon/exchange/event_record.hpp"
 #include "teleop/daemon/exchange/status_snapshot.hpp"
+#include "teleop/daemon/services/control_protocol.hpp"
 #include "teleop/hal/core/seqlock.hpp"
 
 namespace teleop::daemon {

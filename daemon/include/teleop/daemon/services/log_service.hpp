@@ -13,9 +13,9 @@
 #include <thread>
 #include <unordered_map>
 
+#include "teleop/daemon/config/log_sink.hpp"
 #include "teleop/daemon/exchange/event_queue.hpp"
 #include "teleop/daemon/services/log_rate_limiter.hpp"
-#include "teleop/daemon/config/log_sink.hpp"
 
 namespace spdlog {
 class logger;
@@ -83,10 +83,6 @@ class LogService {
   [[nodiscard]] EventQueue& events() noexcept { return events_; }
   /// The spdlog logger for non-real-time threads (thread-safe, never blocks: overrun-oldest).
   [[nodiscard]] spdlog::logger& logger() noexcept { return *logger_; }
-  /// Shared handle to the logger.
-  [[nodiscard]] std::shared_ptr<spdlog::logger> logger_ptr() const noexcept { return logger_; }
-  /// True when the journald sink is in use.
-  [[nodiscard]] bool using_journal() const noexcept { return journal_; }
 
   /// Drains the queue once; `now_ns` is the loop time used to close rate-limit windows
   /// (the drain thread passes the latest event time plus the wall time since). Used by tests.
@@ -112,7 +108,6 @@ class LogService {
   RateLimiter limiter_;
   std::shared_ptr<spdlog::details::thread_pool> pool_;
   std::shared_ptr<spdlog::logger> logger_;
-  bool journal_{false};
   std::thread thread_;
   std::atomic<bool> running_{false};
   std::atomic<std::uint64_t> logged_{0};

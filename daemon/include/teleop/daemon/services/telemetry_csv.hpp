@@ -11,8 +11,8 @@
 
 namespace teleop::daemon {
 
-/// Column names in file order (t_s, cycle, state, clutch, master_buttons, scale_k,
-/// master_raw_x_m, ..., overruns).
+/// Column names in file order (t_s, cycle, state, clutch, master_buttons, k_x, k_y, k_z,
+/// master_raw_x_m, ..., passivity_energy_j).
 [[nodiscard]] const std::vector<std::string>& telemetry_columns();
 
 /// The header line (names joined by ',', ending in '\n').

@@ -52,8 +52,6 @@ class ReceiveStampConverter {
 
   /// How often the offset was measured (diagnostics; the attempts of one refresh count once).
   [[nodiscard]] std::uint64_t offset_measurements() const noexcept { return measurements_; }
-  /// Width of the offset measurement in use [ns]: twice the bound of its error.
-  [[nodiscard]] TimeNs offset_width_ns() const noexcept { return offset_width_ns_; }
 
  private:
   /// Measures the offset (narrowest of up to kOffsetAttempts); returns the monotonic time of the

@@ -19,7 +19,7 @@ struct BusConfig {
       1};          ///< TPDO transmission type: position feedback every n-th SYNC (1..240)
   bool fd{false};  ///< CAN FD: one shared RPDO frame carries every target of the bus (docs/can.md)
   std::uint32_t fd_data_bitrate_bps{5'000'000};  ///< FD data-phase bitrate [bit/s]
-  double budget_ceiling{0.8};  ///< refuse when worst-case load exceeds this fraction
+  double budget_ceiling_percent{80.0};           ///< refuse when worst-case load exceeds this [%]
 };
 
 /// One drive (one joint).

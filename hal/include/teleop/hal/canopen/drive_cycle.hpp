@@ -2,7 +2,7 @@
 // The drive layer's real-time interface: what the 1 kHz loop calls, and nothing else. Every call is
 // noexcept, allocates nothing, takes no lock and never waits for a drive; faults come back as
 // values in the next CycleFeedback. The blocking services (configure, enable, stop, fault reset)
-// are in DriveServices (drive_service.hpp) and never run on the SCHED_FIFO thread.
+// are in DriveServices (drive_services.hpp) and never run on the SCHED_FIFO thread.
 #include <span>
 
 #include "teleop/core/types.hpp"

@@ -1,7 +1,7 @@
 #pragma once
 // The drive system: N CiA 402 drives in CSP on one or more CAN buses, seen as a joint vector.
 //
-// It implements both sides of the drive layer: DriveServices (drive_service.hpp), the
+// It implements both sides of the drive layer: DriveServices (drive_services.hpp), the
 // non-real-time services (blocking on the Clock, throwing CanopenError subclasses): configure(),
 // enable(), disable(), quick_stop(), fault_reset(); and DriveCycle (drive_cycle.hpp), the
 // real-time interface the loop holds. They wait by sleeping (1 ms steps on the
@@ -33,7 +33,7 @@
 #include "teleop/hal/canopen/drive_cycle.hpp"
 #include "teleop/hal/canopen/drive_fault.hpp"
 #include "teleop/hal/canopen/drive_feedback.hpp"
-#include "teleop/hal/canopen/drive_service.hpp"
+#include "teleop/hal/canopen/drive_services.hpp"
 #include "teleop/hal/canopen/protocol.hpp"
 #include "teleop/hal/core/clock.hpp"
 

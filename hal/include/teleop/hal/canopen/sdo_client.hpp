@@ -68,8 +68,6 @@ class SdoClient {
 
   /// Transfer timeout.
   [[nodiscard]] std::chrono::milliseconds timeout() const noexcept { return timeout_; }
-  /// Changes the transfer timeout.
-  void set_timeout(std::chrono::milliseconds timeout) noexcept { timeout_ = timeout; }
   /// Name of the channel, for messages.
   [[nodiscard]] std::string_view bus_name() const noexcept { return channel_.name(); }
 

@@ -91,8 +91,8 @@ inline Vec3Array ForceShaper::next(const Vec3Array& command_n, TimeNs command_ns
   const Eigen::Map<const teleop::Vector3> command(command_n.data());
   const double norm = command.norm();
   const teleop::Vector3 target = norm > limits_.max_force_n
-                                      ? teleop::Vector3(command * (limits_.max_force_n / norm))
-                                      : teleop::Vector3(command);
+                                     ? teleop::Vector3(command * (limits_.max_force_n / norm))
+                                     : teleop::Vector3(command);
   // Rate-limit the step toward it, except a step that only shrinks the force along its own line
   // toward zero (target = l out, 0 <= l <= 1): removing force cannot inject energy. A reversal
   // through zero is a rise in the other direction and is limited.

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "teleop/core/enum_names.hpp"
-#include "teleop/hal/master/omni_kinematics.hpp"
 #include "teleop/core/types.hpp"
+#include "teleop/hal/master/omni_kinematics.hpp"
 
 namespace teleop::hal {
 
@@ -36,9 +36,9 @@ enum class MockScenario : std::uint8_t {
 
 /// One tremor sinusoid: amplitude_um * 1e-6 * sin(2 pi frequency_hz t + phase_rad) * direction.
 struct TremorComponent {
-  double frequency_hz{10.0};                  ///< [Hz], physiological tremor is 8-12 Hz
-  double amplitude_um{100.0};                 ///< peak amplitude [um]
-  double phase_rad{0.0};                      ///< phase at t = 0 [rad]
+  double frequency_hz{10.0};                 ///< [Hz], physiological tremor is 8-12 Hz
+  double amplitude_um{100.0};                ///< peak amplitude [um]
+  double phase_rad{0.0};                     ///< phase at t = 0 [rad]
   teleop::Vector3 direction{1.0, 0.0, 0.0};  ///< axis in the device frame (normalised on use)
 };
 
@@ -84,7 +84,7 @@ struct MockFault {
 struct MockMasterConfig {
   MockScenario scenario{MockScenario::kHold};  ///< the motion
   ProducerDrive drive{ProducerDrive::kAuto};   ///< producer thread or stepped
-  teleop::Vector3 centre_m{0.0, 0.0, 0.0};    ///< motion centre [m], device frame
+  teleop::Vector3 centre_m{0.0, 0.0, 0.0};     ///< motion centre [m], device frame
   double amplitude_m{0.030};  ///< line_x peak amplitude, figure_eight x half-width [m]
   double radius_m{0.030};     ///< circle / conical_pendulum radius [m]
   double frequency_hz{0.1};   ///< motion frequency [Hz] (paper: line 0.1 / 1 Hz, pendulum 0.5 Hz)

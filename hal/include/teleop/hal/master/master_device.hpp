@@ -10,9 +10,9 @@ namespace teleop::hal {
 
 /// Static information about an opened device.
 struct MasterDeviceInfo {
-  std::string model;                                  ///< e.g. "PHANTOM Omni" or "mock"
-  std::string serial;                                 ///< serial number, or "" when unknown
-  double max_force_n{3.3};                            ///< nominal maximum force [N]
+  std::string model;                                 ///< e.g. "PHANTOM Omni" or "mock"
+  std::string serial;                                ///< serial number, or "" when unknown
+  double max_force_n{3.3};                           ///< nominal maximum force [N]
   teleop::Vector3 workspace_m{0.160, 0.120, 0.070};  ///< usable workspace box (x, y, z) [m]
 };
 

@@ -5,8 +5,8 @@
 #include <random>
 #include <vector>
 
-#include "teleop/hal/master/omni_kinematics.hpp"
 #include "teleop/hal/master/generated_master.hpp"
+#include "teleop/hal/master/omni_kinematics.hpp"
 
 namespace teleop::hal {
 

@@ -7,18 +7,18 @@
 #include <string_view>
 #include <vector>
 
-#include "teleop/hal/master/omni_kinematics.hpp"
 #include "teleop/hal/master/generated_master.hpp"
+#include "teleop/hal/master/omni_kinematics.hpp"
 
 namespace teleop::hal {
 
 /// One row of a master recording.
 struct ReplayRow {
-  TimeNs t_ns{0};                                                    ///< recording time [ns]
+  TimeNs t_ns{0};                                                  ///< recording time [ns]
   teleop::Vector3 position_m{teleop::Vector3::Zero()};             ///< tip position [m]
   teleop::Quaternion orientation{teleop::Quaternion::Identity()};  ///< stylus rotation
-  std::uint32_t buttons{0};                                          ///< button bitmask
-  std::size_t line{0};                                               ///< line in the file (1-based)
+  std::uint32_t buttons{0};                                        ///< button bitmask
+  std::size_t line{0};                                             ///< line in the file (1-based)
 };
 
 /// Bounds of a replay file, each refused with the line and what is allowed (docs/master-hal.md).

@@ -20,12 +20,13 @@
 
 namespace teleop::hal::sim {
 
-/// Parameters of the emulated motor (units: encoder counts).
+/// The emulated motor of one drive: the servo model in joint units (control::ServoPlantParams, the
+/// one set teleopd's `can.emulation` and drivesim's motor options fill; its `counts_per_unit` is
+/// the drive's encoder resolution [counts/rad or counts/m], > 0) and where it stands at power-on.
+/// The drive runs the model in encoder counts, stepped once per SYNC.
 struct MotorParams {
-  int delay_cycles{1};                  ///< transport delay of the target [SYNC cycles]
-  double lag_time_constant_s{0.002};    ///< first-order lag [s]
-  double max_velocity_counts_s{5.0e7};  ///< velocity limit [counts/s]
-  std::int32_t initial_position{0};     ///< position at power-on [counts]
+  control::ServoPlantParams servo{};  ///< delay [SYNC cycles], lag [s], velocity limit, encoder
+  std::int32_t initial_position{0};   ///< position at power-on [counts]
 };
 
 /// Parameters of one emulated drive.
@@ -103,7 +104,6 @@ class EmulatedDrive {
   [[nodiscard]] std::int32_t position() const noexcept;
   [[nodiscard]] std::int32_t target() const noexcept { return target_; }
   [[nodiscard]] std::uint64_t syncs() const noexcept { return syncs_; }
-  [[nodiscard]] std::uint64_t tpdos_sent() const noexcept { return tpdos_sent_; }
   [[nodiscard]] ObjectDictionary& od() noexcept { return od_; }
   [[nodiscard]] const control::JointServoPlant& plant() const noexcept { return plant_; }
 
@@ -158,7 +158,6 @@ class EmulatedDrive {
   hal::TimeNs master_last_heartbeat_ns_{-1};
   bool master_lost_{false};
   std::uint64_t syncs_{0};
-  std::uint64_t tpdos_sent_{0};
   std::uint64_t cyclic_tpdo_count_{0};
   std::atomic<bool> mute_{false};
   std::atomic<std::uint32_t> injected_fault_{0};

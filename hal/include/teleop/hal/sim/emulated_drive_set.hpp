@@ -22,7 +22,8 @@ class EmulatedDriveSet {
 
   /// Adds the drives of one bus on `endpoint` (the emulator's endpoint of that bus).
   DriveSimulator& add_bus(hal::CanChannel& endpoint, const std::vector<DriveParams>& drives);
-  /// Adds every drive of `config` that sits on bus `bus_name`, on `endpoint`, with `motor`.
+  /// Adds every drive of `config` that sits on bus `bus_name`, on `endpoint`, with `motor` (the
+  /// servo model's counts_per_unit is each drive's own, from `config`).
   DriveSimulator& add_bus_from_config(hal::CanChannel& endpoint,
                                       const hal::canopen::DriveSystemConfig& config,
                                       const std::string& bus_name, const MotorParams& motor = {});
