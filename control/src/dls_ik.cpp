@@ -23,8 +23,8 @@ std::vector<FieldIssue> DampedLeastSquares::validate(double damping_max,
                                                      double manipulability_threshold) {
   std::vector<FieldIssue> out;
   if (!std::isfinite(damping_max) || damping_max < 0.0) {
-    out.push_back({"ik_damping_max", "'" + format_number(damping_max) +
-                                         "' is not allowed; allowed: finite and >= 0 [m]"});
+    out.push_back({"damping_max_m", "'" + format_number(damping_max) +
+                                        "' is not allowed; allowed: finite and >= 0 [m]"});
   }
   if (!std::isfinite(manipulability_threshold) || manipulability_threshold < 0.0) {
     out.push_back({"manipulability_threshold",

@@ -59,18 +59,18 @@ void throw_if_invalid(const std::string& what, const std::vector<FieldIssue>& is
   }
 }
 
-std::vector<FieldIssue> validate(const FilterConfig& config) {
+std::vector<FieldIssue> validate(const FilterConfig& config, double sample_rate_hz) {
   switch (config.type) {
     case FilterKind::kNone:
       break;
     case FilterKind::kMovingAverage:
       return moving_average_issues(config.order);
     case FilterKind::kButterworth:
-      return butterworth_issues(config.cutoff_hz, config.sample_rate_hz);
+      return butterworth_issues(config.cutoff_hz, sample_rate_hz);
     case FilterKind::kOneEuro:
       return one_euro_issues(config.min_cutoff_hz, config.beta, config.derivative_cutoff_hz);
     case FilterKind::kTremorCanceller:
-      return tremor_model_issues(tremor_model_config(config));
+      return tremor_model_issues(tremor_model_config(config, sample_rate_hz));
   }
   return {};
 }

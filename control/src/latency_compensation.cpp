@@ -28,7 +28,7 @@ std::vector<FieldIssue> validate(const LatencyCompensationConfig& c, double peri
   check(out, "latency_s", c.latency_s, 0.0, false, std::max(c.max_horizon_s, 0.0),
         "0..max_horizon_s [s]");
   check(out, "min_speed_m_s", c.min_speed_m_s, 0.0, false, 1.0, "0..1 [m/s]");
-  check(out, "ramp_s", c.ramp_s, 0.0, false, 5.0, "0..5 [s]");
+  check(out, "ramp_in_s", c.ramp_in_s, 0.0, false, 5.0, "0..5 [s]");
   check(out, "max_offset_m", c.max_offset_m, 0.0, true, 0.05, "> 0, <= 0.05 [m]");
   const double nyquist_quarter = period_s > 0.0 ? 0.25 / period_s : 0.0;
   check(out, "tracker_bandwidth_hz", c.tracker_bandwidth_hz, 0.0, true, nyquist_quarter,
@@ -63,8 +63,8 @@ Vector3 ReferencePredictor::offset(const Vector3& v, const Vector3& a, double dt
     return Vector3::Zero();
   }
   double ramp = 1.0;
-  if (config_.ramp_s > 0.0 && since_anchor_s_ < config_.ramp_s) {
-    const double u = since_anchor_s_ / config_.ramp_s;
+  if (config_.ramp_in_s > 0.0 && since_anchor_s_ < config_.ramp_in_s) {
+    const double u = since_anchor_s_ / config_.ramp_in_s;
     ramp = u * u * (3.0 - 2.0 * u);  // smoothstep: no step in the offset or its rate
   }
   const double s2 = v.squaredNorm();

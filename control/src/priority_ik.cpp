@@ -279,8 +279,8 @@ JointStepBounds step_bounds(const JointLimits& limits, const JointVector& q, dou
 std::vector<FieldIssue> validate(const PriorityIkConfig& c) {
   std::vector<FieldIssue> out;
   if (!std::isfinite(c.damping_max) || c.damping_max < 0.0) {
-    out.push_back({"ik_damping_max", "'" + format_number(c.damping_max) +
-                                         "' is not allowed; allowed: finite and >= 0"});
+    out.push_back({"damping_max_m", "'" + format_number(c.damping_max) +
+                                        "' is not allowed; allowed: finite and >= 0"});
   }
   if (!std::isfinite(c.singular_value_threshold) || c.singular_value_threshold < 0.0) {
     out.push_back({"singular_value_threshold",

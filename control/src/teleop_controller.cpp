@@ -1,20 +1,18 @@
-// TeleopController::step(), its stages in order (docs/architecture.md, "Control and guard"):
-//   1 master filter (teleop_controller_master.cpp) -> 2 anchor (clutch, increment control;
-//   teleop_controller_anchor.cpp) -> 3 translation reference (latency compensation, eq. 4-8;
-//   teleop_controller_translation.cpp) -> 4 fixtures (the reference through them, the PD law;
-//   teleop_controller_fixtures.cpp) -> 5 orientation (teleop_controller_orientation.cpp) ->
-//   6 IK with limits (workspace box, eq. 3, joint limits, tip speed; teleop_controller_ik.cpp) ->
-//   7 slave filter (teleop_controller_slave.cpp) -> 8 fixture guard
-//   (teleop_controller_fixtures.cpp)
-//   -> 9 outputs (teleop_controller_output.cpp).
+// TeleopController::step(), its stages in order (docs/architecture.md, "Control and guard"), each
+// in teleop_controller_<stage>.cpp with its pure parts in the private header of the same name:
+//   1 master filter (_master) -> 2 anchor (clutch, increment control; _anchor) -> 3 translation
+//   reference (latency compensation, eq. 4; _translation) -> 4 fixtures (the references through
+//   them, the PD law of eq. 8; _fixtures) -> 5 orientation (_orientation) -> 6 IK with limits
+//   (workspace box, eq. 3, joint limits, tip speed; _ik) -> 7 slave filter (_slave.hpp) ->
+//   8 fixture guard (_fixtures) -> 9 outputs (_output).
 // noexcept and allocation-free. Also reset(), set_scale() and the kinematics kept between steps.
 #include "teleop/control/teleop_controller.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 #include "teleop_controller_fixtures.hpp"
+#include "teleop_controller_same_bits.hpp"
 #include "teleop_controller_slave.hpp"
 #include "teleop_controller_translation.hpp"
 
@@ -39,7 +37,7 @@ bool TeleopController::set_scale(const Vector3& scale) noexcept {
   if (!scale.allFinite() || !(scale.array() > 0.0).all()) {
     return false;
   }
-  config_.scale = scale;
+  config_.mapping.k = scale;
   need_anchor_ = true;
   return true;
 }
@@ -76,7 +74,7 @@ const Isometry3& TeleopController::measured_pose(const JointVector& q,
                                                  Isometry3& storage) const noexcept {
   // The kept kinematics when they are at these very joints (the pose of forward() and of
   // forward_and_jacobian() is the same, bit for bit), else one forward kinematics.
-  if (std::memcmp(q.data(), kinematics_.q.data(), sizeof(double) * kSlaveJoints) == 0) {
+  if (detail::same_bits(q, kinematics_.q)) {
     storage = kinematics_.pose;
   } else {
     storage = chain_.forward(q);
@@ -107,7 +105,7 @@ StepOutput TeleopController::step(const StepInput& in) noexcept {
   // previous step's output); the PD law compares against it or against the measured pose. With
   // commanded feedback `feedback` is the kept pose itself: read only before stage 8 changes it.
   const Kinematics& start = kinematics_at(q_int_);
-  const bool commanded_feedback = config_.feedback == FeedbackSource::kCommanded;
+  const bool commanded_feedback = config_.slave.feedback == FeedbackSource::kCommanded;
   Isometry3 measured_storage;
   const Isometry3& feedback =
       commanded_feedback ? start.pose : measured_pose(in.measured_joints, measured_storage);

@@ -37,8 +37,8 @@ void TeleopController::take_anchor(const Vector3& master_position, const Matrix3
   anchor_.master_rotation = master_rotation;
   anchor_.slave_position = slave_pose.translation();
   anchor_.slave_rotation = slave_pose.linear();
-  anchor_.rotation_tail =
-      master_rotation.transpose() * config_.registration.transpose() * anchor_.slave_rotation;
+  anchor_.rotation_tail = master_rotation.transpose() * config_.mapping.registration.transpose() *
+                          anchor_.slave_rotation;
   prev_master_filtered_ = master_position;
   prev_master_predicted_ = master_position;
   prev_desired_rotation_ = anchor_.slave_rotation;

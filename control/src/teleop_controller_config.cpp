@@ -1,12 +1,13 @@
 // TeleopController construction: the rules of the configuration against the chain (validate(),
-// also used by the configuration loader) and the constructor that throws with them.
+// also used by the configuration loader) and the constructor that throws with them. Issues name
+// the fields by their path in TeleopControllerConfig, which is the key of teleopd.yaml.
 #include <cmath>
 #include <numbers>
 #include <string>
 
-#include "teleop/core/number_text.hpp"
 #include "teleop/control/parameter_error.hpp"
 #include "teleop/control/teleop_controller.hpp"
+#include "teleop/core/number_text.hpp"
 
 namespace teleop::control {
 
@@ -21,7 +22,7 @@ JointLimits merge_limits(const SerialChain& chain, const TeleopControllerConfig&
   l.position_min = c.position_min.value_or(chain.position_min());
   l.position_max = c.position_max.value_or(chain.position_max());
   l.velocity_max = c.velocity_limits.value_or(chain.velocity_max());
-  l.max_increment = c.max_increment;
+  l.max_increment = c.slave.ik.max_increment;
   return l;
 }
 
@@ -57,36 +58,57 @@ void limit_issues(const ChainDescription& chain, const TeleopControllerConfig& c
       out.push_back(
           {joint_field("position_min", i), "must be < " + joint_field("position_max", i)});
     }
-    if (!std::isfinite(c.max_increment[i]) || !(c.max_increment[i] > 0.0)) {
-      out.push_back({joint_field("max_increment", i), "'" + format_number(c.max_increment[i]) +
-                                                          "' is not allowed; allowed: finite and "
-                                                          "> 0 [rad|m per cycle]"});
+    const double increment = c.slave.ik.max_increment[i];
+    if (!std::isfinite(increment) || !(increment > 0.0)) {
+      out.push_back({joint_field("slave.ik.max_increment", i),
+                     "'" + format_number(increment) +
+                         "' is not allowed; allowed: finite and > 0 [rad|m per cycle]"});
     }
   }
 }
 
-void gain_issues(const TeleopControllerConfig& c, std::vector<FieldIssue>& out) {
-  const double t = c.nominal_period_s;
+void gain_issues(const TeleopControllerConfig& config, std::vector<FieldIssue>& out) {
+  const double t = config.nominal_period_s();
+  const ControllerMapping& c = config.mapping;
   if (!std::isfinite(c.kp) || c.kp < 0.0) {
-    out.push_back({"kp", "'" + format_number(c.kp) + "' is not allowed; allowed: finite and >= 0"});
+    out.push_back(
+        {"mapping.kp", "'" + format_number(c.kp) + "' is not allowed; allowed: finite and >= 0"});
   }
   if (!std::isfinite(c.kd) || !(c.kd > 0.0)) {
-    out.push_back(
-        {"kd", "'" + format_number(c.kd) + "' is not allowed; allowed: finite and > 0 [s]"});
+    out.push_back({"mapping.kd",
+                   "'" + format_number(c.kd) + "' is not allowed; allowed: finite and > 0 [s]"});
   } else if (std::isfinite(c.kp) && c.kp >= 0.0 && !(c.kp / c.kd * t < 2.0)) {
     // Discrete error dynamics e[k+1] = (1 - Kp/Kd T) e[k]: stable iff 0 <= Kp/Kd T < 2.
-    out.push_back({"kp", "kp/kd * nominal_period_s = " + format_number(c.kp / c.kd * t) +
-                             " must be < 2 (discrete error pole 1 - Kp/Kd*T outside the unit "
-                             "circle); allowed: kp < 2 * kd / nominal_period_s = " +
-                             format_number(2.0 * c.kd / t) + " (kd = " + format_number(c.kd) +
-                             " s, nominal_period_s = " + format_number(t) + " s)"});
+    out.push_back(
+        {"mapping.kp", "kp/kd * nominal_period_s = " + format_number(c.kp / c.kd * t) +
+                           " must be < 2 (discrete error pole 1 - Kp/Kd*T outside the unit "
+                           "circle); allowed: kp < 2 * kd / nominal_period_s = " +
+                           format_number(2.0 * c.kd / t) + " (kd = " + format_number(c.kd) +
+                           " s, nominal_period_s = " + format_number(t) + " s)"});
   }
-  if (!std::isfinite(c.orientation_gain) || c.orientation_gain < 0.0 ||
-      !(c.orientation_gain * t < 2.0)) {
-    out.push_back({"orientation_gain", "'" + format_number(c.orientation_gain) +
-                                           "' is not allowed; allowed: >= 0 and < 2 / "
-                                           "nominal_period_s = " +
-                                           format_number(2.0 / t) + " [1/s]"});
+  const double gain = c.orientation_gain_per_s;
+  if (!std::isfinite(gain) || gain < 0.0 || !(gain * t < 2.0)) {
+    out.push_back({"mapping.orientation_gain_per_s",
+                   "'" + format_number(gain) + "' is not allowed; allowed: >= 0 and < 2 / " +
+                       "nominal_period_s = " + format_number(2.0 / t) + " [1/s]"});
+  }
+}
+
+/// The IK's rules: its two solvers' (fields named as the `slave.ik` keys) and the weighting's.
+void ik_issues(const ControllerIk& ik, std::vector<FieldIssue>& out) {
+  append_prefixed(out, "slave.ik.",
+                  DampedLeastSquares::validate(ik.damping_max_m, ik.manipulability_threshold));
+  for (const FieldIssue& issue :
+       validate(PriorityIkConfig{ik.damping_max_m, ik.singular_value_threshold})) {
+    if (issue.field != "damping_max_m") {  // reported once, by DampedLeastSquares above
+      out.push_back({"slave.ik." + issue.field, issue.message});
+    }
+  }
+  if (!std::isfinite(ik.orientation_weight) || !(ik.orientation_weight > 0.0) ||
+      ik.orientation_weight > 100.0) {
+    out.push_back(
+        {"slave.ik.orientation_weight", "'" + format_number(ik.orientation_weight) +
+                                            "' is not allowed; allowed: > 0, <= 100 [m/rad]"});
   }
 }
 
@@ -94,61 +116,50 @@ void gain_issues(const TeleopControllerConfig& c, std::vector<FieldIssue>& out) 
 
 std::vector<FieldIssue> validate(const ChainDescription& chain, const TeleopControllerConfig& c) {
   std::vector<FieldIssue> out;
-  if (!(c.nominal_period_s > 0.0) || !std::isfinite(c.nominal_period_s)) {
-    out.push_back({"nominal_period_s", "'" + format_number(c.nominal_period_s) +
-                                           "' is not allowed; allowed: finite and > 0 [s]"});
+  const double rate_hz = c.loop.rate_hz;
+  if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) {
+    out.push_back({"loop.rate_hz", "'" + format_number(rate_hz) +
+                                       "' is not allowed; allowed: finite and > 0 [Hz]"});
     return out;  // every gain rule below is relative to the period
   }
-  if (!(c.max_dt_s >= c.nominal_period_s) || !std::isfinite(c.max_dt_s)) {
+  const double period_s = c.nominal_period_s();
+  if (!(c.max_dt_s >= period_s) || !std::isfinite(c.max_dt_s)) {
     out.push_back({"max_dt_s", "'" + format_number(c.max_dt_s) +
                                    "' is not allowed; allowed: finite and >= nominal_period_s (" +
-                                   format_number(c.nominal_period_s) + " s)"});
+                                   format_number(period_s) + " s)"});
   }
+  const ControllerWorkspace& box = c.slave.workspace;
   for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(c.scale[i]) || !(c.scale[i] > 0.0)) {
-      out.push_back(
-          {"scale[" + std::to_string(i) + "]",
-           "'" + format_number(c.scale[i]) + "' is not allowed; allowed: finite and > 0"});
+    const std::string axis = "[" + std::to_string(i) + "]";
+    if (!std::isfinite(c.mapping.k[i]) || !(c.mapping.k[i] > 0.0)) {
+      out.push_back({"mapping.k" + axis, "'" + format_number(c.mapping.k[i]) +
+                                             "' is not allowed; allowed: finite and > 0"});
     }
-    if (!std::isfinite(c.workspace_min[i]) || !std::isfinite(c.workspace_max[i]) ||
-        !(c.workspace_min[i] < c.workspace_max[i])) {
-      out.push_back({"workspace_min[" + std::to_string(i) + "]",
-                     "must be < workspace_max[" + std::to_string(i) + "], both finite [m] (got " +
-                         format_number(c.workspace_min[i]) +
-                         " >= " + format_number(c.workspace_max[i]) + ")"});
+    if (!std::isfinite(box.min_m[i]) || !std::isfinite(box.max_m[i]) ||
+        !(box.min_m[i] < box.max_m[i])) {
+      out.push_back({"slave.workspace.min_m" + axis,
+                     "must be < max_m" + axis + ", both finite [m] (got " +
+                         format_number(box.min_m[i]) + " >= " + format_number(box.max_m[i]) + ")"});
     }
   }
-  const Matrix3& r = c.registration;
+  const Matrix3& r = c.mapping.registration;
   if (!r.allFinite() || !(r.transpose() * r).isApprox(Matrix3::Identity(), 1e-6) ||
       r.determinant() < 0.0) {
-    out.push_back({"registration", "must be a proper rotation matrix (orthonormal, det = +1)"});
+    out.push_back(
+        {"mapping.registration", "must be a proper rotation matrix (orthonormal, det = +1)"});
   }
   gain_issues(c, out);
-  append_prefixed(out, "master_filter.", validate(c.master_filter));
-  append_prefixed(out, "slave_filter.", validate(c.slave_filter));
-  append_prefixed(out, "",
-                  DampedLeastSquares::validate(c.ik_damping_max, c.manipulability_threshold));
-  PriorityIkConfig pik;
-  pik.damping_max = c.ik_damping_max;
-  pik.singular_value_threshold = c.singular_value_threshold;
-  for (const FieldIssue& issue : validate(pik)) {
-    if (issue.field != "ik_damping_max") {  // reported once, by DampedLeastSquares above
-      out.push_back(issue);
-    }
-  }
-  if (!std::isfinite(c.orientation_weight) || !(c.orientation_weight > 0.0) ||
-      c.orientation_weight > 100.0) {
-    out.push_back({"orientation_weight", "'" + format_number(c.orientation_weight) +
-                                             "' is not allowed; allowed: > 0, <= 100 [m/rad]"});
-  }
-  append_prefixed(out, "", TipSpeedLimiter::validate(c.max_tip_speed_m_s));
-  append_prefixed(out, "latency_compensation.",
-                  validate(c.latency_compensation, c.nominal_period_s));
+  append_prefixed(out, "filters.master.", validate(c.filters.master, rate_hz));
+  append_prefixed(out, "filters.slave.", validate(c.filters.slave, rate_hz));
+  ik_issues(c.slave.ik, out);
+  append_prefixed(out, "safety.", TipSpeedLimiter::validate(c.safety.max_tip_speed_m_s));
+  append_prefixed(out, "mapping.latency_compensation.",
+                  validate(c.mapping.latency_compensation, period_s));
   if (chain.joints.size() == static_cast<std::size_t>(kSlaveJoints)) {
     limit_issues(chain, c, out);
   }
-  if (c.workspace_min.allFinite() && c.workspace_max.allFinite()) {
-    append_prefixed(out, "fixtures.", validate(c.fixtures, c.workspace_min, c.workspace_max));
+  if (box.min_m.allFinite() && box.max_m.allFinite()) {
+    append_prefixed(out, "fixtures.", validate(c.fixtures, box.min_m, box.max_m));
   }
   return out;
 }
@@ -174,16 +185,17 @@ TeleopController::TeleopController(const ChainDescription& chain,
     : chain_(chain),
       config_(validated(chain, config)),
       limits_(merge_limits(chain_, config_)),
-      ik_(config_.ik_damping_max, config_.manipulability_threshold),
-      priority_ik_(PriorityIkConfig{config_.ik_damping_max, config_.singular_value_threshold}),
-      tip_limiter_(config_.max_tip_speed_m_s),
-      master_filter_(config_.master_filter),
-      slave_filter_(config_.slave_filter),
-      tracker_(
-          std::exp(-2.0 * std::numbers::pi * config_.latency_compensation.tracker_bandwidth_hz *
-                   config_.nominal_period_s)),
-      predictor_(config_.latency_compensation, config_.nominal_period_s),
-      fixtures_(config_.workspace_min, config_.workspace_max) {
+      ik_(config_.slave.ik.damping_max_m, config_.slave.ik.manipulability_threshold),
+      priority_ik_(PriorityIkConfig{config_.slave.ik.damping_max_m,
+                                    config_.slave.ik.singular_value_threshold}),
+      tip_limiter_(config_.safety.max_tip_speed_m_s),
+      master_filter_(config_.filters.master, config_.loop.rate_hz),
+      slave_filter_(config_.filters.slave, config_.loop.rate_hz),
+      tracker_(std::exp(-2.0 * std::numbers::pi *
+                        config_.mapping.latency_compensation.tracker_bandwidth_hz *
+                        config_.nominal_period_s())),
+      predictor_(config_.mapping.latency_compensation, config_.nominal_period_s()),
+      fixtures_(config_.slave.workspace.min_m, config_.slave.workspace.max_m) {
   (void)fixtures_.configure(config_.fixtures);  // validated above
   JointVector mid = 0.5 * (limits_.position_min + limits_.position_max);
   reset(mid);

@@ -21,8 +21,8 @@ detail::ShapedReference TeleopController::shape_reference(const detail::MasterDi
                                                           const Vector3& feedback_tip,
                                                           bool anchored, double dt) noexcept {
   const Vector3& xs0 = anchor_.slave_position;
-  const Vector3& k = config_.scale;
-  const bool commanded_feedback = config_.feedback == FeedbackSource::kCommanded;
+  const Vector3& k = config_.mapping.k;
+  const bool commanded_feedback = config_.slave.feedback == FeedbackSource::kCommanded;
   detail::ReferencePoints r;
   r.prev = detail::slave_point(xs0, d.predicted_prev, k);
   r.pd_is_prev = commanded_feedback;  // the PD error compares with the predicted reference
@@ -30,7 +30,8 @@ detail::ShapedReference TeleopController::shape_reference(const detail::MasterDi
     r.pd = detail::slave_point(xs0, d.filtered_prev, k);
   }
   r.now = detail::slave_point(r.prev, d.step, k);
-  return detail::shape_references(fixtures_, config_.workspace_min, config_.workspace_max, r,
+  return detail::shape_references(fixtures_, config_.slave.workspace.min_m,
+                                  config_.slave.workspace.max_m, r,
                                   anchored ? &feedback_tip : nullptr,
                                   fixtures_.config().axis.capture_speed_m_s * dt, capture_offset_);
 }
@@ -66,8 +67,8 @@ Matrix3 TeleopController::align_tool(const Matrix3& r_des, bool anchored, double
 }
 
 bool TeleopController::guard_fixtures(JointVector& q_new) noexcept {
-  const Vector3& lo = config_.workspace_min;
-  const Vector3& hi = config_.workspace_max;
+  const Vector3& lo = config_.slave.workspace.min_m;
+  const Vector3& hi = config_.slave.workspace.max_m;
   if (detail::admissible_fast(fixtures_, lo, hi, tip_out_,
                               kinematics_at(q_new).pose.translation())) {
     return false;

@@ -95,7 +95,8 @@ struct ShapedReference {
 namespace teleop::control {
 
 inline Vector3 TeleopController::shaped(const Vector3& x) const noexcept {
-  return detail::shape_fast(fixtures_, config_.workspace_min, config_.workspace_max, x) +
+  return detail::shape_fast(fixtures_, config_.slave.workspace.min_m, config_.slave.workspace.max_m,
+                            x) +
          capture_offset_;
 }
 

@@ -13,9 +13,9 @@ bool TeleopController::integrate(const Kinematics& start, const Vector3& dp, con
   // Workspace box on the commanded tip.
   const Vector3 tip = start.pose.translation();
   Vector3 dp_box = dp;
-  out.flags.workspace_limited =
-      detail::clip_to_box(tip, config_.workspace_min, config_.workspace_max, dp_box) ||
-      (s.limited && fixtures_.at_workspace_boundary(s.now_raw));
+  out.flags.workspace_limited = detail::clip_to_box(tip, config_.slave.workspace.min_m,
+                                                    config_.slave.workspace.max_m, dp_box) ||
+                                (s.limited && fixtures_.at_workspace_boundary(s.now_raw));
   Vector6 dx;
   dx << dp_box, dphi;
   if (out.flags.anchored) {
@@ -25,10 +25,10 @@ bool TeleopController::integrate(const Kinematics& start, const Vector3& dp, con
   const detail::IkSolvers solvers{priority_ik_,
                                   ik_,
                                   limits_,
-                                  config_.ik_priority,
-                                  config_.manipulability_threshold,
-                                  config_.ik_damping_max,
-                                  config_.orientation_weight};
+                                  config_.slave.ik.priority,
+                                  config_.slave.ik.manipulability_threshold,
+                                  config_.slave.ik.damping_max_m,
+                                  config_.slave.ik.orientation_weight};
   const detail::IkStage ik = detail::solve_increment(solvers, start.jacobian, dx, q_int_, dt);
   JointVector dq = ik.dq;
   out.manipulability = ik.manipulability;

@@ -9,9 +9,9 @@ namespace teleop::control {
 Vector3 TeleopController::orientation_increment(const Matrix3& rm, const Isometry3& feedback,
                                                 bool anchored, double dt, Matrix3& r_des) noexcept {
   r_des = anchor_.slave_rotation;
-  if (!config_.lock_orientation) {
-    r_des =
-        detail::desired_rotation(config_.registration, rm, anchor_.rotation_tail, rotation_memo_);
+  if (!config_.mapping.lock_orientation) {
+    r_des = detail::desired_rotation(config_.mapping.registration, rm, anchor_.rotation_tail,
+                                     rotation_memo_);
   }
   // The error at the start of the period. With commanded feedback it is the previous output's
   // error_slave rotation (the same rotations, bit for bit): taken from there when the feedback
@@ -26,9 +26,9 @@ Vector3 TeleopController::orientation_increment(const Matrix3& rm, const Isometr
   } else {
     align_rotation_.setIdentity();
   }
-  const Vector3 dphi = detail::rotation_increment(
+  Vector3 dphi = detail::rotation_increment(
       r_des, prev_desired_rotation_, error_prev,
-      detail::orientation_pole_step(config_.orientation_gain, dt), rotation_memo_);
+      detail::orientation_pole_step(config_.mapping.orientation_gain_per_s, dt), rotation_memo_);
   prev_desired_rotation_ = r_des;
   orientation_error_evaluation_ = 0;  // the output stage takes it against the new R_des
   return dphi;

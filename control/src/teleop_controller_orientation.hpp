@@ -4,11 +4,11 @@
 // log(R_des,k R_des,k-1^T) plus a PD correction of the error log(R_des,k-1 Rs^T) with its own pole.
 // Pure functions; noexcept, allocation-free. docs/control.md has the equations.
 #include <algorithm>
-#include <cstring>
 
 #include "so3.hpp"
 #include "teleop/control/teleop_controller.hpp"
 #include "teleop/core/types.hpp"
+#include "teleop_controller_same_bits.hpp"
 
 namespace teleop::control::detail {
 
@@ -23,11 +23,6 @@ namespace teleop::control::detail {
 [[nodiscard]] inline Vector3 rotation_error(const Matrix3& desired,
                                             const Isometry3& actual) noexcept {
   return log_so3(desired * actual.linear().transpose());
-}
-
-/// The 3x3 matrices `a` and `b` hold the same bits.
-[[nodiscard]] inline bool same_bits(const Matrix3& a, const Matrix3& b) noexcept {
-  return std::memcmp(a.data(), b.data(), sizeof(double) * 9) == 0;
 }
 
 /// desired_rotation(registration, master, tail), kept in `memo` for the next call with the same

@@ -58,7 +58,7 @@ void TeleopController::report(const StepInput& in, const detail::MasterDisplacem
   tip_out_ = x_out.translation();
   out.commanded_pose = to_pose(x_out);
   const Vector3& xs0 = anchor_.slave_position;
-  const Vector3& k = config_.scale;
+  const Vector3& k = config_.mapping.k;
   out.reference_position = shaped(detail::slave_point(xs0, d.filtered, k));
   out.predicted_reference_position = detail::slave_point(xs0, d.predicted, k);
   out.shaped_reference_position = detail::same_bits(d.predicted, d.filtered)
@@ -79,10 +79,12 @@ void TeleopController::report(const StepInput& in, const detail::MasterDisplacem
   out.prediction_horizon_s = out.flags.anchored ? 0.0 : predictor_.horizon_s();
   // The hand's reference from the raw master sample: the filtered one's when they are the same
   // (no master filter) or translation is locked.
-  if (config_.lock_translation || detail::same_bits(in.master_position, out.master_filtered)) {
+  if (config_.mapping.lock_translation ||
+      detail::same_bits(in.master_position, out.master_filtered)) {
     out.hand_reference_position = out.reference_position;
   } else {
-    const Vector3 dm_raw = config_.registration * (in.master_position - anchor_.master_position);
+    const Vector3 dm_raw =
+        config_.mapping.registration * (in.master_position - anchor_.master_position);
     out.hand_reference_position = shaped(detail::slave_point(xs0, dm_raw, k));
   }
 }

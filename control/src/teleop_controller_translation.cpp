@@ -29,8 +29,8 @@ detail::MasterDisplacement TeleopController::translation_reference(const StepInp
   s.velocity = jacobian_velocity ? &in.master_velocity : nullptr;
   s.dt_s = dt;
   s.anchored = anchored;
-  s.lock_translation = config_.lock_translation;
-  const detail::MasterDisplacement d = detail::master_displacement(config_.registration, s);
+  s.lock_translation = config_.mapping.lock_translation;
+  detail::MasterDisplacement d = detail::master_displacement(config_.mapping.registration, s);
   prev_master_filtered_ = s.filtered;
   prev_master_predicted_ = s.predicted;
   return d;

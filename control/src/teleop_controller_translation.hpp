@@ -4,17 +4,11 @@
 // discretised PD law of eq. (8) on the references once they are through the fixtures (stage 4).
 // Pure functions; noexcept, allocation-free. docs/control.md has the equations.
 #include <algorithm>
-#include <cstring>
 
 #include "teleop/core/types.hpp"
+#include "teleop_controller_same_bits.hpp"
 
 namespace teleop::control::detail {
-
-/// `a` and `b` hold the same bits (so whatever is computed from either is the same, signed zeros
-/// included).
-[[nodiscard]] inline bool same_bits(const Vector3& a, const Vector3& b) noexcept {
-  return std::memcmp(a.data(), b.data(), sizeof(double) * 3) == 0;
-}
 
 /// The master samples one step's translation reference is made of [m, master frame].
 struct MasterSamples {

@@ -88,8 +88,8 @@ BENCHMARK(bm_teleop_step);
 
 void bm_teleop_step_ma15(benchmark::State& state) {
   TeleopControllerConfig c;
-  c.master_filter.type = FilterKind::kMovingAverage;
-  c.feedback = FeedbackSource::kMeasured;
+  c.filters.master.type = FilterKind::kMovingAverage;
+  c.slave.feedback = FeedbackSource::kMeasured;
   TeleopController controller(robots::puma560_like(), c);
   controller.reset(nominal());
   StepInput in;

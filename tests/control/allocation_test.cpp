@@ -17,9 +17,9 @@ TEST(Allocation, StepNeverAllocates) {
   for (const FilterKind kind : kinds) {
     for (const FeedbackSource feedback : {FeedbackSource::kCommanded, FeedbackSource::kMeasured}) {
       TeleopControllerConfig c;
-      c.master_filter.type = kind;
-      c.slave_filter.type = kind;
-      c.feedback = feedback;
+      c.filters.master.type = kind;
+      c.filters.slave.type = kind;
+      c.slave.feedback = feedback;
       c.master_velocity_source = MasterVelocitySource::kMasterJacobian;
       TeleopController controller(robots::puma560_like(), c);  // may allocate
       JointVector q = test::puma_nominal();

@@ -93,8 +93,8 @@ inline RunResult run_closed_loop(const TeleopControllerConfig& config, const Mas
   controller.reset(q0);
   const Vector3 master_start(0.05, -0.02, 0.10);
   const Isometry3 x0 = chain.forward(q0);
-  const Matrix3& reg = config.registration;
-  const Vector3 k = config.scale;
+  const Matrix3& reg = config.mapping.registration;
+  const Vector3 k = config.mapping.k;
   auto master_ref = [&](double t) -> Vector3 {
     if (reference_ma_order <= 0) {
       return traj.position(t);

@@ -12,9 +12,9 @@ namespace {
 
 TeleopControllerConfig paper_config(double k, bool with_pd) {
   TeleopControllerConfig c;
-  c.kp = with_pd ? 0.3 : 0.0;
-  c.kd = 0.001;
-  c.scale = Vector3::Constant(k);
+  c.mapping.kp = with_pd ? 0.3 : 0.0;
+  c.mapping.kd = 0.001;
+  c.mapping.k = Vector3::Constant(k);
   return c;
 }
 
@@ -58,7 +58,7 @@ TEST(ClosedLoop, MeasuredFeedbackIsStableThroughTheServoDelay) {
   for (const auto& traj : paper_trajectories()) {
     for (const double k : {0.5, 1.0, 5.0}) {
       TeleopControllerConfig c = paper_config(k, true);
-      c.feedback = FeedbackSource::kMeasured;
+      c.slave.feedback = FeedbackSource::kMeasured;
       const test::RunResult r = test::run_closed_loop(c, traj);
       std::printf("| %s | %.1f | %.4f | %.4f | %.4f |\n", traj.name.c_str(), k,
                   r.max_command_error_m * 1e3, r.max_measured_error_m * 1e3,
@@ -81,8 +81,8 @@ TEST(ClosedLoop, WithThePapersMovingAverageOnTheMaster) {
   for (const auto& traj : paper_trajectories()) {
     for (const double k : {0.5, 1.0, 5.0}) {
       TeleopControllerConfig c = paper_config(k, true);
-      c.master_filter.type = FilterKind::kMovingAverage;
-      c.master_filter.order = 15;
+      c.filters.master.type = FilterKind::kMovingAverage;
+      c.filters.master.order = 15;
       const test::RunResult filtered =
           test::run_closed_loop(c, traj, test::puma_nominal(), 0.001, 15);
       const test::RunResult raw = test::run_closed_loop(c, traj);

@@ -23,7 +23,7 @@ double smooth(double s) {
 
 void strokes(FeedbackSource feedback) {
   TeleopControllerConfig config;
-  config.feedback = feedback;
+  config.slave.feedback = feedback;
   Rig rig(config);
   const Vector3 start(0.0, 0.0, 0.1);
   const double stroke = 0.020;  // master workspace used: 20 mm along x

@@ -41,18 +41,18 @@ void expect_rejects(const TeleopControllerConfig& c, const std::string& field) {
 
 TEST(ControllerConfig, RejectsBadFieldsNamingThem) {
   TeleopControllerConfig c;
-  c.scale = Vector3(1.0, 0.0, 1.0);
-  expect_rejects(c, "scale[1]");
+  c.mapping.k = Vector3(1.0, 0.0, 1.0);
+  expect_rejects(c, "mapping.k[1]");
   c = {};
-  c.kd = 0.0;
-  expect_rejects(c, "kd");
+  c.mapping.kd = 0.0;
+  expect_rejects(c, "mapping.kd");
   c = {};
-  c.kp = 3.0;  // Kp/Kd T = 3 -> unstable discrete pole
+  c.mapping.kp = 3.0;  // Kp/Kd T = 3 -> unstable discrete pole
   expect_rejects(c, "kp/kd");
   c = {};
-  c.registration = Matrix3::Identity();
-  c.registration(0, 0) = -1.0;  // reflection
-  expect_rejects(c, "registration");
+  c.mapping.registration = Matrix3::Identity();
+  c.mapping.registration(0, 0) = -1.0;  // reflection
+  expect_rejects(c, "mapping.registration");
   c = {};
   c.velocity_limits = JointVector::Constant(100.0);
   expect_rejects(c, "velocity_limits[0]");
@@ -62,25 +62,25 @@ TEST(ControllerConfig, RejectsBadFieldsNamingThem) {
   c.position_min = lo;
   expect_rejects(c, "position_min");
   c = {};
-  c.max_increment[5] = 0.0;
-  expect_rejects(c, "max_increment[5]");
+  c.slave.ik.max_increment[5] = 0.0;
+  expect_rejects(c, "slave.ik.max_increment[5]");
   c = {};
-  c.workspace_min.z() = 3.0;
-  expect_rejects(c, "workspace_min[2]");
+  c.slave.workspace.min_m.z() = 3.0;
+  expect_rejects(c, "slave.workspace.min_m[2]");
   c = {};
-  c.master_filter.type = FilterKind::kMovingAverage;
-  c.master_filter.order = 0;
-  expect_rejects(c, "master_filter.moving_average");
+  c.filters.master.type = FilterKind::kMovingAverage;
+  c.filters.master.order = 0;
+  expect_rejects(c, "filters.master.order: moving_average");
   c = {};
-  c.slave_filter.type = FilterKind::kButterworth;
-  c.slave_filter.cutoff_hz = 900.0;
-  expect_rejects(c, "slave_filter.butterworth");
+  c.filters.slave.type = FilterKind::kButterworth;
+  c.filters.slave.cutoff_hz = 900.0;
+  expect_rejects(c, "filters.slave.cutoff_hz: butterworth");
   c = {};
-  c.ik_damping_max = -1.0;
-  expect_rejects(c, "ik_damping_max");
+  c.slave.ik.damping_max_m = -1.0;
+  expect_rejects(c, "slave.ik.damping_max_m");
   c = {};
-  c.orientation_gain = 5000.0;
-  expect_rejects(c, "orientation_gain");
+  c.mapping.orientation_gain_per_s = 5000.0;
+  expect_rejects(c, "mapping.orientation_gain_per_s");
 }
 
 TEST(Controller, ResetSetsCommandToMeasuredAndDisengages) {
@@ -159,10 +159,10 @@ TEST(Controller, NonFiniteInputsAreHeldAndNeverReachTheOutput) {
 /// the user, +z up: master y -> slave z, master z -> slave -x, master x -> slave -y; k = 2.
 TeleopControllerConfig omni_registration_k2() {
   TeleopControllerConfig c;
-  c.registration << 0, 0, -1,  //
-      -1, 0, 0,                //
+  c.mapping.registration << 0, 0, -1,  //
+      -1, 0, 0,                        //
       0, 1, 0;
-  c.scale = Vector3(2.0, 2.0, 2.0);
+  c.mapping.k = Vector3(2.0, 2.0, 2.0);
   return c;
 }
 
@@ -188,8 +188,8 @@ TEST(Controller, RegistrationRotatesMasterMotionIntoTheSlaveBase) {
 // (k = 2, master y -> slave z), the hand's all of it at once.
 TEST(Controller, ReferencesFromTheFilteredAndTheRawMaster) {
   TeleopControllerConfig c = omni_registration_k2();
-  c.master_filter.type = FilterKind::kMovingAverage;
-  c.master_filter.order = 4;
+  c.filters.master.type = FilterKind::kMovingAverage;
+  c.filters.master.order = 4;
   TeleopController controller(robots::puma560_like(), c);
   const SerialChain chain(robots::puma560_like());
   const JointVector q = test::puma_nominal();
@@ -215,8 +215,8 @@ TEST(Controller, OrientationFollowsMasterRotationAndLocksHold) {
   for (const bool lock_t : {false, true}) {
     for (const bool lock_o : {false, true}) {
       TeleopControllerConfig c;
-      c.lock_translation = lock_t;
-      c.lock_orientation = lock_o;
+      c.mapping.lock_translation = lock_t;
+      c.mapping.lock_orientation = lock_o;
       TeleopController controller(robots::puma560_like(), c);
       const SerialChain chain(robots::puma560_like());
       const JointVector q = test::puma_nominal();
@@ -299,12 +299,12 @@ TEST(Controller, PositionLimitsAreNeverExceeded) {
 
 TEST(Controller, IncrementLimitAndWorkspaceBox) {
   TeleopControllerConfig c;
-  c.max_increment = JointVector::Constant(0.0002);
+  c.slave.ik.max_increment = JointVector::Constant(0.0002);
   const SerialChain chain(robots::puma560_like());
   const JointVector q = test::puma_nominal();
   const Vector3 p0 = chain.forward(q).translation();
-  c.workspace_min = p0 - Vector3(0.1, 0.1, 0.1);
-  c.workspace_max = p0 + Vector3(0.02, 0.1, 0.1);  // only 20 mm of room in +x
+  c.slave.workspace.min_m = p0 - Vector3(0.1, 0.1, 0.1);
+  c.slave.workspace.max_m = p0 + Vector3(0.02, 0.1, 0.1);  // only 20 mm of room in +x
   TeleopController controller(robots::puma560_like(), c);
   controller.reset(q);
   bool inc = false;
@@ -312,13 +312,14 @@ TEST(Controller, IncrementLimitAndWorkspaceBox) {
   for (int s = 0; s <= 3000; ++s) {
     const StepOutput out = controller.step(engaged_at(Vector3(0.2 * s / 1000.0, 0.0, 0.0), q));
     ASSERT_LE(out.increment.cwiseAbs().maxCoeff(), 0.0002 * (1 + 1e-12));
-    ASSERT_LE(out.commanded_pose.position.x(), c.workspace_max.x() + 1e-6);
+    ASSERT_LE(out.commanded_pose.position.x(), c.slave.workspace.max_m.x() + 1e-6);
     inc = inc || out.flags.increment_limited;
     box = box || out.flags.workspace_limited;
   }
   EXPECT_TRUE(inc);
   EXPECT_TRUE(box);
-  EXPECT_NEAR(chain.forward(controller.command()).translation().x(), c.workspace_max.x(), 1e-5);
+  EXPECT_NEAR(chain.forward(controller.command()).translation().x(), c.slave.workspace.max_m.x(),
+              1e-5);
 }
 
 TEST(Controller, MasterJacobianVelocitySourceTracks) {
@@ -345,8 +346,8 @@ TEST(Controller, MasterJacobianVelocitySourceTracks) {
 
 TEST(Controller, SlaveFilterSmoothsAndStaysWithinLimits) {
   TeleopControllerConfig c;
-  c.slave_filter.type = FilterKind::kMovingAverage;
-  c.slave_filter.order = 15;
+  c.filters.slave.type = FilterKind::kMovingAverage;
+  c.filters.slave.order = 15;
   TeleopController controller(robots::puma560_like(), c);
   const JointVector q = test::puma_nominal();
   controller.reset(q);

@@ -34,7 +34,7 @@ Figures measure(const FilterConfig& config) {
     test::TremorSpec spec;
     spec.seed = seed;
     const test::HandRecording rec = test::make_hand_recording(10.0, spec);
-    VectorFilter<3> filter(config);
+    VectorFilter<3> filter(config, 1000.0);
     std::vector<Eigen::Vector3d> out;
     out.reserve(rec.measured.size());
     filter.reset(rec.measured.front());

@@ -222,18 +222,18 @@ TEST(VectorFilter, SelectsTheConfiguredKindAndValidates) {
   FilterConfig c;
   c.type = FilterKind::kMovingAverage;
   c.order = 3;
-  VectorFilter<2> f(c);
+  VectorFilter<2> f(c, 1000.0);
   f.reset(Eigen::Vector2d::Zero());
   EXPECT_NEAR(f.filter(Eigen::Vector2d(3.0, 0.0), kDt)[0], 1.0, 1e-15);
   c.type = FilterKind::kNone;
-  VectorFilter<2> none(c);
+  VectorFilter<2> none(c, 1000.0);
   EXPECT_EQ(none.filter(Eigen::Vector2d(3.0, 1.0), kDt), Eigen::Vector2d(3.0, 1.0));
   c.type = FilterKind::kButterworth;
   c.cutoff_hz = -1.0;
-  EXPECT_THROW(VectorFilter<2>{c}, ParameterError);
+  EXPECT_THROW((VectorFilter<2>{c, 1000.0}), ParameterError);
   c.type = FilterKind::kOneEuro;
   c.beta = -1.0;
-  EXPECT_THROW(VectorFilter<2>{c}, ParameterError);
+  EXPECT_THROW((VectorFilter<2>{c, 1000.0}), ParameterError);
 }
 
 }  // namespace

@@ -91,7 +91,7 @@ struct StopFigures {
 
 StopFigures random_strokes(AxisMode mode, FeedbackSource feedback, unsigned seed) {
   TeleopControllerConfig c;
-  c.feedback = feedback;
+  c.slave.feedback = feedback;
   test::ServoRig probe(c);
   const Vector3 e = probe.start_tip();
   c.fixtures = insertion(e, mode, 0.005);

@@ -155,9 +155,9 @@ TEST(TipSpeedLimiter, ZeroIsNoLimitAndNegativeIsRejected) {
 // at most v_max * dt, flagged, and the tip keeps converging at that speed.
 TEST(TipSpeedLimiter, ControllerClampsTheCommandedTipSpeed) {
   TeleopControllerConfig cfg;
-  cfg.master_filter.type = FilterKind::kNone;
-  cfg.lock_orientation = true;
-  cfg.max_tip_speed_m_s = 0.2;  // 0.2 mm per cycle
+  cfg.filters.master.type = FilterKind::kNone;
+  cfg.mapping.lock_orientation = true;
+  cfg.safety.max_tip_speed_m_s = 0.2;  // 0.2 mm per cycle
   TeleopController c(robots::puma560_like(), cfg);
   JointVector q;
   q << 0.0, -0.7, -0.2, 0.0, 1.2, 0.0;

@@ -39,7 +39,7 @@ struct Row {
 
 TeleopControllerConfig config_of(const FilterConfig& filter, double latency_s) {
   TeleopControllerConfig c = test::paper_config(1.0, latency_s, FeedbackSource::kCommanded);
-  c.master_filter = filter;
+  c.filters.master = filter;
   return c;
 }
 
@@ -141,7 +141,7 @@ double paper_max(const FilterConfig& filter, double latency_s, bool cold) {
     const test::HandRecording rec = test::as_recording(traj, lead_in_s);
     for (const double k : {0.5, 1.0, 5.0}) {
       TeleopControllerConfig c = test::paper_config(k, latency_s, FeedbackSource::kCommanded);
-      c.master_filter = filter;
+      c.filters.master = filter;
       const test::HandLoopTrace tr = test::run_hand_loop(c, rec, engage_at);
       if (test::max_speed_mm_s(tr) <= 100.0) {
         worst = std::max(worst,

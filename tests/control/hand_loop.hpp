@@ -64,10 +64,10 @@ inline HandLoopTrace run_hand_loop(const TeleopControllerConfig& config, const H
       q_meas[i] = plants[static_cast<std::size_t>(i)].step(out.joint_command[i], dt);
     }
     tr.commanded.push_back(out.commanded_pose.position);
-    tr.voluntary.push_back(
-        x0 + (config.registration * (rec.voluntary[s] - v_engage)).cwiseQuotient(config.scale));
-    tr.master.push_back(
-        x0 + (config.registration * (rec.measured[s] - v_engage)).cwiseQuotient(config.scale));
+    tr.voluntary.push_back(x0 + (config.mapping.registration * (rec.voluntary[s] - v_engage))
+                                    .cwiseQuotient(config.mapping.k));
+    tr.master.push_back(x0 + (config.mapping.registration * (rec.measured[s] - v_engage))
+                                 .cwiseQuotient(config.mapping.k));
   }
   return tr;
 }
@@ -142,10 +142,10 @@ inline double identified_plant_latency(const HandLoopTrace& tr, double rate_hz) 
 /// 30 ms).
 inline TeleopControllerConfig paper_config(double k, double latency_s, FeedbackSource fb) {
   TeleopControllerConfig c;
-  c.scale = Vector3::Constant(k);
-  c.feedback = fb;
-  c.latency_compensation.latency_s = latency_s;
-  c.latency_compensation.ramp_s = 0.03;
+  c.mapping.k = Vector3::Constant(k);
+  c.slave.feedback = fb;
+  c.mapping.latency_compensation.latency_s = latency_s;
+  c.mapping.latency_compensation.ramp_in_s = 0.03;
   return c;
 }
 

@@ -169,8 +169,7 @@ inline std::string filter_label(const FilterConfig& c) {
       std::snprintf(text, sizeof(text), "butterworth %g Hz", c.cutoff_hz);
       break;
     case FilterKind::kOneEuro:
-      std::snprintf(text, sizeof(text), "one_euro %g Hz, beta %g", c.min_cutoff_hz,
-                    c.beta);
+      std::snprintf(text, sizeof(text), "one_euro %g Hz, beta %g", c.min_cutoff_hz, c.beta);
       break;
     case FilterKind::kTremorCanceller:
       std::snprintf(text, sizeof(text), "tremor_canceller (defaults)");

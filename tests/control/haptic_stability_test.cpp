@@ -204,15 +204,16 @@ TEST(HapticStability, TheCriteriaSeeASustainedOscillation) {
 /// along the axis to kPushM past the stop (master units), 3..4 s 2 mm sideways, then hold.
 Figures run_fixture_loop(const test::HandArmParams& h) {
   TeleopControllerConfig c;
-  c.scale = Vector3::Constant(2.0);
-  c.registration = Eigen::AngleAxisd(std::numbers::pi / 6.0, Vector3::UnitZ()).toRotationMatrix();
+  c.mapping.k = Vector3::Constant(2.0);
+  c.mapping.registration =
+      Eigen::AngleAxisd(std::numbers::pi / 6.0, Vector3::UnitZ()).toRotationMatrix();
   const Vector3 entry = test::ServoRig(c).start_tip();
   const Vector3 u = Vector3(0.3, -0.2, -1.0).normalized();  // slave frame
   c.fixtures.axis.mode = AxisMode::kConstrain;
   c.fixtures.axis.entry_m = entry;
   c.fixtures.axis.target_m = entry + 0.010 * u;
   test::ServoRig rig(c);
-  const Vector3 u_m = c.registration.transpose() * u;  // the axis in the master frame
+  const Vector3 u_m = c.mapping.registration.transpose() * u;  // the axis in the master frame
   const Vector3 side_m = u_m.unitOrthogonal();
   const double reach_m = 2.0 * 0.010 + kPushM;  // the stop is 20 mm of hand motion away
   const Vector3 start = Vector3::Zero();
@@ -222,8 +223,8 @@ Figures run_fixture_loop(const test::HandArmParams& h) {
     const double depth = u.dot(out.commanded_pose.position - entry);
     f.max_stop_excess_m = std::max(f.max_stop_excess_m, depth - 0.010);
     return Vector3(
-        c.registration.transpose() *
-        c.scale.cwiseProduct(out.predicted_reference_position - out.commanded_pose.position));
+        c.mapping.registration.transpose() *
+        c.mapping.k.cwiseProduct(out.predicted_reference_position - out.commanded_pose.position));
   };
   const auto intent = [&](double t, Vector3& x, Vector3& v) {
     x = start + reach_m * test::blend(t, 0.5, 2.5) * u_m + 2e-3 * test::blend(t, 3.0, 4.0) * side_m;

@@ -79,7 +79,7 @@ TEST(ReferencePredictor, PredictsTheHorizonAheadAfterTheRamp) {
 
 TEST(ReferencePredictor, RampsInAfterAnchoringWithoutAStep) {
   LatencyCompensationConfig c = compensation(0.004);
-  c.ramp_s = 0.05;
+  c.ramp_in_s = 0.05;
   ReferencePredictor p(c, kT);
   p.restart();
   const Vector3 v(0.1, 0.0, 0.0);
@@ -98,7 +98,7 @@ TEST(ReferencePredictor, RampsInAfterAnchoringWithoutAStep) {
 
 TEST(ReferencePredictor, FadesAtLowSpeedAndNeverExceedsItsBounds) {
   LatencyCompensationConfig c = compensation(0.02);
-  c.ramp_s = 0.0;
+  c.ramp_in_s = 0.0;
   c.max_offset_m = 0.001;
   ReferencePredictor p(c, kT);
   // At 0.2 mm/s (a tenth of min_speed) the offset is 1 % of v h.
@@ -218,9 +218,9 @@ TEST(LatencyCompensation, NeverCommandsPastTheWorkspace) {
   const Vector3 x0 =
       SerialChain(robots::puma560_like()).forward(test::puma_nominal()).translation();
   for (const double ahead : {0.005, 0.010, 0.020}) {
-    c.workspace_max = x0 + Vector3::Constant(ahead);
+    c.slave.workspace.max_m = x0 + Vector3::Constant(ahead);
     const test::HandLoopTrace tr = test::run_hand_loop(c, rec, 500);
-    const double wall = c.workspace_max.x();
+    const double wall = c.slave.workspace.max_m.x();
     double reached = -1.0;
     for (const Vector3& p : tr.commanded) {
       reached = std::max(reached, p.x());
@@ -243,9 +243,9 @@ TEST(LatencyCompensation, PassesNoMoreTremorWithTheCanceller) {
     spec.seed = seed;
     const test::HandRecording rec = test::make_hand_recording(8.0, spec);
     TeleopControllerConfig c = test::paper_config(1.0, 0.0, FeedbackSource::kCommanded);
-    c.master_filter.type = FilterKind::kTremorCanceller;
+    c.filters.master.type = FilterKind::kTremorCanceller;
     const test::HandLoopTrace off = test::run_hand_loop(c, rec, 1000);
-    c.latency_compensation.latency_s = test::identified_plant_latency(off, rec.rate_hz);
+    c.mapping.latency_compensation.latency_s = test::identified_plant_latency(off, rec.rate_hz);
     const test::HandLoopTrace on = test::run_hand_loop(c, rec, 1000);
     const test::HandLoopFigures f_off = test::hand_loop_figures(off, rec.rate_hz, 1200);
     const test::HandLoopFigures f_on = test::hand_loop_figures(on, rec.rate_hz, 1200);

@@ -340,10 +340,10 @@ TEST(PriorityIk, StylusTurnIntoTheWristLimitLeavesTheTipInTheController) {
       "stylus at the end [deg] | orientation limited by |\n|---|---|---|---|\n");
   for (const IkPriority priority : {IkPriority::kWeighted, IkPriority::kTipFirst}) {
     TeleopControllerConfig c;
-    c.lock_orientation = false;
-    c.ik_damping_max = 0.02;
-    c.manipulability_threshold = 0.001;
-    c.ik_priority = priority;
+    c.mapping.lock_orientation = false;
+    c.slave.ik.damping_max_m = 0.02;
+    c.slave.ik.manipulability_threshold = 0.001;
+    c.slave.ik.priority = priority;
     TeleopController controller(robots::puma560_like(), c);
     controller.reset(home);
     double moved = 0.0;

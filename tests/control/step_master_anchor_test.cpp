@@ -59,8 +59,8 @@ TEST(StepKinematics, ForwardAndForwardWithJacobianGiveTheSamePose) {
 
 TEST(StepMasterFilter, PrimesOnTheFirstSampleAndRunsWhileTheClutchIsOut) {
   TeleopControllerConfig c;
-  c.master_filter.type = FilterKind::kMovingAverage;
-  c.master_filter.order = 4;
+  c.filters.master.type = FilterKind::kMovingAverage;
+  c.filters.master.order = 4;
   TeleopController controller(robots::puma560_like(), c);
   controller.reset(puma_nominal());
   StepInput in = engaged_at(Vector3(0.01, -0.02, 0.03));
@@ -112,9 +112,11 @@ TEST(StepAnchor, RefinementMovesTheAnchorByAtMostItsBound) {
              (seed + Vector3(1e-4, -2e-4, 0.0)))
                 .norm(),
             1e-17);
-  // Beyond it: the same direction, 0.5 mm long (3-4-0 triangle, 5 mm away).
-  const Vector3 far = detail::refined_anchor(seed, seed + Vector3(3e-3, 4e-3, 0.0), 5e-4);
-  EXPECT_LT((far - (seed + Vector3(3e-4, 4e-4, 0.0))).norm(), 1e-16);
+  // Beyond it: the same direction, 0.5 mm long (3-4-5 triangles, 0.75 mm and 5 mm away).
+  for (const double away : {7.5e-4, 5e-3}) {
+    const Vector3 far = detail::refined_anchor(seed, seed + away * Vector3(0.6, 0.8, 0.0), 5e-4);
+    EXPECT_LT((far - (seed + Vector3(3e-4, 4e-4, 0.0))).norm(), 1e-16) << away;
+  }
   // Not finite: the seed.
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(detail::refined_anchor(seed, Vector3(nan, 0.0, 0.0), 5e-4), seed);
@@ -123,10 +125,10 @@ TEST(StepAnchor, RefinementMovesTheAnchorByAtMostItsBound) {
 TEST(StepOutputs, ReferencesAreTheAnchoredSlavePointsOfTheMaster) {
   for (const bool filtered : {false, true}) {
     TeleopControllerConfig c;
-    c.scale = Vector3(2.0, 1.0, 4.0);
+    c.mapping.k = Vector3(2.0, 1.0, 4.0);
     if (filtered) {
-      c.master_filter.type = FilterKind::kMovingAverage;
-      c.master_filter.order = 8;
+      c.filters.master.type = FilterKind::kMovingAverage;
+      c.filters.master.order = 8;
     }
     TeleopController controller(robots::puma560_like(), c);
     controller.reset(puma_nominal());
@@ -138,15 +140,16 @@ TEST(StepOutputs, ReferencesAreTheAnchoredSlavePointsOfTheMaster) {
       const Vector3 raw = xm0 + k * Vector3(2e-4, -1e-4, 4e-4);
       out = controller.step(engaged_at(raw));
       // Xs0 + (X - Xm0) / k per axis, from the raw sample and from the filtered one.
-      const Vector3 hand = xs0 + (raw - xm0).cwiseQuotient(c.scale);
-      const Vector3 ref = xs0 + (out.master_filtered - xm0).cwiseQuotient(c.scale);
+      const Vector3 hand = xs0 + (raw - xm0).cwiseQuotient(c.mapping.k);
+      const Vector3 ref = xs0 + (out.master_filtered - xm0).cwiseQuotient(c.mapping.k);
       EXPECT_LT((out.hand_reference_position - hand).norm(), 1e-16) << k;
       EXPECT_LT((out.reference_position - ref).norm(), 1e-16) << k;
       EXPECT_EQ(same_bits(out.hand_reference_position, out.reference_position), !filtered);
       // No latency compensation: the predicted and the shaped reference are the same point.
       EXPECT_TRUE(same_bits(out.predicted_reference_position, out.reference_position));
       EXPECT_TRUE(same_bits(out.shaped_reference_position, out.reference_position));
-      EXPECT_LT((out.error_master - c.scale.cwiseProduct(out.error_slave.head<3>())).norm(), 1e-18);
+      EXPECT_LT((out.error_master - c.mapping.k.cwiseProduct(out.error_slave.head<3>())).norm(),
+                1e-18);
     }
   }
 }

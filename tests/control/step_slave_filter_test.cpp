@@ -42,7 +42,7 @@ FilterConfig moving_average(int order) {
 
 TEST(StepSlaveFilter, NoFilterPassesTheCommandThroughUntouched) {
   const Rig rig;
-  VectorFilter<kSlaveJoints> none{FilterConfig{}};
+  VectorFilter<kSlaveJoints> none{FilterConfig{}, 1000.0};
   const JointVector q_out = puma_nominal();
   JointVector q_int = q_out;
   q_int[1] += 0.3;  // far beyond any limit: stage 6 already limited q_int, this stage passes it
@@ -56,7 +56,7 @@ TEST(StepSlaveFilter, NoFilterPassesTheCommandThroughUntouched) {
 
 TEST(StepSlaveFilter, MovingAverageOutputIsTheWindowMean) {
   const Rig rig;
-  VectorFilter<kSlaveJoints> ma{moving_average(4)};
+  VectorFilter<kSlaveJoints> ma{moving_average(4), 1000.0};
   const JointVector q0 = puma_nominal();
   ma.reset(q0);
   JointVector q_out = q0;
@@ -81,7 +81,7 @@ TEST(StepSlaveFilter, MovingAverageOutputIsTheWindowMean) {
 
 TEST(StepSlaveFilter, OutputStepIsLimitedAgainstThePreviousOutput) {
   const Rig rig;
-  VectorFilter<kSlaveJoints> ma{moving_average(2)};
+  VectorFilter<kSlaveJoints> ma{moving_average(2), 1000.0};
   const JointVector q0 = puma_nominal();
   ma.reset(q0);
   JointVector q_int = q0;
@@ -92,7 +92,7 @@ TEST(StepSlaveFilter, OutputStepIsLimitedAgainstThePreviousOutput) {
   EXPECT_TRUE(s.limits.velocity);
   EXPECT_NEAR(s.command[2] - q0[2], 1e-3, 1e-15);
   // With a tip speed limit of 0.1 m/s the tip moves at most 0.1 mm in the step.
-  VectorFilter<kSlaveJoints> ma2{moving_average(2)};
+  VectorFilter<kSlaveJoints> ma2{moving_average(2), 1000.0};
   ma2.reset(q0);
   const TipSpeedLimiter tip_limit{0.1};
   const detail::SlaveStage t =
@@ -105,7 +105,7 @@ TEST(StepSlaveFilter, OutputStepIsLimitedAgainstThePreviousOutput) {
 
 TEST(StepSlaveFilter, NothingAllocates) {
   const Rig rig;
-  VectorFilter<kSlaveJoints> ma{moving_average(15)};
+  VectorFilter<kSlaveJoints> ma{moving_average(15), 1000.0};
   const JointVector q0 = puma_nominal();
   ma.reset(q0);
   const TipSpeedLimiter tip_limit{0.25};

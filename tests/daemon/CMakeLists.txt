@@ -3,7 +3,7 @@ set(daemon_test_defs TELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 teleop_add_test(NAME daemon_config_test
                 SOURCES config_test.cpp bad_config_test.cpp config_file_test.cpp component_rules_test.cpp
-                        config_keys_test.cpp config_defaults_test.cpp
+                        config_keys_test.cpp config_defaults_test.cpp component_fields_test.cpp
                 DEPS teleop_daemon LABELS unit)
 target_compile_definitions(daemon_config_test PRIVATE ${daemon_test_defs})
 

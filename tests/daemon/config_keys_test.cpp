@@ -210,8 +210,7 @@ std::string type_problem(const ConfigKey& key) {
       allowed.find('[') == std::string::npos) {
     return "a vector whose default and allowed texts show no [...]";
   }
-  if ((key.type == KeyType::kEnum) != (key.names != nullptr) &&
-      key.path != "can.buses[i].backend") {
+  if ((key.type == KeyType::kEnum) != (key.names != nullptr)) {
     return "an enum key without its name table (ConfigKey::names), or names on a non-enum";
   }
   if (key.type == KeyType::kEnum) {

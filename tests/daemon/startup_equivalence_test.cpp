@@ -189,9 +189,7 @@ const std::vector<Key>& keys() {
        "filters.master.order",
        15,
        {1, 15, 1000, 0, 1001},
-       [](DaemonConfig& c, double v) {
-         c.filters.master.order = static_cast<int>(v);
-       }},
+       [](DaemonConfig& c, double v) { c.filters.master.order = static_cast<int>(v); }},
       {"mcut",
        "filters.master.cutoff_hz",
        4,

@@ -120,8 +120,7 @@ void check_loaded(const td::DaemonConfig& c) {
 
 bool same(const td::DaemonConfig& a, const td::DaemonConfig& b) {
   return a.loop.rate_hz == b.loop.rate_hz && a.mapping.k == b.mapping.k &&
-         a.slave.home == b.slave.home &&
-         a.can.system.drives.size() == b.can.system.drives.size() &&
+         a.slave.home == b.slave.home && a.can.system.drives.size() == b.can.system.drives.size() &&
          a.safety.max_joint_error_rad == b.safety.max_joint_error_rad &&
          a.control_socket.path == b.control_socket.path &&
          a.master.hal.backend == b.master.hal.backend;

@@ -130,7 +130,7 @@ TEST(DrivesimMotorOptions, RefusesWhatTheConfigurationRefuses) {
 TEST(CanBackend, TheConfigurationSpellsTheBackendsByTheirNameTable) {
   const daemon::ConfigKey* key = daemon::find_config_key("can.buses[i].backend");
   ASSERT_NE(key, nullptr);
-  EXPECT_EQ(std::string(key->allowed), teleop::joined_names(hal::kCanBackendNames));
+  EXPECT_EQ(key->allowed_text(), teleop::joined_names(hal::kCanBackendNames));
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-# tests/hal/canopen: CiA 301/402 master, drive emulator, bus budget (unit on the in-memory bus), the
+# tests/hal/canopen: CiA 301/402 master, bus budget (unit on the in-memory bus), the
 # per-cycle benchmark, and the HIL tests on vcan inside user-mode Linux.
 set(canopen_deps teleop_hal_canopen teleop_hal_sim teleop_hal_can teleop_control)
 
@@ -6,7 +6,7 @@ teleop_add_test(NAME canopen_codec_test SOURCES codec_test.cpp cia402_test.cpp n
                 DEPS ${canopen_deps} LABELS unit)
 teleop_add_test(NAME canopen_budget_test SOURCES bus_budget_test.cpp
                 DEPS ${canopen_deps} LABELS unit)
-teleop_add_test(NAME canopen_sdo_test SOURCES sdo_test.cpp object_dictionary_test.cpp
+teleop_add_test(NAME canopen_sdo_test SOURCES sdo_test.cpp
                 DEPS ${canopen_deps} LABELS unit)
 teleop_add_test(NAME canopen_drive_system_test
                 SOURCES drive_system_test.cpp drive_faults_test.cpp drive_fd_test.cpp
@@ -15,8 +15,6 @@ teleop_add_test(NAME canopen_drive_system_test
 teleop_add_test(NAME canopen_hil_judge_test SOURCES hil_track_judge_test.cpp hil_track_judge.cpp
                 DEPS ${canopen_deps} LABELS unit)
 teleop_add_test(NAME canopen_pdo_mapping_test SOURCES pdo_mapping_test.cpp
-                DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
-teleop_add_test(NAME canopen_emulated_bus_test SOURCES emulated_bus_test.cpp
                 DEPS ${canopen_deps} LABELS unit ALLOC_COUNTER)
 
 if(TELEOP_BUILD_BENCHMARKS)

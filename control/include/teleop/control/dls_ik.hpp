@@ -25,7 +25,8 @@ class DampedLeastSquares {
   /// throws ParameterError naming the bad value.
   DampedLeastSquares(double damping_max, double manipulability_threshold);
 
-  /// The constructor's rules (fields "ik_damping_max", "manipulability_threshold"); empty = ok.
+  /// The constructor's rules (fields "damping_max_m", "manipulability_threshold", as the `slave.ik`
+  /// keys); empty = ok.
   static std::vector<FieldIssue> validate(double damping_max, double manipulability_threshold);
 
   /// Solves J dq = dx (dx = [dp [m]; dphi [rad]]).

@@ -6,7 +6,7 @@
 //   offset = g(|v|) r(t) (v h + a h^2 / 2),   |offset| <= max_offset_m,
 // with h the horizon (L, at most max_horizon_s, slewed at kHorizonSlewPerS when L changes),
 // g(s) = s^2 / (s^2 + s0^2) fading the prediction out below about s0 = min_speed_m_s, and r the
-// ramp-in after each anchoring (0 -> 1 over ramp_s, a smoothstep), so engaging never jumps and a
+// ramp-in after each anchoring (0 -> 1 over ramp_in_s, a smoothstep), so engaging never jumps and a
 // clutch stroke never carries a prediction across. Equations: docs/control.md.
 // noexcept and allocation-free after construction.
 #include <vector>
@@ -21,7 +21,7 @@ struct LatencyCompensationConfig {
   double latency_s{0.0};        ///< latency to compensate at start [s]; 0 = none (set_latency())
   double max_horizon_s{0.02};   ///< the horizon never exceeds this [s]
   double min_speed_m_s{0.002};  ///< master speed s0 below which the prediction fades out [m/s]
-  double ramp_s{0.1};           ///< ramp-in of the prediction after each anchoring [s]
+  double ramp_in_s{0.1};        ///< ramp-in of the prediction after each anchoring [s]
   double max_offset_m{0.001};   ///< largest prediction offset, master frame [m]
   /// Bandwidth of the motion tracker used when the master filter has no motion model [Hz].
   double tracker_bandwidth_hz{8.0};

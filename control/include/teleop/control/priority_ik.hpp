@@ -51,7 +51,8 @@ struct PriorityIkConfig {
   double singular_value_threshold{0.02};  ///< sigma0: damping starts below this singular value
 };
 
-/// The rules of `config` (fields "ik_damping_max", "singular_value_threshold"); empty = ok.
+/// The rules of `config` (fields "damping_max_m", "singular_value_threshold", as the `slave.ik`
+/// keys); empty = ok.
 std::vector<FieldIssue> validate(const PriorityIkConfig& config);
 
 /// What one task got.

@@ -16,75 +16,13 @@
 #include "teleop/control/motion_tracker.hpp"
 #include "teleop/control/priority_ik.hpp"
 #include "teleop/control/serial_chain.hpp"
+#include "teleop/control/teleop_controller_config.hpp"
 #include "teleop/control/tip_speed_limiter.hpp"
 #include "teleop/control/vector_filter.hpp"
 #include "teleop/core/field_issue.hpp"
 #include "teleop/core/types.hpp"
 
 namespace teleop::control {
-
-/// Where the master velocity Xmdot of eq. (5)/(8) comes from.
-enum class MasterVelocitySource {
-  kFilteredDifference,  ///< difference of the filtered master position / dt
-  kMasterJacobian,      ///< StepInput::master_velocity (master Jacobian, eq. 2); falls back to the
-                        ///< difference when absent
-};
-
-/// Which slave pose Xs the PD law compares against.
-enum class FeedbackSource {
-  kCommanded,  ///< FK of the commanded joints (the paper's semantics)
-  kMeasured,   ///< FK of the measured joints
-};
-
-/// How the inverse kinematics weighs the tool tip against the orientation.
-enum class IkPriority {
-  kTipFirst,  ///< translation first, orientation in its null space, limits inside (PriorityIk)
-  kWeighted,  ///< one damped least-squares solve of both (orientation rows weighted), limits after
-};
-
-/// Every tunable of the controller. Defaults are the paper's settings where it has one.
-struct TeleopControllerConfig {
-  FilterConfig master_filter{};  ///< on the master tip position (paper: moving average, n = 15)
-  FilterConfig slave_filter{};   ///< on the joint command sent to the slave
-  /// Scale k per slave-base axis (eq. 4, 9): slave displacement = master displacement / k; > 0.
-  Vector3 scale{Vector3::Ones()};
-  /// Registration rotation R_ms: master frame -> slave base frame (proper rotation matrix).
-  Matrix3 registration{Matrix3::Identity()};
-  double kp{0.3};    ///< proportional gain Kp of eq. (6)/(8) (paper: 0.3); the pole is Kp/Kd
-  double kd{0.001};  ///< derivative gain Kd of eq. (6)/(8); Kp/Kd is the error pole [1/s]
-  double orientation_gain{300.0};  ///< PD pole of the orientation error (log map) [1/s]
-  bool lock_translation{false};    ///< slave holds its anchor position
-  bool lock_orientation{false};    ///< slave holds its anchor orientation
-  MasterVelocitySource master_velocity_source{MasterVelocitySource::kFilteredDifference};
-  FeedbackSource feedback{FeedbackSource::kCommanded};  ///< Xs for the PD law
-  double ik_damping_max{0.05};                          ///< DLS lambda_max [m]
-  double manipulability_threshold{5e-3};          ///< w0 for |det J| [m^3]; below it damping rises
-  IkPriority ik_priority{IkPriority::kTipFirst};  ///< tip first (default) or weighted
-  /// kTipFirst: a singular value of a task's Jacobian below this is damped [m/rad or rad/rad].
-  double singular_value_threshold{0.02};
-  /// kWeighted: weight of the orientation rows against the translation rows [m/rad].
-  double orientation_weight{1.0};
-  /// Per-joint velocity limits [rad/s|m/s]; empty = the chain's values. Must be > 0 and not above
-  /// the chain's.
-  std::optional<JointVector> velocity_limits{};
-  /// Lower position limits [rad|m]; empty = the chain's. Must lie within the chain's limits.
-  std::optional<JointVector> position_min{};
-  /// Upper position limits [rad|m]; empty = the chain's. Must lie within the chain's limits.
-  std::optional<JointVector> position_max{};
-  JointVector max_increment{JointVector::Constant(0.005)};  ///< per cycle [rad|m], > 0
-  Vector3 workspace_min{Vector3::Constant(-2.0)};           ///< slave tip box, base frame [m]
-  Vector3 workspace_max{Vector3::Constant(2.0)};            ///< slave tip box, base frame [m]
-  double nominal_period_s{0.001};  ///< design control period [s]; (Kp/Kd)·period must be < 2
-  double max_dt_s{0.05};           ///< a step with dt above this is rejected (held) [s]
-  /// Commanded tip speed limit [m/s]: a step whose tip moves more than this * dt is scaled down
-  /// uniformly in joint space (TipSpeedLimiter); 0 = no limit.
-  double max_tip_speed_m_s{0.0};
-  /// Servo latency compensation (latency_compensation.hpp); latency_s 0 = off.
-  LatencyCompensationConfig latency_compensation{};
-  /// Virtual fixtures at construction (fixtures.hpp; validated against the workspace box);
-  /// set_fixtures() replaces them.
-  FixtureConfig fixtures{};
-};
 
 /// Inputs of one cycle.
 struct StepInput {
@@ -161,8 +99,8 @@ struct StepOutput {
 
 /// Every rule the TeleopController constructor enforces on `config` with `chain` (which must itself
 /// be valid, see validate(const ChainDescription&)), in one pass; empty when it can be built.
-/// Fields are named as in TeleopControllerConfig ("kp", "scale[1]",
-/// "master_filter.sample_rate_hz").
+/// Fields are the paths in TeleopControllerConfig, which are the keys of teleopd.yaml
+/// ("mapping.kp", "mapping.k[1]", "filters.master.cutoff_hz").
 std::vector<FieldIssue> validate(const ChainDescription& chain,
                                  const TeleopControllerConfig& config);
 
@@ -205,7 +143,7 @@ class TeleopController {
   bool set_scale(double k) noexcept { return set_scale(Vector3::Constant(k)); }
 
   /// Sets the servo latency to compensate [s] (e.g. the identified one), clamped to
-  /// [0, latency_compensation.max_horizon_s]; the horizon slews to it. False if not finite.
+  /// [0, mapping.latency_compensation.max_horizon_s]; the horizon slews to it. False if not finite.
   bool set_latency(double latency_s) noexcept { return predictor_.set_latency(latency_s); }
   /// The prediction horizon the compensation moves to [s].
   [[nodiscard]] double latency_target_s() const noexcept { return predictor_.target_s(); }
@@ -223,7 +161,7 @@ class TeleopController {
 
   /// Current joint command [rad|m].
   [[nodiscard]] const JointVector& command() const noexcept { return q_out_; }
-  /// Configuration in use (scale reflects set_scale()).
+  /// Configuration in use (mapping.k reflects set_scale()).
   [[nodiscard]] const TeleopControllerConfig& config() const noexcept { return config_; }
   /// The chain in use.
   [[nodiscard]] const SerialChain& chain() const noexcept { return chain_; }
@@ -335,8 +273,8 @@ class TeleopController {
   /// start when it starts from that evaluation.
   Vector3 orientation_error_{Vector3::Zero()};
   std::uint64_t orientation_error_evaluation_{0};
-  double pd_pole_per_s_{config_.kp / config_.kd};  ///< Kp/Kd of eq. (8) [1/s]
-  detail::RotationMemo rotation_memo_{};           ///< stage 5's results for a still stylus
+  double pd_pole_per_s_{config_.mapping.kp / config_.mapping.kd};  ///< Kp/Kd of eq. (8) [1/s]
+  detail::RotationMemo rotation_memo_{};  ///< stage 5's results for a still stylus
 };
 
 }  // namespace teleop::control

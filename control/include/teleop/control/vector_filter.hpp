@@ -46,21 +46,21 @@ struct OneEuroConfig {
 /// One filter (YAML `filters.master:` / `filters.slave:`): its `type` and each kind's own settings.
 /// The kinds' structs are bases, so every field is named as its key (`order`, `cutoff_hz`, `beta`,
 /// `band_min_hz`, ...); only those of `type` are used (and validated), the others are kept so
-/// switching type is one line. The sample rate is the filter's, not a setting (VectorFilter).
+/// switching type is one line. The sample rate is the filter's (the loop's), not a setting.
 struct FilterConfig : MovingAverageConfig, ButterworthConfig, OneEuroConfig, TremorCancellerConfig {
   FilterKind type{FilterKind::kNone};  ///< which filter
-  double sample_rate_hz{1000.0};       ///< sample rate of the Butterworth and the canceller [Hz]
 };
 
-/// The tremor canceller's model of `config` at the filter's sample rate.
-[[nodiscard]] inline TremorModelConfig tremor_model_config(const FilterConfig& config) noexcept {
-  return TremorModelConfig{static_cast<const TremorCancellerConfig&>(config),
-                           config.sample_rate_hz};
+/// The tremor canceller's model of `config` at `sample_rate_hz` [Hz].
+[[nodiscard]] inline TremorModelConfig tremor_model_config(const FilterConfig& config,
+                                                           double sample_rate_hz) noexcept {
+  return TremorModelConfig{static_cast<const TremorCancellerConfig&>(config), sample_rate_hz};
 }
 
-/// The rules of the settings of `config.type` (fields named as in FilterConfig, i.e. as the keys);
-/// empty when the filter can be built. The VectorFilter constructor throws with these issues.
-std::vector<FieldIssue> validate(const FilterConfig& config);
+/// The rules of the settings of `config.type` at `sample_rate_hz` [Hz] (fields named as in
+/// FilterConfig, i.e. as the keys; the rate as "sample_rate_hz"); empty when the filter can be
+/// built. The VectorFilter constructor throws with these issues.
+std::vector<FieldIssue> validate(const FilterConfig& config, double sample_rate_hz);
 
 /// Runtime-selected vector filter.
 template <int N>
@@ -69,9 +69,11 @@ class VectorFilter {
   /// Value type.
   using Vec = Eigen::Matrix<double, N, 1>;
 
-  /// Builds the configured filter; throws ParameterError naming the bad parameter.
-  explicit VectorFilter(const FilterConfig& config) : kind_(config.type) {
-    throw_if_invalid("filter", validate(config));
+  /// Builds the configured filter for samples at `sample_rate_hz` [Hz] (the Butterworth's design
+  /// rate and the canceller's model; the others ignore it); throws ParameterError naming the bad
+  /// parameter.
+  VectorFilter(const FilterConfig& config, double sample_rate_hz) : kind_(config.type) {
+    throw_if_invalid("filter", validate(config, sample_rate_hz));
     switch (config.type) {
       case FilterKind::kNone:
         break;
@@ -79,13 +81,13 @@ class VectorFilter {
         moving_average_.emplace(config.order);
         break;
       case FilterKind::kButterworth:
-        butterworth_.emplace(config.cutoff_hz, config.sample_rate_hz);
+        butterworth_.emplace(config.cutoff_hz, sample_rate_hz);
         break;
       case FilterKind::kOneEuro:
         one_euro_.emplace(config.min_cutoff_hz, config.beta, config.derivative_cutoff_hz);
         break;
       case FilterKind::kTremorCanceller:
-        tremor_.emplace(tremor_model_config(config));
+        tremor_.emplace(tremor_model_config(config, sample_rate_hz));
         break;
     }
   }

@@ -58,8 +58,8 @@ const char* TeleopApp::change_fixtures(const FixtureChange& change, hal::TimeNs 
   // The server validated the change against the workspace (validate()); here: what only the loop
   // knows, where the tip is. A fixture that starts with the tip past its stop or inside it would
   // push the slave out on the next engagement: refused.
-  control::FixtureSet trial(controller_->config().workspace_min,
-                            controller_->config().workspace_max);
+  control::FixtureSet trial(controller_->config().slave.workspace.min_m,
+                            controller_->config().slave.workspace.max_m);
   if (!trial.adopt(next)) {
     result = CommandResult::kInvalidValue;
     return "fixture not usable (not finite, or degenerate)";
@@ -99,9 +99,9 @@ void TeleopApp::render_force(const hal::MasterSample& sample, bool master_ok,
   in.hand_position_m = last_output_.master_filtered;
   if (in.active) {
     const control::TeleopControllerConfig& c = controller_->config();
-    in.deviation_m = c.registration.transpose() *
-                     c.scale.cwiseProduct(last_output_.predicted_reference_position -
-                                          last_output_.commanded_pose.position);
+    in.deviation_m = c.mapping.registration.transpose() *
+                     c.mapping.k.cwiseProduct(last_output_.predicted_reference_position -
+                                              last_output_.commanded_pose.position);
   }
   if (!sm_.following()) {
     haptics_.zero();  // a new engagement starts the observer afresh; a gap within one does not

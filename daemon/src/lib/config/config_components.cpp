@@ -1,12 +1,18 @@
 // The rules of every component TeleopApp builds at start-up, run on the parsed configuration: the
 // teleop controller (with its filters, IK and tip speed limiter), the master device, the master
 // speed monitor, the drive system, the fixtures and the haptic renderer (config_fixtures.cpp). Each
-// component's validate() is the one its constructor throws with; here each issue's field (relative
-// to the component's config) is mapped to the YAML key it comes from and reported at that key's
+// component's validate() is the one its constructor throws with. The components name their fields
+// as the keys they are read from, so an issue's key is its field under the component's section
+// (report_component); the only exceptions are unit conversions, each listed where it is done
+// (controller_setup.hpp, kDrivePeriodConversion), and validate()s that take arguments, whose
+// issues are reported at the key of each argument (report_arguments). Each lands at its key's
 // line and column.
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "config_sections.hpp"
@@ -24,27 +30,10 @@
 namespace teleop::daemon::detail {
 namespace {
 
-/// A component field (or field prefix) and the YAML key path it is read from.
-struct Rename {
-  std::string field;  ///< field, e.g. "scale" (matches "scale" and "scale[1]")
-  std::string key;    ///< YAML path, e.g. "mapping.k"
-  bool keep_suffix;   ///< append what follows the field ("[1]", ".x"); false: the key is a scalar
-};
-
-/// The YAML path of `field` by the first matching rename; `fallback` when none matches.
-std::string rename(const std::string& field, const std::vector<Rename>& table,
-                   const std::string& fallback) {
-  for (const Rename& r : table) {
-    if (field.compare(0, r.field.size(), r.field) != 0) {
-      continue;
-    }
-    const std::string rest = field.substr(r.field.size());
-    if (!rest.empty() && rest[0] != '[' && rest[0] != '.') {
-      continue;  // "kp" must not match "kpx"
-    }
-    return r.keep_suffix ? r.key + rest : r.key;
-  }
-  return fallback;
+/// True when `field` is `name` or lies inside it ("name[2]", "name.x").
+bool within(std::string_view field, std::string_view name) {
+  return field.substr(0, name.size()) == name &&
+         (field.size() == name.size() || field[name.size()] == '[' || field[name.size()] == '.');
 }
 
 /// Splits "a.b[2].c" into keys and indices and walks `root`: the deepest node that exists (so a
@@ -96,48 +85,19 @@ Located locate(const YAML::Node& root, const std::string& path) {
   return out;
 }
 
-void report(ConfigContext& ctx, const YAML::Node& root, const std::string& key,
-            const std::string& message) {
-  report_at_key(ctx, root, key, message);
-}
-
+/// The teleop controller's rules. TeleopControllerConfig is laid out as the file, so an issue's
+/// field is its key, but for the unit conversions of make_controller_config(), the joint limits
+/// (the robot model's: the file overrides none) and the step limit (fixed; it only breaks through
+/// the loop period).
 void validate_controller(ConfigContext& ctx, const YAML::Node& root, const DaemonConfig& cfg) {
-  const std::string robot = cfg.slave.robot_key();
-  std::vector<Rename> table{
-      {"nominal_period_s", "loop.rate_hz", false},
-      {"max_dt_s", "loop.rate_hz", false},
-      {"scale", "mapping.k", true},
-      {"workspace_min", "slave.workspace.min_m", true},
-      {"workspace_max", "slave.workspace.max_m", true},
-      {"registration", "mapping.registration_rpy_deg", false},
-      {"kp", "mapping.kp", false},
-      {"kd", "mapping.kd", false},
-      {"orientation_gain", "mapping.orientation_gain_per_s", false},
-      {"ik_damping_max", "slave.ik.damping_max_m", false},
-      {"manipulability_threshold", "slave.ik.manipulability_threshold", false},
-      {"singular_value_threshold", "slave.ik.singular_value_threshold", false},
-      {"orientation_weight", "slave.ik.orientation_weight", false},
-      {"max_increment", "slave.ik.max_increment", false},
-      {"max_tip_speed_m_s", "safety.max_tip_speed_m_s", false},
-      {"latency_compensation.latency_s", "mapping.latency_compensation.latency_ms", false},
-      {"latency_compensation.max_horizon_s", "mapping.latency_compensation.max_horizon_ms", false},
-      {"latency_compensation.min_speed_m_s", "mapping.latency_compensation.min_speed_m_s", false},
-      {"latency_compensation.ramp_s", "mapping.latency_compensation.ramp_in_ms", false},
-      {"latency_compensation.max_offset_m", "mapping.latency_compensation.max_offset_m", false},
-      {"fixtures", "fixtures", true},  // the controller's fixture set: keys under `fixtures:`
-      {"velocity_limits", robot, false},
-      {"position_min", robot, false},
-      {"position_max", robot, false},
-      {"master_filter.sample_rate_hz", "loop.rate_hz", false},
-      {"slave_filter.sample_rate_hz", "loop.rate_hz", false},
-      {"master_filter", "filters.master", true},
-      {"slave_filter", "filters.slave", true},
-  };
-  const std::vector<teleop::FieldIssue> issues =
-      control::validate(cfg.slave.robot, make_controller_config(cfg));
-  for (const teleop::FieldIssue& issue : issues) {
-    report(ctx, root, rename(issue.field, table, "mapping"), issue.message);
+  std::vector<UnitConversion> sources(controller_unit_conversions().begin(),
+                                      controller_unit_conversions().end());
+  for (const char* limit : {"velocity_limits", "position_min", "position_max"}) {
+    sources.push_back({limit, cfg.slave.robot_key()});
   }
+  sources.push_back({"max_dt_s", "loop.rate_hz"});
+  report_component(ctx, root, "", control::validate(cfg.slave.robot, make_controller_config(cfg)),
+                   sources);
 }
 
 /// A generated master's `drive` against the clock it will run on: sim_clock needs --sim-time.
@@ -221,16 +181,6 @@ void report_at_key(ConfigContext& ctx, const YAML::Node& root, const std::string
   }
   ctx.error(at.node, at.path, message);
 }
-
-namespace {
-
-/// True when `field` is `name` or lies inside it ("name[2]", "name.x").
-bool within(std::string_view field, std::string_view name) {
-  return field.substr(0, name.size()) == name &&
-         (field.size() == name.size() || field[name.size()] == '[' || field[name.size()] == '.');
-}
-
-}  // namespace
 
 void report_component(ConfigContext& ctx, const YAML::Node& root, std::string_view section,
                       const std::vector<teleop::FieldIssue>& issues,

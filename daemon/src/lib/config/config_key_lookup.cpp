@@ -1,5 +1,5 @@
 // Looking keys up in the key table (config_keys.hpp): list indices and the two filter sections
-// written as patterns, and the texts of a key's range.
+// written as patterns, and the texts of a key's range and allowed values.
 #include <cmath>
 #include <string>
 #include <string_view>
@@ -73,6 +73,13 @@ std::string KeyRange::describe(std::string_view upper_join) const {
     return "<= " + format_number(max);
   }
   return "any number";
+}
+
+std::string ConfigKey::allowed_text() const {
+  if (names == nullptr) {
+    return std::string(allowed);
+  }
+  return allowed.empty() ? names() : names() + "; " + std::string(allowed);
 }
 
 std::string describe_for_docs(const KeyRange& range) {

@@ -12,6 +12,7 @@
 #include "teleop/daemon/config/latency_mode.hpp"
 #include "teleop/daemon/config/log_sink.hpp"
 #include "teleop/daemon/config/scale_range.hpp"
+#include "teleop/hal/can/can_backend.hpp"
 #include "teleop/hal/master/master_config.hpp"
 
 namespace teleop::daemon {
@@ -220,8 +221,9 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
      "name drives refer to"},
     {"can.buses[i].interface", KeyType::kText, std::nullopt, "", "— (required)", "unique text",
      "SocketCAN interface (can0, vcan0) or in-memory label"},
-    {"can.buses[i].backend", KeyType::kEnum, std::nullopt, "", "— (required)", "memory, socketcan",
-     "in-process bus (needs `emulation.enabled`) or kernel interface"},
+    {"can.buses[i].backend", KeyType::kEnum, std::nullopt, "", "— (required)", "",
+     "in-process bus (needs `emulation.enabled`) or kernel interface",
+     &enum_names_of<hal::kCanBackendNames>},
     {"can.buses[i].bitrate_bps", KeyType::kInteger, KeyRange{10000.0, 1000000.0, false}, "bit/s", "1000000", "10000..1000000",
      "nominal bitrate [bit/s] (budget, in-memory bus timing)"},
     {"can.buses[i].sync", KeyType::kBool, std::nullopt, "", "true", "bool",
@@ -401,13 +403,6 @@ constexpr auto kKeys = std::to_array<ConfigKey>({
 
 std::span<const ConfigKey> config_keys() noexcept {
   return kKeys;
-}
-
-std::string ConfigKey::allowed_text() const {
-  if (names == nullptr) {
-    return std::string(allowed);
-  }
-  return allowed.empty() ? names() : names() + "; " + std::string(allowed);
 }
 
 }  // namespace teleop::daemon

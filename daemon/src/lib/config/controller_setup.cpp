@@ -4,12 +4,6 @@
 
 namespace teleop::daemon {
 
-control::FilterConfig to_control_filter(const control::FilterConfig& filter, double rate_hz) {
-  control::FilterConfig out = filter;
-  out.sample_rate_hz = rate_hz;
-  return out;
-}
-
 teleop::Matrix3 registration_from_rpy_deg(const std::array<double, 3>& rpy_deg) {
   constexpr double kDeg = std::numbers::pi / 180.0;
   return (Eigen::AngleAxisd(rpy_deg[2] * kDeg, teleop::Vector3::UnitZ()) *
@@ -18,37 +12,58 @@ teleop::Matrix3 registration_from_rpy_deg(const std::array<double, 3>& rpy_deg) 
       .toRotationMatrix();
 }
 
+namespace {
+
+teleop::Vector3 vector3(const std::array<double, 3>& v) {
+  return {v[0], v[1], v[2]};
+}
+
+}  // namespace
+
 control::TeleopControllerConfig make_controller_config(const DaemonConfig& cfg) {
   control::TeleopControllerConfig c;
-  c.master_filter = to_control_filter(cfg.filters.master, cfg.loop.rate_hz);
-  c.slave_filter = to_control_filter(cfg.filters.slave, cfg.loop.rate_hz);
-  c.scale = teleop::Vector3(cfg.mapping.k[0], cfg.mapping.k[1], cfg.mapping.k[2]);
-  c.registration = registration_from_rpy_deg(cfg.mapping.registration_rpy_deg);
-  c.kp = cfg.mapping.kp;
-  c.kd = cfg.mapping.kd;
-  c.orientation_gain = cfg.mapping.orientation_gain_per_s;
-  c.lock_translation = cfg.mapping.lock_translation;
-  c.lock_orientation = cfg.mapping.lock_orientation;
-  c.feedback = cfg.slave.feedback;
-  c.ik_damping_max = cfg.slave.ik.damping_max_m;
-  c.manipulability_threshold = cfg.slave.ik.manipulability_threshold;
-  c.ik_priority = cfg.slave.ik.priority;
-  c.singular_value_threshold = cfg.slave.ik.singular_value_threshold;
-  c.orientation_weight = cfg.slave.ik.orientation_weight;
-  c.max_increment = teleop::JointVector::Constant(cfg.slave.ik.max_increment);
-  const auto& w = cfg.slave.workspace;
-  c.workspace_min = teleop::Vector3(w.min_m[0], w.min_m[1], w.min_m[2]);
-  c.workspace_max = teleop::Vector3(w.max_m[0], w.max_m[1], w.max_m[2]);
-  c.nominal_period_s = 1.0 / cfg.loop.rate_hz;
-  c.max_tip_speed_m_s = cfg.safety.max_tip_speed_m_s;
+  c.loop.rate_hz = cfg.loop.rate_hz;  // the controller's period is 1 / rate_hz
+  c.filters.master = cfg.filters.master;
+  c.filters.slave = cfg.filters.slave;
+  control::ControllerMapping& m = c.mapping;
+  m.k = vector3(cfg.mapping.k);
+  m.registration = registration_from_rpy_deg(cfg.mapping.registration_rpy_deg);  // converted
+  m.kp = cfg.mapping.kp;
+  m.kd = cfg.mapping.kd;
+  m.orientation_gain_per_s = cfg.mapping.orientation_gain_per_s;
+  m.lock_translation = cfg.mapping.lock_translation;
+  m.lock_orientation = cfg.mapping.lock_orientation;
   const LatencyCompensationSection& l = cfg.mapping.latency_compensation;
-  c.latency_compensation.latency_s = l.mode == LatencyMode::kOff ? 0.0 : l.latency_ms * 1e-3;
-  c.latency_compensation.max_horizon_s = l.max_horizon_ms * 1e-3;
-  c.latency_compensation.min_speed_m_s = l.min_speed_m_s;
-  c.latency_compensation.ramp_s = l.ramp_in_ms * 1e-3;
-  c.latency_compensation.max_offset_m = l.max_offset_m;
+  // Converted [ms] -> [s] (controller_unit_conversions()); off is no latency.
+  m.latency_compensation.latency_s = l.mode == LatencyMode::kOff ? 0.0 : l.latency_ms * 1e-3;
+  m.latency_compensation.max_horizon_s = l.max_horizon_ms * 1e-3;
+  m.latency_compensation.min_speed_m_s = l.min_speed_m_s;
+  m.latency_compensation.ramp_in_s = l.ramp_in_ms * 1e-3;
+  m.latency_compensation.max_offset_m = l.max_offset_m;
+  control::ControllerSlave& s = c.slave;
+  s.feedback = cfg.slave.feedback;
+  s.workspace.min_m = vector3(cfg.slave.workspace.min_m);
+  s.workspace.max_m = vector3(cfg.slave.workspace.max_m);
+  const IkConfig& ik = cfg.slave.ik;
+  s.ik.damping_max_m = ik.damping_max_m;
+  s.ik.manipulability_threshold = ik.manipulability_threshold;
+  s.ik.max_increment = teleop::JointVector::Constant(ik.max_increment);  // one for every joint
+  s.ik.priority = ik.priority;
+  s.ik.singular_value_threshold = ik.singular_value_threshold;
+  s.ik.orientation_weight = ik.orientation_weight;
+  c.safety.max_tip_speed_m_s = cfg.safety.max_tip_speed_m_s;
   c.fixtures = cfg.fixtures;
   return c;
+}
+
+std::span<const UnitConversion> controller_unit_conversions() noexcept {
+  static constexpr UnitConversion kConversions[] = {
+      {"mapping.registration", "mapping.registration_rpy_deg"},
+      {"mapping.latency_compensation.latency_s", "mapping.latency_compensation.latency_ms"},
+      {"mapping.latency_compensation.max_horizon_s", "mapping.latency_compensation.max_horizon_ms"},
+      {"mapping.latency_compensation.ramp_in_s", "mapping.latency_compensation.ramp_in_ms"},
+  };
+  return kConversions;
 }
 
 control::HapticDeviceLimits haptic_device_limits(const DaemonConfig& cfg) {

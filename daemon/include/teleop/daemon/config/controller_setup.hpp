@@ -18,14 +18,16 @@ struct UnitConversion {
   std::string_view key;    ///< the key it is converted from, e.g. "loop.rate_hz"
 };
 
-/// `filter` with its sample rate set to the loop rate `rate_hz` [Hz].
-control::FilterConfig to_control_filter(const control::FilterConfig& filter, double rate_hz);
-
 /// Registration rotation from roll-pitch-yaw [deg] (R = Rz(yaw) Ry(pitch) Rx(roll)).
 teleop::Matrix3 registration_from_rpy_deg(const std::array<double, 3>& rpy_deg);
 
-/// Every controller tunable from `cfg` (filters, mapping, IK, limits, workspace, period).
+/// Every controller tunable from `cfg`: TeleopControllerConfig is laid out as the file, so each
+/// field is copied from the key of its path, but for controller_unit_conversions().
 control::TeleopControllerConfig make_controller_config(const DaemonConfig& cfg);
+
+/// The controller fields make_controller_config() converts to another unit: the registration
+/// rotation from `registration_rpy_deg` [deg], the latency compensation's times from [ms].
+[[nodiscard]] std::span<const UnitConversion> controller_unit_conversions() noexcept;
 
 /// The device limits `haptics:` is checked against: the Phantom Omni's ratings (peak force,
 /// smallest axis stiffness) at the loop period of `cfg`.

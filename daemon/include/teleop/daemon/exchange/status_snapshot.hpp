@@ -139,8 +139,8 @@ struct StatusSnapshot {
   bool clutch_engaged{false};             ///< clutch pressed (following when in kFollowing)
   /// Motion scale k per axis x, y, z (the slave moves 1/k of the master; set-scale: uniform).
   std::array<double, 3> scale_k{1.0, 1.0, 1.0};
-  LoopStats loop{};                       ///< timing statistics
-  double tracking_error_m{0.0};           ///< |e| this cycle [m] (master units)
+  LoopStats loop{};              ///< timing statistics
+  double tracking_error_m{0.0};  ///< |e| this cycle [m] (master units)
   /// Measured slave tip vs the controller's reference (filtered master), while following [m].
   double tracking_error_rms_m{0.0};  ///< RMS
   double tracking_error_max_m{0.0};  ///< max

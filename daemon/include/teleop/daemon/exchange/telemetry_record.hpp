@@ -18,7 +18,8 @@ struct TelemetryRecord {
   DaemonState state{DaemonState::kInit};  ///< state during this cycle
   bool clutch{false};                     ///< clutch engaged
   std::uint32_t master_buttons{0};        ///< raw button bits of the master
-  std::array<double, 3> scale_k{1.0, 1.0, 1.0};  ///< motion scale k per axis x, y, z
+  /// Motion scale k per axis x, y, z (CSV columns k_x, k_y, k_z).
+  std::array<double, 3> scale_k{1.0, 1.0, 1.0};
   std::array<double, 3> master_raw_m{};   ///< master tip position, unfiltered [m]
   std::array<double, 3> master_filt_m{};  ///< master tip position after the tremor filter [m]
   std::array<double, 3> slave_cmd_m{};    ///< commanded slave tip position [m]
