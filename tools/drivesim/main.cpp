@@ -244,6 +244,7 @@ struct LoopSettings {
 int run_emulation(std::vector<EmulatedBus>& buses, std::vector<FaultSpec>& faults,
                   const LoopSettings& settings, const teleop::hal::Clock& clock) {
   std::vector<pollfd> fds;
+  fds.reserve(buses.size());
   for (const EmulatedBus& b : buses) {
     fds.push_back(pollfd{b.channel->fd(), POLLIN, 0});
   }
@@ -334,6 +335,7 @@ int main(int argc, char** argv) {
     teleop::hal::MonotonicClock clock;
     const DriveSettings settings{motor, boot_delay_ms, slow_stop_ms};
     std::vector<EmulatedBus> emulated;
+    emulated.reserve(buses.size());
     for (const BusSpec& b : buses) {
       emulated.push_back(open_bus(b, settings, log, clock));
     }
